@@ -1,0 +1,1 @@
+# Owned by the analysis layer; libraries are added here with janus_add_library.

@@ -1,0 +1,35 @@
+# version.h carries the git commit, refreshed at every build (rewritten only when it changes).
+add_custom_target(janus_version
+  COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.h.in
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/apps/version.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitVersion.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/version.h)
+
+add_executable(janus
+  janus_main.cc
+  cmd_generate.cc
+  cmd_render.cc
+  cmd_extract.cc
+  cmd_match.cc
+  cmd_evaluate.cc
+  cmd_sweep.cc
+  cmd_report.cc
+  cmd_paper.cc
+  cmd_import.cc
+  cmd_export.cc
+  cmd_bench.cc
+  bench_render.cc
+  bench_match.cc
+  bench_sweep.cc
+)
+add_dependencies(janus janus_version)
+target_include_directories(janus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_options(janus PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(janus PRIVATE janus_core CLI11::CLI11)
+# Every layer library that exists is linked (they are added as the layers are built).
+foreach(lib janus_sim janus_sim_vtk janus_matcher janus_analysis janus_experiments)
+  if(TARGET ${lib})
+    target_link_libraries(janus PRIVATE ${lib})
+  endif()
+endforeach()

@@ -1,0 +1,31 @@
+// The janus CLI: one registration function per subcommand, each in its own cmd_*.cc.
+// A subcommand's callback throws InputError for bad input (exit 2) and any other
+// exception for failures (exit 1); NotBuilt() for a capability that does not exist yet.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace janus::apps {
+
+// Throws: "janus <command>: not built yet: <what>" (exit code 1).
+[[noreturn]] void NotBuilt(const std::string& command, const std::string& what);
+
+void RegisterGenerate(CLI::App* app);
+void RegisterRender(CLI::App* app);
+void RegisterExtract(CLI::App* app);
+void RegisterMatch(CLI::App* app);
+void RegisterEvaluate(CLI::App* app);
+void RegisterSweep(CLI::App* app);
+void RegisterReport(CLI::App* app);
+void RegisterPaper(CLI::App* app);
+void RegisterImport(CLI::App* app);
+void RegisterExport(CLI::App* app);
+void RegisterBench(CLI::App* app);
+// `janus bench <what>` targets, registered on the bench subcommand.
+void RegisterBenchRender(CLI::App* bench);
+void RegisterBenchMatch(CLI::App* bench);
+void RegisterBenchSweep(CLI::App* bench);
+
+}  // namespace janus::apps

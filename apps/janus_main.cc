@@ -1,0 +1,79 @@
+// janus: the command-line entry point. One table of subcommands; nothing else.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.h"
+#include "apps/version.h"
+#include "core/error.h"
+#include "core/logging.h"
+
+namespace janus::apps {
+
+class NotBuiltError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void NotBuilt(const std::string& command, const std::string& what) {
+  throw NotBuiltError("janus " + command + ": not built yet: " + what);
+}
+
+}  // namespace janus::apps
+
+int main(int argc, char** argv) {
+  using namespace janus;
+  CLI::App app{"janus: visual place recognition from opposing viewpoints under appearance "
+               "change (simulation, sequence-to-single matching, characterisation)"};
+  app.require_subcommand(0, 1);
+  bool verbose = false, quiet = false, version = false;
+  app.add_flag("-v,--verbose", verbose, "Debug logging on stderr");
+  app.add_flag("-q,--quiet", quiet, "Warnings and errors only; no progress lines");
+  app.add_flag("--version", version, "Print the version and git commit");
+  app.parse_complete_callback([&] {
+    InitLogging(quiet ? Verbosity::kQuiet : verbose ? Verbosity::kVerbose : Verbosity::kNormal);
+  });
+
+  apps::RegisterGenerate(&app);
+  apps::RegisterRender(&app);
+  apps::RegisterExtract(&app);
+  apps::RegisterMatch(&app);
+  apps::RegisterEvaluate(&app);
+  apps::RegisterSweep(&app);
+  apps::RegisterReport(&app);
+  apps::RegisterPaper(&app);
+  apps::RegisterImport(&app);
+  apps::RegisterExport(&app);
+  apps::RegisterBench(&app);
+
+  try {
+    app.parse(argc, argv);
+    if (version) {
+      std::printf("janus %s (commit %s)\n", apps::kVersion, apps::kGitCommit);
+      return 0;
+    }
+    if (app.get_subcommands().empty()) {
+      std::fputs(app.help().c_str(), stdout);
+      return 0;
+    }
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "janus: %s (see --help)\n", e.what());
+    return 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "janus: error: %s\n", e.what());
+    return 2;
+  } catch (const apps::NotBuiltError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "janus: failed: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,1 @@
+# Tests of the analysis layer (janus_add_test).

@@ -1,0 +1,1 @@
+# Tests of the experiments layer (janus_add_test).

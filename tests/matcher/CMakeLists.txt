@@ -1,0 +1,1 @@
+# Tests of the matcher layer (janus_add_test).

@@ -1,0 +1,1 @@
+# Tests of the sim layer (janus_add_test).

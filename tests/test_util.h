@@ -1,0 +1,35 @@
+// Helpers shared by tests: temporary folders, running the janus binary, locating ../shared.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace janus::testing_util {
+
+// A fresh empty folder under the system temp dir, removed on destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Path of the built janus CLI (JANUS_BINARY, set by ctest).
+std::string JanusBinary();
+// The repository root (JANUS_SOURCE_DIR, set by ctest).
+std::filesystem::path SourceDir();
+// ../shared next to the repository root, or "" when absent.
+std::filesystem::path SharedDir();
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs `janus <args>` (args are passed to /bin/sh, quote as needed).
+CommandResult RunJanus(const std::string& args);
+
+}  // namespace janus::testing_util
