@@ -1,1 +1,8 @@
-# Owned by the experiments layer; libraries are added here with janus_add_library.
+janus_add_library(NAME janus_experiments
+  SRCS
+    results_db.cc
+  PUBLIC_LINK_LIBS
+    janus_core
+    janus_report
+    SQLite::SQLite3
+)

@@ -1,1 +1,1 @@
-# Tests of the experiments layer (janus_add_test).
+janus_add_test(NAME results_db_test SRCS results_db_test.cc LINK_LIBS janus_experiments)
