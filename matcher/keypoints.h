@@ -1,0 +1,59 @@
+// Per-channel keypoints of a dense tensor (Garg et al., ICRA 2019, section III-A).
+//
+// Keypoint k of a frame is the spatial argmax of channel k (first maximum in row-major order,
+// as numpy.argmax); its descriptor is the C-vector at that cell, L2-normalised, so keypoints
+// of two frames correspond by channel index and compare by cosine distance. Computed once per
+// frame: the argmax cell of every channel and the inverse norm of every cell, so the
+// normalised descriptor of keypoint k is tensor.Cell(cell[k]) * inv_norm[cell[k]] and the
+// (possibly memory-mapped) tensor is never copied.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "matcher/dense_tensor.h"
+
+namespace janus {
+
+struct FrameKeypoints {
+  int rows = 0;                  // Grid rows of the tensor.
+  int cols = 0;                  // Grid columns.
+  int channels = 0;              // C (= number of keypoints).
+  std::vector<int32_t> cell;     // [C] argmax cell (row * cols + col) of channel k.
+  std::vector<float> inv_norm;   // [rows * cols] 1 / L2 norm of each cell's C-vector; 0 for a zero vector.
+
+  int Row(int k) const { return cell[k] / cols; }
+  int Col(int k) const { return cell[k] % cols; }
+  // Writes keypoint k's normalised descriptor (C floats) of `tensor` into `out`.
+  void Descriptor(const TensorView& tensor, int k, float* out) const;
+};
+
+FrameKeypoints ComputeKeypoints(const TensorView& tensor);
+
+// Cosine distance 1 - <a, b> between keypoint k of frame a and keypoint k of frame b, for
+// every channel k: out[k]. A zero descriptor has cosine 0 with anything (distance 1).
+// Both tensors must have the same channel count (checked by the caller).
+void KeypointDistances(const TensorView& a, const FrameKeypoints& ka, const TensorView& b,
+                       const FrameKeypoints& kb, float* out);
+
+struct KeypointDepthOptions {
+  // false: pixel (floor(row * H / rows), floor(col * W / cols)) as the reference code does;
+  // true: the cell centre (floor((row + 0.5) * H / rows), floor((col + 0.5) * W / cols)).
+  bool sample_cell_centre = false;
+};
+
+// Pixel (x = column, y = row) of the depth map of size W x H sampled for grid cell (row, col).
+cv::Point KeypointPixel(int row, int col, int rows, int cols, int width, int height,
+                        const KeypointDepthOptions& options);
+
+// Depth (metres, 0 = no return) of every keypoint: out[k] = depth_m at KeypointPixel of
+// keypoint k. depth_m is CV_32FC1. InputError naming `what` if the map is not CV_32FC1, is
+// smaller than the grid, or holds a negative or non-finite value at a sampled pixel;
+// if expected_size is non-empty, the map must have exactly that size.
+std::vector<float> KeypointDepths(const FrameKeypoints& keypoints, const cv::Mat& depth_m,
+                                  const KeypointDepthOptions& options, const std::string& what,
+                                  cv::Size expected_size = cv::Size());
+
+}  // namespace janus

@@ -1,0 +1,96 @@
+// PlaceMatcher: (query, top-N candidates) -> one score per candidate; lowest wins.
+//
+// Backends register by name (RegisterPlaceMatcher) and are created from a name plus an
+// optional YAML map of their options (CreatePlaceMatcher). Built in: "seq2single"
+// (matcher/seq2single.h). Further backends (NetVLAD top-1, LoST-X, ...) add one line to
+// RegisterBuiltinPlaceMatchers() in place_matcher.cc (static registration does not survive
+// static linking).
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "matcher/dense_tensor.h"
+#include "matcher/keypoints.h"
+#include "matcher/retrieval.h"
+
+namespace janus {
+
+class Dataset;
+class YamlMap;
+
+// One traverse as the matchers see it. Frames are 0-based and contiguous.
+struct MatchTraverse {
+  std::string name;                           // For messages ("dataset:traverse/camera" or a folder).
+  std::vector<TensorView> tensors;            // [frame] dense tensor (e.g. a mapped FeatureStore).
+  std::vector<FrameKeypoints> keypoints;      // [frame] per-channel keypoints, computed once.
+  // [frame][k] depth (metres, 0 = no return) of keypoint k; empty when the traverse has no
+  // depth (then no depth filter applies).
+  std::vector<std::vector<float>> keypoint_depth_m;
+  // Optional provenance for backends that need more (labels, poses); may be null.
+  const Dataset* dataset = nullptr;
+  std::string traverse;                       // Dataset traverse ("" for imported folders).
+  std::string camera;                         // Dataset camera.
+
+  int num_frames() const { return static_cast<int>(tensors.size()); }
+  bool has_depth() const { return !keypoint_depth_m.empty(); }
+};
+
+// Computes keypoints of every tensor (threads: 0 = all cores); deterministic.
+void ComputeAllKeypoints(MatchTraverse* traverse, int threads = 0);
+// Checks that every tensor of both traverses has the same grid and channel count and that
+// keypoint depths (if any) have one entry per frame and channel: InputError otherwise.
+void CheckCompatible(const MatchTraverse& reference, const MatchTraverse& query);
+
+struct MatchContext {
+  const MatchTraverse* reference = nullptr;  // Non-owning.
+  const MatchTraverse* query = nullptr;      // Non-owning.
+  const Retrieval* retrieval = nullptr;      // Top-N candidates per query (non-owning).
+};
+
+class PlaceMatcher {
+ public:
+  virtual ~PlaceMatcher() = default;
+  virtual std::string Name() const = 0;
+  // Canonical configuration string (for cache keys and reports).
+  virtual std::string ConfigString() const = 0;
+  // Called once before Score; keeps the (non-owning) context and may precompute
+  // reference-side state.
+  virtual void Prepare(const MatchContext& context) { context_ = context; }
+  // Scores of `candidates` (reference frames) for query frame `query`, same order; lower is
+  // better; +inf = no evidence. Thread-safe (called concurrently for different queries).
+  virtual std::vector<double> Score(int query, const std::vector<int>& candidates) const = 0;
+
+ protected:
+  MatchContext context_;
+};
+
+using PlaceMatcherFactory = std::function<std::unique_ptr<PlaceMatcher>(YamlMap* options)>;
+// Registers a backend; a second registration of a name replaces the first.
+void RegisterPlaceMatcher(const std::string& name, PlaceMatcherFactory factory);
+// Creates a backend by name; `options` (may be null = defaults) is read and Finish()ed by
+// the backend. InputError with did-you-mean for an unknown name.
+std::unique_ptr<PlaceMatcher> CreatePlaceMatcher(const std::string& name, YamlMap* options = nullptr);
+std::vector<std::string> PlaceMatcherNames();
+
+// The decision for one query.
+struct MatchResult {
+  int query = 0;
+  int match = -1;                                           // Best reference frame; -1 = miss.
+  double score = std::numeric_limits<double>::infinity();  // Its score (+inf for a miss).
+  std::vector<int> candidates;                              // Top-N, retrieval order.
+  std::vector<double> scores;                               // Score of each candidate.
+};
+
+// Lowest finite score wins (ties: earlier retrieval rank); all +inf -> miss.
+MatchResult Decide(int query, const std::vector<int>& candidates, const std::vector<double>& scores);
+
+// Runs `matcher` over every query of the context (threads: 0 = all cores). Results are
+// identical whatever the thread count.
+std::vector<MatchResult> MatchAll(PlaceMatcher& matcher, const MatchContext& context,
+                                  int threads = 0);
+
+}  // namespace janus

@@ -1,0 +1,113 @@
+// Sequence-to-single matching (Garg, Suenderhauf, Milford, ICRA 2019 "Look No Deeper",
+// sections III-C and III-D).
+//
+// For query q and candidate r the reference sequence is r + s * j for
+// j in [-floor(l/2), ceil(l/2)) (l frames spaced by the frame skip s), clipped to the
+// traverse. Reference keypoints are kept where 0 < depth < d. For every channel k the
+// distance is the minimum cosine distance between the query's keypoint k and the kept
+// keypoints k of the sequence; the candidate's score is the mean over channels with at
+// least one kept keypoint (+inf when none). Lowest score wins; a query all of whose
+// candidates score +inf is a miss. l = 1 is the single-image variant.
+//
+// The sweep form (docs/architecture.md "the one idea"): every (d, l, s, depth source) cell
+// is a function of dist[q][f][k] (query keypoint k vs reference frame f's keypoint k, for
+// every f in the widest window of any of q's candidates) and depth[f][k]. ComputeDistances
+// builds dist once; EvaluateGrid evaluates a whole d x l x s grid from it, incrementally in l.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "matcher/place_matcher.h"
+
+namespace janus {
+
+struct Seq2SingleOptions {
+  double depth_threshold_m = 20;  // d: keep reference keypoints with 0 < depth < d (inf = no filter).
+  int sequence_length = 12;       // l: reference frames per sequence (1 = single image).
+  int frame_skip = 1;             // s: spacing of the sequence's reference frames (1, 2, 4, ...).
+  int threads = 0;                // Worker threads (0 = all cores); results do not depend on it.
+  void Check() const;
+  std::string ConfigString() const;
+};
+
+// Offsets j * s, j in [-floor(l/2), ceil(l/2)), in increasing j order.
+std::vector<int> SequenceOffsets(int sequence_length, int frame_skip);
+
+// dist[f][k] of one query for the union of its candidates' widest windows.
+struct QueryDistances {
+  int query = 0;
+  int channels = 0;
+  std::vector<int> candidates;   // Top-N reference frames, retrieval order.
+  std::vector<int> frames;       // Sorted unique reference frames of the widest windows.
+  std::vector<float> dist;       // [frames.size() x channels] cosine distances.
+  // Row of reference frame f in `dist`, or -1 if f is not in `frames`.
+  int RowOf(int frame) const;
+};
+
+// The windows to precompute: all offsets of every (l <= max_sequence_length, s in frame_skips).
+struct WindowSpec {
+  int max_sequence_length = 12;
+  std::vector<int> frame_skips = {1};
+};
+
+// dist of query q against every frame in the union of its candidates' windows.
+QueryDistances ComputeDistances(const MatchTraverse& reference, const MatchTraverse& query,
+                                int q, const std::vector<int>& candidates,
+                                const WindowSpec& windows);
+
+// Per-frame per-channel keypoint depths of the reference for one depth source:
+// depth[f * channels + k] (metres, 0 = no return). Empty = no depth filter.
+using KeypointDepthTable = std::vector<float>;
+KeypointDepthTable FlattenDepths(const MatchTraverse& reference);
+
+// Score of candidate `candidate` from precomputed distances (s, l must lie within the
+// WindowSpec used for `qd`; +inf when no keypoint is kept).
+double ScoreCandidate(const QueryDistances& qd, int candidate, const KeypointDepthTable& depth,
+                      int num_reference_frames, double depth_threshold_m, int sequence_length,
+                      int frame_skip);
+
+// A characterisation grid of one depth source.
+struct GridSpec {
+  std::vector<double> depth_thresholds_m;  // d values.
+  std::vector<int> sequence_lengths;       // l values (any order).
+  std::vector<int> frame_skips;            // s values.
+  void Check() const;
+};
+
+// result[((i_d * L) + i_l) * S + i_s] = decision of every query for that cell.
+struct GridResult {
+  GridSpec spec;
+  std::vector<std::vector<MatchResult>> cells;
+  const std::vector<MatchResult>& At(int i_d, int i_l, int i_s) const {
+    return cells[(static_cast<size_t>(i_d) * spec.sequence_lengths.size() + i_l) *
+                     spec.frame_skips.size() + i_s];
+  }
+};
+
+// Evaluates every cell of `grid` for every query from precomputed distances (threads: 0 =
+// all cores). Cost ~ |d| * |s| * N * max(l) * C per query, independent of |l|.
+GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
+                        const KeypointDepthTable& depth, int num_reference_frames,
+                        const GridSpec& grid, int threads = 0);
+
+// The PlaceMatcher backend "seq2single".
+class Seq2SingleMatcher : public PlaceMatcher {
+ public:
+  explicit Seq2SingleMatcher(const Seq2SingleOptions& options);
+  std::string Name() const override { return "seq2single"; }
+  std::string ConfigString() const override { return options_.ConfigString(); }
+  void Prepare(const MatchContext& context) override;
+  std::vector<double> Score(int query, const std::vector<int>& candidates) const override;
+  const Seq2SingleOptions& options() const { return options_; }
+
+ private:
+  Seq2SingleOptions options_;
+  KeypointDepthTable depth_;
+};
+
+// Reads Seq2SingleOptions from YAML keys depth_threshold_m, sequence_length, frame_skip, threads.
+void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* options);
+
+}  // namespace janus
