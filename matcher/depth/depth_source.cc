@@ -1,0 +1,299 @@
+#include "matcher/depth/depth_source.h"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/options.h"
+
+namespace janus {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s;
+}
+
+const std::vector<std::string>& ExternalFormats() {
+  static const std::vector<std::string> kFormats = {"exr", "png16"};
+  return kFormats;
+}
+
+std::string FormatExtension(const std::string& format) {
+  if (format == "png16") return ".png";
+  return "." + format;
+}
+
+// Frame count and image size of a camera, for Validate().
+int NumFrames(const Dataset& dataset, const std::string& traverse) {
+  return dataset.ReadTraverse(traverse).num_frames;
+}
+
+void CheckCameraExists(const Dataset& dataset, const std::string& traverse,
+                       const std::string& camera) {
+  const fs::path dir = dataset.root() / traverse / camera;
+  if (!fs::is_directory(dir))
+    JANUS_INPUT_ERROR(dir.string() << ": no camera '" << camera << "' in traverse '" << traverse
+                                   << "'");
+}
+
+class GtDepthSource : public DepthSource {
+ public:
+  std::string Name() const override { return "gt"; }
+  void Validate(const Dataset& dataset, const std::string& traverse,
+                const std::string& camera) const override {
+    CheckCameraExists(dataset, traverse, camera);
+    if (!dataset.HasDepth(traverse, camera))
+      JANUS_INPUT_ERROR((dataset.root() / traverse / camera / "depth").string()
+                        << ": the dataset has no ground-truth depth for this camera");
+  }
+  cv::Mat Depth(const Dataset& dataset, const std::string& traverse, const std::string& camera,
+                int frame) const override {
+    return dataset.ReadDepth(traverse, camera, frame);
+  }
+};
+
+class NoisyDepthSource : public GtDepthSource {
+ public:
+  explicit NoisyDepthSource(DepthNoiseOptions options) : options_(std::move(options)) {}
+  std::string Name() const override { return "noisy"; }
+  cv::Mat Depth(const Dataset& dataset, const std::string& traverse, const std::string& camera,
+                int frame) const override {
+    const cv::Mat gt = GtDepthSource::Depth(dataset, traverse, camera, frame);
+    DepthNoiseFrame f;
+    f.focal_px = dataset.ReadCalib(traverse, camera).camera.fx();
+    f.baseline_m = options_.baseline_m;
+    return ApplyDepthNoise(options_, f, traverse, camera, frame, gt);
+  }
+
+ private:
+  DepthNoiseOptions options_;
+};
+
+class StereoDepthSource : public DepthSource {
+ public:
+  explicit StereoDepthSource(StereoDepthOptions options) : options_(std::move(options)) {}
+  std::string Name() const override { return "stereo"; }
+  void Validate(const Dataset& dataset, const std::string& traverse,
+                const std::string& camera) const override {
+    CheckCameraExists(dataset, traverse, camera);
+    ResolveStereoRig(dataset, traverse, camera, options_);
+  }
+  cv::Mat Depth(const Dataset& dataset, const std::string& traverse, const std::string& camera,
+                int frame) const override {
+    const StereoRig rig = ResolveStereoRig(dataset, traverse, camera, options_);
+    return StereoDepth(dataset.ReadRgb(traverse, rig.left_camera, frame),
+                       dataset.ReadRgb(traverse, rig.right_camera, frame), rig, options_);
+  }
+
+ private:
+  StereoDepthOptions options_;
+};
+
+class ExternalDepthSource : public DepthSource {
+ public:
+  explicit ExternalDepthSource(ExternalDepthOptions options) : options_(std::move(options)) {}
+  std::string Name() const override { return "external"; }
+  void Validate(const Dataset& dataset, const std::string& traverse,
+                const std::string& camera) const override {
+    CheckCameraExists(dataset, traverse, camera);
+    const fs::path dir = fs::path(options_.root) / traverse / camera;
+    if (!fs::is_directory(dir))
+      JANUS_INPUT_ERROR(dir.string() << ": external depth folder is missing (expected "
+                                     << options_.FramePath(traverse, camera, 0) << ", ...)");
+    const int n = NumFrames(dataset, traverse);
+    int missing = 0;
+    std::string first;
+    for (int f = 0; f < n; ++f) {
+      const std::string p = options_.FramePath(traverse, camera, f);
+      if (!fs::exists(p)) {
+        if (missing == 0) first = p;
+        ++missing;
+      }
+    }
+    if (missing > 0)
+      JANUS_INPUT_ERROR(first << ": missing external depth frame (" << missing << " of " << n
+                              << " frames of " << traverse << "/" << camera << " missing)");
+  }
+  cv::Mat Depth(const Dataset& dataset, const std::string& traverse, const std::string& camera,
+                int frame) const override {
+    const std::string path = options_.FramePath(traverse, camera, frame);
+    if (!fs::exists(path)) JANUS_INPUT_ERROR(path << ": missing external depth frame");
+    cv::Mat depth = ReadDepthFile(path, options_);
+    const Camera cam = dataset.ReadCalib(traverse, camera).camera;
+    if (depth.cols != cam.width || depth.rows != cam.height) {
+      if (!options_.resize)
+        JANUS_INPUT_ERROR(path << ": depth map is " << depth.cols << "x" << depth.rows
+                               << " but camera '" << camera << "' is " << cam.width << "x"
+                               << cam.height << " (set external.resize: true to resize)");
+      cv::Mat resized;
+      cv::resize(depth, resized, {cam.width, cam.height}, 0, 0, cv::INTER_NEAREST);
+      depth = resized;
+    }
+    return depth;
+  }
+
+ private:
+  ExternalDepthOptions options_;
+};
+
+}  // namespace
+
+void ExternalDepthOptions::Check() const {
+  JANUS_CHECK_OPTION(ExternalDepthOptions, root, !root.empty());
+  bool known = false;
+  for (const auto& f : ExternalFormats()) known |= (f == format);
+  if (!known)
+    JANUS_INPUT_ERROR("ExternalDepthOptions::format = '" << format
+                                                         << "': unknown format; valid: "
+                                                         << JoinNames(ExternalFormats()));
+  JANUS_CHECK_OPTION(ExternalDepthOptions, png_scale_m,
+                     std::isfinite(png_scale_m) && png_scale_m > 0);
+  JANUS_CHECK_OPTION(ExternalDepthOptions, npz_key, !npz_key.empty());
+}
+
+std::string ExternalDepthOptions::FramePath(const std::string& traverse,
+                                            const std::string& camera, int frame) const {
+  return (fs::path(root) / traverse / camera / (FrameName(frame) + FormatExtension(format)))
+      .string();
+}
+
+const std::vector<std::string>& DepthSourceTypes() {
+  static const std::vector<std::string> kTypes = {"gt", "noisy", "stereo", "external"};
+  return kTypes;
+}
+
+void DepthSourceOptions::Check() const {
+  bool known = false;
+  for (const auto& t : DepthSourceTypes()) known |= (t == type);
+  if (!known) {
+    const std::string hint = DidYouMean(type, DepthSourceTypes());
+    JANUS_INPUT_ERROR("DepthSourceOptions::type = '"
+                      << type << "': unknown depth source"
+                      << (hint.empty() ? "" : " (did you mean '" + hint + "'?)")
+                      << "; valid: " << JoinNames(DepthSourceTypes()));
+  }
+  if (type == "noisy") noisy.Check();
+  if (type == "stereo") stereo.Check();
+  if (type == "external") external.Check();
+}
+
+std::string DepthSourceOptions::Describe() const {
+  std::ostringstream s;
+  s.precision(17);
+  s << "type=" << type;
+  if (type == "noisy") {
+    s << " seed=" << noisy.seed << " baseline_m=" << noisy.baseline_m << " models=[";
+    const auto models = noisy.ResolvedModels();
+    for (size_t i = 0; i < models.size(); ++i)
+      s << (i ? "," : "") << models[i].type << ":" << models[i].severity;
+    s << "]";
+  } else if (type == "stereo") {
+    const auto& o = stereo;
+    s << " right_suffix=" << o.right_suffix << " min_depth_m=" << o.min_depth_m
+      << " num_disparities=" << o.num_disparities << " block_size=" << o.block_size
+      << " uniqueness_ratio=" << o.uniqueness_ratio
+      << " speckle_window_size=" << o.speckle_window_size << " speckle_range=" << o.speckle_range
+      << " disp12_max_diff=" << o.disp12_max_diff << " pre_filter_cap=" << o.pre_filter_cap;
+  } else if (type == "external") {
+    s << " root=" << external.root << " format=" << external.format;
+    if (external.format == "png16") s << " png_scale_m=" << external.png_scale_m;
+    if (external.format == "npz") s << " npz_key=" << external.npz_key;
+    s << " resize=" << (external.resize ? "true" : "false");
+  }
+  return s.str();
+}
+
+std::unique_ptr<DepthSource> DepthSource::Create(const DepthSourceOptions& options) {
+  options.Check();
+  if (options.type == "gt") return std::make_unique<GtDepthSource>();
+  if (options.type == "noisy") return std::make_unique<NoisyDepthSource>(options.noisy);
+  if (options.type == "stereo") return std::make_unique<StereoDepthSource>(options.stereo);
+  return std::make_unique<ExternalDepthSource>(options.external);
+}
+
+cv::Mat ReadDepthFile(const std::string& path, const ExternalDepthOptions& options) {
+  const std::string ext = fs::path(path).extension().string();
+  cv::Mat depth;
+  if (ext == ".exr") {
+    depth = ReadDepthExr(path);
+  } else if (ext == ".png") {
+    const cv::Mat raw = ReadImage(path, cv::IMREAD_UNCHANGED);
+    if (raw.type() != CV_16UC1)
+      JANUS_INPUT_ERROR(path << ": depth PNG must be single-channel 16-bit (got "
+                             << raw.channels() << " channel(s) of "
+                             << (raw.depth() == CV_8U ? "8" : "other") << "-bit)");
+    raw.convertTo(depth, CV_32FC1, options.png_scale_m);
+  } else {
+    JANUS_INPUT_ERROR(path << ": unknown depth file type '" << ext << "' (expected .exr or .png)");
+  }
+  for (int r = 0; r < depth.rows; ++r) {
+    const float* row = depth.ptr<float>(r);
+    for (int c = 0; c < depth.cols; ++c)
+      if (!std::isfinite(row[c]) || row[c] < 0)
+        JANUS_INPUT_ERROR(path << ": depth at pixel (" << c << ", " << r << ") is " << row[c]
+                               << ". Violated constraint: finite and >= 0");
+  }
+  return depth;
+}
+
+void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options) {
+  map->Get("type", &options->type);
+  {
+    YamlMap m = map->Child("noisy");
+    ReadDepthNoiseOptions(&m, &options->noisy);
+    m.Finish();
+  }
+  {
+    YamlMap m = map->Child("stereo");
+    StereoDepthOptions& o = options->stereo;
+    m.Get("right_suffix", &o.right_suffix);
+    m.Get("min_depth_m", &o.min_depth_m);
+    m.Get("num_disparities", &o.num_disparities);
+    m.Get("block_size", &o.block_size);
+    m.Get("uniqueness_ratio", &o.uniqueness_ratio);
+    m.Get("speckle_window_size", &o.speckle_window_size);
+    m.Get("speckle_range", &o.speckle_range);
+    m.Get("disp12_max_diff", &o.disp12_max_diff);
+    m.Get("pre_filter_cap", &o.pre_filter_cap);
+    m.Finish();
+    CheckAt(m, [&] { o.Check(); });
+  }
+  {
+    YamlMap m = map->Child("external");
+    ExternalDepthOptions& o = options->external;
+    m.Get("root", &o.root);
+    m.Get("format", &o.format);
+    m.Get("png_scale_m", &o.png_scale_m);
+    m.Get("npz_key", &o.npz_key);
+    m.Get("resize", &o.resize);
+    m.Finish();
+    if (options->type == "external") {
+      CheckAt(m, [&] { o.Check(); });
+      try {
+        o.Check();
+      } catch (const InputError& e) {
+        m.Fail("format", e.what());
+      }
+    }
+  }
+  try {
+    options->Check();
+  } catch (const OptionViolation&) {
+    throw;
+  } catch (const InputError& e) {
+    if (std::string(e.what()).rfind("DepthSourceOptions::type", 0) == 0) map->Fail("type", e.what());
+    throw;
+  }
+}
+
+}  // namespace janus

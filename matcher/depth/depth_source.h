@@ -1,0 +1,83 @@
+// DepthSource: frame -> depth map in metres (CV_32FC1, 0 = no depth), selected by name.
+//
+//   gt        the dataset's depth (<traverse>/<camera>/depth/*.exr)
+//   noisy     gt through a chain of seeded noise models (depth_noise.h)
+//   stereo    OpenCV SGBM on the rectified pair <camera>, <camera>_right (stereo_depth.h)
+//   external  another estimator's depth maps, one file per frame (EXR, 16-bit PNG, NPZ)
+//
+//   DepthSourceOptions options;  options.type = "noisy"; options.noisy.preset = "monocular-like";
+//   auto source = DepthSource::Create(options);
+//   source->Validate(dataset, "t0", "front");          // InputError before a long loop
+//   cv::Mat depth = source->Depth(dataset, "t0", "front", 12);
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "matcher/depth/depth_noise.h"
+#include "matcher/depth/stereo_depth.h"
+
+namespace janus {
+
+class Dataset;
+class YamlMap;
+
+// Depth maps written by another estimator: <root>/<traverse>/<camera>/<frame>.<ext>
+// (frame as 000042; ext exr, png or npz by format).
+struct ExternalDepthOptions {
+  std::string root;             // Folder of the depth maps (required).
+  std::string format = "exr";   // "exr" (float metres), "png16" (uint16 x png_scale_m) or "npz".
+  double png_scale_m = 1.0 / 256.0;  // Metres per PNG unit (KITTI's depth PNGs: 1/256).
+  std::string npz_key = "depth";     // Array name inside each .npz (float32/float64, metres).
+  // When a map's size differs from the camera's: false = InputError, true = resize it
+  // (nearest neighbour, so no depth is invented across edges).
+  bool resize = false;
+
+  void Check() const;
+  // The file of one frame.
+  std::string FramePath(const std::string& traverse, const std::string& camera, int frame) const;
+};
+
+struct DepthSourceOptions {
+  std::string type = "gt";       // One of DepthSourceTypes(): gt, noisy, stereo, external.
+  DepthNoiseOptions noisy;       // Used by type "noisy".
+  StereoDepthOptions stereo;     // Used by type "stereo".
+  ExternalDepthOptions external; // Used by type "external".
+
+  void Check() const;
+  // A canonical one-line description of the resolved configuration (only the fields the
+  // type uses); equal descriptions give equal depth. Used as a cache key.
+  std::string Describe() const;
+};
+
+// The names accepted as DepthSourceOptions::type.
+const std::vector<std::string>& DepthSourceTypes();
+
+class DepthSource {
+ public:
+  virtual ~DepthSource() = default;
+  // Creates the source named by options.type (checked; InputError for an unknown name).
+  static std::unique_ptr<DepthSource> Create(const DepthSourceOptions& options);
+
+  virtual std::string Name() const = 0;
+  // Throws InputError when the source cannot give depth for (traverse, camera): missing gt
+  // depth folder, no right camera, external files missing (naming the first one).
+  virtual void Validate(const Dataset& dataset, const std::string& traverse,
+                        const std::string& camera) const = 0;
+  // Depth of one frame, the size of the camera's image. Thread-safe and deterministic.
+  virtual cv::Mat Depth(const Dataset& dataset, const std::string& traverse,
+                        const std::string& camera, int frame) const = 0;
+};
+
+// Reads DepthSourceOptions from YAML: type, and the maps noisy, stereo, external whose keys
+// are the options' field names. Errors name file:line and key.
+void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options);
+
+// Reads a depth map file by extension (.exr float metres, .png 16-bit x png_scale_m,
+// .npz array `npz_key`); InputError naming the file when missing, malformed or non-finite.
+cv::Mat ReadDepthFile(const std::string& path, const ExternalDepthOptions& options);
+
+}  // namespace janus
