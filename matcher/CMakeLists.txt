@@ -1,2 +1,11 @@
 # Owned by the matcher layer; libraries are added here with janus_add_library.
-add_subdirectory(depth)
+janus_add_library(NAME janus_matcher
+  SRCS
+    dense_tensor.cc
+    keypoints.cc
+    place_matcher.cc
+    retrieval.cc
+    seq2single.cc
+  PUBLIC_LINK_LIBS
+    janus_core
+)

@@ -1,0 +1,137 @@
+#include "matcher/place_matcher.h"
+
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include "core/error.h"
+#include "core/options.h"
+#include "matcher/parallel.h"
+#include "matcher/seq2single.h"
+
+namespace janus {
+
+void ComputeAllKeypoints(MatchTraverse* t, int threads) {
+  t->keypoints.assign(t->tensors.size(), FrameKeypoints());
+  ParallelFor(static_cast<long>(t->tensors.size()), threads,
+              [&](long f) { t->keypoints[f] = ComputeKeypoints(t->tensors[f]); });
+}
+
+void CheckCompatible(const MatchTraverse& ref, const MatchTraverse& query) {
+  if (ref.tensors.empty()) JANUS_INPUT_ERROR(ref.name << ": the reference has no frames");
+  if (query.tensors.empty()) JANUS_INPUT_ERROR(query.name << ": the query has no frames");
+  const TensorView& first = ref.tensors[0];
+  for (const MatchTraverse* t : {&ref, &query})
+    for (size_t f = 0; f < t->tensors.size(); ++f)
+      CheckSameShape(first, t->tensors[f], t->name + " frame " + std::to_string(f));
+  for (const MatchTraverse* t : {&ref, &query}) {
+    if (t->keypoints.size() != t->tensors.size())
+      JANUS_INPUT_ERROR(t->name << ": keypoints of " << t->keypoints.size() << " frames for "
+                                << t->tensors.size() << " tensors");
+    if (t->has_depth()) {
+      if (t->keypoint_depth_m.size() != t->tensors.size())
+        JANUS_INPUT_ERROR(t->name << ": depth for " << t->keypoint_depth_m.size()
+                                  << " frames, expected " << t->tensors.size());
+      for (size_t f = 0; f < t->keypoint_depth_m.size(); ++f)
+        if (static_cast<int>(t->keypoint_depth_m[f].size()) != first.channels)
+          JANUS_INPUT_ERROR(t->name << " frame " << f << ": " << t->keypoint_depth_m[f].size()
+                                    << " keypoint depths, expected C = " << first.channels);
+    }
+  }
+}
+
+namespace {
+
+std::map<std::string, PlaceMatcherFactory>& Registry() {
+  static std::map<std::string, PlaceMatcherFactory> registry;
+  return registry;
+}
+std::mutex& RegistryMutex() {
+  static std::mutex m;
+  return m;
+}
+
+void RegisterBuiltinPlaceMatchers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Registry()["seq2single"] = [](YamlMap* map) -> std::unique_ptr<PlaceMatcher> {
+      Seq2SingleOptions o;
+      if (map) {
+        ReadSeq2SingleOptions(*map, &o);
+      } else {
+        o.Check();
+      }
+      return std::make_unique<Seq2SingleMatcher>(o);
+    };
+    // Further backends: one line each here, e.g.
+    // Registry()["netvlad_top1"] = ...;
+  });
+}
+
+}  // namespace
+
+void RegisterPlaceMatcher(const std::string& name, PlaceMatcherFactory factory) {
+  RegisterBuiltinPlaceMatchers();
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Registry()[name] = std::move(factory);
+}
+
+std::vector<std::string> PlaceMatcherNames() {
+  RegisterBuiltinPlaceMatchers();
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  std::vector<std::string> names;
+  for (const auto& [n, f] : Registry()) names.push_back(n);
+  return names;
+}
+
+std::unique_ptr<PlaceMatcher> CreatePlaceMatcher(const std::string& name, YamlMap* options) {
+  RegisterBuiltinPlaceMatchers();
+  PlaceMatcherFactory factory;
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    auto it = Registry().find(name);
+    if (it != Registry().end()) factory = it->second;
+  }
+  if (!factory) {
+    const auto names = PlaceMatcherNames();
+    const std::string dym = DidYouMean(name, names);
+    std::string all;
+    for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+    JANUS_INPUT_ERROR("unknown place matcher '" << name << "'"
+                                                << (dym.empty() ? "" : " (did you mean '" + dym + "'?)")
+                                                << "; known: " << all);
+  }
+  return factory(options);
+}
+
+MatchResult Decide(int query, const std::vector<int>& candidates, const std::vector<double>& scores) {
+  JANUS_CHECK(candidates.size() == scores.size());
+  MatchResult r;
+  r.query = query;
+  r.candidates = candidates;
+  r.scores = scores;
+  for (size_t i = 0; i < scores.size(); ++i)
+    if (std::isfinite(scores[i]) && scores[i] < r.score) {
+      r.score = scores[i];
+      r.match = candidates[i];
+    }
+  return r;
+}
+
+std::vector<MatchResult> MatchAll(PlaceMatcher& matcher, const MatchContext& ctx, int threads) {
+  JANUS_CHECK(ctx.reference && ctx.query && ctx.retrieval);
+  CheckCompatible(*ctx.reference, *ctx.query);
+  const int nq = ctx.query->num_frames();
+  if (static_cast<int>(ctx.retrieval->candidates.size()) != nq)
+    JANUS_INPUT_ERROR(ctx.query->name << ": retrieval has " << ctx.retrieval->candidates.size()
+                                      << " queries, the traverse " << nq << " frames");
+  matcher.Prepare(ctx);
+  std::vector<MatchResult> results(nq);
+  ParallelFor(nq, threads, [&](long q) {
+    const auto& cand = ctx.retrieval->candidates[q];
+    results[q] = Decide(static_cast<int>(q), cand, matcher.Score(static_cast<int>(q), cand));
+  });
+  return results;
+}
+
+}  // namespace janus

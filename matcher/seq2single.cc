@@ -1,0 +1,215 @@
+#include "matcher/seq2single.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/options.h"
+#include "matcher/parallel.h"
+
+namespace janus {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+void Seq2SingleOptions::Check() const {
+  JANUS_CHECK_OPTION(Seq2SingleOptions, depth_threshold_m, depth_threshold_m > 0);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, sequence_length, sequence_length >= 1);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, threads, threads >= 0);
+}
+
+std::string Seq2SingleOptions::ConfigString() const {
+  std::ostringstream s;
+  s << "seq2single;d=" << depth_threshold_m << ";l=" << sequence_length << ";s=" << frame_skip;
+  return s.str();
+}
+
+void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
+  map.Get("depth_threshold_m", &o->depth_threshold_m);
+  map.Get("sequence_length", &o->sequence_length);
+  map.Get("frame_skip", &o->frame_skip);
+  map.Get("threads", &o->threads);
+  map.Finish();
+  CheckAt(map, [&] { o->Check(); });
+}
+
+std::vector<int> SequenceOffsets(int l, int s) {
+  JANUS_CHECK(l >= 1 && s >= 1);
+  std::vector<int> out;
+  for (int j = -(l / 2); j < (l + 1) / 2; ++j) out.push_back(j * s);
+  return out;
+}
+
+int QueryDistances::RowOf(int frame) const {
+  auto it = std::lower_bound(frames.begin(), frames.end(), frame);
+  if (it == frames.end() || *it != frame) return -1;
+  return static_cast<int>(it - frames.begin());
+}
+
+QueryDistances ComputeDistances(const MatchTraverse& ref, const MatchTraverse& query, int q,
+                                const std::vector<int>& candidates, const WindowSpec& windows) {
+  JANUS_CHECK(q >= 0 && q < query.num_frames());
+  QueryDistances qd;
+  qd.query = q;
+  qd.candidates = candidates;
+  const TensorView& qt = query.tensors[q];
+  qd.channels = qt.channels;
+  const int nref = ref.num_frames();
+  std::vector<int> offsets;
+  for (int s : windows.frame_skips) {
+    const auto o = SequenceOffsets(windows.max_sequence_length, s);
+    offsets.insert(offsets.end(), o.begin(), o.end());
+  }
+  for (int r : candidates) {
+    if (r < 0 || r >= nref)
+      JANUS_INPUT_ERROR(query.name << " query " << q << ": candidate " << r
+                                   << " is not a frame of the reference (" << nref << " frames)");
+    for (int o : offsets)
+      if (r + o >= 0 && r + o < nref) qd.frames.push_back(r + o);
+  }
+  std::sort(qd.frames.begin(), qd.frames.end());
+  qd.frames.erase(std::unique(qd.frames.begin(), qd.frames.end()), qd.frames.end());
+  qd.dist.resize(qd.frames.size() * static_cast<size_t>(qd.channels));
+  for (size_t i = 0; i < qd.frames.size(); ++i) {
+    const int f = qd.frames[i];
+    KeypointDistances(qt, query.keypoints[q], ref.tensors[f], ref.keypoints[f],
+                      qd.dist.data() + i * qd.channels);
+  }
+  return qd;
+}
+
+KeypointDepthTable FlattenDepths(const MatchTraverse& ref) {
+  KeypointDepthTable t;
+  if (!ref.has_depth()) return t;
+  for (const auto& d : ref.keypoint_depth_m) t.insert(t.end(), d.begin(), d.end());
+  return t;
+}
+
+namespace {
+
+// Running per-channel minimum over the kept keypoints of added frames.
+struct RunningMin {
+  std::vector<float> minv;
+  explicit RunningMin(int C) : minv(C, std::numeric_limits<float>::infinity()) {}
+  void Add(const float* dist, const float* depth, double d) {
+    const int C = static_cast<int>(minv.size());
+    if (!depth) {
+      for (int k = 0; k < C; ++k) minv[k] = std::min(minv[k], dist[k]);
+      return;
+    }
+    for (int k = 0; k < C; ++k)
+      if (depth[k] > 0 && depth[k] < d) minv[k] = std::min(minv[k], dist[k]);
+  }
+  double Mean() const {
+    double sum = 0;
+    long n = 0;
+    for (float v : minv)
+      if (v != std::numeric_limits<float>::infinity()) {
+        sum += v;
+        ++n;
+      }
+    return n == 0 ? kInf : sum / static_cast<double>(n);
+  }
+};
+
+const float* FrameDepth(const KeypointDepthTable& depth, int f, int C) {
+  return depth.empty() ? nullptr : depth.data() + static_cast<size_t>(f) * C;
+}
+
+}  // namespace
+
+double ScoreCandidate(const QueryDistances& qd, int r, const KeypointDepthTable& depth, int nref,
+                      double d, int l, int s) {
+  const int C = qd.channels;
+  JANUS_CHECK(depth.empty() || depth.size() == static_cast<size_t>(nref) * C);
+  RunningMin m(C);
+  for (int o : SequenceOffsets(l, s)) {
+    const int f = r + o;
+    if (f < 0 || f >= nref) continue;
+    const int row = qd.RowOf(f);
+    JANUS_CHECK_MSG(row >= 0, "frame " << f << " outside the precomputed windows");
+    m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d);
+  }
+  return m.Mean();
+}
+
+void GridSpec::Check() const {
+  JANUS_CHECK_OPTION(GridSpec, depth_thresholds_m.size(), !depth_thresholds_m.empty());
+  JANUS_CHECK_OPTION(GridSpec, sequence_lengths.size(), !sequence_lengths.empty());
+  JANUS_CHECK_OPTION(GridSpec, frame_skips.size(), !frame_skips.empty());
+  for (double d : depth_thresholds_m) JANUS_CHECK_OPTION(GridSpec, d, d > 0);
+  for (int l : sequence_lengths) JANUS_CHECK_OPTION(GridSpec, l, l >= 1);
+  for (int s : frame_skips) JANUS_CHECK_OPTION(GridSpec, s, s >= 1);
+}
+
+GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
+                        const KeypointDepthTable& depth, int nref, const GridSpec& grid,
+                        int threads) {
+  grid.Check();
+  GridResult result;
+  result.spec = grid;
+  const size_t D = grid.depth_thresholds_m.size(), L = grid.sequence_lengths.size(),
+               S = grid.frame_skips.size();
+  result.cells.assign(D * L * S, std::vector<MatchResult>(distances.size()));
+  const int lmax = *std::max_element(grid.sequence_lengths.begin(), grid.sequence_lengths.end());
+  ParallelFor(static_cast<long>(distances.size()), threads, [&](long qi) {
+    const QueryDistances& qd = distances[qi];
+    const int C = qd.channels;
+    const size_t N = qd.candidates.size();
+    // scores[cell][candidate]
+    std::vector<std::vector<double>> scores(D * L * S, std::vector<double>(N, kInf));
+    for (size_t id = 0; id < D; ++id)
+      for (size_t is = 0; is < S; ++is) {
+        const double d = grid.depth_thresholds_m[id];
+        const int s = grid.frame_skips[is];
+        for (size_t n = 0; n < N; ++n) {
+          const int r = qd.candidates[n];
+          RunningMin m(C);
+          // Window of length l is [-floor(l/2), ceil(l/2)); going from l to l + 1 adds one
+          // offset: +l/2 when l is even, -(l+1)/2 when l is odd.
+          for (int l = 1; l <= lmax; ++l) {
+            const int j = l == 1 ? 0 : ((l - 1) % 2 == 0 ? (l - 1) / 2 : -(l / 2));
+            const int f = r + j * s;
+            if (f >= 0 && f < nref) {
+              const int row = qd.RowOf(f);
+              JANUS_CHECK_MSG(row >= 0, "frame " << f << " outside the precomputed windows");
+              m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d);
+            }
+            for (size_t il = 0; il < L; ++il)
+              if (grid.sequence_lengths[il] == l) scores[(id * L + il) * S + is][n] = m.Mean();
+          }
+        }
+      }
+    for (size_t c = 0; c < scores.size(); ++c)
+      result.cells[c][qi] = Decide(qd.query, qd.candidates, scores[c]);
+  });
+  return result;
+}
+
+Seq2SingleMatcher::Seq2SingleMatcher(const Seq2SingleOptions& options) : options_(options) {
+  options_.Check();
+}
+
+void Seq2SingleMatcher::Prepare(const MatchContext& context) {
+  PlaceMatcher::Prepare(context);
+  depth_ = FlattenDepths(*context.reference);
+}
+
+std::vector<double> Seq2SingleMatcher::Score(int query, const std::vector<int>& candidates) const {
+  WindowSpec w;
+  w.max_sequence_length = options_.sequence_length;
+  w.frame_skips = {options_.frame_skip};
+  const QueryDistances qd = ComputeDistances(*context_.reference, *context_.query, query, candidates, w);
+  std::vector<double> scores(candidates.size());
+  for (size_t n = 0; n < candidates.size(); ++n)
+    scores[n] = ScoreCandidate(qd, candidates[n], depth_, context_.reference->num_frames(),
+                               options_.depth_threshold_m, options_.sequence_length,
+                               options_.frame_skip);
+  return scores;
+}
+
+}  // namespace janus

@@ -1,0 +1,213 @@
+// seq2single on hand-built inputs whose answers are known by construction.
+#include "matcher/seq2single.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "matcher/keypoints.h"
+
+namespace janus {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Distances of one query against frames 0..n-1 with dist[f][k] = (k == f) ? 0 : 1, so the
+// per-channel minimum of channel k is 0 exactly when frame k is in the sequence.
+QueryDistances IdentityDistances(int n, std::vector<int> candidates) {
+  QueryDistances qd;
+  qd.channels = n;
+  qd.candidates = std::move(candidates);
+  for (int f = 0; f < n; ++f) {
+    qd.frames.push_back(f);
+    for (int k = 0; k < n; ++k) qd.dist.push_back(k == f ? 0.f : 1.f);
+  }
+  return qd;
+}
+
+TEST(Seq2Single, SequenceOffsets) {
+  EXPECT_EQ(SequenceOffsets(1, 1), (std::vector<int>{0}));
+  EXPECT_EQ(SequenceOffsets(4, 1), (std::vector<int>{-2, -1, 0, 1}));
+  EXPECT_EQ(SequenceOffsets(5, 1), (std::vector<int>{-2, -1, 0, 1, 2}));
+  EXPECT_EQ(SequenceOffsets(3, 2), (std::vector<int>{-2, 0, 2}));
+  EXPECT_EQ(SequenceOffsets(4, 4), (std::vector<int>{-8, -4, 0, 4}));
+}
+
+TEST(Seq2Single, DepthFilterExcludesExactlyAtOrBeyondThreshold) {
+  QueryDistances qd;
+  qd.channels = 4;
+  qd.candidates = {0};
+  qd.frames = {0};
+  qd.dist = {0.1f, 0.2f, 0.3f, 0.4f};
+  // depths: just below d, exactly d, no return, beyond d.
+  const KeypointDepthTable depth = {9.999f, 10.f, 0.f, 25.f};
+  EXPECT_NEAR(ScoreCandidate(qd, 0, depth, 1, 10.0, 1, 1), 0.1, 1e-7);
+  EXPECT_NEAR(ScoreCandidate(qd, 0, depth, 1, 10.001, 1, 1), (0.1 + 0.2) / 2, 1e-7);
+  EXPECT_NEAR(ScoreCandidate(qd, 0, depth, 1, 25.001, 1, 1), (0.1 + 0.2 + 0.4) / 3, 1e-7);
+  // No depth table: no filter at all (keypoints at depth 0 included).
+  EXPECT_NEAR(ScoreCandidate(qd, 0, {}, 1, 10.0, 1, 1), 0.25, 1e-7);
+}
+
+TEST(Seq2Single, SequenceClippedAtBothEnds) {
+  const int n = 5;
+  const QueryDistances qd = IdentityDistances(n, {0, 4, 2});
+  // l = 4 around 0: frames {-2,-1,0,1} -> {0, 1}: channels 0,1 at 0, others 1.
+  EXPECT_NEAR(ScoreCandidate(qd, 0, {}, n, kInf, 4, 1), 3.0 / 5, 1e-7);
+  // l = 4 around 4: frames {2,3,4,5} -> {2,3,4}.
+  EXPECT_NEAR(ScoreCandidate(qd, 4, {}, n, kInf, 4, 1), 2.0 / 5, 1e-7);
+  // l = 12 around 2 covers the whole traverse.
+  EXPECT_NEAR(ScoreCandidate(qd, 2, {}, n, kInf, 12, 1), 0.0, 1e-7);
+  // l = 1: the single frame.
+  EXPECT_NEAR(ScoreCandidate(qd, 2, {}, n, kInf, 1, 1), 4.0 / 5, 1e-7);
+}
+
+TEST(Seq2Single, FrameSkipSpacesTheSequence) {
+  const int n = 10;
+  const QueryDistances qd = IdentityDistances(n, {5});
+  // l = 3, s = 2 around 5: frames 3, 5, 7.
+  EXPECT_NEAR(ScoreCandidate(qd, 5, {}, n, kInf, 3, 2), 7.0 / 10, 1e-7);
+  // l = 4, s = 2 around 5: frames 1, 3, 5, 7.
+  EXPECT_NEAR(ScoreCandidate(qd, 5, {}, n, kInf, 4, 2), 6.0 / 10, 1e-7);
+  // l = 4, s = 4 around 5: frames -3 (clipped), 1, 5, 9.
+  EXPECT_NEAR(ScoreCandidate(qd, 5, {}, n, kInf, 4, 4), 7.0 / 10, 1e-7);
+  // Only channels of the sequence frames hit: with depth keeping only channel 3 of frame 3...
+  KeypointDepthTable depth(n * n, 0.f);
+  depth[3 * n + 3] = 5.f;  // frame 3, channel 3
+  depth[4 * n + 4] = 5.f;  // frame 4 (not in the sequence), channel 4
+  EXPECT_NEAR(ScoreCandidate(qd, 5, depth, n, 10.0, 3, 2), 0.0, 1e-7);
+  depth[3 * n + 3] = 0.f;
+  EXPECT_EQ(ScoreCandidate(qd, 5, depth, n, 10.0, 3, 2), kInf);
+}
+
+TEST(Seq2Single, AllFilteredCandidatesAreAMiss) {
+  const int n = 4;
+  const QueryDistances qd = IdentityDistances(n, {1, 2});
+  const KeypointDepthTable depth(n * n, 50.f);  // everything beyond d = 20
+  const double s1 = ScoreCandidate(qd, 1, depth, n, 20.0, 3, 1);
+  const double s2 = ScoreCandidate(qd, 2, depth, n, 20.0, 3, 1);
+  EXPECT_EQ(s1, kInf);
+  EXPECT_EQ(s2, kInf);
+  const MatchResult m = Decide(0, {1, 2}, {s1, s2});
+  EXPECT_EQ(m.match, -1);
+  EXPECT_EQ(m.score, kInf);
+  // One finite candidate wins even if ranked later; ties go to the earlier rank.
+  EXPECT_EQ(Decide(0, {1, 2}, {kInf, 0.5}).match, 2);
+  EXPECT_EQ(Decide(0, {1, 2}, {0.5, 0.5}).match, 1);
+}
+
+// A traverse of random positive tensors (seeded), keypoints computed.
+MatchTraverse RandomTraverse(int frames, int rows, int cols, int C, uint64_t seed,
+                             std::vector<DenseTensor>* storage) {
+  Rng rng(seed);
+  MatchTraverse t;
+  t.name = "fixture" + std::to_string(seed);
+  storage->clear();
+  for (int f = 0; f < frames; ++f) {
+    DenseTensor x(rows, cols, C);
+    for (auto& v : x.data) v = static_cast<float>(rng.Uniform(0.0, 1.0));
+    storage->push_back(std::move(x));
+  }
+  for (auto& x : *storage) t.tensors.push_back(x.View());
+  ComputeAllKeypoints(&t, 1);
+  return t;
+}
+
+TEST(Seq2Single, MatcherFindsTheCopiedFrameAndIsThreadInvariant) {
+  std::vector<DenseTensor> ref_store, q_store;
+  MatchTraverse ref = RandomTraverse(20, 3, 4, 16, 11, &ref_store);
+  // Queries are copies of reference frames 7 and 12.
+  q_store = {ref_store[7], ref_store[12]};
+  MatchTraverse query;
+  query.name = "query";
+  for (auto& x : q_store) query.tensors.push_back(x.View());
+  ComputeAllKeypoints(&query, 1);
+  Retrieval retrieval;
+  retrieval.top_n = 3;
+  retrieval.candidates = {{3, 7, 15}, {12, 0, 19}};
+  retrieval.distances = {{0, 0, 0}, {0, 0, 0}};
+  Seq2SingleOptions o;
+  o.depth_threshold_m = kInf;
+  o.sequence_length = 1;
+  Seq2SingleMatcher m(o);
+  MatchContext ctx{&ref, &query, &retrieval};
+  auto r1 = MatchAll(m, ctx, 1);
+  EXPECT_EQ(r1[0].match, 7);
+  EXPECT_NEAR(r1[0].score, 0.0, 1e-6);
+  EXPECT_EQ(r1[1].match, 12);
+  // Sequences and depth with many threads: identical to one thread, bit for bit.
+  Rng rng(5);
+  ref.keypoint_depth_m.assign(20, std::vector<float>(16));
+  for (auto& d : ref.keypoint_depth_m)
+    for (auto& v : d) v = static_cast<float>(rng.Uniform(0, 40));
+  o.sequence_length = 5;
+  o.depth_threshold_m = 20;
+  Seq2SingleMatcher m5(o);
+  auto a = MatchAll(m5, ctx, 1);
+  auto b = MatchAll(m5, ctx, 3);
+  for (size_t q = 0; q < a.size(); ++q) {
+    EXPECT_EQ(a[q].match, b[q].match);
+    EXPECT_EQ(a[q].scores, b[q].scores);
+  }
+}
+
+TEST(Seq2Single, GridEqualsCellByCellEvaluation) {
+  std::vector<DenseTensor> ref_store, q_store;
+  MatchTraverse ref = RandomTraverse(30, 2, 3, 8, 21, &ref_store);
+  MatchTraverse query = RandomTraverse(6, 2, 3, 8, 22, &q_store);
+  Rng rng(3);
+  ref.keypoint_depth_m.assign(30, std::vector<float>(8));
+  for (auto& d : ref.keypoint_depth_m)
+    for (auto& v : d) v = rng.Bernoulli(0.1) ? 0.f : static_cast<float>(rng.Uniform(0, 50));
+  const KeypointDepthTable depth = FlattenDepths(ref);
+  GridSpec grid;
+  grid.depth_thresholds_m = {5, 15, 30, 60};
+  grid.sequence_lengths = {1, 2, 3, 6, 12};
+  grid.frame_skips = {1, 2, 4};
+  WindowSpec w;
+  w.max_sequence_length = 12;
+  w.frame_skips = grid.frame_skips;
+  std::vector<QueryDistances> dists;
+  for (int q = 0; q < 6; ++q) {
+    std::vector<int> cand = {rng.UniformInt(0, 29), rng.UniformInt(0, 29), 0, 29};
+    dists.push_back(ComputeDistances(ref, query, q, cand, w));
+  }
+  const GridResult g = EvaluateGrid(dists, depth, 30, grid, 2);
+  for (size_t id = 0; id < 4; ++id)
+    for (size_t il = 0; il < 5; ++il)
+      for (size_t is = 0; is < 3; ++is)
+        for (int q = 0; q < 6; ++q) {
+          const auto& cell = g.At(id, il, is)[q];
+          for (size_t n = 0; n < dists[q].candidates.size(); ++n) {
+            const double s = ScoreCandidate(dists[q], dists[q].candidates[n], depth, 30,
+                                            grid.depth_thresholds_m[id],
+                                            grid.sequence_lengths[il], grid.frame_skips[is]);
+            EXPECT_EQ(cell.scores[n], s);
+          }
+        }
+}
+
+TEST(Seq2Single, MismatchedChannelsAreInputErrors) {
+  std::vector<DenseTensor> a, b;
+  MatchTraverse ref = RandomTraverse(3, 2, 2, 8, 1, &a);
+  MatchTraverse query = RandomTraverse(2, 2, 2, 4, 2, &b);
+  EXPECT_THROW(CheckCompatible(ref, query), InputError);
+  MatchTraverse query2 = RandomTraverse(2, 3, 2, 8, 2, &b);
+  EXPECT_THROW(CheckCompatible(ref, query2), InputError);
+}
+
+TEST(Seq2Single, OptionsCheck) {
+  Seq2SingleOptions o;
+  o.depth_threshold_m = -3;
+  try {
+    o.Check();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth_threshold_m > 0"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace janus
