@@ -9,3 +9,5 @@ janus_add_library(NAME janus_matcher
   PUBLIC_LINK_LIBS
     janus_core
 )
+# Depth sources and baselines (issue 5; owned by the depth/baselines developer).
+add_subdirectory(depth)
