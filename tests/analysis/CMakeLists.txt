@@ -1,2 +1,3 @@
 # Tests of the analysis layer (janus_add_test).
 janus_add_test(NAME plot_test SRCS plot_test.cc LINK_LIBS janus_report)
+janus_add_test(NAME depth_quality_test SRCS depth_quality_test.cc LINK_LIBS janus_depth_quality)
