@@ -5,6 +5,7 @@ janus_add_library(NAME janus_core
     geometry.cc
     io.cc
     logging.cc
+    npz.cc
     options.cc
     progress.cc
     rng.cc
