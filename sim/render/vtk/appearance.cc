@@ -1,0 +1,168 @@
+#include "sim/render/vtk/appearance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/error.h"
+#include "core/rng.h"
+
+namespace janus::sim {
+namespace {
+
+double Get(const ConditionParams& p, const std::string& key, double def) {
+  auto it = p.find(key);
+  return it == p.end() ? def : it->second;
+}
+
+void CheckRange(const std::string& source, const std::string& key, double v, double lo, double hi) {
+  if (!std::isfinite(v) || v < lo || v > hi)
+    JANUS_INPUT_ERROR(source << ": condition parameter '" << key << "' = " << v
+                             << " is outside [" << lo << ", " << hi << "]");
+}
+
+Eigen::Vector3d GetColor(const ConditionParams& p, const std::string& source,
+                         const std::string& key, const Eigen::Vector3d& def) {
+  Eigen::Vector3d c = def;
+  const char* suffix[3] = {"_r", "_g", "_b"};
+  for (int i = 0; i < 3; ++i) {
+    c[i] = Get(p, key + suffix[i], def[i]);
+    CheckRange(source, key + suffix[i], c[i], 0, 1);
+  }
+  return c;
+}
+
+Eigen::Vector3d Lerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double t) {
+  return a + (b - a) * t;
+}
+
+// Standard normal samples, quantised: indexed by 12 random bits.
+const std::vector<float>& NormalTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(4096);
+    // Inverse CDF at the centre of each of 4096 equal-probability bins (Acklam-free:
+    // bisection on erf, done once).
+    for (int i = 0; i < 4096; ++i) {
+      const double p = (i + 0.5) / 4096.0;
+      double lo = -6, hi = 6;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      t[i] = static_cast<float>(0.5 * (lo + hi));
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+Appearance Appearance::FromParams(const ConditionParams& p, const std::string& source) {
+  Appearance a;
+  auto num = [&](const char* key, double* v, double lo, double hi) {
+    *v = Get(p, key, *v);
+    CheckRange(source, key, *v, lo, hi);
+  };
+  num("sun_elevation_deg", &a.sun_elevation_deg, -90, 90);
+  num("sun_azimuth_deg", &a.sun_azimuth_deg, -360, 360);
+  num("sun_intensity", &a.sun_intensity, 0, 10);
+  a.sun_color = GetColor(p, source, "sun_color", a.sun_color);
+  num("sky_intensity", &a.sky_intensity, 0, 10);
+  a.sky_color = GetColor(p, source, "sky_color", a.sky_color);
+  num("overcast", &a.overcast, 0, 1);
+  num("fog_density", &a.fog_density, 0, 1);
+  a.fog_color = GetColor(p, source, "fog_color", a.fog_color);
+  num("rain", &a.rain, 0, 1);
+  num("snow", &a.snow, 0, 1);
+  num("foliage_density", &a.foliage_density, 0, 1);
+  num("autumn", &a.autumn, 0, 1);
+  num("night", &a.night, 0, 1);
+  num("lit_windows", &a.lit_windows, 0, 1);
+  num("headlights", &a.headlights, 0, 1);
+  num("exposure_ev", &a.exposure_ev, -10, 10);
+  num("noise_sigma", &a.noise_sigma, 0, 1);
+  return a;
+}
+
+Eigen::Vector3d Appearance::SunDirection() const {
+  const double el = sun_elevation_deg * M_PI / 180, az = sun_azimuth_deg * M_PI / 180;
+  return Eigen::Vector3d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+}
+
+Eigen::Vector3d Appearance::ZenithColor() const {
+  const Eigen::Vector3d grey(0.72, 0.74, 0.77);
+  Eigen::Vector3d day = Lerp(sky_color, grey, overcast) * sky_intensity;
+  const Eigen::Vector3d night_sky(0.015, 0.02, 0.045);
+  return Lerp(day, night_sky, night).cwiseMin(1.0).cwiseMax(0.0);
+}
+
+Eigen::Vector3d Appearance::HorizonColor() const {
+  Eigen::Vector3d day = Lerp(sky_color, Eigen::Vector3d(0.95, 0.95, 0.95), 0.55);
+  day = Lerp(day, Eigen::Vector3d(0.8, 0.81, 0.83), overcast) * sky_intensity;
+  // A low sun tints the horizon with its colour (dawn, sunset).
+  const double low = std::clamp(1.0 - sun_elevation_deg / 20.0, 0.0, 1.0) * (1 - overcast);
+  day = Lerp(day, sun_color.cwiseProduct(Eigen::Vector3d(1.0, 0.8, 0.6)), 0.6 * low);
+  const Eigen::Vector3d night_sky(0.05, 0.05, 0.07);
+  return Lerp(day, night_sky, night).cwiseMin(1.0).cwiseMax(0.0);
+}
+
+Eigen::Vector3d Appearance::FoliageColor(const Eigen::Vector3d& summer) const {
+  const Eigen::Vector3d autumn_color(0.62, 0.36, 0.12);
+  return Lerp(summer, autumn_color, autumn);
+}
+
+void PostProcess(const Appearance& a, const Eigen::Matrix3d& K, const cv::Mat& depth,
+                 uint64_t noise_seed, cv::Mat* rgb) {
+  JANUS_CHECK(rgb->type() == CV_8UC3 && depth.type() == CV_32FC1 && rgb->size() == depth.size());
+  const double light_level = (1 - a.night) + a.night * 0.06;
+  const Eigen::Vector3d air = a.fog_color * light_level;  // RGB
+  const float air_bgr[3] = {static_cast<float>(air.z() * 255), static_cast<float>(air.y() * 255),
+                            static_cast<float>(air.x() * 255)};
+  const float gain = static_cast<float>(std::pow(2.0, a.exposure_ev));
+  const float contrast = static_cast<float>(1.0 - 0.15 * a.rain);  // Rain haze.
+  const float haze_level = 0.5f * 255.0f * static_cast<float>(light_level);
+  const float sigma = static_cast<float>(a.noise_sigma * 255.0);
+  const bool fog = a.fog_density > 0;
+  const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
+  constexpr double kSkyDistance = 1000.0;  // Metres of fog in front of the sky.
+  const std::vector<float>& normal = NormalTable();
+  Rng rng(noise_seed);
+  uint64_t bits = 0;
+  int bits_left = 0;
+  auto next_normal = [&]() {
+    if (bits_left < 12) {
+      bits = rng.Next();
+      bits_left = 64;
+    }
+    const float n = normal[bits & 4095];
+    bits >>= 12;
+    bits_left -= 12;
+    return n;
+  };
+  std::vector<float> dx(rgb->cols);
+  for (int u = 0; u < rgb->cols; ++u) dx[u] = static_cast<float>((u + 0.5 - cx) / fx);
+  for (int v = 0; v < rgb->rows; ++v) {
+    cv::Vec3b* row = rgb->ptr<cv::Vec3b>(v);
+    const float* drow = depth.ptr<float>(v);
+    const float dy = static_cast<float>((v + 0.5 - cy) / fy);
+    for (int u = 0; u < rgb->cols; ++u) {
+      float t = 1.0f;
+      if (fog) {
+        const double r = drow[u] > 0
+                             ? drow[u] * std::sqrt(1.0 + dx[u] * dx[u] + dy * dy)
+                             : kSkyDistance;
+        t = static_cast<float>(std::exp(-a.fog_density * r));
+      }
+      for (int c = 0; c < 3; ++c) {
+        float x = row[u][c] * t + air_bgr[c] * (1 - t);
+        x = (x - haze_level) * contrast + haze_level;
+        x *= gain;
+        if (sigma > 0) x += sigma * next_normal();
+        row[u][c] = static_cast<unsigned char>(std::clamp(std::lround(x), 0L, 255L));
+      }
+    }
+  }
+}
+
+}  // namespace janus::sim

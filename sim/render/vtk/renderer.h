@@ -1,0 +1,70 @@
+// Renderer: (scene, camera, pose, condition) -> rgb, depth, labels.
+//
+// One interface for every backend ("vtk" here; "blender" later), selected by name.
+// A renderer prepares a scene once for a condition and a set of present movable groups
+// (SetScene: builds the whole pipeline), then renders any number of views (Render: only
+// the camera moves), so a traverse costs one build and N cheap frames.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/geometry.h"
+#include "sim/render/vtk/appearance.h"
+#include "sim/scene.h"
+
+namespace janus::sim {
+
+struct RenderOptions {
+  // Near clipping plane, metres (depth resolution is best with the largest usable value).
+  double near_clip_m = 0.25;
+  // Far clipping plane, metres: anything farther renders as sky (depth 0).
+  double far_clip_m = 600.0;
+  // Side of the square world tiles that geometry is batched into for frustum culling, m.
+  double tile_size_m = 60.0;
+  // Street lamps lit at night: the nearest `max_lamp_lights` become point lights.
+  int max_lamp_lights = 6;
+  // Procedural textures on (off: flat albedo, for debugging).
+  bool textures = true;
+  // Polygon segments of cylinders, cones and ellipsoid rings.
+  int segments = 12;
+
+  void Check() const;
+};
+
+struct RenderResult {
+  cv::Mat rgb;     // CV_8UC3, BGR (cv::imwrite order).
+  cv::Mat depth;   // CV_32FC1, planar z in metres, 0 = no return (sky / beyond far clip).
+  cv::Mat labels;  // CV_8UC1, SYNTHIA class ids (1 = sky).
+};
+
+// Which movable groups are present; std::nullopt = every object.
+using PresentGroups = std::optional<std::set<std::string>>;
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+
+  // Prepares `scene` under `condition` with the movable groups `present` (objects with
+  // movable = true whose group is not in the set are left out). The scene must outlive
+  // the following Render calls.
+  virtual void SetScene(const Scene& scene, const Appearance& condition,
+                        const PresentGroups& present = std::nullopt) = 0;
+
+  // Renders the view of `camera` placed at `world_from_camera` (OpenCV camera frame:
+  // x right, y down, z forward). `noise_seed` seeds the sensor noise of this frame.
+  virtual RenderResult Render(const Camera& camera, const Pose& world_from_camera,
+                              uint64_t noise_seed) = 0;
+
+  // A backend by name ("vtk"); InputError naming the known backends otherwise.
+  static std::unique_ptr<Renderer> Create(const std::string& name, const RenderOptions& options = {});
+  static std::vector<std::string> Backends();
+};
+
+}  // namespace janus::sim

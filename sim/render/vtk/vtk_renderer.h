@@ -1,0 +1,47 @@
+// The offscreen VTK 9.1 renderer (backend "vtk").
+//
+// Two offscreen render windows share one camera: the rgb window (textured, lit, sky
+// gradient) and the label window (flat colour = class id, no lighting, no textures, no
+// multisampling) whose z-buffer also gives the depth. Keeping the label pass in its own
+// window avoids switching passes per frame (~100 ms on llvmpipe). The projection matrix
+// is built from K exactly (principal point and fx != fy included); depth is linearised
+// from the z-buffer with the near/far planes of that matrix.
+//
+// Debian's VTK 9.1 has neither EGL nor OSMesa: an X server is needed (DISPLAY; ./janus
+// starts an Xvfb when it is unset).
+#pragma once
+
+#include <memory>
+
+#include "sim/render/vtk/renderer.h"
+
+namespace janus::sim {
+
+class VtkRenderer : public Renderer {
+ public:
+  explicit VtkRenderer(const RenderOptions& options);
+  ~VtkRenderer() override;
+
+  void SetScene(const Scene& scene, const Appearance& condition,
+                const PresentGroups& present = std::nullopt) override;
+  RenderResult Render(const Camera& camera, const Pose& world_from_camera,
+                      uint64_t noise_seed) override;
+
+  // Triangles in the current scene's meshes and number of actors (for bench output).
+  long num_triangles() const;
+  int num_actors() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// OpenGL-style projection matrix (VTK view coordinates: x right, y up, looking down -z)
+// that reproduces the pinhole K of a width x height image exactly; rows are
+// [2fx/w, 0, 1-2cx/w, 0], [0, 2fy/h, 2cy/h-1, 0], [0, 0, -(f+n)/(f-n), -2fn/(f-n)], [0, 0, -1, 0].
+Eigen::Matrix4d ProjectionFromK(const Camera& camera, double near_m, double far_m);
+
+// Planar depth (metres) of a [0, 1] window depth value for that projection; 0 at the far plane.
+double LinearDepth(double zbuffer, double near_m, double far_m);
+
+}  // namespace janus::sim
