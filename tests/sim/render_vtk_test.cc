@@ -21,7 +21,7 @@ class RenderVtkTest : public ::testing::Test {
   Camera camera_ = Camera::FromHorizontalFov(160, 120, 65);
 };
 
-Appearance Overcast() { return Appearance::FromParams({{"noise_sigma", 0.0}}); }
+Appearance Overcast() { return Appearance::FromParams({{"sensor_noise_sigma", 0.0}}); }
 
 TEST_F(RenderVtkTest, ProjectionMatrixReproducesK) {
   Camera c = camera_;
@@ -181,7 +181,7 @@ TEST_F(RenderVtkTest, LabelsAreExactClassIds) {
 
 TEST_F(RenderVtkTest, RendersAreDeterministic) {
   const Scene scene = StreetScene();
-  Appearance a = Appearance::FromParams({{"noise_sigma", 0.02}, {"overcast", 0.0}});
+  Appearance a = Appearance::FromParams({{"sensor_noise_sigma", 0.02}, {"overcast", 0.0}});
   RenderResult first, second;
   {
     auto r = Renderer::Create("vtk");

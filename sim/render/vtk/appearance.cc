@@ -65,23 +65,28 @@ Appearance Appearance::FromParams(const ConditionParams& p, const std::string& s
     CheckRange(source, key, *v, lo, hi);
   };
   num("sun_elevation_deg", &a.sun_elevation_deg, -90, 90);
-  num("sun_azimuth_deg", &a.sun_azimuth_deg, -360, 360);
-  num("sun_intensity", &a.sun_intensity, 0, 10);
+  num("sun_azimuth_deg", &a.sun_azimuth_deg, -360, 720);
+  num("sun_intensity", &a.sun_intensity, 0, 100);
   a.sun_color = GetColor(p, source, "sun_color", a.sun_color);
-  num("sky_intensity", &a.sky_intensity, 0, 10);
+  num("sky_intensity", &a.sky_intensity, 0, 100);
   a.sky_color = GetColor(p, source, "sky_color", a.sky_color);
+  a.horizon_color = GetColor(p, source, "horizon_color", a.horizon_color);
   num("overcast", &a.overcast, 0, 1);
-  num("fog_density", &a.fog_density, 0, 1);
+  num("fog_density", &a.fog_density, 0, 10);
   a.fog_color = GetColor(p, source, "fog_color", a.fog_color);
   num("rain", &a.rain, 0, 1);
-  num("snow", &a.snow, 0, 1);
+  num("wetness", &a.wetness, 0, 1);
+  a.foliage_color = GetColor(p, source, "foliage_color", a.foliage_color);
   num("foliage_density", &a.foliage_density, 0, 1);
-  num("autumn", &a.autumn, 0, 1);
+  num("bare_trees", &a.bare_trees, 0, 1);
+  a.grass_color = GetColor(p, source, "grass_color", a.grass_color);
+  num("snow_cover", &a.snow_cover, 0, 1);
   num("night", &a.night, 0, 1);
-  num("lit_windows", &a.lit_windows, 0, 1);
+  num("street_lamps", &a.street_lamps, 0, 1);
+  num("lit_windows_fraction", &a.lit_windows_fraction, 0, 1);
   num("headlights", &a.headlights, 0, 1);
-  num("exposure_ev", &a.exposure_ev, -10, 10);
-  num("noise_sigma", &a.noise_sigma, 0, 1);
+  num("exposure", &a.exposure, 1e-6, 1e6);
+  num("sensor_noise_sigma", &a.sensor_noise_sigma, 0, 1);
   return a;
 }
 
@@ -90,39 +95,31 @@ Eigen::Vector3d Appearance::SunDirection() const {
   return Eigen::Vector3d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
 }
 
+double Appearance::LightLevel() const { return (1 - night) + night * 0.06; }
+
 Eigen::Vector3d Appearance::ZenithColor() const {
   const Eigen::Vector3d grey(0.72, 0.74, 0.77);
-  Eigen::Vector3d day = Lerp(sky_color, grey, overcast) * sky_intensity;
-  const Eigen::Vector3d night_sky(0.015, 0.02, 0.045);
-  return Lerp(day, night_sky, night).cwiseMin(1.0).cwiseMax(0.0);
+  const Eigen::Vector3d c = Lerp(sky_color, grey, overcast) * sky_intensity;
+  return c.cwiseMin(1.0).cwiseMax(0.0);
 }
 
 Eigen::Vector3d Appearance::HorizonColor() const {
-  Eigen::Vector3d day = Lerp(sky_color, Eigen::Vector3d(0.95, 0.95, 0.95), 0.55);
-  day = Lerp(day, Eigen::Vector3d(0.8, 0.81, 0.83), overcast) * sky_intensity;
-  // A low sun tints the horizon with its colour (dawn, sunset).
-  const double low = std::clamp(1.0 - sun_elevation_deg / 20.0, 0.0, 1.0) * (1 - overcast);
-  day = Lerp(day, sun_color.cwiseProduct(Eigen::Vector3d(1.0, 0.8, 0.6)), 0.6 * low);
-  const Eigen::Vector3d night_sky(0.05, 0.05, 0.07);
-  return Lerp(day, night_sky, night).cwiseMin(1.0).cwiseMax(0.0);
-}
-
-Eigen::Vector3d Appearance::FoliageColor(const Eigen::Vector3d& summer) const {
-  const Eigen::Vector3d autumn_color(0.62, 0.36, 0.12);
-  return Lerp(summer, autumn_color, autumn);
+  const Eigen::Vector3d grey(0.8, 0.81, 0.83);
+  const Eigen::Vector3d c = Lerp(horizon_color, grey, overcast) * sky_intensity;
+  return c.cwiseMin(1.0).cwiseMax(0.0);
 }
 
 void PostProcess(const Appearance& a, const Eigen::Matrix3d& K, const cv::Mat& depth,
                  uint64_t noise_seed, cv::Mat* rgb) {
   JANUS_CHECK(rgb->type() == CV_8UC3 && depth.type() == CV_32FC1 && rgb->size() == depth.size());
-  const double light_level = (1 - a.night) + a.night * 0.06;
+  const double light_level = a.LightLevel();
   const Eigen::Vector3d air = a.fog_color * light_level;  // RGB
   const float air_bgr[3] = {static_cast<float>(air.z() * 255), static_cast<float>(air.y() * 255),
                             static_cast<float>(air.x() * 255)};
-  const float gain = static_cast<float>(std::pow(2.0, a.exposure_ev));
+  const float gain = static_cast<float>(a.exposure);
   const float contrast = static_cast<float>(1.0 - 0.15 * a.rain);  // Rain haze.
   const float haze_level = 0.5f * 255.0f * static_cast<float>(light_level);
-  const float sigma = static_cast<float>(a.noise_sigma * 255.0);
+  const float sigma = static_cast<float>(a.sensor_noise_sigma * 255.0);
   const bool fog = a.fog_density > 0;
   const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
   constexpr double kSkyDistance = 1000.0;  // Metres of fog in front of the sky.
@@ -160,6 +157,22 @@ void PostProcess(const Appearance& a, const Eigen::Matrix3d& K, const cv::Mat& d
         x *= gain;
         if (sigma > 0) x += sigma * next_normal();
         row[u][c] = static_cast<unsigned char>(std::clamp(std::lround(x), 0L, 255L));
+      }
+    }
+  }
+  if (a.rain > 0) {
+    // Falling rain: short bright slanted streaks, seeded per frame.
+    Rng streaks(DeriveSeed(noise_seed, "rain"));
+    const int count = static_cast<int>(a.rain * rgb->cols * rgb->rows / 300.0);
+    const float strength = static_cast<float>(0.25 * light_level);
+    for (int i = 0; i < count; ++i) {
+      const double x0 = streaks.Uniform(0, rgb->cols), y0 = streaks.Uniform(0, rgb->rows);
+      const int len = streaks.UniformInt(4, 4 + rgb->rows / 20);
+      for (int k = 0; k < len; ++k) {
+        const int x = static_cast<int>(x0 + 0.2 * k), y = static_cast<int>(y0) + k;
+        if (x < 0 || x >= rgb->cols || y >= rgb->rows) break;
+        cv::Vec3b& px = rgb->at<cv::Vec3b>(y, x);
+        for (int c = 0; c < 3; ++c) px[c] = static_cast<unsigned char>(px[c] + (255 - px[c]) * strength);
       }
     }
   }

@@ -18,36 +18,42 @@ namespace janus::sim {
 using ConditionParams = std::map<std::string, double>;
 
 struct Appearance {
-  double sun_elevation_deg = 45;      // "sun_elevation_deg": degrees above the horizon.
-  double sun_azimuth_deg = 135;       // "sun_azimuth_deg": degrees, 0 = north, 90 = east.
-  double sun_intensity = 1.0;         // "sun_intensity" >= 0: direct light strength.
-  Eigen::Vector3d sun_color{1.0, 0.97, 0.9};   // "sun_color_r/g/b" in [0, 1].
-  double sky_intensity = 1.0;         // "sky_intensity" >= 0: diffuse sky light strength.
-  Eigen::Vector3d sky_color{0.55, 0.7, 0.95};  // "sky_color_r/g/b": zenith colour.
-  double overcast = 1.0;              // "overcast" in [0, 1]: 1 = no direct sun, grey sky.
-  double fog_density = 0;             // "fog_density" >= 0, 1/m: attenuation exp(-k d).
-  Eigen::Vector3d fog_color{0.75, 0.77, 0.8};  // "fog_color_r/g/b": airlight colour.
-  double rain = 0;                    // "rain" in [0, 1]: darker, glossier wet surfaces.
-  double snow = 0;                    // "snow" in [0, 1]: cover on upward surfaces.
-  double foliage_density = 1.0;       // "foliage_density" in [0, 1]: 0 = bare trees.
-  double autumn = 0;                  // "autumn" in [0, 1]: foliage green -> orange/brown.
-  double night = 0;                   // "night" in [0, 1]: 1 = full night (lamps, windows).
-  double lit_windows = 0.35;          // "lit_windows" in [0, 1]: fraction lit at night.
-  double headlights = 1.0;            // "headlights" in [0, 1]: vehicle headlight strength.
-  double exposure_ev = 0;             // "exposure_ev": exposure compensation, stops.
-  double noise_sigma = 0.01;          // "noise_sigma" >= 0: sensor noise, fraction of full scale.
+  // Names and defaults follow sim/condition.h (Condition::ToMap()).
+  double sun_elevation_deg = 45;      // Degrees above the horizon (< 0: no direct sun).
+  double sun_azimuth_deg = 180;       // Degrees clockwise from north (world +y), 90 = east.
+  double sun_intensity = 1.0;         // Direct light strength, >= 0.
+  Eigen::Vector3d sun_color{1.0, 0.97, 0.92};        // sun_color_r/g/b.
+  double sky_intensity = 1.0;         // Diffuse sky light / sky brightness, >= 0.
+  Eigen::Vector3d sky_color{0.55, 0.7, 0.95};        // sky_color_r/g/b: zenith.
+  Eigen::Vector3d horizon_color{0.8, 0.85, 0.92};    // horizon_color_r/g/b.
+  double overcast = 0;                // [0, 1]: 1 = diffuse light only.
+  double fog_density = 0;             // >= 0, 1/m: attenuation exp(-k d).
+  Eigen::Vector3d fog_color{0.75, 0.77, 0.8};        // fog_color_r/g/b: airlight.
+  double rain = 0;                    // [0, 1]: falling rain (streaks, haze).
+  double wetness = 0;                 // [0, 1]: darker, more specular surfaces.
+  Eigen::Vector3d foliage_color{0.2, 0.42, 0.12};    // foliage_color_r/g/b: leaves.
+  double foliage_density = 1.0;       // [0, 1]: fraction of leaves on deciduous trees.
+  double bare_trees = 0;              // [0, 1]: fraction of deciduous trees without leaves.
+  Eigen::Vector3d grass_color{0.25, 0.45, 0.15};     // grass_color_r/g/b.
+  double snow_cover = 0;              // [0, 1]: snow on upward surfaces.
+  double night = 0;                   // [0, 1]: 1 = full night.
+  double street_lamps = 0;            // [0, 1]: street lamp intensity.
+  double lit_windows_fraction = 0;    // [0, 1]: fraction of windows lit.
+  double headlights = 0;              // [0, 1]: the vehicle's headlight cone.
+  double exposure = 1;                // > 0: exposure multiplier.
+  double sensor_noise_sigma = 0.005;  // >= 0: sensor noise, fraction of full scale.
 
-  // Reads every known name from `params` (unknown names are ignored; `source` names
-  // the file in messages).
+  // Reads every known name from `params` (missing names keep the defaults above, unknown
+  // names are ignored; `source` names the file in messages).
   static Appearance FromParams(const ConditionParams& params, const std::string& source = "condition");
 
   // Direction towards the sun, world frame (x east, y north, z up), unit length.
   Eigen::Vector3d SunDirection() const;
-  // Sky colours at the horizon and at the zenith as seen by the camera (sRGB-like, [0, 1]).
+  // Sky colours at the horizon and at the zenith as seen by the camera (display, [0, 1]).
   Eigen::Vector3d HorizonColor() const;
   Eigen::Vector3d ZenithColor() const;
-  // Foliage albedo after season.
-  Eigen::Vector3d FoliageColor(const Eigen::Vector3d& summer) const;
+  // Overall brightness of ambient daylight/night light in [0, 1].
+  double LightLevel() const;
 };
 
 // Post-processing applied to the rasterised image with its exact depth:

@@ -147,24 +147,36 @@ void EmitEllipsoid(Emitter& e, const Eigen::Vector3d& semi, int segments) {
       e.Quad(grid[j][i], grid[j][i + 1], grid[j + 1][i + 1], grid[j + 1][i]);
 }
 
-void EmitPolygon(Emitter& e, const std::vector<Eigen::Vector2d>& polygon) {
+void EmitPolygon(Emitter& e, const std::vector<Eigen::Vector2d>& polygon, bool strip) {
   if (polygon.size() < 3) return;
-  const std::vector<int> tris = TriangulatePolygon(polygon);
   std::vector<int> idx;
   for (const auto& q : polygon) {
     // UVs in world x, y so that adjacent polygons continue their texture.
     const Eigen::Vector3d w = e.rotation * Eigen::Vector3d(q.x(), q.y(), 0) + e.translation;
     idx.push_back(e.Vertex({q.x(), q.y(), 0}, {0, 0, 1}, w.x(), w.y()));
   }
+  const int n = static_cast<int>(polygon.size());
+  if (strip && n % 2 == 0 && n >= 4) {
+    // Vertex i and 2m-1-i form a cross-section: quads (i, i+1, 2m-2-i, 2m-1-i).
+    for (int i = 0; i + 1 < n / 2; ++i) e.Quad(idx[i], idx[i + 1], idx[n - 2 - i], idx[n - 1 - i]);
+    return;
+  }
+  const std::vector<int> tris = TriangulatePolygon(polygon);
   for (size_t t = 0; t + 2 < tris.size(); t += 3) e.Triangle(idx[tris[t]], idx[tris[t + 1]], idx[tris[t + 2]]);
 }
 
-// Window panes on the four side faces of a box building, 5 cm proud of the facade.
+// Window panes on the four side faces of a box building, 5 cm proud of the facade
+// (sim/world.h: the street facade is +y; window_cols on the +-y faces, window_cols_side
+// on the +-x faces; a shop_front building has a glass band on the ground floor of +y).
 void EmitWindows(const SceneObject& o, double lit_fraction, const Eigen::Vector3d& glass,
                  const Eigen::Vector3d& lit_color, TriangleMesh* dark, TriangleMesh* lit) {
   const int rows = static_cast<int>(Param(o, "window_rows", 0));
   const int cols = static_cast<int>(Param(o, "window_cols", 0));
-  if (rows <= 0 || cols <= 0 || o.shape != Shape::kBox) return;
+  const int cols_side = static_cast<int>(Param(o, "window_cols_side", 0));
+  if (rows <= 0 || o.shape != Shape::kBox) return;
+  const double wfrac = std::clamp(Param(o, "window_width_frac", 0.5), 0.05, 0.95);
+  const double hfrac = std::clamp(Param(o, "window_height_frac", 0.55), 0.05, 0.95);
+  const bool shop = Param(o, "shop_front", 0) > 0;
   SceneObject pane = o;
   pane.material = "glass";
   pane.texture_scale_m = 1.0;
@@ -172,32 +184,38 @@ void EmitWindows(const SceneObject& o, double lit_fraction, const Eigen::Vector3
   Rng rng(DeriveSeed(o.texture_seed, "windows"));
   const Eigen::Vector3d h = 0.5 * o.size;
   for (int face = 0; face < 4; ++face) {
-    const int axis = face / 2;  // 0: x faces, 1: y faces.
+    const int axis = face < 2 ? 1 : 0;  // Faces 0, 1: +-y (street, back); 2, 3: +-x.
     const double sign = face % 2 == 0 ? 1.0 : -1.0;
+    const int ncols = axis == 1 ? cols : cols_side;
+    if (ncols <= 0) continue;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     n[axis] = sign;
     Eigen::Vector3d t = Eigen::Vector3d::Zero();
     t[1 - axis] = 1;
-    if (t.cross(Eigen::Vector3d::UnitZ()).dot(n) < 0) t = -t;
     const double width = 2 * h[1 - axis], height = o.size.z();
-    const int ncols = std::max(1, static_cast<int>(std::lround(cols * (axis == 0 ? width / std::max(1e-6, 2 * h[1]) : 1.0))));
     const double cw = width / ncols, ch = height / rows;
-    const double ww = 0.5 * cw, wh = 0.55 * ch;
+    const double ww = wfrac * cw, wh = hfrac * ch;
+    auto pane_quad = [&](Emitter& e, const Eigen::Vector3d& centre, double pw, double ph) {
+      int idx[4];
+      const double su[4] = {-1, 1, 1, -1}, sv[4] = {-1, -1, 1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d p = centre + t * (0.5 * pw * su[k]) + Eigen::Vector3d(0, 0, 0.5 * ph * sv[k]);
+        idx[k] = e.Vertex(p, n, 0.5 + 0.5 * su[k], 0.5 + 0.5 * sv[k]);
+      }
+      if (t.cross(Eigen::Vector3d::UnitZ()).dot(n) > 0) e.Quad(idx[0], idx[1], idx[2], idx[3]);
+      else e.Quad(idx[0], idx[3], idx[2], idx[1]);
+    };
+    const Eigen::Vector3d out = n.cwiseProduct(h) + 0.05 * n;
     for (int r = 0; r < rows; ++r) {
+      const double z = -h.z() + (r + 0.55) * ch;
+      if (shop && face == 0 && r == 0) {
+        Emitter& e = rng.Uniform() < lit_fraction ? el : ed;
+        pane_quad(e, out + Eigen::Vector3d(0, 0, -h.z() + 0.45 * ch), 0.9 * width, 0.65 * ch);
+        continue;
+      }
       for (int c = 0; c < ncols; ++c) {
-        const bool is_lit = rng.Uniform() < lit_fraction;
-        Emitter& e = is_lit ? el : ed;
-        const Eigen::Vector3d centre = n.cwiseProduct(h + Eigen::Vector3d::Constant(0.05)) +
-                                       t * (-0.5 * width + (c + 0.5) * cw) +
-                                       Eigen::Vector3d(0, 0, -h.z() + (r + 0.55) * ch);
-        const Eigen::Vector3d nn = n;
-        int idx[4];
-        const double su[4] = {-1, 1, 1, -1}, sv[4] = {-1, -1, 1, 1};
-        for (int k = 0; k < 4; ++k) {
-          const Eigen::Vector3d p = centre + t * (0.5 * ww * su[k]) + Eigen::Vector3d(0, 0, 0.5 * wh * sv[k]);
-          idx[k] = e.Vertex(p, nn, 0.5 + 0.5 * su[k], 0.5 + 0.5 * sv[k]);
-        }
-        e.Quad(idx[0], idx[1], idx[2], idx[3]);
+        Emitter& e = rng.Uniform() < lit_fraction ? el : ed;
+        pane_quad(e, out + t * (-0.5 * width + (c + 0.5) * cw) + Eigen::Vector3d(0, 0, z), ww, wh);
       }
     }
   }
@@ -215,11 +233,11 @@ void AppendMesh(const TriangleMesh& src, TriangleMesh* dst) {
 
 // Snow on upward-facing vertices, darkening by rain (display-space colours).
 void Weather(const Appearance& a, double snow_cover, TriangleMesh* m) {
-  const double wet = 1.0 - 0.3 * a.rain;
+  const double wet = 1.0 - 0.35 * a.wetness;
   const double snow_rgb[3] = {236, 238, 242};
   for (int v = 0; v < m->num_vertices(); ++v) {
     const double nz = m->normals[3 * v + 2];
-    const double s = nz > 0.55 ? a.snow * snow_cover * std::min(1.0, (nz - 0.55) / 0.3) : 0.0;
+    const double s = nz > 0.55 ? a.snow_cover * snow_cover * std::min(1.0, (nz - 0.55) / 0.3) : 0.0;
     for (int i = 0; i < 3; ++i) {
       const double c = m->albedo[3 * v + i] * wet;
       m->albedo[3 * v + i] = static_cast<unsigned char>(std::lround(std::clamp(c + (snow_rgb[i] - c) * s, 0.0, 255.0)));
@@ -296,7 +314,7 @@ void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int 
     case Shape::kCylinder: EmitCylinderOrCone(e, object.size, segments, false); break;
     case Shape::kCone: EmitCylinderOrCone(e, object.size, segments, true); break;
     case Shape::kEllipsoid: EmitEllipsoid(e, object.size, segments); break;
-    case Shape::kPolygon: EmitPolygon(e, object.polygon); break;
+    case Shape::kPolygon: EmitPolygon(e, object.polygon, Param(object, "strip", 0) > 0); break;
   }
 }
 
@@ -321,19 +339,35 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Pres
     const auto [tx, ty] = tile_of(m);
     AppendMesh(m, &batches[{material, emissive, tx, ty}]);
   };
-  const Eigen::Vector3d glass_day(0.32, 0.38, 0.45);
-  const Eigen::Vector3d glass_lit = glass_day + (Eigen::Vector3d(1.0, 0.82, 0.5) - glass_day) * a.night;
+  const Eigen::Vector3d lit_warm(1.0, 0.82, 0.5);
   for (const SceneObject& o : scene.objects) {
     if (o.movable && present && !present->count(o.group)) continue;
-    const bool seasonal = o.material == "foliage" || Param(o, "season_dependent", 0) > 0;
-    if (seasonal && o.material == "foliage" && a.foliage_density < 0.1) continue;  // Bare.
+    const bool foliage = o.material == "foliage";
+    const bool seasonal = Param(o, "deciduous", 0) > 0 || Param(o, "season_dependent", 0) > 0;
+    const int thing = static_cast<int>(Param(o, "part_of", o.instance_id));
     Eigen::Vector3d color = o.color;
-    if (seasonal) color = a.FoliageColor(color);
-    const bool emissive = Param(o, "emissive_night", 0) > 0;
-    if (emissive) color = color + (Eigen::Vector3d(1.0, 0.9, 0.7) - color) * a.night;
+    if (foliage && seasonal) {
+      // Bare trees: a seeded share of deciduous trees loses every leaf.
+      Rng tree(DeriveSeed(scene.seed, "bare/" + std::to_string(thing)));
+      if (a.foliage_density < 0.05 || tree.Uniform() < a.bare_trees) continue;
+      // The season's leaf colour, keeping the object's relative brightness.
+      const double rel = std::clamp(o.color.norm() / Eigen::Vector3d(0.2, 0.42, 0.12).norm(), 0.6, 1.5);
+      color = (a.foliage_color * rel).cwiseMin(1.0);
+    }
+    if (o.material == "grass") {
+      const double rel = std::clamp(o.color.norm() / Eigen::Vector3d(0.25, 0.45, 0.15).norm(), 0.6, 1.5);
+      color = (a.grass_color * rel).cwiseMin(1.0);
+    }
+    const bool is_building = o.type == "building";
+    const bool emissive = !is_building && Param(o, "emissive_night", 0) > 0;
+    double glow = 0;
+    if (emissive) {
+      glow = a.night * (o.type == "lamp_head" ? a.street_lamps : 1.0);
+      color = color + (Eigen::Vector3d(1.0, 0.92, 0.75) - color) * (o.type == "lamp_head" ? glow : 0.0);
+    }
     TriangleMesh m;
     AppendObject(o, color, options.segments, &m);
-    if (seasonal && o.material == "foliage" && a.foliage_density < 1.0) {
+    if (foliage && seasonal && a.foliage_density < 1.0) {
       // Sparse foliage: drop a seeded share of the canopy's facets.
       Rng rng(DeriveSeed(o.texture_seed, "foliage"));
       std::vector<int> kept;
@@ -343,15 +377,21 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Pres
       m.triangles = std::move(kept);
     }
     if (!emissive && o.material != "glass") {
-      const double cover = o.type == "road" ? 0.55 : (o.material == "foliage" ? 0.6 : 1.0);
+      const double cover = o.type == "road" ? 0.55 : (foliage ? 0.6 : 1.0);
       Weather(a, cover, &m);
     }
-    add(o.material.empty() ? "default" : o.material, emissive, m);
+    add(o.material.empty() ? "default" : o.material, emissive && glow > 0, m);
     if (!m.triangles.empty()) classes.insert(o.class_id);
-    TriangleMesh dark, lit;
-    EmitWindows(o, a.night > 0 ? a.lit_windows : 0.0, glass_day, glass_lit, &dark, &lit);
-    add("glass", false, dark);
-    add("glass", a.night > 0, lit);
+    if (is_building) {
+      const Eigen::Vector3d glass(Param(o, "window_color_r", 0.32), Param(o, "window_color_g", 0.38),
+                                  Param(o, "window_color_b", 0.45));
+      const bool can_light = Param(o, "emissive_night", 0) > 0 && a.night > 0;
+      const Eigen::Vector3d lit_color = glass + (lit_warm - glass) * a.night;
+      TriangleMesh dark, lit;
+      EmitWindows(o, can_light ? a.lit_windows_fraction : 0.0, glass, lit_color, &dark, &lit);
+      add("glass", false, dark);
+      add("glass", true, lit);
+    }
   }
   SceneMeshes out;
   for (auto& [key, mesh] : batches) {

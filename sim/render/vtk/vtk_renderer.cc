@@ -225,8 +225,8 @@ struct VtkRenderer::Impl {
       const bool glossy = b.material == "glass" || b.material == "car_paint" || b.material == "metal";
       p->SetAmbient(b.emissive ? std::min(1.0, ambient + a.night) : ambient);
       p->SetDiffuse(b.emissive ? 1.0 - 0.8 * a.night : 1.0);
-      p->SetSpecular((glossy ? 0.35 : 0.03) + 0.35 * a.rain);
-      p->SetSpecularPower(glossy ? 40 : 15 + 25 * a.rain);
+      p->SetSpecular((glossy ? 0.35 : 0.03) + 0.35 * a.wetness);
+      p->SetSpecularPower(glossy ? 40 : 15 + 25 * a.wetness);
       p->SetSpecularColor(1, 1, 1);
       if (options.textures) actor->SetTexture(TextureFor(b.material));
       rgb_renderer->AddActor(actor);
@@ -272,7 +272,7 @@ struct VtkRenderer::Impl {
     rgb_renderer->AddLight(sky);
     ++used;
     if (a.night > 0) {
-      if (a.headlights > 0) {
+      if (a.headlights > 0) {  // Follows the camera: the front camera's headlights.
         headlight = New<vtkLight>();
         headlight->SetLightTypeToSceneLight();
         headlight->PositionalOn();
@@ -311,7 +311,7 @@ struct VtkRenderer::Impl {
       lamps[j]->SetPosition(s.position.data());
       lamps[j]->SetFocalPoint(s.position.x(), s.position.y(), s.position.z() - 1);
       lamps[j]->SetColor(s.color.x(), s.color.y(), s.color.z());
-      lamps[j]->SetIntensity(s.intensity * appearance.night);
+      lamps[j]->SetIntensity(s.intensity * appearance.night * appearance.street_lamps);
       const double r = std::max(1.0, s.range_m);
       lamps[j]->SetAttenuationValues(1.0, 0.0, 4.0 / (r * r));
     }
