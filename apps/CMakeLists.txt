@@ -13,6 +13,7 @@ add_executable(janus
   cmd_extract.cc
   cmd_match.cc
   cmd_evaluate.cc
+  cmd_evaluate_depth.cc
   cmd_sweep.cc
   cmd_report.cc
   cmd_paper.cc
@@ -28,7 +29,8 @@ target_include_directories(janus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_options(janus PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(janus PRIVATE janus_core CLI11::CLI11)
 # Every layer library that exists is linked (they are added as the layers are built).
-foreach(lib janus_sim janus_sim_vtk janus_matcher janus_analysis janus_experiments)
+foreach(lib janus_sim janus_sim_vtk janus_matcher janus_analysis janus_experiments
+        janus_depth janus_depth_quality janus_baselines janus_covisibility)
   if(TARGET ${lib})
     target_link_libraries(janus PRIVATE ${lib})
   endif()

@@ -17,6 +17,7 @@ void RegisterRender(CLI::App* app);
 void RegisterExtract(CLI::App* app);
 void RegisterMatch(CLI::App* app);
 void RegisterEvaluate(CLI::App* app);
+void RegisterEvaluateDepth(CLI::App* app);  // apps/cmd_evaluate_depth.cc
 void RegisterSweep(CLI::App* app);
 void RegisterReport(CLI::App* app);
 void RegisterPaper(CLI::App* app);

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   apps::RegisterExtract(&app);
   apps::RegisterMatch(&app);
   apps::RegisterEvaluate(&app);
+  apps::RegisterEvaluateDepth(&app);
   apps::RegisterSweep(&app);
   apps::RegisterReport(&app);
   apps::RegisterPaper(&app);

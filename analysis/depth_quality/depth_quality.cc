@@ -212,7 +212,8 @@ DepthQuality::DepthQuality(const DepthQualityOptions& options) : options_(option
   aligned_band.resize(options_.NumBands());
 }
 
-void DepthQuality::AddFrame(int frame, const cv::Mat& pred, const cv::Mat& gt) {
+DepthFrameQuality EvaluateDepthFrame(const DepthQualityOptions& options, int frame,
+                                     const cv::Mat& pred, const cv::Mat& gt) {
   JANUS_CHECK(pred.type() == CV_32FC1 && gt.type() == CV_32FC1);
   JANUS_CHECK_MSG(pred.size() == gt.size(), "prediction " << pred.cols << "x" << pred.rows
                                                           << " vs gt " << gt.cols << "x" << gt.rows);
@@ -221,14 +222,15 @@ void DepthQuality::AddFrame(int frame, const cv::Mat& pred, const cv::Mat& gt) {
   for (int r = 0; r < g.rows; ++r) {
     float* row = g.ptr<float>(r);
     for (int c = 0; c < g.cols; ++c)
-      if (row[c] < options_.min_gt_depth_m ||
-          (options_.max_gt_depth_m > 0 && row[c] > options_.max_gt_depth_m))
+      if (row[c] < options.min_gt_depth_m ||
+          (options.max_gt_depth_m > 0 && row[c] > options.max_gt_depth_m))
         row[c] = 0;
   }
-  Frame f;
+  DepthFrameQuality f;
   f.frame = frame;
-  f.alignment = AlignDepth(pred, g, options_.alignment);
-  DepthMetricAccumulator raw, aligned;
+  f.alignment = AlignDepth(pred, g, options.alignment);
+  f.raw_band.resize(options.NumBands());
+  f.aligned_band.resize(options.NumBands());
   for (int r = 0; r < g.rows; ++r) {
     const float* gr = g.ptr<float>(r);
     const float* pr = pred.ptr<float>(r);
@@ -236,20 +238,36 @@ void DepthQuality::AddFrame(int frame, const cv::Mat& pred, const cv::Mat& gt) {
       if (gr[c] <= 0) continue;
       const double p = pr[c];
       const double pa = p > 0 ? f.alignment.scale * p + f.alignment.shift : 0.0;
-      raw.Add(gr[c], p);
-      aligned.Add(gr[c], pa);
-      const int band = options_.BandOf(gr[c]);
+      f.raw_all.Add(gr[c], p);
+      f.aligned_all.Add(gr[c], pa);
+      const int band = options.BandOf(gr[c]);
       if (band >= 0) {
-        raw_band[band].Add(gr[c], p);
-        aligned_band[band].Add(gr[c], pa);
+        f.raw_band[band].Add(gr[c], p);
+        f.aligned_band[band].Add(gr[c], pa);
       }
     }
   }
-  raw_all.Merge(raw);
-  aligned_all.Merge(aligned);
-  f.raw = DepthMetrics::From(raw);
-  f.aligned = DepthMetrics::From(aligned);
-  frames.push_back(f);
+  return f;
+}
+
+void DepthQuality::Add(const DepthFrameQuality& f) {
+  JANUS_CHECK(static_cast<int>(f.raw_band.size()) == options_.NumBands());
+  raw_all.Merge(f.raw_all);
+  aligned_all.Merge(f.aligned_all);
+  for (int b = 0; b < options_.NumBands(); ++b) {
+    raw_band[b].Merge(f.raw_band[b]);
+    aligned_band[b].Merge(f.aligned_band[b]);
+  }
+  Frame fr;
+  fr.frame = f.frame;
+  fr.alignment = f.alignment;
+  fr.raw = DepthMetrics::From(f.raw_all);
+  fr.aligned = DepthMetrics::From(f.aligned_all);
+  frames.push_back(fr);
+}
+
+void DepthQuality::AddFrame(int frame, const cv::Mat& pred, const cv::Mat& gt) {
+  Add(EvaluateDepthFrame(options_, frame, pred, gt));
 }
 
 std::string DepthQuality::SummaryCsv(const std::string& traverse, const std::string& camera,

@@ -77,8 +77,21 @@ struct DepthQualityOptions {
   int BandOf(double depth_m) const;
 };
 
+// The metrics of one frame: its alignment and its accumulators (merged by DepthQuality).
+struct DepthFrameQuality {
+  int frame = 0;
+  DepthAlignment alignment;
+  DepthMetricAccumulator raw_all, aligned_all;
+  std::vector<DepthMetricAccumulator> raw_band, aligned_band;  // One per band.
+};
+
+// Evaluates one frame (pred and gt CV_32FC1 metres of equal size, 0 = no depth); pure, so
+// frames may be evaluated in parallel and merged in frame order.
+DepthFrameQuality EvaluateDepthFrame(const DepthQualityOptions& options, int frame,
+                                     const cv::Mat& pred, const cv::Mat& gt);
+
 // Accumulated metrics of one (traverse, camera, source): all pixels and per band, raw
-// and aligned, plus the per-frame alignments.
+// and aligned (pooled over all pixels of all frames), plus the per-frame alignments.
 struct DepthQuality {
   DepthMetricAccumulator raw_all, aligned_all;
   std::vector<DepthMetricAccumulator> raw_band, aligned_band;  // One per band.
@@ -90,7 +103,9 @@ struct DepthQuality {
   std::vector<Frame> frames;  // In the order added.
 
   explicit DepthQuality(const DepthQualityOptions& options);
-  // Adds one frame (pred and gt CV_32FC1 metres of equal size, 0 = no depth).
+  // Merges one frame's result.
+  void Add(const DepthFrameQuality& frame);
+  // Add(EvaluateDepthFrame(options, frame, pred, gt)).
   void AddFrame(int frame, const cv::Mat& pred, const cv::Mat& gt);
 
   // The summary table: header and one row per (alignment, band) with "all" first.

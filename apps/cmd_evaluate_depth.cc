@@ -1,0 +1,168 @@
+// janus evaluate-depth: depth quality of a depth source against the dataset's gt depth.
+//
+//   janus evaluate-depth DATASET --traverse T --camera C --source noisy --preset monocular-like
+//       --out depth.csv [--frames-out frames.csv] [--config source.yaml]
+//
+// The summary CSV has one row per (raw | aligned, band); --frames-out adds one row per frame
+// with its fitted scale and shift. Files are written atomically.
+#include <cstdio>
+#include <filesystem>
+
+#include "analysis/depth_quality/depth_quality.h"
+#include "apps/commands.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/logging.h"
+#include "core/options.h"
+#include "core/progress.h"
+#include "matcher/depth/depth_source.h"
+#include "matcher/parallel.h"
+
+namespace janus::apps {
+namespace {
+
+struct EvaluateDepthArgs {
+  std::string dataset;
+  std::string traverse;
+  std::string camera = "front";
+  std::string source;  // Overrides the config's type when given.
+  std::string config;  // YAML with DepthSourceOptions keys and an optional `quality` map.
+  std::string preset;
+  std::vector<std::string> noise;  // type=severity
+  long long seed = -1;
+  std::string external_root;
+  std::string external_format;
+  double png_scale_m = 0;
+  std::string out;
+  std::string frames_out;
+  int first = 0;
+  int count = -1;
+  int threads = 0;
+};
+
+DepthNoiseModelOptions ParseNoise(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos)
+    JANUS_INPUT_ERROR("--noise '" << spec << "': expected TYPE=SEVERITY, e.g. holes=0.1");
+  DepthNoiseModelOptions m;
+  m.type = spec.substr(0, eq);
+  const std::string v = spec.substr(eq + 1);
+  char* end = nullptr;
+  m.severity = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0')
+    JANUS_INPUT_ERROR("--noise '" << spec << "': severity '" << v << "' is not a number");
+  m.Check();
+  return m;
+}
+
+void Run(const EvaluateDepthArgs& a) {
+  const Dataset dataset = Dataset::Open(a.dataset);
+  DepthSourceOptions source;
+  DepthQualityOptions quality;
+  if (!a.config.empty()) {
+    YamlMap map(LoadYamlFile(a.config), a.config);
+    YamlMap q = map.Child("quality");
+    q.Get("band_edges_m", &quality.band_edges_m);
+    q.Get("min_gt_depth_m", &quality.min_gt_depth_m);
+    q.Get("max_gt_depth_m", &quality.max_gt_depth_m);
+    q.Get("cauchy_scale", &quality.alignment.cauchy_scale);
+    q.Get("max_points", &quality.alignment.max_points);
+    q.Finish();
+    CheckAt(q, [&] { quality.Check(); });
+    ReadDepthSourceOptions(&map, &source);
+    map.Finish({"quality"});
+  }
+  if (!a.source.empty()) source.type = a.source;
+  if (!a.preset.empty()) source.noisy.preset = a.preset;
+  for (const auto& n : a.noise) source.noisy.models.push_back(ParseNoise(n));
+  if (a.seed >= 0) source.noisy.seed = static_cast<uint64_t>(a.seed);
+  if (!a.external_root.empty()) source.external.root = a.external_root;
+  if (!a.external_format.empty()) source.external.format = a.external_format;
+  if (a.png_scale_m > 0) source.external.png_scale_m = a.png_scale_m;
+  quality.Check();
+
+  const std::unique_ptr<DepthSource> depth = DepthSource::Create(source);
+  const TraverseInfo info = dataset.ReadTraverse(a.traverse);
+  if (!dataset.HasDepth(a.traverse, a.camera))
+    JANUS_INPUT_ERROR((dataset.root() / a.traverse / a.camera / "depth").string()
+                      << ": evaluate-depth needs ground-truth depth for the camera");
+  depth->Validate(dataset, a.traverse, a.camera);
+  if (a.first < 0 || a.first >= info.num_frames)
+    JANUS_INPUT_ERROR("--first " << a.first << ": traverse '" << a.traverse << "' has "
+                                 << info.num_frames << " frames");
+  const int last =
+      a.count < 0 ? info.num_frames : std::min(info.num_frames, a.first + a.count);
+  const int n = last - a.first;
+
+  std::vector<DepthFrameQuality> per_frame(n);
+  Progress progress("evaluate-depth " + a.traverse + "/" + a.camera, n);
+  ParallelFor(n, a.threads, [&](long i) {
+    const int f = a.first + static_cast<int>(i);
+    const cv::Mat gt = dataset.ReadDepth(a.traverse, a.camera, f);
+    const cv::Mat pred = depth->Depth(dataset, a.traverse, a.camera, f);
+    if (pred.size() != gt.size())
+      JANUS_INPUT_ERROR(a.traverse << "/" << a.camera << " frame " << f << ": depth source '"
+                                   << source.type << "' gave " << pred.cols << "x" << pred.rows
+                                   << ", gt is " << gt.cols << "x" << gt.rows);
+    per_frame[i] = EvaluateDepthFrame(quality, f, pred, gt);
+    progress.Tick();
+  });
+  progress.Finish();
+  DepthQuality result(quality);
+  for (const auto& f : per_frame) result.Add(f);  // Frame order: thread-count independent.
+
+  const std::string csv = result.SummaryCsv(a.traverse, a.camera, source.type);
+  if (a.out.empty()) {
+    std::fputs(csv.c_str(), stdout);
+  } else {
+    WriteFileAtomic(a.out, csv);
+    WriteFileAtomic(a.out + ".config.txt",
+                    "dataset=" + dataset.root().string() + "\ntraverse=" + a.traverse +
+                        "\ncamera=" + a.camera + "\nframes=" + std::to_string(a.first) + ":" +
+                        std::to_string(last) + "\nsource: " + source.Describe() + "\n");
+    const DepthMetrics raw = DepthMetrics::From(result.raw_all);
+    const DepthMetrics al = DepthMetrics::From(result.aligned_all);
+    std::printf("%s %s/%s frames %d: raw abs_rel %.4f rmse %.3f delta1 %.4f | aligned abs_rel "
+                "%.4f rmse %.3f delta1 %.4f | coverage %.4f -> %s\n",
+                source.type.c_str(), a.traverse.c_str(), a.camera.c_str(), n, raw.abs_rel,
+                raw.rmse, raw.delta1, al.abs_rel, al.rmse, al.delta1, raw.coverage,
+                a.out.c_str());
+  }
+  if (!a.frames_out.empty()) WriteFileAtomic(a.frames_out, result.FramesCsv());
+}
+
+}  // namespace
+
+void RegisterEvaluateDepth(CLI::App* app) {
+  auto args = std::make_shared<EvaluateDepthArgs>();
+  CLI::App* cmd = app->add_subcommand(
+      "evaluate-depth",
+      "Depth quality of a depth source (gt, noisy, stereo, external) against gt depth: AbsRel, "
+      "SqRel, RMSE, RMSE log, delta < 1.25^k, raw and after a robust scale-and-shift "
+      "alignment, per depth band (CSV)");
+  cmd->add_option("dataset", args->dataset, "Dataset folder")->required();
+  cmd->add_option("--traverse,-t", args->traverse, "Traverse")->required();
+  cmd->add_option("--camera,-c", args->camera, "Camera (default front)");
+  cmd->add_option("--source,-s", args->source,
+                  "Depth source: gt, noisy, stereo, external (overrides the config's type)");
+  cmd->add_option("--config", args->config,
+                  "YAML: type, noisy{preset, seed, baseline_m, models}, stereo{...}, "
+                  "external{root, format, png_scale_m, resize}, quality{band_edges_m, ...}");
+  cmd->add_option("--preset", args->preset, "Noise preset for --source noisy (monocular-like)");
+  cmd->add_option("--noise", args->noise,
+                  "Noise model TYPE=SEVERITY for --source noisy (repeatable, applied in order)");
+  cmd->add_option("--seed", args->seed, "Noise seed");
+  cmd->add_option("--external-root", args->external_root,
+                  "Folder of external depth maps <root>/<traverse>/<camera>/<frame>.<ext>");
+  cmd->add_option("--external-format", args->external_format, "exr or png16");
+  cmd->add_option("--png-scale", args->png_scale_m, "Metres per 16-bit PNG unit (1/256)");
+  cmd->add_option("--out,-o", args->out, "Summary CSV (default: stdout)");
+  cmd->add_option("--frames-out", args->frames_out, "Per-frame CSV");
+  cmd->add_option("--first", args->first, "First frame (default 0)");
+  cmd->add_option("--count", args->count, "Number of frames (default all)");
+  cmd->add_option("--threads,-j", args->threads, "Worker threads (0 = all cores)");
+  cmd->callback([args] { Run(*args); });
+}
+
+}  // namespace janus::apps

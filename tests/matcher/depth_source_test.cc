@@ -1,0 +1,236 @@
+#include "matcher/depth/depth_source.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/options.h"
+#include "core/rng.h"
+#include "tests/test_util.h"
+
+namespace janus {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_util::RunJanus;
+using testing_util::TempDir;
+
+constexpr int kW = 64, kH = 48, kFrames = 4;
+
+// A one-traverse dataset with a front camera (rgb, depth, labels) and no right camera.
+cv::Mat GtDepth(int frame) {
+  cv::Mat d(kH, kW, CV_32FC1);
+  for (int r = 0; r < kH; ++r)
+    for (int c = 0; c < kW; ++c)
+      d.at<float>(r, c) = r < 8 ? 0.0f : static_cast<float>(2.0 + 0.7 * c + 0.3 * r + frame);
+  return d;
+}
+
+void WriteDataset(const fs::path& root) {
+  DatasetWriter w(root);
+  DatasetInfo info;
+  info.name = "depth_source_test";
+  info.traverses = {"t0"};
+  w.WriteInfo(info);
+  TraverseInfo t;
+  t.name = "t0";
+  t.num_frames = kFrames;
+  t.cameras = {"front"};
+  w.WriteTraverse(t);
+  std::vector<FramePose> poses(kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    poses[i].frame = i;
+    poses[i].world_from_vehicle = VehiclePose({2.0 * i, 0, 0}, 0);
+  }
+  w.WritePoses("t0", poses);
+  MountedCamera cam;
+  cam.name = "front";
+  cam.camera = Camera::FromHorizontalFov(kW, kH, 65);
+  cam.camera_from_vehicle = VehiclePose({1, 0, 1.5}, 0);
+  w.WriteCalib("t0", cam);
+  for (int i = 0; i < kFrames; ++i) {
+    cv::Mat rgb(kH, kW, CV_8UC3, cv::Scalar(10 * i, 80, 160));
+    w.WriteRgb("t0", "front", i, rgb);
+    w.WriteDepth("t0", "front", i, GtDepth(i));
+    w.WriteLabels("t0", "front", i, cv::Mat(kH, kW, CV_8UC1, cv::Scalar(kRoad)));
+  }
+}
+
+class DepthSourceTest : public ::testing::Test {
+ protected:
+  void SetUp() override { WriteDataset(tmp_.path() / "ds"); }
+  fs::path root() const { return tmp_.path() / "ds"; }
+  TempDir tmp_;
+};
+
+std::string ErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(DepthSourceTest, GtReturnsTheDatasetDepth) {
+  const Dataset ds = Dataset::Open(root());
+  auto src = DepthSource::Create(DepthSourceOptions());
+  EXPECT_EQ(src->Name(), "gt");
+  src->Validate(ds, "t0", "front");
+  const cv::Mat d = src->Depth(ds, "t0", "front", 2);
+  EXPECT_EQ(cv::norm(d, GtDepth(2), cv::NORM_INF), 0.0);
+}
+
+TEST_F(DepthSourceTest, NoisyIsSeededPerFrameAndKeepsSky) {
+  const Dataset ds = Dataset::Open(root());
+  DepthSourceOptions o;
+  o.type = "noisy";
+  o.noisy.models = {{"multiplicative_gaussian", 0.1}};
+  o.noisy.seed = 3;
+  auto src = DepthSource::Create(o);
+  const cv::Mat a = src->Depth(ds, "t0", "front", 1);
+  const cv::Mat b = DepthSource::Create(o)->Depth(ds, "t0", "front", 1);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  const cv::Mat gt = GtDepth(1);
+  EXPECT_GT(cv::norm(a, gt, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::countNonZero(a.rowRange(0, 8)), 0);
+  o.noisy.seed = 4;
+  EXPECT_GT(cv::norm(a, DepthSource::Create(o)->Depth(ds, "t0", "front", 1), cv::NORM_INF), 0.0);
+}
+
+TEST_F(DepthSourceTest, ExternalReadsExrAndScaledPng) {
+  const Dataset ds = Dataset::Open(root());
+  const fs::path exr = tmp_.path() / "exr", png = tmp_.path() / "png";
+  for (int i = 0; i < kFrames; ++i) {
+    WriteDepthExr(exr / "t0" / "front" / (FrameName(i) + ".exr"), GtDepth(i) * 0.5);
+    cv::Mat u16;
+    GtDepth(i).convertTo(u16, CV_16UC1, 256.0);
+    WriteImage(png / "t0" / "front" / (FrameName(i) + ".png"), u16);
+  }
+  DepthSourceOptions o;
+  o.type = "external";
+  o.external.root = exr.string();
+  auto src = DepthSource::Create(o);
+  src->Validate(ds, "t0", "front");
+  EXPECT_LT(cv::norm(src->Depth(ds, "t0", "front", 3), GtDepth(3) * 0.5, cv::NORM_INF), 1e-6);
+  o.external.root = png.string();
+  o.external.format = "png16";
+  src = DepthSource::Create(o);
+  src->Validate(ds, "t0", "front");
+  // 16-bit PNG at 1/256 m: within half a unit.
+  EXPECT_LE(cv::norm(src->Depth(ds, "t0", "front", 3), GtDepth(3), cv::NORM_INF), 0.5 / 256 + 1e-6);
+}
+
+TEST_F(DepthSourceTest, ExternalMissingFrameNamesTheFile) {
+  const Dataset ds = Dataset::Open(root());
+  const fs::path exr = tmp_.path() / "exr";
+  for (int i = 0; i < kFrames; ++i)
+    if (i != 2) WriteDepthExr(exr / "t0" / "front" / (FrameName(i) + ".exr"), GtDepth(i));
+  DepthSourceOptions o;
+  o.type = "external";
+  o.external.root = exr.string();
+  auto src = DepthSource::Create(o);
+  const std::string missing = (exr / "t0" / "front" / "000002.exr").string();
+  EXPECT_EQ(ErrorOf([&] { src->Validate(ds, "t0", "front"); }),
+            missing + ": missing external depth frame (1 of 4 frames of t0/front missing)");
+  EXPECT_EQ(ErrorOf([&] { src->Depth(ds, "t0", "front", 2); }),
+            missing + ": missing external depth frame");
+}
+
+TEST_F(DepthSourceTest, ExternalSizeMismatchIsAnErrorUnlessResized) {
+  const Dataset ds = Dataset::Open(root());
+  const fs::path exr = tmp_.path() / "exr";
+  cv::Mat half;
+  cv::resize(GtDepth(0), half, {kW / 2, kH / 2}, 0, 0, cv::INTER_NEAREST);
+  WriteDepthExr(exr / "t0" / "front" / "000000.exr", half);
+  DepthSourceOptions o;
+  o.type = "external";
+  o.external.root = exr.string();
+  EXPECT_NE(ErrorOf([&] { DepthSource::Create(o)->Depth(ds, "t0", "front", 0); })
+                .find("depth map is 32x24 but camera 'front' is 64x48"),
+            std::string::npos);
+  o.external.resize = true;
+  const cv::Mat d = DepthSource::Create(o)->Depth(ds, "t0", "front", 0);
+  EXPECT_EQ(d.size(), cv::Size(kW, kH));
+  EXPECT_EQ(d.at<float>(20, 10), half.at<float>(10, 5));
+}
+
+TEST_F(DepthSourceTest, StereoWithoutARightCameraNamesTheMissingFolder) {
+  const Dataset ds = Dataset::Open(root());
+  DepthSourceOptions o;
+  o.type = "stereo";
+  auto src = DepthSource::Create(o);
+  const std::string err = ErrorOf([&] { src->Validate(ds, "t0", "front"); });
+  EXPECT_NE(err.find((root() / "t0" / "front_right").string() + "/rgb is missing"),
+            std::string::npos)
+      << err;
+}
+
+TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
+  DepthSourceOptions o;
+  o.type = "sterio";
+  EXPECT_EQ(ErrorOf([&] { DepthSource::Create(o); }),
+            "DepthSourceOptions::type = 'sterio': unknown depth source (did you mean "
+            "'stereo'?); valid: gt, noisy, stereo, external");
+  const YAML::Node node = LoadYamlString(
+      "type: noisy\nnoisy:\n  preset: monocular-like\n  models:\n    - {type: holes, severity: "
+      "0.2}\nstereo:\n  block_size: 4\n",
+      "src.yaml");
+  YamlMap map(node, "src.yaml");
+  DepthSourceOptions y;
+  EXPECT_EQ(ErrorOf([&] { ReadDepthSourceOptions(&map, &y); }),
+            "src.yaml:7: key 'stereo.block_size': StereoDepthOptions::block_size = 4. Violated "
+            "constraint: block_size >= 1 && block_size % 2 == 1");
+  const YAML::Node ok = LoadYamlString(
+      "type: noisy\nnoisy:\n  preset: monocular-like\n  seed: 8\n  models:\n    - {type: holes, "
+      "severity: 0.2}\n",
+      "ok.yaml");
+  YamlMap okmap(ok, "ok.yaml");
+  y = DepthSourceOptions();
+  ReadDepthSourceOptions(&okmap, &y);
+  okmap.Finish();
+  EXPECT_EQ(y.type, "noisy");
+  EXPECT_EQ(y.noisy.ResolvedModels().size(), 5u);
+  EXPECT_EQ(y.Describe(),
+            "type=noisy seed=8 baseline_m=0.54000000000000004 models=[scale:0.10000000000000001,"
+            "multiplicative_gaussian:0.080000000000000002,disparity_gaussian:0.5,edge_bleeding:2,"
+            "holes:0.20000000000000001]");
+}
+
+// The CLI end to end: gt against itself is perfect; bad input exits 2 with one line.
+TEST_F(DepthSourceTest, EvaluateDepthCli) {
+  const fs::path out = tmp_.path() / "q.csv", frames = tmp_.path() / "frames.csv";
+  auto r = RunJanus("-q evaluate-depth " + root().string() + " -t t0 -c front --source gt --out " +
+                    out.string() + " --frames-out " + frames.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = ReadFile(out);
+  EXPECT_NE(csv.find("\nt0,front,gt,raw,all,4,10240,10240,1,0,0,0,0,1,1,1\n"), std::string::npos)
+      << csv;
+  EXPECT_NE(ReadFile(frames).find("\n3,1,0,"), std::string::npos) << ReadFile(frames);
+
+  r = RunJanus("-q evaluate-depth " + root().string() +
+               " -t t0 --source noisy --noise multiplicative_gaussian=0.1 --seed 1 -j 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto r2 = RunJanus("-q evaluate-depth " + root().string() +
+                           " -t t0 --source noisy --noise multiplicative_gaussian=0.1 --seed 1 -j 2");
+  EXPECT_EQ(r.out, r2.out);  // Byte-identical whatever the thread count.
+  EXPECT_NE(r.out.find("t0,front,noisy,raw,all,4,10240,"), std::string::npos) << r.out;
+
+  for (const std::string& bad : std::vector<std::string>{"--source laser", "--source noisy --noise multiplicative_gaussian=-0.5",
+        "--source stereo", "--source noisy --preset mono",
+        "--source external --external-root " + (tmp_.path() / "nothing").string()}) {
+    r = RunJanus("-q evaluate-depth " + root().string() + " -t t0 " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("janus: error: ", 0), 0u) << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace janus
