@@ -2,6 +2,7 @@
 janus_add_library(NAME janus_sim_vtk
   SRCS
     appearance.cc
+    dataset_render.cc
     scene_mesh.cc
     textures.cc
     vtk_renderer.cc

@@ -171,10 +171,6 @@ struct VtkRenderer::Impl {
 
   void CreateWindows() {
     if (rgb_window) return;
-    const char* display = std::getenv("DISPLAY");
-    if (!display || !*display)
-      JANUS_FAILURE("VTK renderer: no X server (DISPLAY is unset). Debian's VTK 9.1 has no EGL/OSMesa: "
-                    "run through ./janus (starts Xvfb) or under xvfb-run -a");
     camera = New<vtkCamera>();
     auto make = [&](Ptr<vtkRenderWindow>* window, Ptr<vtkRenderer>* renderer) {
       *window = New<vtkRenderWindow>();
@@ -331,6 +327,10 @@ void RenderOptions::Check() const {
 VtkRenderer::VtkRenderer(const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
   options.Check();
   impl_->options = options;
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display)
+    JANUS_FAILURE("VTK renderer: no X server (DISPLAY is unset). Debian's VTK 9.1 has no EGL/OSMesa: "
+                  "run through ./janus (starts Xvfb) or under xvfb-run -a");
 }
 
 VtkRenderer::~VtkRenderer() {

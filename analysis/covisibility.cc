@@ -1,0 +1,84 @@
+#include "analysis/covisibility.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace janus {
+namespace {
+
+void CheckDepth(const CovisibilityView& v, const char* which) {
+  if (v.depth.type() != CV_32FC1)
+    JANUS_INPUT_ERROR("covisibility: depth of frame " << which << " is not single-channel float32");
+  if (v.depth.cols != v.camera.width || v.depth.rows != v.camera.height)
+    JANUS_INPUT_ERROR("covisibility: depth of frame " << which << " is " << v.depth.cols << "x"
+                      << v.depth.rows << " but its camera is " << v.camera.width << "x"
+                      << v.camera.height);
+}
+
+}  // namespace
+
+void CovisibilityOptions::Check() const {
+  JANUS_CHECK_OPTION(CovisibilityOptions, depth_rel_tolerance, depth_rel_tolerance > 0);
+  JANUS_CHECK_OPTION(CovisibilityOptions, stride, stride >= 1);
+}
+
+CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityView& b,
+                                const CovisibilityOptions& options) {
+  options.Check();
+  CheckDepth(a, "A");
+  CheckDepth(b, "B");
+  // b_from_a maps points of A's camera frame into B's camera frame.
+  const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
+  const Eigen::Matrix3d R = b_from_a.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = b_from_a.translation;
+  const Camera& ca = a.camera;
+  const Camera& cb = b.camera;
+  CovisibilityResult r;
+  for (int v = 0; v < a.depth.rows; v += options.stride) {
+    const float* row = a.depth.ptr<float>(v);
+    for (int u = 0; u < a.depth.cols; u += options.stride) {
+      const float z = row[u];
+      if (!std::isfinite(z) || z < 0)
+        JANUS_INPUT_ERROR("covisibility: depth of frame A at (" << u << ", " << v << ") is " << z);
+      if (z == 0) continue;
+      ++r.valid;
+      const Eigen::Vector3d p_a = ca.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), z);
+      const Eigen::Vector3d p_b = R * p_a + t;
+      if (p_b.z() <= 1e-6) {
+        ++r.outside;
+        continue;
+      }
+      const Eigen::Vector2d px = cb.Project(p_b);
+      const int ub = static_cast<int>(std::floor(px.x())), vb = static_cast<int>(std::floor(px.y()));
+      if (ub < 0 || vb < 0 || ub >= cb.width || vb >= cb.height) {
+        ++r.outside;
+        continue;
+      }
+      const float zb = b.depth.at<float>(vb, ub);
+      if (zb > 0 && std::abs(p_b.z() - zb) <= options.depth_rel_tolerance * zb) {
+        ++r.visible;
+      } else {
+        ++r.occluded;
+      }
+    }
+  }
+  r.fraction = r.valid > 0 ? static_cast<double>(r.visible) / r.valid : 0.0;
+  return r;
+}
+
+CovisibilityView DatasetView(const Dataset& dataset, const std::string& traverse,
+                             const std::string& camera, int frame) {
+  const std::vector<FramePose> poses = dataset.ReadPoses(traverse);
+  if (frame < 0 || frame >= static_cast<int>(poses.size()))
+    JANUS_INPUT_ERROR(dataset.root().string() << "/" << traverse << ": no frame " << frame
+                                              << " (has " << poses.size() << ")");
+  const MountedCamera cam = dataset.ReadCalib(traverse, camera);
+  CovisibilityView view;
+  view.depth = dataset.ReadDepth(traverse, camera, frame);
+  view.camera = cam.camera;
+  view.world_from_camera = WorldFromCamera(poses[frame].world_from_vehicle, cam.camera_from_vehicle);
+  return view;
+}
+
+}  // namespace janus

@@ -1,0 +1,53 @@
+// Ground-truth covisibility of two frames with depth, pose and calibration.
+//
+// covisibility(A -> B) = the fraction of frame A's pixels with a depth return (depth > 0)
+// whose 3D point projects into frame B in front of the camera, inside the image, and
+// passes the depth test against B's depth map (|z_in_B - depth_B| <= tol * depth_B): the
+// share of what A sees that B sees too. Used as visual ground truth (`janus evaluate --gt
+// covisibility`) and to find where opposing views overlap (docs/sim.md).
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "core/dataset.h"
+#include "core/geometry.h"
+
+namespace janus {
+
+struct CovisibilityOptions {
+  // Relative depth tolerance of the visibility test (depth maps are exact; the
+  // tolerance absorbs pixel quantisation at grazing angles).
+  double depth_rel_tolerance = 0.05;
+  // Sample every stride-th pixel of A in both directions (1 = every pixel).
+  int stride = 1;
+
+  void Check() const;
+};
+
+// One frame: planar depth (CV_32FC1, metres, 0 = no return), intrinsics and pose.
+struct CovisibilityView {
+  cv::Mat depth;
+  Camera camera;
+  Pose world_from_camera;
+};
+
+struct CovisibilityResult {
+  double fraction = 0;    // visible / valid (0 when A has no valid pixel).
+  long valid = 0;         // Sampled pixels of A with depth > 0.
+  long visible = 0;       // Of those, visible in B.
+  long outside = 0;       // Behind B or outside B's image.
+  long occluded = 0;      // Inside B's image but failing the depth test.
+};
+
+// Covisibility of A in B. InputError when a depth map does not match its camera's size
+// or holds a non-finite/negative value.
+CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityView& b,
+                                const CovisibilityOptions& options = {});
+
+// The view of (traverse, camera, frame) of a dataset (depth, calib, pose).
+CovisibilityView DatasetView(const Dataset& dataset, const std::string& traverse,
+                             const std::string& camera, int frame);
+
+}  // namespace janus

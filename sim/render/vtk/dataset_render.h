@@ -1,0 +1,38 @@
+// Rendering the frames of a traverse into the dataset layout (used by `janus generate`
+// and `janus render`). Backend-independent: any Renderer.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/dataset.h"
+#include "core/progress.h"
+#include "sim/render/vtk/renderer.h"
+#include "sim/scene.h"
+
+namespace janus::sim {
+
+struct TraverseRenderJob {
+  TraverseInfo info;                    // traverse.yaml (condition, extra seeds/groups).
+  std::vector<FramePose> poses;         // poses.csv.
+  std::vector<MountedCamera> cameras;   // Cameras to render.
+  PresentGroups present;                // Movable groups present (nullopt: all).
+  int first_frame = 0;                  // Frames [first_frame, end_frame).
+  int end_frame = -1;                   // -1: every frame.
+};
+
+// The movable groups present in a traverse as recorded in traverse.yaml
+// (extra.absent_groups, comma-separated): every group of `scene` minus the absent ones.
+PresentGroups PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info);
+
+// Seed of the sensor noise of one frame of one camera, from the traverse's seed
+// (extra.traverse_seed, else its name).
+uint64_t FrameNoiseSeed(const TraverseInfo& info, const std::string& camera, int frame);
+
+// Renders every requested frame of every camera of `job` and writes rgb/depth/labels
+// atomically through `writer`. Ticks `progress` once per frame and camera.
+void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRenderJob& job,
+                    const DatasetWriter& writer, Progress* progress);
+
+}  // namespace janus::sim

@@ -1,0 +1,102 @@
+// Covisibility against analytic geometry: depth maps of planes computed in closed form.
+#include <gtest/gtest.h>
+
+#include "analysis/covisibility.h"
+#include "core/error.h"
+
+namespace janus {
+namespace {
+
+// A camera at `eye` looking along world +x (OpenCV frame: x = -y_world, y = -z_world).
+Pose LookAlongX(const Eigen::Vector3d& eye, double yaw = 0) {
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(0, -1, 0);
+  R.col(1) = Eigen::Vector3d(0, 0, -1);
+  R.col(2) = Eigen::Vector3d(1, 0, 0);
+  Pose p;
+  p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R);
+  p.translation = eye;
+  return p;
+}
+
+// Depth map of the plane x = wall_x (world) seen by a camera looking along +x.
+cv::Mat WallDepth(const Camera& c, const Pose& world_from_camera, double wall_x) {
+  cv::Mat d(c.height, c.width, CV_32FC1);
+  const Eigen::Matrix3d R = world_from_camera.rotation.toRotationMatrix();
+  for (int v = 0; v < c.height; ++v)
+    for (int u = 0; u < c.width; ++u) {
+      const Eigen::Vector3d ray_c = c.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), 1.0);
+      const Eigen::Vector3d ray_w = R * ray_c;
+      const double s = (wall_x - world_from_camera.translation.x()) / ray_w.x();
+      d.at<float>(v, u) = s > 0 ? static_cast<float>(s) : 0.0f;  // Planar z = s (ray z = 1).
+    }
+  return d;
+}
+
+class CovisibilityTest : public ::testing::Test {
+ protected:
+  Camera cam_ = Camera::FromHorizontalFov(160, 120, 65);
+};
+
+TEST_F(CovisibilityTest, SameViewIsFullyCovisible) {
+  const Pose p = LookAlongX({0, 0, 1.6});
+  CovisibilityView a{WallDepth(cam_, p, 20), cam_, p};
+  const CovisibilityResult r = Covisibility(a, a);
+  EXPECT_EQ(r.valid, 160 * 120);
+  EXPECT_DOUBLE_EQ(r.fraction, 1.0);
+}
+
+TEST_F(CovisibilityTest, ApproachingAWallKeepsTheAreaRatio) {
+  // A at 20 m from a frontal wall, B at 15 m on the same axis: B sees the central
+  // (15/20)^2 of A's wall area; conversely all of B's pixels are seen by A.
+  const Pose pa = LookAlongX({0, 0, 1.6}), pb = LookAlongX({5, 0, 1.6});
+  CovisibilityView a{WallDepth(cam_, pa, 20), cam_, pa};
+  CovisibilityView b{WallDepth(cam_, pb, 20), cam_, pb};
+  EXPECT_NEAR(Covisibility(a, b).fraction, (15.0 / 20.0) * (15.0 / 20.0), 0.02);
+  EXPECT_NEAR(Covisibility(b, a).fraction, 1.0, 1e-9);
+}
+
+TEST_F(CovisibilityTest, OpposingCamerasOfOneWallDoNotOverlap) {
+  // B looks away from the wall: nothing of A's wall is in front of B.
+  const Pose pa = LookAlongX({0, 0, 1.6}), pb = LookAlongX({0, 0, 1.6}, M_PI);
+  CovisibilityView a{WallDepth(cam_, pa, 20), cam_, pa};
+  CovisibilityView b{WallDepth(cam_, pb, -20), cam_, pb};
+  const CovisibilityResult r = Covisibility(a, b);
+  EXPECT_EQ(r.visible, 0);
+  EXPECT_EQ(r.outside, r.valid);
+}
+
+TEST_F(CovisibilityTest, OccluderInBFailsTheDepthTest) {
+  // B's depth map shows an occluder at 10 m over its left half: the wall behind it there is
+  // not visible from B.
+  const Pose p = LookAlongX({0, 0, 1.6});
+  CovisibilityView a{WallDepth(cam_, p, 20), cam_, p};
+  CovisibilityView b{WallDepth(cam_, p, 20), cam_, p};
+  b.depth.colRange(0, 80).setTo(10.0f);
+  const CovisibilityResult r = Covisibility(a, b);
+  EXPECT_DOUBLE_EQ(r.fraction, 0.5);
+  EXPECT_EQ(r.occluded, 80 * 120);
+}
+
+TEST_F(CovisibilityTest, SkyPixelsAreNotCounted) {
+  const Pose p = LookAlongX({0, 0, 1.6});
+  CovisibilityView a{WallDepth(cam_, p, 20), cam_, p};
+  a.depth.rowRange(0, 30).setTo(0.0f);
+  const CovisibilityResult r = Covisibility(a, a);
+  EXPECT_EQ(r.valid, 90 * 160);
+  EXPECT_DOUBLE_EQ(r.fraction, 1.0);
+}
+
+TEST_F(CovisibilityTest, BadDepthIsInputError) {
+  const Pose p = LookAlongX({0, 0, 1.6});
+  CovisibilityView a{WallDepth(cam_, p, 20), cam_, p};
+  CovisibilityView bad = a;
+  bad.depth = a.depth.clone();
+  bad.depth.at<float>(3, 4) = std::nanf("");
+  EXPECT_THROW(Covisibility(bad, a), InputError);
+  CovisibilityView small{cv::Mat(10, 10, CV_32FC1, cv::Scalar(1.0f)), cam_, p};
+  EXPECT_THROW(Covisibility(a, small), InputError);
+}
+
+}  // namespace
+}  // namespace janus
