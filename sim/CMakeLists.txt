@@ -1,2 +1,14 @@
 # Owned by the sim layer; libraries are added here with janus_add_library.
+janus_add_library(NAME janus_sim
+  SRCS
+    condition.cc
+    scene.cc
+    traverse.cc
+    world.cc
+    world_options.cc
+  PUBLIC_LINK_LIBS
+    janus_core
+)
+target_compile_definitions(janus_sim PRIVATE JANUS_VERSION_STRING="${PROJECT_VERSION}")
+
 add_subdirectory(render/vtk)

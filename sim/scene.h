@@ -1,6 +1,11 @@
 // The world model shared by the generator (sim/world.*) and every renderer
 // (sim/render/vtk, sim/render/blender). Serialised as <dataset>/world/scene.json.
 //
+// Extended (additively) by the world generator: Scene::drive_begin_m / drive_end_m (the
+// drivable range of the route; the street extends beyond it so end cameras see a street).
+// The conventions of SceneObject::type / params the generator uses are listed in
+// sim/world.h.
+//
 // A world is a flat list of primitive objects in world coordinates (x east, y north,
 // z up, metres). Every renderer must be able to draw every primitive exactly from these
 // fields alone, so the same scene.json gives the same geometry in VTK and Blender.
@@ -70,6 +75,8 @@ struct Scene {
   uint64_t seed = 0;               // World seed.
   double lane_width_m = 3.5;       // Width of one lane.
   std::vector<RoutePoint> route;   // Dense centreline samples (<= 1 m apart).
+  double drive_begin_m = 0;        // Drivable range of RoutePoint::distance_m: traverses
+  double drive_end_m = 0;          // default to it (0, 0 = the whole route).
   std::vector<SceneObject> objects;
   std::vector<SceneLight> lights;
 };

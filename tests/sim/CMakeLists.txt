@@ -1,2 +1,4 @@
 # Tests of the sim layer (janus_add_test).
 janus_add_test(NAME render_vtk_test SRCS render_vtk_test.cc LINK_LIBS janus_sim_vtk)
+janus_add_test(NAME scene_test SRCS scene_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_test SRCS world_test.cc LINK_LIBS janus_sim)

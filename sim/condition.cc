@@ -1,0 +1,356 @@
+#include "sim/condition.h"
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "core/error.h"
+#include "core/options.h"
+
+namespace janus::sim {
+
+namespace {
+
+struct Field {
+  const char* name;
+  double Condition::*member;
+};
+
+// Sorted by name (ToMap order = std::map order).
+const std::vector<Field>& Fields() {
+  static const std::vector<Field> fields = [] {
+    std::vector<Field> f = {
+        {"bare_trees", &Condition::bare_trees},
+        {"exposure", &Condition::exposure},
+        {"fog_color_b", &Condition::fog_color_b},
+        {"fog_color_g", &Condition::fog_color_g},
+        {"fog_color_r", &Condition::fog_color_r},
+        {"fog_density", &Condition::fog_density},
+        {"foliage_color_b", &Condition::foliage_color_b},
+        {"foliage_color_g", &Condition::foliage_color_g},
+        {"foliage_color_r", &Condition::foliage_color_r},
+        {"foliage_density", &Condition::foliage_density},
+        {"grass_color_b", &Condition::grass_color_b},
+        {"grass_color_g", &Condition::grass_color_g},
+        {"grass_color_r", &Condition::grass_color_r},
+        {"headlights", &Condition::headlights},
+        {"horizon_color_b", &Condition::horizon_color_b},
+        {"horizon_color_g", &Condition::horizon_color_g},
+        {"horizon_color_r", &Condition::horizon_color_r},
+        {"lit_windows_fraction", &Condition::lit_windows_fraction},
+        {"night", &Condition::night},
+        {"overcast", &Condition::overcast},
+        {"rain", &Condition::rain},
+        {"sensor_noise_sigma", &Condition::sensor_noise_sigma},
+        {"sky_color_b", &Condition::sky_color_b},
+        {"sky_color_g", &Condition::sky_color_g},
+        {"sky_color_r", &Condition::sky_color_r},
+        {"sky_intensity", &Condition::sky_intensity},
+        {"snow_cover", &Condition::snow_cover},
+        {"street_lamps", &Condition::street_lamps},
+        {"sun_azimuth_deg", &Condition::sun_azimuth_deg},
+        {"sun_color_b", &Condition::sun_color_b},
+        {"sun_color_g", &Condition::sun_color_g},
+        {"sun_color_r", &Condition::sun_color_r},
+        {"sun_elevation_deg", &Condition::sun_elevation_deg},
+        {"sun_intensity", &Condition::sun_intensity},
+        {"wetness", &Condition::wetness},
+    };
+    return f;
+  }();
+  return fields;
+}
+
+void SetRgb(double* r, double* g, double* b, double vr, double vg, double vb) {
+  *r = vr;
+  *g = vg;
+  *b = vb;
+}
+
+// Shared pieces of the presets.
+Condition Overcast(double sky) {
+  Condition c;
+  c.overcast = 0.9;
+  c.sun_intensity = 0.15;
+  c.sky_intensity = sky;
+  SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.74, 0.76, 0.80);
+  SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 0.82, 0.83, 0.85);
+  return c;
+}
+void Autumn(Condition* c) {
+  SetRgb(&c->foliage_color_r, &c->foliage_color_g, &c->foliage_color_b, 0.62, 0.36, 0.10);
+  SetRgb(&c->grass_color_r, &c->grass_color_g, &c->grass_color_b, 0.32, 0.38, 0.16);
+  c->foliage_density = 0.7;
+  c->bare_trees = 0.15;
+}
+void Winter(Condition* c) {
+  SetRgb(&c->foliage_color_r, &c->foliage_color_g, &c->foliage_color_b, 0.36, 0.30, 0.20);
+  SetRgb(&c->grass_color_r, &c->grass_color_g, &c->grass_color_b, 0.45, 0.45, 0.35);
+  c->foliage_density = 0.05;
+  c->bare_trees = 1.0;
+}
+void Night(Condition* c) {
+  c->night = 1;
+  c->sun_elevation_deg = -25;
+  c->sun_intensity = 0;
+  c->sky_intensity = 0.03;
+  c->overcast = 0.5;
+  SetRgb(&c->sky_color_r, &c->sky_color_g, &c->sky_color_b, 0.03, 0.04, 0.09);
+  SetRgb(&c->horizon_color_r, &c->horizon_color_g, &c->horizon_color_b, 0.10, 0.09, 0.10);
+  c->street_lamps = 1;
+  c->lit_windows_fraction = 0.45;
+  c->headlights = 1;
+  c->exposure = 2.5;
+  c->sensor_noise_sigma = 0.025;
+}
+void Rain(Condition* c) {
+  c->overcast = 1;
+  c->rain = 0.8;
+  c->wetness = 1;
+  c->fog_density = 0.006;
+  SetRgb(&c->fog_color_r, &c->fog_color_g, &c->fog_color_b, 0.55, 0.57, 0.60);
+}
+
+const std::map<std::string, std::function<Condition()>>& Presets() {
+  static const std::map<std::string, std::function<Condition()>> presets = {
+      {"overcast_summer",
+       [] {
+         Condition c = Overcast(1.0);
+         c.sun_elevation_deg = 50;
+         return c;
+       }},
+      {"overcast_autumn",
+       [] {
+         Condition c = Overcast(0.85);
+         c.sun_elevation_deg = 28;
+         c.sun_azimuth_deg = 200;
+         c.wetness = 0.3;
+         Autumn(&c);
+         return c;
+       }},
+      {"dawn_winter",
+       [] {
+         Condition c;
+         c.sun_elevation_deg = 4;
+         c.sun_azimuth_deg = 125;
+         c.sun_intensity = 0.55;
+         SetRgb(&c.sun_color_r, &c.sun_color_g, &c.sun_color_b, 1.0, 0.62, 0.38);
+         c.sky_intensity = 0.45;
+         SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.45, 0.52, 0.72);
+         SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 0.95, 0.72, 0.55);
+         c.overcast = 0.2;
+         c.fog_density = 0.004;
+         SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.85, 0.75, 0.7);
+         Winter(&c);
+         c.snow_cover = 0.25;
+         c.street_lamps = 0.6;
+         c.lit_windows_fraction = 0.3;
+         c.headlights = 0.6;
+         c.exposure = 1.4;
+         c.sensor_noise_sigma = 0.01;
+         return c;
+       }},
+      {"night_autumn",
+       [] {
+         Condition c = Overcast(0.85);
+         Autumn(&c);
+         Night(&c);
+         return c;
+       }},
+      {"sunny_noon",
+       [] {
+         Condition c;
+         c.sun_elevation_deg = 62;
+         c.sun_azimuth_deg = 180;
+         c.sun_intensity = 1.0;
+         c.sky_intensity = 0.9;
+         return c;
+       }},
+      {"sunset",
+       [] {
+         Condition c;
+         c.sun_elevation_deg = 3;
+         c.sun_azimuth_deg = 265;
+         c.sun_intensity = 0.7;
+         SetRgb(&c.sun_color_r, &c.sun_color_g, &c.sun_color_b, 1.0, 0.5, 0.22);
+         c.sky_intensity = 0.55;
+         SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.40, 0.42, 0.65);
+         SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 1.0, 0.58, 0.35);
+         c.street_lamps = 0.4;
+         c.lit_windows_fraction = 0.15;
+         c.exposure = 1.3;
+         return c;
+       }},
+      {"fog",
+       [] {
+         Condition c = Overcast(0.9);
+         c.overcast = 1;
+         c.fog_density = 0.035;
+         c.wetness = 0.3;
+         SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.76, 0.77, 0.79);
+         return c;
+       }},
+      {"rain",
+       [] {
+         Condition c = Overcast(0.6);
+         Rain(&c);
+         c.exposure = 1.2;
+         c.sensor_noise_sigma = 0.01;
+         return c;
+       }},
+      {"snow",
+       [] {
+         Condition c = Overcast(1.0);
+         Winter(&c);
+         c.snow_cover = 0.9;
+         c.fog_density = 0.008;
+         SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.85, 0.86, 0.9);
+         SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.84, 0.85, 0.88);
+         c.exposure = 0.9;
+         return c;
+       }},
+      {"night_rain",
+       [] {
+         Condition c = Overcast(0.6);
+         Rain(&c);
+         Night(&c);
+         c.overcast = 1;
+         c.sensor_noise_sigma = 0.03;
+         return c;
+       }},
+  };
+  return presets;
+}
+
+std::string AlphaString(double alpha) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.2f", alpha);
+  return buf;
+}
+
+}  // namespace
+
+std::map<std::string, double> Condition::ToMap() const {
+  std::map<std::string, double> m;
+  for (const auto& f : Fields()) m[f.name] = this->*f.member;
+  return m;
+}
+
+Condition Condition::FromMap(const std::map<std::string, double>& params,
+                             const std::string& source, const std::string& name) {
+  Condition c;
+  c.name = name;
+  std::vector<std::string> names = ConditionParameterNames();
+  for (const auto& [k, v] : params) {
+    bool found = false;
+    for (const auto& f : Fields()) {
+      if (k == f.name) {
+        c.*f.member = v;
+        found = true;
+      }
+    }
+    if (!found) {
+      std::string msg = source + ": unknown condition parameter '" + k + "'";
+      const std::string guess = DidYouMean(k, names);
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      throw InputError(msg);
+    }
+  }
+  for (const auto& f : Fields())
+    if (!params.count(f.name))
+      throw InputError(source + ": condition parameter '" + std::string(f.name) + "' is missing");
+  return c;
+}
+
+void Condition::Check() const {
+  JANUS_CHECK_OPTION(Condition, sun_elevation_deg,
+                     sun_elevation_deg >= -90 && sun_elevation_deg <= 90);
+  JANUS_CHECK_OPTION(Condition, sun_intensity, sun_intensity >= 0);
+  JANUS_CHECK_OPTION(Condition, sky_intensity, sky_intensity >= 0);
+  JANUS_CHECK_OPTION(Condition, fog_density, fog_density >= 0);
+  JANUS_CHECK_OPTION(Condition, exposure, exposure > 0);
+  JANUS_CHECK_OPTION(Condition, sensor_noise_sigma, sensor_noise_sigma >= 0);
+  // Every fraction / colour channel in [0, 1].
+  for (const auto& f : Fields()) {
+    const std::string n = f.name;
+    if (n == "sun_elevation_deg" || n == "sun_azimuth_deg" || n == "sun_intensity" ||
+        n == "sky_intensity" || n == "fog_density" || n == "exposure" ||
+        n == "sensor_noise_sigma")
+      continue;
+    const double v = this->*f.member;
+    if (!(v >= 0 && v <= 1))
+      throw OptionViolation("Condition", n, internal::OptionValueString(v),
+                            "0 <= " + n + " <= 1");
+  }
+}
+
+const std::vector<std::string>& ConditionParameterNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& f : Fields()) n.push_back(f.name);
+    return n;
+  }();
+  return names;
+}
+
+const std::vector<std::string>& ConditionPresetNames() {
+  static const std::vector<std::string> names = {
+      "overcast_summer", "overcast_autumn", "dawn_winter", "night_autumn", "sunny_noon",
+      "sunset",          "fog",             "rain",        "snow",         "night_rain"};
+  return names;
+}
+
+Condition ConditionPreset(const std::string& name) {
+  const auto& presets = Presets();
+  auto it = presets.find(name);
+  if (it == presets.end()) {
+    std::string msg = "unknown condition preset '" + name + "'";
+    const std::string guess = DidYouMean(name, ConditionPresetNames());
+    if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+    msg += "; known presets:";
+    for (const auto& n : ConditionPresetNames()) msg += " " + n;
+    throw InputError(msg);
+  }
+  Condition c = it->second();
+  c.name = name;
+  return c;
+}
+
+Condition Interpolate(const Condition& a, const Condition& b, double alpha) {
+  if (!(alpha >= 0 && alpha <= 1))
+    throw InputError("condition alpha = " + internal::OptionValueString(alpha) +
+                     ". Violated constraint: 0 <= alpha <= 1");
+  Condition c;
+  for (const auto& f : Fields()) c.*f.member = (1 - alpha) * (a.*f.member) + alpha * (b.*f.member);
+  c.name = a.name + "_to_" + b.name + "_" + AlphaString(alpha);
+  return c;
+}
+
+Condition ConditionSpec::Resolve() const {
+  Condition c;
+  if (from.empty()) {
+    c = ConditionPreset(preset);
+  } else {
+    const Condition a = ConditionPreset(from);
+    const Condition b = ConditionPreset(to);
+    c = Interpolate(a, b, alpha);
+  }
+  if (!overrides.empty()) {
+    std::map<std::string, double> m = c.ToMap();
+    for (const auto& [k, v] : overrides) {
+      if (!m.count(k)) {
+        std::string msg = "unknown condition parameter '" + k + "'";
+        const std::string guess = DidYouMean(k, ConditionParameterNames());
+        if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+        throw InputError(msg);
+      }
+      m[k] = v;
+    }
+    const std::string name = c.name + "_custom";
+    c = Condition::FromMap(m, "condition", name);
+  }
+  c.Check();
+  return c;
+}
+
+}  // namespace janus::sim

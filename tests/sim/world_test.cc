@@ -1,0 +1,99 @@
+#include "sim/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/dataset.h"
+#include "sim/scene.h"
+#include "tests/test_util.h"
+
+namespace janus::sim {
+namespace {
+
+WorldOptions Small(uint64_t seed) {
+  WorldOptions o;
+  o.seed = seed;
+  o.route.length_m = 300;
+  return o;
+}
+
+TEST(World, SameSeedGivesByteIdenticalJson) {
+  const std::string a = SceneToJson(GenerateWorld(Small(5)));
+  const std::string b = SceneToJson(GenerateWorld(Small(5)));
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a.size(), 10000u);
+}
+
+TEST(World, DifferentSeedDiffers) {
+  const Scene a = GenerateWorld(Small(5));
+  const Scene b = GenerateWorld(Small(6));
+  EXPECT_NE(SceneToJson(a), SceneToJson(b));
+  // Not only a header difference: the layouts differ.
+  EXPECT_NE(a.objects.size() == b.objects.size() &&
+                (a.route.back().xy - b.route.back().xy).norm() < 1e-6,
+            true);
+}
+
+TEST(World, RouteIsDenseAndHasTheRequestedLength) {
+  WorldOptions o = Small(3);
+  o.route.length_m = 1000;
+  const Scene s = GenerateWorld(o);
+  ASSERT_GE(s.route.size(), 2u);
+  EXPECT_NEAR(s.drive_begin_m, o.route.end_margin_m, 1e-9);
+  EXPECT_NEAR(s.drive_end_m - s.drive_begin_m, 1000, 1e-9);
+  EXPECT_NEAR(s.route.back().distance_m, 1000 + 2 * o.route.end_margin_m, 1e-6);
+  for (size_t i = 1; i < s.route.size(); ++i) {
+    const double ds = s.route[i].distance_m - s.route[i - 1].distance_m;
+    EXPECT_LE(ds, 1.0 + 1e-9);
+    // Arc length and chord agree (chord <= arc, close on 1 m steps).
+    const double chord = (s.route[i].xy - s.route[i - 1].xy).norm();
+    EXPECT_LE(chord, ds + 1e-6);
+    EXPECT_GE(chord, ds * 0.999);
+  }
+}
+
+TEST(World, RouteHasCurvesAndIntersections) {
+  WorldOptions o = Small(11);
+  o.route.length_m = 1000;
+  const Scene s = GenerateWorld(o);
+  double max_turn = 0;
+  int curved_samples = 0;
+  for (size_t i = 1; i < s.route.size(); ++i) {
+    const double dh = std::remainder(s.route[i].heading - s.route[i - 1].heading, 2 * M_PI);
+    if (std::abs(dh) > 1e-4) ++curved_samples;
+    max_turn = std::max(max_turn, std::abs(dh));
+  }
+  EXPECT_GT(curved_samples, 20);
+  EXPECT_LE(max_turn, 1.0 / o.route.min_curve_radius_m + 1e-6);  // radius >= min radius
+  int stop_lines = 0, traffic_lights = 0;
+  for (const auto& obj : s.objects) {
+    stop_lines += obj.type == "stop_line";
+    traffic_lights += obj.type == "traffic_light";
+  }
+  // Mean spacing 150 m over 1120 m of route: several crossings, two stop lines each.
+  EXPECT_GE(stop_lines, 6);
+  EXPECT_EQ(traffic_lights, 2 * stop_lines);
+}
+
+TEST(World, DefaultWorldHasEveryClassAndUniqueIds) {
+  const Scene s = GenerateWorld(WorldOptions());
+  const auto counts = CountObjectsByClass(s);
+  for (int cls : {kBuilding, kRoad, kSidewalk, kFence, kVegetation, kPole, kCar, kTrafficSign,
+                  kPedestrian, kBicycle, kLaneMarking, kTrafficLight}) {
+    EXPECT_GT(counts.count(cls) ? counts.at(cls) : 0, 0) << "class " << cls;
+  }
+  std::set<int> ids;
+  for (const auto& o : s.objects) {
+    EXPECT_GE(o.instance_id, 1);
+    EXPECT_TRUE(ids.insert(o.instance_id).second) << o.instance_id;
+    if (o.movable) EXPECT_FALSE(o.group.empty());
+  }
+  EXPECT_FALSE(s.lights.empty());
+  EXPECT_GT(counts.at(kBuilding), 60);  // a street, not a row of boxes
+  EXPECT_GT(counts.at(kCar), 100);
+}
+
+}  // namespace
+}  // namespace janus::sim
