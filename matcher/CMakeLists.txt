@@ -1,8 +1,14 @@
 # Owned by the matcher layer; libraries are added here with janus_add_library.
 janus_add_library(NAME janus_matcher
   SRCS
+    builtin_features.cc
     dense_tensor.cc
+    dnn_features.cc
+    feature_extractor.cc
+    feature_store.cc
+    global_descriptor.cc
     keypoints.cc
+    npz_features.cc
     place_matcher.cc
     retrieval.cc
     seq2single.cc

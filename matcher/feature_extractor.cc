@@ -1,0 +1,130 @@
+#include "matcher/feature_extractor.h"
+
+#include <sstream>
+
+#include "core/error.h"
+#include "core/options.h"
+#include "matcher/builtin_features.h"
+#include "matcher/dnn_features.h"
+#include "matcher/npz_features.h"
+
+namespace janus {
+
+void BuiltinFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, channels, channels >= 1);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, stride, stride >= 2);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, working_width, working_width == 0 || working_width >= 16);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, pyramid_levels, pyramid_levels >= 1 && pyramid_levels <= 6);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, orientations, orientations >= 1 && orientations <= 32);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, filter, filter == "gabor" || filter == "dog");
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, colour_weight, colour_weight >= 0);
+}
+
+std::string BuiltinFeatureOptions::ConfigString() const {
+  std::ostringstream s;
+  s << "builtin;v1;C=" << channels << ";stride=" << stride << ";width=" << working_width
+    << ";levels=" << pyramid_levels << ";orient=" << orientations << ";filter=" << filter
+    << ";colour=" << colour << ";cw=" << colour_weight << ";seed=" << seed;
+  return s.str();
+}
+
+void DnnFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(DnnFeatureOptions, model, !model.empty());
+  JANUS_CHECK_OPTION(DnnFeatureOptions, input_width, input_width >= 1);
+  JANUS_CHECK_OPTION(DnnFeatureOptions, input_height, input_height >= 1);
+  JANUS_CHECK_OPTION(DnnFeatureOptions, scale, scale > 0);
+  JANUS_CHECK_OPTION(DnnFeatureOptions, stride, stride >= 0);
+}
+
+std::string DnnFeatureOptions::ConfigString() const {
+  std::ostringstream s;
+  s << "dnn;model=" << model << ";config=" << config << ";layer=" << output_layer
+    << ";in=" << input_width << "x" << input_height << ";scale=" << scale << ";mean=" << mean_r
+    << "," << mean_g << "," << mean_b << ";swap_rb=" << swap_rb << ";stride=" << stride;
+  return s.str();
+}
+
+void NpzFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(NpzFeatureOptions, folder, !folder.empty());
+  JANUS_CHECK_OPTION(NpzFeatureOptions, stride, stride >= 1);
+}
+
+std::string NpzFeatureOptions::ConfigString() const {
+  std::ostringstream s;
+  s << "npz;folder=" << folder << ";stride=" << stride;
+  return s.str();
+}
+
+void FeatureExtractorOptions::Check() const {
+  JANUS_CHECK_OPTION(FeatureExtractorOptions, type, type == "builtin" || type == "dnn" || type == "npz");
+  if (type == "builtin") builtin.Check();
+  if (type == "dnn") dnn.Check();
+  if (type == "npz") npz.Check();
+}
+
+std::string FeatureExtractorOptions::ConfigString() const {
+  if (type == "dnn") return dnn.ConfigString();
+  if (type == "npz") return npz.ConfigString();
+  return builtin.ConfigString();
+}
+
+void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* o) {
+  map.Get("type", &o->type);
+  {
+    YamlMap b = map.Child("builtin");
+    b.Get("channels", &o->builtin.channels);
+    b.Get("stride", &o->builtin.stride);
+    b.Get("working_width", &o->builtin.working_width);
+    b.Get("pyramid_levels", &o->builtin.pyramid_levels);
+    b.Get("orientations", &o->builtin.orientations);
+    b.Get("filter", &o->builtin.filter);
+    b.Get("colour", &o->builtin.colour);
+    b.Get("colour_weight", &o->builtin.colour_weight);
+    b.Get("seed", &o->builtin.seed);
+    b.Finish();
+    CheckAt(b, [&] { if (o->type == "builtin") o->builtin.Check(); });
+  }
+  {
+    YamlMap d = map.Child("dnn");
+    d.Get("model", &o->dnn.model);
+    d.Get("config", &o->dnn.config);
+    d.Get("output_layer", &o->dnn.output_layer);
+    d.Get("input_width", &o->dnn.input_width);
+    d.Get("input_height", &o->dnn.input_height);
+    d.Get("scale", &o->dnn.scale);
+    d.Get("mean_r", &o->dnn.mean_r);
+    d.Get("mean_g", &o->dnn.mean_g);
+    d.Get("mean_b", &o->dnn.mean_b);
+    d.Get("swap_rb", &o->dnn.swap_rb);
+    d.Get("stride", &o->dnn.stride);
+    d.Finish();
+    // Relative model paths are relative to the YAML file.
+    const std::filesystem::path base = std::filesystem::path(map.file()).parent_path();
+    for (std::string* p : {&o->dnn.model, &o->dnn.config})
+      if (!p->empty() && std::filesystem::path(*p).is_relative() && !base.empty())
+        *p = (base / *p).lexically_normal().string();
+    CheckAt(d, [&] { if (o->type == "dnn") o->dnn.Check(); });
+  }
+  {
+    YamlMap n = map.Child("npz");
+    n.Get("folder", &o->npz.folder);
+    n.Get("stride", &o->npz.stride);
+    n.Finish();
+    CheckAt(n, [&] { if (o->type == "npz") o->npz.Check(); });
+  }
+  map.Finish();
+  CheckAt(map, [&] { o->Check(); });
+}
+
+DenseTensor FeatureExtractor::Load(int frame) const {
+  JANUS_FAILURE(Name() << " features are computed from images, not loaded");
+}
+
+std::unique_ptr<FeatureExtractor> FeatureExtractor::Create(const FeatureExtractorOptions& o) {
+  o.Check();
+  if (o.type == "dnn") return std::make_unique<DnnFeatureExtractor>(o.dnn);
+  if (o.type == "npz") return std::make_unique<NpzFeatureExtractor>(o.npz);
+  return std::make_unique<BuiltinFeatureExtractor>(o.builtin);
+}
+
+}  // namespace janus

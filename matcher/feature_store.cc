@@ -1,0 +1,188 @@
+#include "matcher/feature_store.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <iomanip>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/options.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "matcher/feature_extractor.h"
+#include "matcher/parallel.h"
+
+namespace fs = std::filesystem;
+
+namespace janus {
+
+namespace {
+
+std::string Hex(uint64_t h, int digits) {
+  std::ostringstream s;
+  s << std::hex << std::setw(16) << std::setfill('0') << h;
+  return s.str().substr(0, digits);
+}
+
+std::string Sanitize(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  return s.empty() ? "dataset" : s;
+}
+
+}  // namespace
+
+std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& folder) {
+  const fs::path hfile = folder / "header.yaml";
+  const fs::path tfile = folder / "tensors.f32";
+  std::unique_ptr<FeatureStore> s(new FeatureStore());
+  s->folder_ = folder;
+  YamlMap map(LoadYamlFile(hfile), hfile.string());
+  FeatureStoreHeader& h = s->header_;
+  map.Require("rows", &h.rows);
+  map.Require("cols", &h.cols);
+  map.Require("channels", &h.channels);
+  map.Require("stride", &h.stride);
+  map.Require("num_frames", &h.num_frames);
+  map.Get("extractor", &h.extractor);
+  map.Get("config", &h.config);
+  map.Get("source", &h.source);
+  map.Finish();
+  if (h.rows <= 0 || h.cols <= 0 || h.channels <= 0 || h.num_frames < 0)
+    JANUS_INPUT_ERROR(hfile.string() << ": rows, cols, channels must be > 0 and num_frames >= 0");
+  const size_t expected = static_cast<size_t>(h.num_frames) * h.rows * h.cols * h.channels * 4;
+  const int fd = ::open(tfile.c_str(), O_RDONLY);
+  if (fd < 0) JANUS_INPUT_ERROR(tfile.string() << ": cannot open (" << std::strerror(errno) << ")");
+  struct stat st;
+  ::fstat(fd, &st);
+  if (static_cast<size_t>(st.st_size) != expected) {
+    ::close(fd);
+    JANUS_INPUT_ERROR(tfile.string() << ": " << st.st_size << " bytes, expected " << expected
+                                     << " (" << h.num_frames << " x " << h.rows << " x " << h.cols
+                                     << " x " << h.channels << " float32); truncated?");
+  }
+  if (expected > 0) {
+    void* p = ::mmap(nullptr, expected, PROT_READ, MAP_SHARED, fd, 0);
+    if (p == MAP_FAILED) {
+      ::close(fd);
+      JANUS_FAILURE(tfile.string() << ": mmap failed (" << std::strerror(errno) << ")");
+    }
+    s->data_ = static_cast<const float*>(p);
+    s->bytes_ = expected;
+  }
+  ::close(fd);
+  return s;
+}
+
+FeatureStore::~FeatureStore() {
+  if (data_) ::munmap(const_cast<float*>(data_), bytes_);
+}
+
+TensorView FeatureStore::Frame(int f) const {
+  JANUS_CHECK(f >= 0 && f < header_.num_frames);
+  const size_t n = static_cast<size_t>(header_.rows) * header_.cols * header_.channels;
+  return TensorView{data_ + n * f, header_.rows, header_.cols, header_.channels, header_.stride};
+}
+
+void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
+                       const std::function<DenseTensor(int)>& frame) {
+  fs::create_directories(folder);
+  const int n = header.num_frames;
+  Progress progress("features " + header.source, n);
+  const int threads = ResolveThreads(0);
+  const int batch = std::max(1, 2 * threads);
+  WriteAtomicWith(folder / "tensors.f32", [&](const fs::path& tmp) {
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) JANUS_FAILURE(tmp.string() << ": cannot create (" << std::strerror(errno) << ")");
+    try {
+      for (int start = 0; start < n; start += batch) {
+        const int end = std::min(n, start + batch);
+        std::vector<DenseTensor> tensors(end - start);
+        ParallelFor(end - start, threads, [&](long i) { tensors[i] = frame(start + static_cast<int>(i)); });
+        for (int i = start; i < end; ++i) {
+          const DenseTensor& t = tensors[i - start];
+          if (i == 0 && header.rows == 0) {
+            header.rows = t.rows;
+            header.cols = t.cols;
+            header.channels = t.channels;
+            header.stride = t.stride;
+          }
+          if (t.rows != header.rows || t.cols != header.cols || t.channels != header.channels)
+            JANUS_INPUT_ERROR(header.source << " frame " << i << ": tensor " << ShapeString(t.View())
+                                            << " differs from frame 0's " << header.rows << "x"
+                                            << header.cols << "x" << header.channels
+                                            << " (all frames must give the same grid; are the images the same size?)");
+          if (std::fwrite(t.data.data(), 4, t.data.size(), f) != t.data.size())
+            JANUS_FAILURE(tmp.string() << ": write failed (" << std::strerror(errno) << ")");
+          progress.Tick();
+        }
+      }
+    } catch (...) {
+      std::fclose(f);
+      throw;
+    }
+    if (std::fclose(f) != 0) JANUS_FAILURE(tmp.string() << ": close failed");
+  });
+  progress.Finish();
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "rows" << YAML::Value << header.rows;
+  e << YAML::Key << "cols" << YAML::Value << header.cols;
+  e << YAML::Key << "channels" << YAML::Value << header.channels;
+  e << YAML::Key << "stride" << YAML::Value << header.stride;
+  e << YAML::Key << "num_frames" << YAML::Value << header.num_frames;
+  e << YAML::Key << "extractor" << YAML::Value << header.extractor;
+  e << YAML::Key << "config" << YAML::Value << YAML::DoubleQuoted << header.config;
+  e << YAML::Key << "source" << YAML::Value << YAML::DoubleQuoted << header.source;
+  e << YAML::EndMap;
+  WriteFileAtomic(folder / "header.yaml", std::string(e.c_str()) + "\n");
+}
+
+fs::path DefaultFeatureStoreRoot(const Dataset& dataset) { return dataset.root() / "cache" / "features"; }
+
+fs::path FeatureStoreFolder(const fs::path& store_root, const Dataset& dataset,
+                            const std::string& traverse, const std::string& camera,
+                            const FeatureExtractor& extractor) {
+  std::error_code ec;
+  fs::path canon = fs::weakly_canonical(dataset.root(), ec);
+  if (ec) canon = dataset.root();
+  const uint64_t dkey = HashString(ReadFile(dataset.root() / "dataset.yaml"), HashString(canon.string()));
+  const std::string dname = Sanitize(dataset.info().name.empty() ? canon.filename().string() : dataset.info().name);
+  return store_root / (dname + "-" + Hex(dkey, 8)) / traverse / camera /
+         (extractor.Name() + "-" + Hex(HashString(extractor.ConfigString()), 16));
+}
+
+fs::path ExtractTraverse(const Dataset& dataset, const std::string& traverse,
+                         const std::string& camera, const FeatureExtractor& extractor,
+                         const fs::path& store_root, bool overwrite) {
+  const fs::path folder = FeatureStoreFolder(store_root, dataset, traverse, camera, extractor);
+  if (!overwrite && fs::exists(folder / "header.yaml") && fs::exists(folder / "tensors.f32")) {
+    FeatureStore::Open(folder);  // validates
+    return folder;
+  }
+  const TraverseInfo info = dataset.ReadTraverse(traverse);
+  if (std::find(info.cameras.begin(), info.cameras.end(), camera) == info.cameras.end())
+    JANUS_INPUT_ERROR((dataset.root() / traverse / "traverse.yaml").string()
+                      << ": traverse '" << traverse << "' has no camera '" << camera << "'");
+  FeatureStoreHeader h;
+  h.num_frames = extractor.precomputed() ? extractor.NumFrames() : info.num_frames;
+  h.extractor = extractor.Name();
+  h.config = extractor.ConfigString();
+  h.source = dataset.root().string() + ":" + traverse + "/" + camera;
+  WriteFeatureStore(folder, h, [&](int f) {
+    if (extractor.precomputed()) return extractor.Load(f);
+    return extractor.Extract(dataset.ReadRgb(traverse, camera, f));
+  });
+  return folder;
+}
+
+}  // namespace janus

@@ -1,0 +1,93 @@
+// Recall, recall@N and PR/AUC against a hand-computed example; ground truth from positions
+// and from CSV.
+#include "analysis/metrics.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/io.h"
+#include "tests/test_util.h"
+
+namespace janus {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// References at x = 0, 10, 20, 30; queries at x = 1, 12, 29, 5, so the ground-truth frames
+// are 0, 1, 3, 0. Matches: q0 -> 0 (exact, score .1), q1 -> 2 (10 m from its GT frame 1,
+// score .2), q2 -> miss, q3 -> 3 (30 m from GT frame 0, score .3).
+TEST(Metrics, HandComputedExample) {
+  const GroundTruth gt = GroundTruthFromPositions({{0, 0}, {10, 0}, {20, 0}, {30, 0}},
+                                                  {{1, 0}, {12, 0}, {29, 0}, {5, 0.5}});
+  ASSERT_EQ(gt.correct, (std::vector<std::vector<int>>{{0}, {1}, {3}, {0}}));
+  std::vector<QueryMatch> m(4);
+  m[0] = {0, 0, 0.1, {0, 1}, {1, 0, 2, 3}};
+  m[1] = {1, 2, 0.2, {2, 1}, {2, 3, 1, 0}};
+  m[2] = {2, -1, kInf, {0, 1}, {0, 1, 2, 3}};
+  m[3] = {3, 3, 0.3, {3, 2}, {3, 2, 1, 0}};
+  EvaluationOptions o;
+  o.radius_m = 10;
+  o.recall_at_n = {1, 2, 5};
+  const Metrics r = Evaluate(m, gt, o);
+  EXPECT_EQ(r.num_queries, 4);
+  EXPECT_EQ(r.num_misses, 1);
+  ASSERT_EQ(r.recall_at_radius.size(), 61u);
+  EXPECT_DOUBLE_EQ(r.recall_at(0), 0.25);
+  EXPECT_DOUBLE_EQ(r.recall_at(9), 0.25);
+  EXPECT_DOUBLE_EQ(r.recall_at(10), 0.5);
+  EXPECT_DOUBLE_EQ(r.recall_at(29), 0.5);
+  EXPECT_DOUBLE_EQ(r.recall_at(30), 0.75);  // the miss never counts
+  EXPECT_DOUBLE_EQ(r.recall_at(60), 0.75);
+  // recall@N at 10 m: q0 list {1,0,..}: frame 1 is 10 m from GT 0 -> correct at N=1;
+  // q1 {2,..}: 10 m -> N=1; q2 {0,1,2,3}: GT 3, within 10 m: frames 2, 3 -> N=3;
+  // q3 {3,2,1,0}: GT 0: frame 1 at rank 3 -> N=3.
+  ASSERT_EQ(r.recall_at_n.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.recall_at_n[0].second, 0.5);
+  EXPECT_DOUBLE_EQ(r.recall_at_n[1].second, 0.5);
+  EXPECT_DOUBLE_EQ(r.recall_at_n[2].second, 1.0);
+  // PR at 10 m: scores .1 (ok), .2 (ok), .3 (wrong): (P, R) = (1, .25), (1, .5), (2/3, .5).
+  ASSERT_EQ(r.pr_curve.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.pr_curve[2].precision, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(r.pr_curve[2].recall, 0.5);
+  EXPECT_DOUBLE_EQ(r.pr_auc, 0.5);
+  // A missing query row is an input error, never silently dropped.
+  m.pop_back();
+  EXPECT_THROW(Evaluate(m, gt, o), InputError);
+}
+
+TEST(Metrics, CsvRoundTripAndGroundTruthCsv) {
+  testing_util::TempDir tmp;
+  std::vector<QueryMatch> m = {{0, 4, 0.25, {4, 5}, {4, 5, 6}}, {1, -1, kInf, {1}, {1}}};
+  WriteMatchesCsv(tmp.path() / "matches.csv", m);
+  const auto back = ReadMatchesCsv(tmp.path() / "matches.csv");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].match, 4);
+  EXPECT_DOUBLE_EQ(back[0].score, 0.25);
+  EXPECT_EQ(back[0].retrieved, (std::vector<int>{4, 5, 6}));
+  EXPECT_EQ(back[1].score, kInf);
+
+  WriteFileAtomic(tmp.path() / "gt.csv", "query,ref\n0,4,5\n1,2\n");
+  const GroundTruth gt = ReadGroundTruthCsv(tmp.path() / "gt.csv", 2, 7);
+  EXPECT_FALSE(gt.has_positions());
+  EXPECT_TRUE(gt.IsCorrect(0, 5, 0));
+  EXPECT_FALSE(gt.IsCorrect(0, 6, 100));
+  EXPECT_FALSE(gt.IsCorrect(1, -1, 100));
+  const Metrics r = Evaluate(back, gt, EvaluationOptions());
+  EXPECT_DOUBLE_EQ(r.recall_at(0), 0.5);
+  // Frames that do not exist: one clear error naming file:line.
+  WriteFileAtomic(tmp.path() / "bad.csv", "query,ref\n0,4\n1,9\n");
+  try {
+    ReadGroundTruthCsv(tmp.path() / "bad.csv", 2, 7);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+  }
+  WriteFileAtomic(tmp.path() / "bad2.csv", "5,1\n");
+  EXPECT_THROW(ReadGroundTruthCsv(tmp.path() / "bad2.csv", 2, 7), InputError);
+}
+
+}  // namespace
+}  // namespace janus

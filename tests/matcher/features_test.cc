@@ -1,0 +1,217 @@
+// Dense feature backends: builtin (shape, determinism, greyscale, discrimination), dnn (real
+// models in ../shared/models, skipped when absent), npz (seq2single tensors), feature store.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "matcher/builtin_features.h"
+#include "matcher/dnn_features.h"
+#include "matcher/feature_store.h"
+#include "matcher/global_descriptor.h"
+#include "matcher/npz_features.h"
+#include "matcher/retrieval.h"
+#include "tests/test_util.h"
+
+namespace janus {
+namespace {
+
+using testing_util::SharedDir;
+using testing_util::TempDir;
+
+// A random "street" of coloured rectangles and circles (seeded).
+cv::Mat RandomScene(uint64_t seed, int w = 640, int h = 480) {
+  Rng rng(seed);
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(rng.UniformInt(0, 255), rng.UniformInt(0, 255), rng.UniformInt(0, 255)));
+  for (int i = 0; i < 40; ++i) {
+    const cv::Scalar col(rng.UniformInt(0, 255), rng.UniformInt(0, 255), rng.UniformInt(0, 255));
+    const cv::Point p(rng.UniformInt(0, w), rng.UniformInt(0, h));
+    if (rng.Bernoulli(0.5))
+      cv::rectangle(img, p, p + cv::Point(rng.UniformInt(10, 150), rng.UniformInt(10, 150)), col, cv::FILLED);
+    else
+      cv::circle(img, p, rng.UniformInt(5, 60), col, cv::FILLED);
+  }
+  return img;
+}
+
+TEST(BuiltinFeatures, ShapeDeterminismAndGreyscale) {
+  BuiltinFeatureOptions o;
+  BuiltinFeatureExtractor ex(o);
+  const cv::Mat img = RandomScene(1);
+  const DenseTensor a = ex.Extract(img), b = ex.Extract(img);
+  EXPECT_EQ(a.rows, 30);
+  EXPECT_EQ(a.cols, 40);
+  EXPECT_EQ(a.channels, 256);
+  EXPECT_EQ(a.stride, 16);
+  EXPECT_EQ(a.data, b.data);
+  double sum = 0;
+  for (float v : a.data) {
+    ASSERT_TRUE(std::isfinite(v));
+    ASSERT_GE(v, 0.f);
+    sum += v;
+  }
+  EXPECT_GT(sum, 0);
+  // Greyscale input: 1-channel and the same grey replicated to 3 channels agree exactly.
+  cv::Mat grey, grey3;
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey3, cv::COLOR_GRAY2BGR);
+  const DenseTensor g1 = ex.Extract(grey), g3 = ex.Extract(grey3);
+  EXPECT_EQ(g1.rows, 30);
+  EXPECT_EQ(g1.data, g3.data);
+  // Another extractor with the same options gives the same tensor; another seed does not.
+  EXPECT_EQ(BuiltinFeatureExtractor(o).Extract(img).data, a.data);
+  BuiltinFeatureOptions o2 = o;
+  o2.seed = 99;
+  EXPECT_NE(BuiltinFeatureExtractor(o2).Extract(img).data, a.data);
+  o2.channels = 64;
+  o2.filter = "dog";
+  const DenseTensor d = BuiltinFeatureExtractor(o2).Extract(img);
+  EXPECT_EQ(d.channels, 64);
+  EXPECT_EQ(d.rows, 30);
+}
+
+TEST(BuiltinFeatures, VladRetrievalFindsThePerturbedScenes) {
+  BuiltinFeatureOptions o;
+  o.channels = 64;
+  BuiltinFeatureExtractor ex(o);
+  std::vector<DenseTensor> ref, query;
+  for (int s = 0; s < 6; ++s) {
+    const cv::Mat img = RandomScene(100 + s, 320, 240);
+    ref.push_back(ex.Extract(img));
+    // Query: shifted by 6 px, darker, with noise.
+    cv::Mat q;
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 6, 0, 1, 3);
+    cv::warpAffine(img, q, m, img.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    q.convertTo(q, -1, 0.8, 5);
+    query.push_back(ex.Extract(q));
+  }
+  std::vector<TensorView> rv, qv;
+  for (auto& t : ref) rv.push_back(t.View());
+  for (auto& t : query) qv.push_back(t.View());
+  VladOptions vo;
+  vo.num_clusters = 8;
+  const Vlad vlad = Vlad::Train(rv, vo);
+  RetrievalOptions ro;
+  ro.top_n = 1;
+  const Retrieval r = RetrieveTopN(EncodeAll(vlad, rv), EncodeAll(vlad, qv), ro);
+  int correct = 0;
+  for (int q = 0; q < 6; ++q) correct += r.candidates[q][0] == q;
+  EXPECT_EQ(correct, 6);
+}
+
+TEST(BuiltinFeatures, BadImagesAndOptions) {
+  BuiltinFeatureExtractor ex{BuiltinFeatureOptions()};
+  EXPECT_THROW(ex.Extract(cv::Mat()), InputError);
+  EXPECT_THROW(ex.Extract(cv::Mat(10, 10, CV_32FC1)), InputError);
+  BuiltinFeatureOptions o;
+  o.filter = "sobel";
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+TEST(DnnFeatures, XFeatOnnx) {
+  const auto shared = SharedDir();
+  const auto model = shared / "models/xfeat/xfeat.onnx";
+  if (shared.empty() || !std::filesystem::exists(model))
+    GTEST_SKIP() << "../shared/models/xfeat/xfeat.onnx is absent: the dnn backend is not tested on XFeat";
+  DnnFeatureOptions o;
+  o.model = model.string();
+  o.output_layer = "output";
+  o.input_width = 640;
+  o.input_height = 640;
+  DnnFeatureExtractor ex(o);
+  const DenseTensor t = ex.Extract(RandomScene(3));
+  EXPECT_EQ(t.rows, 80);
+  EXPECT_EQ(t.cols, 80);
+  EXPECT_TRUE(t.channels == 64 || t.channels == 65) << t.channels;
+  EXPECT_EQ(t.stride, 8);
+  EXPECT_EQ(ex.Extract(RandomScene(3)).data, t.data);
+  o.output_layer = "outptu";
+  EXPECT_THROW({ DnnFeatureExtractor bad(o); }, InputError);
+}
+
+TEST(DnnFeatures, YoloFastestDarknet) {
+  const auto shared = SharedDir();
+  const auto dir = shared / "models/yolo-fastest-1.1";
+  if (shared.empty() || !std::filesystem::exists(dir / "yolo-fastest-1.1.weights"))
+    GTEST_SKIP() << "../shared/models/yolo-fastest-1.1 is absent: the dnn backend is not tested on Darknet";
+  DnnFeatureOptions o;
+  o.model = (dir / "yolo-fastest-1.1.weights").string();
+  o.config = (dir / "yolo-fastest-1.1.cfg").string();
+  o.output_layer = "conv_81";
+  o.input_width = 320;
+  o.input_height = 320;
+  const DenseTensor t = DnnFeatureExtractor(o).Extract(RandomScene(4));
+  EXPECT_EQ(t.rows, 20);
+  EXPECT_EQ(t.cols, 20);
+  EXPECT_EQ(t.channels, 136);
+  EXPECT_EQ(t.stride, 16);
+}
+
+TEST(DnnFeatures, MissingModelIsInputError) {
+  DnnFeatureOptions o;
+  o.model = "/nonexistent/model.onnx";
+  EXPECT_THROW({ DnnFeatureExtractor ex(o); }, InputError);
+}
+
+TEST(NpzFeatures, LoadsSeq2SingleTensorsAndRejectsGaps) {
+  TempDir tmp;
+  DenseTensor t(2, 3, 4);
+  for (size_t i = 0; i < t.data.size(); ++i) t.data[i] = static_cast<float>(i);
+  WriteSeq2SingleTensor(tmp.path() / "0000000.npz", t.View());
+  WriteSeq2SingleTensor(tmp.path() / "0000001.npz", t.View());
+  NpzFeatureOptions o;
+  o.folder = tmp.path().string();
+  NpzFeatureExtractor ex(o);
+  EXPECT_EQ(ex.NumFrames(), 2);
+  EXPECT_EQ(ex.Load(1).data, t.data);
+  EXPECT_THROW(ex.Load(2), InputError);
+  WriteSeq2SingleTensor(tmp.path() / "0000003.npz", t.View());
+  EXPECT_THROW({ NpzFeatureExtractor gap(o); }, InputError);
+}
+
+TEST(FeatureStore, ExtractOnceReuseAndMap) {
+  TempDir tmp;
+  DatasetWriter w(tmp.path() / "ds");
+  DatasetInfo info;
+  info.name = "tiny";
+  info.traverses = {"t0"};
+  w.WriteInfo(info);
+  TraverseInfo ti;
+  ti.name = "t0";
+  ti.num_frames = 3;
+  ti.cameras = {"front"};
+  w.WriteTraverse(ti);
+  for (int f = 0; f < 3; ++f) w.WriteRgb("t0", "front", f, RandomScene(10 + f, 160, 128));
+  const Dataset ds = Dataset::Open(tmp.path() / "ds");
+  BuiltinFeatureOptions o;
+  o.channels = 32;
+  BuiltinFeatureExtractor ex(o);
+  const auto root = tmp.path() / "store";
+  const auto folder = ExtractTraverse(ds, "t0", "front", ex, root);
+  const auto store = FeatureStore::Open(folder);
+  ASSERT_EQ(store->num_frames(), 3);
+  const TensorView v = store->Frame(2);
+  EXPECT_EQ(v.rows, 8);
+  EXPECT_EQ(v.cols, 10);
+  const DenseTensor direct = ex.Extract(ds.ReadRgb("t0", "front", 2));
+  EXPECT_TRUE(std::equal(direct.data.begin(), direct.data.end(), v.data));
+  // Reused: the file is not rewritten.
+  const auto mtime = std::filesystem::last_write_time(folder / "tensors.f32");
+  EXPECT_EQ(ExtractTraverse(ds, "t0", "front", ex, root), folder);
+  EXPECT_EQ(std::filesystem::last_write_time(folder / "tensors.f32"), mtime);
+  // Another configuration gets another entry.
+  o.channels = 16;
+  EXPECT_NE(ExtractTraverse(ds, "t0", "front", BuiltinFeatureExtractor(o), root), folder);
+  // A truncated store is an input error.
+  std::filesystem::resize_file(folder / "tensors.f32", 100);
+  EXPECT_THROW(FeatureStore::Open(folder), InputError);
+  // Images of different sizes within a traverse: one clear error.
+  w.WriteRgb("t0", "front", 1, RandomScene(5, 320, 240));
+  EXPECT_THROW(ExtractTraverse(ds, "t0", "front", ex, root, true), InputError);
+}
+
+}  // namespace
+}  // namespace janus
