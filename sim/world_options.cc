@@ -174,7 +174,7 @@ void LoadRig(YamlMap map, RigOptions* r) {
 // condition: <preset>  |  {preset: p, overrides: {...}}  |  {from: a, to: b, alpha: x}
 void LoadCondition(YamlMap& parent, const std::string& key, ConditionSpec* spec) {
   const YAML::Node node = parent.Raw(key);
-  if (!node) return;
+  if (!node || node.IsNull()) return;
   auto check_preset = [&](const YamlMap& m, const std::string& k, const std::string& name) {
     try {
       ConditionPreset(name);
@@ -261,7 +261,7 @@ WorldSpec LoadFromNode(const YAML::Node& root, const std::string& source) {
   LoadDensity(map.Child("density"), &spec.world.density);
   LoadRig(map.Child("rig"), &spec.rig);
   const YAML::Node traverses = map.Raw("traverses");
-  if (traverses) {
+  if (traverses && !traverses.IsNull()) {
     if (!traverses.IsSequence()) map.Fail("traverses", "expected a list of traverses");
     std::set<std::string> names;
     for (size_t i = 0; i < traverses.size(); ++i) {

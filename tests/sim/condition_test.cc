@@ -1,0 +1,124 @@
+#include "sim/condition.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+namespace janus::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(Condition, EveryPresetExistsIsValidAndDistinct) {
+  const auto& names = ConditionPresetNames();
+  for (const char* required : {"overcast_summer", "overcast_autumn", "dawn_winter", "night_autumn", "sunny_noon",
+                               "sunset", "fog", "rain", "snow", "night_rain"})
+    EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const Condition c = ConditionPreset(names[i]);
+    EXPECT_EQ(c.name, names[i]);
+    EXPECT_NO_THROW(c.Check()) << names[i];
+    for (size_t j = 0; j < i; ++j) EXPECT_NE(c.ToMap(), ConditionPreset(names[j]).ToMap()) << names[i] << " " << names[j];
+  }
+}
+
+TEST(Condition, PresetsMeanWhatTheySay) {
+  EXPECT_EQ(ConditionPreset("night_autumn").night, 1);
+  EXPECT_EQ(ConditionPreset("night_autumn").sun_intensity, 0);
+  EXPECT_GT(ConditionPreset("night_autumn").street_lamps, 0.5);
+  EXPECT_EQ(ConditionPreset("overcast_summer").night, 0);
+  EXPECT_GT(ConditionPreset("overcast_summer").overcast, 0.5);
+  EXPECT_GT(ConditionPreset("fog").fog_density, 0.01);
+  EXPECT_GT(ConditionPreset("rain").wetness, 0.5);
+  EXPECT_GT(ConditionPreset("snow").snow_cover, 0.5);
+  EXPECT_EQ(ConditionPreset("dawn_winter").bare_trees, 1);
+  EXPECT_LT(ConditionPreset("dawn_winter").sun_elevation_deg, 10);
+  EXPECT_GT(ConditionPreset("sunny_noon").sun_intensity, 0.9);
+  EXPECT_LT(ConditionPreset("sunny_noon").overcast, 0.1);
+  // Autumn leaves are redder than summer ones.
+  EXPECT_GT(ConditionPreset("overcast_autumn").foliage_color_r, ConditionPreset("overcast_summer").foliage_color_r);
+}
+
+TEST(Condition, MapRoundTrip) {
+  const Condition c = ConditionPreset("sunset");
+  const auto m = c.ToMap();
+  EXPECT_EQ(m.size(), ConditionParameterNames().size());
+  EXPECT_EQ(Condition::FromMap(m, "t.yaml", "sunset").ToMap(), m);
+  auto bad = m;
+  bad["fog_densty"] = 1;
+  EXPECT_EQ([&] {
+    try {
+      Condition::FromMap(bad, "t.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }(), "t.yaml: unknown condition parameter 'fog_densty' (did you mean 'fog_density'?)");
+  auto missing = m;
+  missing.erase("night");
+  EXPECT_THROW(Condition::FromMap(missing, "t.yaml"), InputError);
+}
+
+TEST(Condition, InterpolationEndpointsEqualThePresets) {
+  const Condition a = ConditionPreset("overcast_autumn"), b = ConditionPreset("night_autumn");
+  EXPECT_EQ(Interpolate(a, b, 0).ToMap(), a.ToMap());
+  EXPECT_EQ(Interpolate(a, b, 1).ToMap(), b.ToMap());
+  EXPECT_EQ(Interpolate(a, b, 0.25).name, "overcast_autumn_to_night_autumn_0.25");
+}
+
+TEST(Condition, InterpolationIsMonotonicInAlpha) {
+  const Condition a = ConditionPreset("overcast_autumn"), b = ConditionPreset("dawn_winter");
+  const auto ma = a.ToMap(), mb = b.ToMap();
+  std::map<std::string, double> prev = ma;
+  int changing = 0;
+  for (int k = 1; k <= 20; ++k) {
+    const auto m = Interpolate(a, b, k / 20.0).ToMap();
+    for (const auto& [name, v] : m) {
+      const double lo = std::min(ma.at(name), mb.at(name)), hi = std::max(ma.at(name), mb.at(name));
+      EXPECT_GE(v, lo - 1e-12) << name;
+      EXPECT_LE(v, hi + 1e-12) << name;
+      // Every parameter moves from a toward b, never back.
+      if (mb.at(name) > ma.at(name)) EXPECT_GE(v, prev.at(name) - 1e-12) << name;
+      if (mb.at(name) < ma.at(name)) EXPECT_LE(v, prev.at(name) + 1e-12) << name;
+    }
+    prev = m;
+  }
+  for (const auto& [name, v] : ma) changing += v != mb.at(name);
+  EXPECT_GT(changing, 15);
+  // Halfway is halfway.
+  EXPECT_NEAR(Interpolate(a, b, 0.5).sun_elevation_deg, 0.5 * (a.sun_elevation_deg + b.sun_elevation_deg), 1e-12);
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Condition, BadInputErrors) {
+  EXPECT_EQ(ErrorOf([] { ConditionPreset("sunny"); }),
+            "unknown condition preset 'sunny' (did you mean 'sunset'?); known presets: overcast_summer "
+            "overcast_autumn dawn_winter night_autumn sunny_noon sunset fog rain snow night_rain");
+  EXPECT_EQ(ErrorOf([] { Interpolate(ConditionPreset("fog"), ConditionPreset("rain"), 1.5); }),
+            "condition alpha = 1.5. Violated constraint: 0 <= alpha <= 1");
+  EXPECT_EQ(ErrorOf([] { Interpolate(ConditionPreset("fog"), ConditionPreset("rain"), -0.1); }),
+            "condition alpha = -0.1. Violated constraint: 0 <= alpha <= 1");
+  ConditionSpec spec;
+  spec.from = "fog";
+  spec.to = "rain";
+  spec.alpha = 0.5;
+  spec.overrides["fog_density"] = -1;
+  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }), "Condition::fog_density = -1. Violated constraint: fog_density >= 0");
+  spec.overrides = {{"wetness", 2}};
+  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }), "Condition::wetness = 2. Violated constraint: 0 <= wetness <= 1");
+  spec.overrides = {{"wetness", 0.25}};
+  EXPECT_EQ(spec.Resolve().wetness, 0.25);
+  EXPECT_EQ(spec.Resolve().name, "fog_to_rain_0.50_custom");
+}
+
+}  // namespace
+}  // namespace janus::sim
