@@ -100,7 +100,7 @@ void Night(Condition* c) {
   c->street_lamps = 1;
   c->lit_windows_fraction = 0.45;
   c->headlights = 1;
-  c->exposure = 2.5;
+  c->exposure = 1.6;
   c->sensor_noise_sigma = 0.025;
 }
 void Rain(Condition* c) {

@@ -8,6 +8,8 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <cstdio>
+#include <cstdlib>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -305,6 +307,8 @@ class WorldBuilder {
     BuildParking();
     BuildLots();
     BuildEnds();
+    if (std::getenv("JANUS_WORLD_STATS"))
+      for (const auto& [k, v] : stats_) std::fprintf(stderr, "%s %d\n", k.c_str(), v);
     return std::move(scene_);
   }
 
@@ -507,7 +511,7 @@ class WorldBuilder {
         RouteStrip("lane_marking", kLaneMarkingClass, s, s + 3, -0.06, 0.06, kMarkingZ, "paint", paint, 1.0);
     }
     // Edge lines between lanes and parking lanes.
-    for (const auto& [a, b] : Complement(0, total_, CrossingZones(W_, 0.5))) {
+    for (const auto& [a, b] : Complement(0, total_, CrossingZones(W_, 4.6))) {
       RouteStrip("lane_marking", kLaneMarkingClass, a, b, -W_ - 0.06, -W_ + 0.06, kMarkingZ, "paint", paint, 1.0, 25);
       RouteStrip("lane_marking", kLaneMarkingClass, a, b, W_ - 0.06, W_ + 0.06, kMarkingZ, "paint", paint, 1.0, 25);
     }
@@ -914,13 +918,30 @@ class WorldBuilder {
     std::vector<Interval> blocked;
   };
 
-  void Building(const Vector2d& front_mid, const Vector2d& out, double width, double depth, double height,
+  // Places a building whose street facade is centred at front_mid + out * setback; where
+  // it does not fit (inside of curves, corners) it shrinks, narrower and shallower, up to
+  // three times before giving up. Returns whether it was placed.
+  bool Building(const Vector2d& front_mid, const Vector2d& out, double width, double depth, double height,
                 double setback, bool backdrop) {
-    const Vector2d c = front_mid + out * (setback + depth / 2);
     const double yaw = std::atan2(out.x(), -out.y());  // local +y = -out (toward the street)
-    Footprint fp{c, Vector2d(width / 2, depth / 2), yaw};
-    if (!space_.FootprintFree(fp, -0.05)) return;
-    space_.AddFootprint(fp);
+    Vector2d c;
+    bool placed = false;
+    for (int attempt = 0; attempt < 4 && !placed; ++attempt) {
+      if (attempt > 0) {
+        width *= 0.8;
+        depth *= 0.75;
+      }
+      if (width < 4 || depth < 5) break;
+      c = front_mid + out * (setback + depth / 2);
+      Footprint fp{c, Vector2d(width / 2, depth / 2), yaw};
+      if (space_.FootprintFree(fp, -0.05)) {
+        space_.AddFootprint(fp);
+        placed = true;
+      }
+    }
+    ++stats_[backdrop ? "backdrop_tried" : "building_tried"];
+    if (!placed) return false;
+    ++stats_[backdrop ? "backdrop_placed" : "building_placed"];
     // Material and colour.
     std::string mat;
     Vector3d color;
@@ -976,6 +997,7 @@ class WorldBuilder {
       SceneObject& box = Box("rooftop", kBuildingClass, rc, height, yaw, rs, "concrete", Jitter(rng_, Rgb(0.5, 0.5, 0.5), 0.1));
       box.params["part_of"] = part;
     }
+    return true;
   }
 
   void BuildLotsAlong(const StreetLine& line, bool main) {
@@ -1113,6 +1135,9 @@ class WorldBuilder {
   std::vector<Crossing> crossings_;
   std::vector<double> crossing_furniture_;
   std::map<std::string, int> group_counts_;
+ public:
+  std::map<std::string, int> stats_;  // placement counts (debugging)
+ private:
   const int species_street_[2] = {3, 0};  // street trees: plane on the right, oak on the left
   Scene scene_;
 };
