@@ -9,6 +9,7 @@
 #include "apps/version.h"
 #include "core/error.h"
 #include "core/logging.h"
+#include "matcher/baselines/baselines.h"
 
 namespace janus::apps {
 
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     InitLogging(quiet ? Verbosity::kQuiet : verbose ? Verbosity::kVerbose : Verbosity::kNormal);
   });
 
+  RegisterBaselinePlaceMatchers();  // netvlad_top1, lostx, lostx_no_layout, seq2single+layout
   apps::RegisterGenerate(&app);
   apps::RegisterRender(&app);
   apps::RegisterExtract(&app);

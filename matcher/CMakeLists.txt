@@ -17,3 +17,4 @@ janus_add_library(NAME janus_matcher
 )
 # Depth sources and baselines (issue 5; owned by the depth/baselines developer).
 add_subdirectory(depth)
+add_subdirectory(baselines)
