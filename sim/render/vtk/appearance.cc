@@ -99,13 +99,13 @@ double Appearance::LightLevel() const { return (1 - night) + night * 0.06; }
 
 Eigen::Vector3d Appearance::ZenithColor() const {
   const Eigen::Vector3d grey(0.72, 0.74, 0.77);
-  const Eigen::Vector3d c = Lerp(sky_color, grey, overcast) * sky_intensity;
+  const Eigen::Vector3d c = Lerp(sky_color, grey, overcast) * std::sqrt(sky_intensity);
   return c.cwiseMin(1.0).cwiseMax(0.0);
 }
 
 Eigen::Vector3d Appearance::HorizonColor() const {
   const Eigen::Vector3d grey(0.8, 0.81, 0.83);
-  const Eigen::Vector3d c = Lerp(horizon_color, grey, overcast) * sky_intensity;
+  const Eigen::Vector3d c = Lerp(horizon_color, grey, overcast) * std::sqrt(sky_intensity);
   return c.cwiseMin(1.0).cwiseMax(0.0);
 }
 
@@ -122,7 +122,7 @@ void PostProcess(const Appearance& a, const Eigen::Matrix3d& K, const cv::Mat& d
   const float sigma = static_cast<float>(a.sensor_noise_sigma * 255.0);
   const bool fog = a.fog_density > 0;
   const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2);
-  constexpr double kSkyDistance = 1000.0;  // Metres of fog in front of the sky.
+  constexpr double kSkyDistance = 300.0;  // Metres of fog in front of the sky.
   const std::vector<float>& normal = NormalTable();
   Rng rng(noise_seed);
   uint64_t bits = 0;

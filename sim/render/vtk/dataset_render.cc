@@ -8,7 +8,7 @@
 
 namespace janus::sim {
 
-PresentGroups PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info) {
+GroupPresence PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info) {
   std::set<std::string> present;
   for (const SceneObject& o : scene.objects)
     if (o.movable && !o.group.empty()) present.insert(o.group);
@@ -48,7 +48,8 @@ void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRender
       const FramePose& pose = job.poses[f];
       const Pose world_from_camera = WorldFromCamera(pose.world_from_vehicle, cam.camera_from_vehicle);
       const RenderResult r = renderer.Render(cam.camera, world_from_camera,
-                                             FrameNoiseSeed(job.info, cam.name, pose.frame));
+                                             FrameNoiseSeed(job.info, cam.name, pose.frame),
+                                             &pose.world_from_vehicle);
       writer.WriteRgb(job.info.name, cam.name, pose.frame, r.rgb);
       writer.WriteDepth(job.info.name, cam.name, pose.frame, r.depth);
       writer.WriteLabels(job.info.name, cam.name, pose.frame, r.labels);

@@ -17,14 +17,14 @@ struct TraverseRenderJob {
   TraverseInfo info;                    // traverse.yaml (condition, extra seeds/groups).
   std::vector<FramePose> poses;         // poses.csv.
   std::vector<MountedCamera> cameras;   // Cameras to render.
-  PresentGroups present;                // Movable groups present (nullopt: all).
+  GroupPresence present;                // Movable groups present (nullopt: all).
   int first_frame = 0;                  // Frames [first_frame, end_frame).
   int end_frame = -1;                   // -1: every frame.
 };
 
 // The movable groups present in a traverse as recorded in traverse.yaml
 // (extra.absent_groups, comma-separated): every group of `scene` minus the absent ones.
-PresentGroups PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info);
+GroupPresence PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info);
 
 // Seed of the sensor noise of one frame of one camera, from the traverse's seed
 // (extra.traverse_seed, else its name).

@@ -45,7 +45,7 @@ struct RenderResult {
 };
 
 // Which movable groups are present; std::nullopt = every object.
-using PresentGroups = std::optional<std::set<std::string>>;
+using GroupPresence = std::optional<std::set<std::string>>;
 
 class Renderer {
  public:
@@ -55,12 +55,14 @@ class Renderer {
   // movable = true whose group is not in the set are left out). The scene must outlive
   // the following Render calls.
   virtual void SetScene(const Scene& scene, const Appearance& condition,
-                        const PresentGroups& present = std::nullopt) = 0;
+                        const GroupPresence& present = std::nullopt) = 0;
 
   // Renders the view of `camera` placed at `world_from_camera` (OpenCV camera frame:
   // x right, y down, z forward). `noise_seed` seeds the sensor noise of this frame.
+  // `world_from_vehicle` places the vehicle's headlights (night); without it they follow
+  // the camera.
   virtual RenderResult Render(const Camera& camera, const Pose& world_from_camera,
-                              uint64_t noise_seed) = 0;
+                              uint64_t noise_seed, const Pose* world_from_vehicle = nullptr) = 0;
 
   // A backend by name ("vtk"); InputError naming the known backends otherwise.
   static std::unique_ptr<Renderer> Create(const std::string& name, const RenderOptions& options = {});

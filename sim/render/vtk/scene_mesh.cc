@@ -234,7 +234,7 @@ void AppendMesh(const TriangleMesh& src, TriangleMesh* dst) {
 // Snow on upward-facing vertices, darkening by rain (display-space colours).
 void Weather(const Appearance& a, double snow_cover, TriangleMesh* m) {
   const double wet = 1.0 - 0.35 * a.wetness;
-  const double snow_rgb[3] = {236, 238, 242};
+  const double snow_rgb[3] = {255, 255, 255};
   for (int v = 0; v < m->num_vertices(); ++v) {
     const double nz = m->normals[3 * v + 2];
     const double s = nz > 0.55 ? a.snow_cover * snow_cover * std::min(1.0, (nz - 0.55) / 0.3) : 0.0;
@@ -318,7 +318,7 @@ void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int 
   }
 }
 
-SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const PresentGroups& present,
+SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const GroupPresence& present,
                              const RenderOptions& options) {
   options.Check();
   // (material bucket, emissive, tile x, tile y) -> mesh.
@@ -344,12 +344,13 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Pres
     if (o.movable && present && !present->count(o.group)) continue;
     const bool foliage = o.material == "foliage";
     const bool seasonal = Param(o, "deciduous", 0) > 0 || Param(o, "season_dependent", 0) > 0;
+    const bool deciduous = Param(o, "deciduous", 0) > 0;
     const int thing = static_cast<int>(Param(o, "part_of", o.instance_id));
     Eigen::Vector3d color = o.color;
     if (foliage && seasonal) {
       // Bare trees: a seeded share of deciduous trees loses every leaf.
       Rng tree(DeriveSeed(scene.seed, "bare/" + std::to_string(thing)));
-      if (a.foliage_density < 0.05 || tree.Uniform() < a.bare_trees) continue;
+      if (deciduous && (a.foliage_density < 0.05 || tree.Uniform() < a.bare_trees)) continue;
       // The season's leaf colour, keeping the object's relative brightness.
       const double rel = std::clamp(o.color.norm() / Eigen::Vector3d(0.2, 0.42, 0.12).norm(), 0.6, 1.5);
       color = (a.foliage_color * rel).cwiseMin(1.0);
@@ -367,7 +368,7 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Pres
     }
     TriangleMesh m;
     AppendObject(o, color, options.segments, &m);
-    if (foliage && seasonal && a.foliage_density < 1.0) {
+    if (foliage && deciduous && a.foliage_density < 1.0) {
       // Sparse foliage: drop a seeded share of the canopy's facets.
       Rng rng(DeriveSeed(o.texture_seed, "foliage"));
       std::vector<int> kept;
@@ -377,7 +378,7 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Pres
       m.triangles = std::move(kept);
     }
     if (!emissive && o.material != "glass") {
-      const double cover = o.type == "road" ? 0.55 : (foliage ? 0.6 : 1.0);
+      const double cover = o.type == "road" ? 0.8 : (foliage ? 0.6 : 1.0);
       Weather(a, cover, &m);
     }
     add(o.material.empty() ? "default" : o.material, emissive && glow > 0, m);

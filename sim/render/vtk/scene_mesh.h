@@ -46,7 +46,7 @@ struct SceneMeshes {
 
 // Tessellates the present objects of `scene` under `appearance`.
 SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& appearance,
-                             const PresentGroups& present, const RenderOptions& options);
+                             const GroupPresence& present, const RenderOptions& options);
 
 // Appends one object (in world coordinates) to `mesh`; exposed for tests.
 void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int segments,

@@ -89,7 +89,30 @@ cv::Mat MaterialTexture(const std::string& material, uint64_t seed) {
       } else if (material == "concrete") {
         const bool joint = (x % (n / 2)) < 2 || (y % (n / 2)) < 2;
         px = Gray((joint ? 0.62 : 0.86) + 0.14 * (fine - 0.5) + 0.14 * (mid - 0.5));
-      } else if (material == "glass") {
+      } else if (material == "paving") {
+        // Square slabs with joints, each slab its own tone.
+        const int slab = n / 4;
+        const bool joint = (x % slab) < 2 || (y % slab) < 2;
+        const double tone = Lattice(seed + 9, x / slab, y / slab);
+        px = Gray((joint ? 0.6 : 0.8 + 0.14 * tone) + 0.1 * (fine - 0.5) + 0.08 * (mid - 0.5));
+      } else if (material == "roof_tiles") {
+        // Overlapping rows of tiles: dark shadow line at the bottom of every row.
+        const int row_h = n / 16, tile_w = n / 8;
+        const int r = y / row_h;
+        const int xs = (x + (r % 2) * tile_w / 2) % n;
+        const double in_row = (y % row_h) / double(row_h);
+        const double tone = Lattice(seed + 10, xs / tile_w, r);
+        const double edge = (xs % tile_w) < 2 ? 0.8 : 1.0;
+        px = Gray((0.62 + 0.35 * in_row + 0.12 * tone) * edge + 0.06 * (fine - 0.5));
+      } else if (material == "wood") {
+        const double grain = Fbm(seed + 11, x * 4.0, y, 64, 3);
+        px = Gray(0.8 + 0.25 * std::sin(12.0 * grain + x * 0.02) * 0.5 + 0.1 * (fine - 0.5));
+      } else if (material == "cloth") {
+        const bool weave = ((x / 2) + (y / 2)) % 2 == 0;
+        px = Gray((weave ? 0.92 : 0.82) + 0.1 * (mid - 0.5));
+      } else if (material == "rubber" || material == "skin") {
+        px = Gray(0.92 + 0.08 * (fine - 0.5));
+      } else if (material == "glass" || material == "car_glass") {
         // Streaky reflections, darker towards the bottom of the pane.
         const double streak = Fbm(seed + 4, x * 4.0, y, 64, 3);
         px = Rgb(0.75 + 0.35 * (streak - 0.5) + 0.15 * (1.0 - y / double(n)),

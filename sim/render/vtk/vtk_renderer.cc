@@ -212,7 +212,8 @@ struct VtkRenderer::Impl {
     const Appearance& a = appearance;
     meshes = BuildSceneMeshes(*scene, a, presence, options);
     const double day = 1.0 - a.night;
-    const double ambient = 0.12 + 0.28 * a.overcast * day + 0.12 * day * (1 - a.overcast) + 0.05 * a.night;
+    const double ambient = (0.24 + 0.16 * a.overcast) * day * std::min(1.0, std::sqrt(a.sky_intensity)) +
+                           0.02 * a.night;
     for (const MeshBatch& b : meshes.batches) {
       auto pd = ToPolyData(b.mesh);
       auto actor = New<vtkActor>();
@@ -262,7 +263,7 @@ struct VtkRenderer::Impl {
     sky->SetLightTypeToSceneLight();
     sky->PositionalOff();
     const Eigen::Vector3d sky_col = (0.5 * a.ZenithColor() + Eigen::Vector3d::Constant(0.5)).cwiseMin(1.0);
-    const double sky_i = a.sky_intensity * (0.35 + 0.35 * a.overcast) * day + 0.06 * a.night;
+    const double sky_i = std::min(1.5, a.sky_intensity) * (0.35 + 0.35 * a.overcast) * day + 0.03 * a.night;
     SetLight(sky, Eigen::Vector3d(0.35, -0.25, 1.0), Eigen::Vector3d::Zero(),
              a.night > 0.5 ? Eigen::Vector3d(0.6, 0.65, 0.9) : sky_col, sky_i);
     rgb_renderer->AddLight(sky);
@@ -272,11 +273,11 @@ struct VtkRenderer::Impl {
         headlight = New<vtkLight>();
         headlight->SetLightTypeToSceneLight();
         headlight->PositionalOn();
-        headlight->SetConeAngle(32);
-        headlight->SetExponent(2);
-        headlight->SetAttenuationValues(1.0, 0.0, 0.004);
+        headlight->SetConeAngle(28);
+        headlight->SetExponent(4);
+        headlight->SetAttenuationValues(1.0, 0.0, 0.012);
         headlight->SetColor(1.0, 0.95, 0.85);
-        headlight->SetIntensity(1.6 * a.night * a.headlights);
+        headlight->SetIntensity(1.0 * a.night * a.headlights);
         rgb_renderer->AddLight(headlight);
         ++used;
       }
@@ -309,11 +310,11 @@ struct VtkRenderer::Impl {
       lamps[j]->SetColor(s.color.x(), s.color.y(), s.color.z());
       lamps[j]->SetIntensity(s.intensity * appearance.night * appearance.street_lamps);
       const double r = std::max(1.0, s.range_m);
-      lamps[j]->SetAttenuationValues(1.0, 0.0, 4.0 / (r * r));
+      lamps[j]->SetAttenuationValues(1.0, 0.0, 6.0 / (r * r));
     }
   }
 
-  PresentGroups presence;
+  GroupPresence presence;
 };
 
 void RenderOptions::Check() const {
@@ -344,7 +345,7 @@ VtkRenderer::~VtkRenderer() {
 long VtkRenderer::num_triangles() const { return impl_->meshes.num_triangles; }
 int VtkRenderer::num_actors() const { return static_cast<int>(impl_->rgb_actors.size()); }
 
-void VtkRenderer::SetScene(const Scene& scene, const Appearance& condition, const PresentGroups& present) {
+void VtkRenderer::SetScene(const Scene& scene, const Appearance& condition, const GroupPresence& present) {
   impl_->CreateWindows();
   impl_->Clear();
   impl_->scene = &scene;
@@ -353,7 +354,8 @@ void VtkRenderer::SetScene(const Scene& scene, const Appearance& condition, cons
   impl_->Build();
 }
 
-RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camera, uint64_t noise_seed) {
+RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camera, uint64_t noise_seed,
+                                 const Pose* world_from_vehicle) {
   Impl& m = *impl_;
   JANUS_CHECK_MSG(m.scene != nullptr, "VtkRenderer::Render before SetScene");
   JANUS_CHECK(cam.width > 0 && cam.height > 0);
@@ -380,8 +382,12 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
   m.camera->SetExplicitProjectionTransformMatrix(proj);
   m.camera->UseExplicitProjectionTransformMatrixOn();
   if (m.headlight) {
-    const Eigen::Vector3d hp = eye - 0.6 * up + 0.5 * forward;
-    const Eigen::Vector3d hf = hp + 10.0 * forward - 1.0 * up;
+    // Headlights at the front of the vehicle, 0.7 m up, aimed 12 m ahead on the road.
+    Eigen::Vector3d hp = eye - 0.9 * up + 0.5 * forward, hf = hp + 12.0 * forward - 0.7 * up;
+    if (world_from_vehicle) {
+      hp = *world_from_vehicle * Eigen::Vector3d(2.0, 0, 0.7);
+      hf = *world_from_vehicle * Eigen::Vector3d(14.0, 0, 0.0);
+    }
     m.headlight->SetPosition(hp.data());
     m.headlight->SetFocalPoint(hf.data());
   }

@@ -23,9 +23,9 @@ class VtkRenderer : public Renderer {
   ~VtkRenderer() override;
 
   void SetScene(const Scene& scene, const Appearance& condition,
-                const PresentGroups& present = std::nullopt) override;
-  RenderResult Render(const Camera& camera, const Pose& world_from_camera,
-                      uint64_t noise_seed) override;
+                const GroupPresence& present = std::nullopt) override;
+  RenderResult Render(const Camera& camera, const Pose& world_from_camera, uint64_t noise_seed,
+                      const Pose* world_from_vehicle = nullptr) override;
 
   // Triangles in the current scene's meshes and number of actors (for bench output).
   long num_triangles() const;
