@@ -515,6 +515,24 @@ class WorldBuilder {
       RouteStrip("lane_marking", kLaneMarkingClass, a, b, -W_ - 0.06, -W_ + 0.06, kMarkingZ, "paint", paint, 1.0, 25);
       RouteStrip("lane_marking", kLaneMarkingClass, a, b, W_ - 0.06, W_ + 0.06, kMarkingZ, "paint", paint, 1.0, 25);
     }
+    // Manhole covers and drain grates in the lanes and along the kerbs.
+    for (double s = rng_.Uniform(5, 30); s < total_; s += rng_.Uniform(15, 45)) {
+      if (Intersects(s - 1, s + 1, CrossingZones(W_, 6.0))) continue;
+      const bool grate = rng_.Bernoulli(0.4);
+      const int side = rng_.Bernoulli(0.5) ? 1 : -1;
+      const double u = grate ? side * (kerb_u_ - 0.35) : side * rng_.Uniform(0.9, 2.6);
+      const Frame2 f = route_.At(s);
+      const Vector2d c = route_.Offset(s, u);
+      std::vector<Vector2d> pts;
+      if (grate) {
+        for (const auto& q : {Vector2d(-0.5, -0.25), Vector2d(0.5, -0.25), Vector2d(0.5, 0.25), Vector2d(-0.5, 0.25)})
+          pts.push_back(c + q.x() * Dir(f.h) + q.y() * LeftOf(f.h));
+      } else {
+        for (int k = 0; k < 16; ++k) pts.push_back(c + 0.35 * Dir(2 * kPi * k / 16));
+      }
+      SceneObject& m = Polygon(grate ? "drain_grate" : "manhole", kRoadClass, pts, 0.006, "metal", Rgb(0.16, 0.16, 0.16), 0.5);
+      m.params["part_of"] = m.instance_id;
+    }
     // Kerbs and sidewalks, interrupted where a crossing street's arm joins.
     for (int side : {+1, -1}) {
       const double k0 = side * kerb_u_, k1 = side * (kerb_u_ + kKerbWidth);
@@ -572,6 +590,18 @@ class WorldBuilder {
       }
       RouteRect("stop_line", kLaneMarkingClass, s - W_ - 5.0, s - W_ - 4.6, -W_, 0, kMarkingZ, "paint", paint, 1.0);
       RouteRect("stop_line", kLaneMarkingClass, s + W_ + 4.6, s + W_ + 5.0, 0, W_, kMarkingZ, "paint", paint, 1.0);
+      // Lane arrows before the stop lines, bollards at the corners of every arm.
+      LaneArrow(s - W_ - 13.0, -1);
+      LaneArrow(s + W_ + 13.0, +1);
+      for (int side : {+1, -1}) {
+        if (!HasArm(c, side)) continue;
+        for (double e : {-1.0, 1.0})
+          for (double k : {0.6, 1.8}) {
+            const Vector2d b = route_.Offset(s + e * (W_ + kKerbWidth + k), side * (kerb_u_ + kKerbWidth + 0.35));
+            SceneObject& bo = Cylinder("bollard", kPoleClass, Vector3d(b.x(), b.y(), kerb_h_), 0.08, 0.9, "metal", Rgb(0.2, 0.2, 0.22));
+            bo.params["part_of"] = bo.instance_id;
+          }
+      }
       // Traffic lights for both directions of the route.
       const int state = rng_.UniformInt(0, 2);
       TrafficLight(s - W_ - kKerbWidth - S_ - 0.8, -1, state);
@@ -579,6 +609,18 @@ class WorldBuilder {
       crossing_furniture_.push_back(s - W_ - kKerbWidth - S_ - 0.8);
       crossing_furniture_.push_back(s + W_ + kKerbWidth + S_ + 0.8);
     }
+  }
+
+  // A straight-ahead arrow painted in the lane of `side` (-1: the forward lane, pointing
+  // along the route; +1: the backward lane, pointing against it), tip at route distance s.
+  void LaneArrow(double s, int side) {
+    const double dir = side < 0 ? 1 : -1;  // along the route for the forward lane
+    const double uc = side * W_ / 2;
+    // (along, lateral) outline of an arrow 5 m long, tip at 0, pointing +along.
+    const std::vector<Vector2d> shape = {{0, 0}, {-1.6, 0.45}, {-1.6, 0.15}, {-5, 0.15}, {-5, -0.15}, {-1.6, -0.15}, {-1.6, -0.45}};
+    std::vector<Vector2d> pts;
+    for (const auto& q : shape) pts.push_back(route_.Offset(s + dir * q.x(), uc + dir * q.y()));
+    Polygon("lane_marking", kLaneMarkingClass, pts, kMarkingZ, "paint", Rgb(0.92, 0.92, 0.88), 1.0).params["arrow"] = 1;
   }
 
   // A traffic light on `side` at route distance s facing the traffic approaching on that
@@ -1019,7 +1061,20 @@ class WorldBuilder {
         const double depth = rng_.Uniform(8, 18);
         const double height = d.min_building_height_m +
                               (d.max_building_height_m - d.min_building_height_m) * std::pow(rng_.Uniform(), 1.6);
-        Building(p, out, w - 0.05, depth, height, setback, false);
+        if (w > 12 && rng_.Bernoulli(0.3)) {
+          // A main block and a lower wing set further back: an L-shaped frontage.
+          const double main_w = w * rng_.Uniform(0.55, 0.72), wing_w = w - main_w;
+          const double dir = rng_.Bernoulli(0.5) ? 1 : -1;  // wing after or before the block
+          Vector2d pm, tm, om, pw, tw, ow;
+          line.at(l + (dir > 0 ? main_w / 2 : wing_w + main_w / 2), &pm, &tm, &om);
+          line.at(l + (dir > 0 ? main_w + wing_w / 2 : wing_w / 2), &pw, &tw, &ow);
+          Building(pm, om, main_w - 0.05, depth, height, setback, false);
+          Building(pw, ow, wing_w - 0.05, depth * rng_.Uniform(0.5, 0.8),
+                   std::max(d.min_building_height_m, height * rng_.Uniform(0.35, 0.7)),
+                   setback + rng_.Uniform(2, 5), false);
+        } else {
+          Building(p, out, w - 0.05, depth, height, setback, false);
+        }
         if (setback > 1.0) FrontYard(line, l, w, setback, main);
         if (rng_.Bernoulli(d.backdrop_buildings)) {
           const double d2 = rng_.Uniform(10, 22);

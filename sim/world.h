@@ -40,7 +40,9 @@
 //     Condition::foliage_density / bare_trees, season_dependent = 1).
 //   "hedge" (class 6, box, foliage), "fence" (class 5, box, params fence_style 0 picket,
 //     1 mesh, 2 rails), "kerb" (class 4), "sidewalk" (class 4), "road" (class 3),
-//     "lane_marking" / "stop_line" / "zebra_stripe" (class 12, paint).
+//     "lane_marking" / "stop_line" / "zebra_stripe" (class 12, paint; params arrow = 1 on
+//     the straight-ahead arrows before crossings), "manhole" / "drain_grate" (class 3,
+//     metal, flat polygons at z = 0.006), "bollard" (class 7, cylinders at crossings).
 //   "lamp_pole", "lamp_arm" (class 7, metal), "lamp_head" (class 7, emissive_night = 1,
 //     a SceneLight just below it), "utility_pole", "crossarm" (class 7, wood),
 //     "sign_pole" (class 7), "sign_plate" (class 9: params sign_kind 0 round, 1

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <set>
 
 #include "core/dataset.h"
@@ -93,6 +94,73 @@ TEST(World, DefaultWorldHasEveryClassAndUniqueIds) {
   EXPECT_FALSE(s.lights.empty());
   EXPECT_GT(counts.at(kBuilding), 60);  // a street, not a row of boxes
   EXPECT_GT(counts.at(kCar), 100);
+}
+
+}  // namespace
+}  // namespace janus::sim
+
+namespace janus::sim {
+namespace {
+
+// Ground truth of the layout: no building stands in the street, none overlaps another.
+TEST(World, BuildingsKeepOffTheStreetAndEachOther) {
+  WorldOptions o;
+  o.seed = 8;
+  o.route.length_m = 600;
+  const Scene s = GenerateWorld(o);
+  const double street_half = o.route.lane_width_m + o.route.parking_lane_width_m + 0.2 + o.route.sidewalk_width_m;
+  struct Rect {
+    Eigen::Vector2d c, ax, ay;  // centre, half-extent axes
+  };
+  std::vector<Rect> rects;
+  for (const auto& b : s.objects) {
+    if (b.type != "building") continue;
+    const Eigen::Matrix3d R = b.world_from_object.rotation.toRotationMatrix();
+    Rect r{b.world_from_object.translation.head<2>(), R.block<2, 1>(0, 0) * b.size.x() / 2,
+           R.block<2, 1>(0, 1) * b.size.y() / 2};
+    // Corners and edge midpoints stay outside the route corridor (5 cm tolerance).
+    for (double i : {-1.0, 0.0, 1.0})
+      for (double j : {-1.0, 0.0, 1.0}) {
+        const Eigen::Vector2d p = r.c + i * r.ax + j * r.ay;
+        double best = 1e18;
+        for (size_t k = 0; k + 1 < s.route.size(); ++k) {
+          const Eigen::Vector2d a = s.route[k].xy, d = s.route[k + 1].xy - a;
+          const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+          best = std::min(best, (a + t * d - p).norm());
+        }
+        EXPECT_GE(best, street_half - 0.05) << "building " << b.instance_id;
+      }
+    rects.push_back(r);
+  }
+  ASSERT_GT(rects.size(), 50u);
+  // Separating-axis test between every pair (1 cm tolerance).
+  auto project = [](const Rect& r, const Eigen::Vector2d& axis, double* lo, double* hi) {
+    const double c = r.c.dot(axis), e = std::abs(r.ax.dot(axis)) + std::abs(r.ay.dot(axis));
+    *lo = c - e;
+    *hi = c + e;
+  };
+  int overlaps = 0;
+  for (size_t i = 0; i < rects.size(); ++i)
+    for (size_t j = i + 1; j < rects.size(); ++j) {
+      bool separated = false;
+      for (const Rect* r : {&rects[i], &rects[j]})
+        for (const Eigen::Vector2d& axis : {Eigen::Vector2d(r->ax.normalized()), Eigen::Vector2d(r->ay.normalized())}) {
+          double a0, a1, b0, b1;
+          project(rects[i], axis, &a0, &a1);
+          project(rects[j], axis, &b0, &b1);
+          if (a1 <= b0 + 0.01 || b1 <= a0 + 0.01) separated = true;
+        }
+      overlaps += !separated;
+    }
+  EXPECT_EQ(overlaps, 0);
+}
+
+TEST(World, ShippedDefaultWorldHasEveryClass) {
+  const WorldSpec spec = LoadWorldSpec(testing_util::SourceDir() / "scenes" / "default.yaml");
+  const auto counts = CountObjectsByClass(GenerateWorld(spec.world));
+  for (int cls : {kBuilding, kRoad, kSidewalk, kFence, kVegetation, kPole, kCar, kTrafficSign, kPedestrian,
+                  kBicycle, kLaneMarking, kTrafficLight})
+    EXPECT_GT(counts.count(cls) ? counts.at(cls) : 0, 0) << "class " << cls;
 }
 
 }  // namespace
