@@ -171,7 +171,13 @@ TraversePlan PlanTraverse(const Scene& scene, const TraverseOptions& t, const Ri
     plan.poses.push_back(f);
   }
 
-  plan.cameras = MakeRig(rig);
+  if (t.cameras.empty()) {
+    plan.cameras = MakeRig(rig);
+  } else {
+    RigOptions subset = rig;
+    subset.cameras = t.cameras;
+    plan.cameras = MakeRig(subset);
+  }
   plan.present_groups = PresentGroups(scene, t.scene_change_fraction, seed);
 
   TraverseInfo& info = plan.info;

@@ -8,6 +8,23 @@
 
 namespace janus::sim {
 
+namespace {
+// Every name one of the rig's cameras, listed once.
+void CheckCameraNames(const std::string& type, const std::vector<std::string>& cameras) {
+  static const std::vector<std::string> known = {"front", "rear", "front_right", "rear_right"};
+  std::set<std::string> seen;
+  for (const auto& c : cameras) {
+    if (std::find(known.begin(), known.end(), c) == known.end()) {
+      std::string msg = "unknown camera '" + c + "'";
+      const std::string guess = DidYouMean(c, known);
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      throw OptionViolation(type, "cameras", c, "cameras in {front, rear, front_right, rear_right}; " + msg);
+    }
+    if (!seen.insert(c).second) throw OptionViolation(type, "cameras", c, "each camera listed once");
+  }
+}
+}  // namespace
+
 void RouteOptions::Check() const {
   JANUS_CHECK_OPTION(RouteOptions, length_m, length_m >= 100 && length_m <= 10000);
   JANUS_CHECK_OPTION(RouteOptions, end_margin_m, end_margin_m >= 0 && end_margin_m <= 500);
@@ -77,19 +94,7 @@ void RigOptions::Check() const {
   JANUS_CHECK_OPTION(RigOptions, stereo_baseline_m,
                      stereo_baseline_m > 0 && stereo_baseline_m <= 5);
   if (cameras.empty()) throw OptionViolation("RigOptions", "cameras", "[]", "!cameras.empty()");
-  static const std::vector<std::string> known = {"front", "rear", "front_right", "rear_right"};
-  std::set<std::string> seen;
-  for (const auto& c : cameras) {
-    if (std::find(known.begin(), known.end(), c) == known.end()) {
-      std::string msg = "unknown camera '" + c + "'";
-      const std::string guess = DidYouMean(c, known);
-      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
-      throw OptionViolation("RigOptions", "cameras", c,
-                            "cameras in {front, rear, front_right, rear_right}; " + msg);
-    }
-    if (!seen.insert(c).second)
-      throw OptionViolation("RigOptions", "cameras", c, "each camera listed once");
-  }
+  CheckCameraNames("RigOptions", cameras);
 }
 
 void TraverseOptions::Check() const {
@@ -110,6 +115,7 @@ void TraverseOptions::Check() const {
   JANUS_CHECK_OPTION(TraverseOptions, speed_mps, speed_mps > 0);
   JANUS_CHECK_OPTION(TraverseOptions, start_m, start_m == -1 || start_m >= 0);
   JANUS_CHECK_OPTION(TraverseOptions, end_m, end_m == -1 || end_m >= 0);
+  CheckCameraNames("TraverseOptions", cameras);
 }
 
 namespace {
@@ -240,6 +246,7 @@ void LoadTraverse(YamlMap map, TraverseOptions* t) {
   map.Get("start_m", &t->start_m);
   map.Get("end_m", &t->end_m);
   map.Get("seed", &t->seed);
+  map.Get("cameras", &t->cameras);
   map.Finish();
   try {
     t->Check();

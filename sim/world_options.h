@@ -103,6 +103,8 @@ struct TraverseOptions {
   double end_m = -1;                 // start / end, Scene::drive_begin_m / drive_end_m).
   uint64_t seed = 0;                 // Jitter / GPS / scene-change seed (0 = derived from
                                      // the world seed and the name).
+  std::vector<std::string> cameras;  // Cameras of this traverse (any of the rig's camera
+                                     // names; empty = RigOptions::cameras).
 
   void Check() const;
 };

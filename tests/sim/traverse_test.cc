@@ -183,6 +183,12 @@ TEST(Traverse, InfoCarriesTheConditionAndCameras) {
   EXPECT_EQ(p.info.condition_params.at("night"), 1);
   EXPECT_EQ(p.info.condition_params, ConditionPreset("night_autumn").ToMap());
   EXPECT_EQ(p.info.cameras, (std::vector<std::string>{"rear", "front"}));
+  // A traverse's own camera list overrides the rig's.
+  t.cameras = {"rear_right"};
+  const TraversePlan q = PlanTraverse(World(), t, rig);
+  ASSERT_EQ(q.cameras.size(), 1u);
+  EXPECT_EQ(q.cameras[0].name, "rear_right");
+  EXPECT_EQ(q.info.cameras, (std::vector<std::string>{"rear_right"}));
   EXPECT_EQ(p.info.num_frames, static_cast<int>(p.poses.size()));
   EXPECT_DOUBLE_EQ(p.info.frame_spacing_m, 2.5);
 }

@@ -43,6 +43,7 @@ traverses:
     scene_change_fraction: 0.2
     start_m: 100
     end_m: 300
+    cameras: [front, rear_right]
   - name: custom
     condition: {preset: fog, overrides: {fog_density: 0.05}}
 )", "w.yaml");
@@ -64,6 +65,8 @@ traverses:
   EXPECT_EQ(q.gps_noise_m, 5);
   EXPECT_EQ(q.start_m, 100);
   EXPECT_EQ(q.end_m, 300);
+  EXPECT_EQ(q.cameras, (std::vector<std::string>{"front", "rear_right"}));
+  EXPECT_TRUE(s.traverses[0].cameras.empty());
   EXPECT_EQ(s.traverses[2].condition.Resolve().fog_density, 0.05);
 }
 
@@ -133,6 +136,8 @@ TEST(WorldOptions, ErrorsNameFileLineAndKey) {
             "front_right, rear_right}; unknown camera 'raer' (did you mean 'rear'?)");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    direction: up\n"),
             "w.yaml:3: key 'traverses[0].direction': TraverseOptions::direction = up. Violated constraint: direction == \"forward\" || direction == \"backward\"");
+  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    cameras: [front, front]\n"),
+            "w.yaml:3: key 'traverses[0].cameras': TraverseOptions::cameras = front. Violated constraint: each camera listed once");
   EXPECT_THAT(ErrorOf("seed: [1\n"), HasSubstr("w.yaml:"));
 }
 
