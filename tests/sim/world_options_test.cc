@@ -71,7 +71,7 @@ traverses:
 }
 
 TEST(WorldOptions, ShippedScenesLoadAndPlan) {
-  for (const char* name : {"tiny.yaml", "default.yaml"}) {
+  for (const char* name : {"tiny.yaml", "default.yaml", "full.yaml"}) {
     const WorldSpec s = LoadWorldSpec(testing_util::SourceDir() / "scenes" / name);
     const Scene scene = GenerateWorld(s.world);
     ASSERT_GE(s.traverses.size(), 2u) << name;
