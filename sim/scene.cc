@@ -6,6 +6,7 @@
 // offending field path.
 #include "sim/scene.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -33,8 +34,10 @@ constexpr ShapeEntry kShapes[] = {
 std::string Num(double v) {
   JANUS_CHECK_MSG(std::isfinite(v), "non-finite number in scene");
   char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.6f", v);
-  std::string s(buf);
+  // std::to_chars: locale-independent (never a decimal comma).
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::fixed, 6);
+  JANUS_CHECK(res.ec == std::errc());
+  std::string s(buf, res.ptr);
   // Trim trailing zeros and a trailing point.
   const size_t dot = s.find('.');
   if (dot != std::string::npos) {
@@ -322,8 +325,9 @@ class Reader {
   }
   double Number(const Json& v, const std::string& path) const {
     if (v.kind != Json::kNumber) Fail(path, "expected a number");
-    const double d = std::strtod(v.text.c_str(), nullptr);
-    if (!std::isfinite(d)) Fail(path, "number out of range");
+    double d = 0;
+    const auto res = std::from_chars(v.text.data(), v.text.data() + v.text.size(), d);
+    if (res.ec != std::errc() || !std::isfinite(d)) Fail(path, "number out of range");
     return d;
   }
   long long Integer(const Json& v, const std::string& path) const {
