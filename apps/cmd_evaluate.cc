@@ -1,12 +1,92 @@
 // janus evaluate: Evaluate matches against ground truth (recall@radius, recall@N, PR/AUC).
+#include <iostream>
+
+#include "analysis/ground_truth.h"
+#include "analysis/metrics.h"
 #include "apps/commands.h"
+#include "core/dataset.h"
+#include "core/options.h"
 
 namespace janus::apps {
 
 void RegisterEvaluate(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand("evaluate", "Evaluate matches against ground truth (recall@radius, recall@N, PR/AUC)");
-  cmd->allow_extras();
-  cmd->callback([] { NotBuilt("evaluate", "recall and PR evaluation (issue 4)"); });
+  struct Args {
+    std::string matches = "matches.csv", dataset, ref_traverse, query_traverse;
+    std::string gt = "auto", gt_csv, out;
+    bool same_index = false;
+    int num_ref = 0;
+    EvaluationOptions eval;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("matches", a->matches, "matches.csv written by janus match (default ./matches.csv)");
+  cmd->add_option("--dataset", a->dataset, "Dataset (default: from the matches' .yaml)");
+  cmd->add_option("--ref-traverse", a->ref_traverse, "Reference traverse (default: from the matches' .yaml)");
+  cmd->add_option("--query-traverse", a->query_traverse, "Query traverse (default: from the matches' .yaml)");
+  cmd->add_option("--gt", a->gt,
+                  "Ground truth: auto (the dataset's CSV if present, else positions), positions, csv, "
+                  "same-index, covisibility");
+  cmd->add_option("--gt-csv", a->gt_csv, "Ground-truth CSV (query,ref[,ref...] frame indices)");
+  cmd->add_flag("--gt-same-index", a->same_index, "Query i matches reference i");
+  cmd->add_option("--num-ref", a->num_ref, "Reference frames (for --gt-csv / --gt-same-index without a dataset)");
+  cmd->add_option("--radius", a->eval.radius_m, "Localisation radius for recall@N and PR, metres (default 10)");
+  cmd->add_option("--max-radius", a->eval.max_radius_m, "Recall-vs-radius sweep up to this, metres (default 60)");
+  cmd->add_option("-o,--output", a->out, "Output folder for metrics.csv and pr.csv (default: next to matches)");
+  cmd->callback([a] {
+    const std::vector<QueryMatch> matches = ReadMatchesCsv(a->matches);
+    std::filesystem::path cfg = a->matches;
+    cfg.replace_extension(".yaml");
+    if (std::filesystem::exists(cfg) && a->dataset.empty()) {
+      YamlMap map(LoadYamlFile(cfg), cfg.string());
+      map.Get("dataset", &a->dataset);
+      map.Get("ref_traverse", &a->ref_traverse);
+      map.Get("query_traverse", &a->query_traverse);
+    }
+    if (a->same_index) a->gt = "same-index";
+    if (!a->gt_csv.empty() && a->gt == "auto") a->gt = "csv";
+    const int nq = static_cast<int>(matches.size());
+    GroundTruth gt;
+    std::unique_ptr<Dataset> ds;
+    int num_ref = a->num_ref;
+    if (!a->dataset.empty()) {
+      ds = std::make_unique<Dataset>(Dataset::Open(a->dataset));
+      if (a->ref_traverse.empty() || a->query_traverse.empty())
+        JANUS_INPUT_ERROR("janus evaluate: --ref-traverse and --query-traverse are needed with --dataset");
+      num_ref = ds->ReadTraverse(a->ref_traverse).num_frames;
+      const int dq = ds->ReadTraverse(a->query_traverse).num_frames;
+      if (dq != nq)
+        JANUS_INPUT_ERROR(a->matches << ": " << nq << " rows but traverse '" << a->query_traverse
+                                     << "' has " << dq << " frames");
+      if (a->gt == "auto")
+        a->gt = std::filesystem::exists(GroundTruthCsvPath(*ds, a->ref_traverse, a->query_traverse)) ? "csv" : "positions";
+      if (a->gt == "csv" && a->gt_csv.empty())
+        a->gt_csv = GroundTruthCsvPath(*ds, a->ref_traverse, a->query_traverse).string();
+    }
+    if (a->gt == "positions") {
+      if (!ds) JANUS_INPUT_ERROR("janus evaluate --gt positions needs a dataset");
+      gt = GroundTruthFromDataset(*ds, a->ref_traverse, a->query_traverse);
+    } else if (a->gt == "csv") {
+      if (a->gt_csv.empty()) JANUS_INPUT_ERROR("janus evaluate --gt csv needs --gt-csv FILE");
+      if (num_ref <= 0) JANUS_INPUT_ERROR("janus evaluate --gt-csv needs --dataset or --num-ref");
+      gt = ReadGroundTruthCsv(a->gt_csv, nq, num_ref);
+    } else if (a->gt == "same-index") {
+      if (num_ref <= 0) JANUS_INPUT_ERROR("janus evaluate --gt-same-index needs --dataset or --num-ref");
+      gt.source = "same-index";
+      for (int q = 0; q < nq; ++q) gt.correct.push_back(q < num_ref ? std::vector<int>{q} : std::vector<int>{});
+    } else if (a->gt == "covisibility") {
+      // Hook for analysis/covisibility (ground truth from rendered geometry): build a
+      // GroundTruth whose correct[q] lists the covisible reference frames here.
+      NotBuilt("evaluate --gt covisibility", "covisibility ground truth is not wired into evaluate yet");
+    } else {
+      JANUS_INPUT_ERROR("janus evaluate: --gt '" << a->gt << "' is not one of auto, positions, csv, same-index, covisibility");
+    }
+    const Metrics m = Evaluate(matches, gt, a->eval);
+    const std::filesystem::path out = a->out.empty() ? std::filesystem::path(a->matches).parent_path() : std::filesystem::path(a->out);
+    WriteMetricsCsv(out / "metrics.csv", m);
+    WritePrCsv(out / "pr.csv", m);
+    std::cout << "ground truth: " << gt.source << "\n" << m.BriefReport() << "\n"
+              << "-> " << (out / "metrics.csv").string() << "\n";
+  });
 }
 
 }  // namespace janus::apps

@@ -1,12 +1,120 @@
 // janus match: Retrieve top-N candidates and match queries against references.
+#include <iostream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "analysis/metrics.h"
 #include "apps/commands.h"
+#include "apps/matcher_flags.h"
+#include "core/io.h"
+#include "matcher/seq2single.h"
 
 namespace janus::apps {
 
 void RegisterMatch(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand("match", "Retrieve top-N candidates and match queries against references");
-  cmd->allow_extras();
-  cmd->callback([] { NotBuilt("match", "retrieval and seq2single matching (issue 4)"); });
+  struct Args {
+    std::string dataset, ref_traverse, query_traverse, ref_camera = "front", query_camera = "front";
+    std::string ref, query, ref_name, query_name;
+    std::string matcher = "seq2single", out = "matches.csv";
+    int top_n = 5, threads = 0;
+    Seq2SingleOptions s2s;
+    bool centre = false, no_depth = false;
+    FeatureFlags features;
+    VladOptions vlad;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("dataset", a->dataset, "Dataset folder (dataset mode)");
+  cmd->add_option("--ref-traverse", a->ref_traverse, "Reference traverse (dataset mode)");
+  cmd->add_option("--ref-camera", a->ref_camera, "Reference camera (default front)");
+  cmd->add_option("--query-traverse", a->query_traverse, "Query traverse (dataset mode)");
+  cmd->add_option("--query-camera", a->query_camera, "Query camera (default front)");
+  cmd->add_option("--ref", a->ref, "Reference seq2single folder (imgGlobalDesc/, kpDesc_C5Tensor/, depthData/)");
+  cmd->add_option("--ref-name", a->ref_name, "<name> inside --ref (default: the only one)");
+  cmd->add_option("--query", a->query, "Query seq2single folder");
+  cmd->add_option("--query-name", a->query_name, "<name> inside --query");
+  cmd->add_option("--matcher", a->matcher, "Place matcher (default seq2single)");
+  cmd->add_option("--top-n", a->top_n, "Candidates per query (default 5)");
+  cmd->add_option("--seq-len", a->s2s.sequence_length, "Sequence length l (default 12; 1 = single image)");
+  cmd->add_option("--frame-skip", a->s2s.frame_skip, "Frame skip s (default 1)");
+  cmd->add_option("--depth-threshold", a->s2s.depth_threshold_m, "Depth threshold d, metres (default 20)");
+  cmd->add_flag("--cell-centre-depth", a->centre, "Sample keypoint depth at the cell centre");
+  cmd->add_flag("--no-depth", a->no_depth, "Ignore depth (no depth filter)");
+  cmd->add_option("--vlad-clusters", a->vlad.num_clusters, "VLAD codebook size K (default 64)");
+  cmd->add_option("--vlad-pca", a->vlad.pca_dims, "PCA-whitening dims (default 0 = off)");
+  cmd->add_option("--threads", a->threads, "Threads (default all)");
+  cmd->add_option("-o,--output", a->out, "matches.csv to write (default ./matches.csv)");
+  a->features.Add(cmd);
+  cmd->callback([a] {
+    TraverseSource ref, query;
+    if (!a->ref.empty() || !a->query.empty()) {
+      if (a->ref.empty() || a->query.empty()) JANUS_INPUT_ERROR("--ref and --query go together");
+      ref.seq2single_root = a->ref;
+      ref.name = a->ref_name;
+      query.seq2single_root = a->query;
+      query.name = a->query_name;
+    } else {
+      if (a->dataset.empty() || a->ref_traverse.empty() || a->query_traverse.empty())
+        JANUS_INPUT_ERROR("janus match needs DATASET --ref-traverse T --query-traverse T, or --ref DIR --query DIR");
+      ref.dataset = query.dataset = a->dataset;
+      ref.traverse = a->ref_traverse;
+      ref.camera = a->ref_camera;
+      query.traverse = a->query_traverse;
+      query.camera = a->query_camera;
+    }
+    a->s2s.threads = a->threads;
+    a->s2s.Check();
+    LoadOptions lo;
+    lo.features = a->features.Resolve();
+    lo.store_root = a->features.store;
+    lo.depth.sample_cell_centre = a->centre;
+    lo.load_depth = !a->no_depth;
+    lo.threads = a->threads;
+    const auto r = LoadTraverse(ref, lo);
+    LoadOptions qlo = lo;
+    qlo.load_depth = false;  // seq2single filters reference keypoints only
+    const auto q = LoadTraverse(query, qlo);
+    std::unique_ptr<PlaceMatcher> matcher;
+    if (a->matcher == "seq2single") {
+      matcher = std::make_unique<Seq2SingleMatcher>(a->s2s);
+    } else {
+      matcher = CreatePlaceMatcher(a->matcher);
+    }
+    PipelineOptions po;
+    po.retrieval.top_n = a->top_n;
+    po.vlad = a->vlad;
+    po.threads = a->threads;
+    const PipelineResult res = RunPipeline(*r, *q, *matcher, po);
+    std::vector<QueryMatch> rows;
+    int misses = 0;
+    for (size_t i = 0; i < res.matches.size(); ++i) {
+      const auto& m = res.matches[i];
+      rows.push_back({m.query, m.match, m.score, m.candidates, res.retrieved[i]});
+      misses += m.match < 0;
+    }
+    WriteMatchesCsv(a->out, rows);
+    // The resolved configuration next to the output.
+    YAML::Emitter e;
+    e << YAML::BeginMap;
+    e << YAML::Key << "reference" << YAML::Value << r->source.Describe();
+    e << YAML::Key << "query" << YAML::Value << q->source.Describe();
+    if (!ref.is_seq2single()) {
+      e << YAML::Key << "dataset" << YAML::Value << a->dataset;
+      e << YAML::Key << "ref_traverse" << YAML::Value << a->ref_traverse;
+      e << YAML::Key << "query_traverse" << YAML::Value << a->query_traverse;
+    }
+    e << YAML::Key << "features" << YAML::Value << lo.features.ConfigString();
+    e << YAML::Key << "global" << YAML::Value << (res.global_source == "vlad" ? a->vlad.ConfigString() : "imported");
+    e << YAML::Key << "matcher" << YAML::Value << matcher->ConfigString();
+    e << YAML::Key << "top_n" << YAML::Value << a->top_n;
+    e << YAML::Key << "reference_depth" << YAML::Value << (r->match.has_depth() ? "yes" : "no");
+    e << YAML::EndMap;
+    std::filesystem::path cfg = std::filesystem::path(a->out);
+    cfg.replace_extension(".yaml");
+    WriteFileAtomic(cfg, std::string(e.c_str()) + "\n");
+    std::cout << res.matches.size() << " queries matched against " << r->match.num_frames()
+              << " references (" << misses << " misses) -> " << a->out << "\n";
+  });
 }
 
 }  // namespace janus::apps

@@ -9,6 +9,7 @@ janus_add_library(NAME janus_matcher
     global_descriptor.cc
     keypoints.cc
     npz_features.cc
+    pipeline.cc
     place_matcher.cc
     retrieval.cc
     seq2single.cc

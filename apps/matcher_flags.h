@@ -1,0 +1,41 @@
+// CLI flags shared by extract / match / export: feature backend and traverse sources.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/options.h"
+#include "matcher/feature_extractor.h"
+#include "matcher/pipeline.h"
+
+namespace janus::apps {
+
+struct FeatureFlags {
+  std::string type = "builtin";   // --features
+  std::string config;             // --features-config (YAML with FeatureExtractorOptions)
+  int channels = 0;               // --channels (builtin; 0 = default)
+  std::string store;              // --store
+
+  void Add(CLI::App* cmd) {
+    cmd->add_option("--features", type, "Feature backend: builtin, dnn or npz (default builtin)");
+    cmd->add_option("--features-config", config, "YAML file of feature options (type, builtin:, dnn:, npz:)");
+    cmd->add_option("--channels", channels, "Builtin features: channels C (default 256)");
+    cmd->add_option("--store", store, "Feature store root (default <dataset>/cache/features)");
+  }
+  FeatureExtractorOptions Resolve() const {
+    FeatureExtractorOptions o;
+    if (!config.empty()) {
+      YamlMap map(LoadYamlFile(config), config);
+      ReadFeatureExtractorOptions(map, &o);
+    }
+    if (!config.empty() && type != "builtin" && type != o.type)
+      JANUS_INPUT_ERROR("--features " << type << " contradicts type '" << o.type << "' in " << config);
+    if (config.empty()) o.type = type;
+    if (channels > 0) o.builtin.channels = channels;
+    o.Check();
+    return o;
+  }
+};
+
+}  // namespace janus::apps

@@ -1,0 +1,182 @@
+#include "matcher/pipeline.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "core/npz.h"
+#include "core/progress.h"
+#include "matcher/npz_features.h"
+#include "matcher/parallel.h"
+
+namespace fs = std::filesystem;
+
+namespace janus {
+
+std::string TraverseSource::Describe() const {
+  if (is_seq2single()) return seq2single_root.string() + ":" + name;
+  return dataset.string() + ":" + traverse + "/" + camera;
+}
+
+std::vector<std::string> Seq2SingleNames(const fs::path& root) {
+  const fs::path dir = root / "kpDesc_C5Tensor";
+  if (!fs::is_directory(dir))
+    JANUS_INPUT_ERROR(root.string() << ": not a seq2single folder (kpDesc_C5Tensor/ is missing)");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory()) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+namespace {
+
+void LoadDepthFromMaps(LoadedTraverse* t, const std::function<cv::Mat(int)>& depth_of,
+                       cv::Size expected, const LoadOptions& o, const std::string& what) {
+  const int n = t->match.num_frames();
+  t->match.keypoint_depth_m.assign(n, {});
+  ParallelFor(n, o.threads, [&](long f) {
+    t->match.keypoint_depth_m[f] = KeypointDepths(t->match.keypoints[f], depth_of(static_cast<int>(f)),
+                                                  o.depth, what + " frame " + std::to_string(f), expected);
+  });
+}
+
+}  // namespace
+
+std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const LoadOptions& o) {
+  auto t = std::make_unique<LoadedTraverse>();
+  t->source = src;
+  t->match.name = src.Describe();
+  if (src.is_seq2single()) {
+    std::string name = src.name;
+    if (name.empty()) {
+      const auto names = Seq2SingleNames(src.seq2single_root);
+      if (names.size() != 1)
+        JANUS_INPUT_ERROR(src.seq2single_root.string()
+                          << ": holds " << names.size() << " traverses in kpDesc_C5Tensor/; name one");
+      name = names[0];
+      t->source.name = name;
+      t->match.name = t->source.Describe();
+    }
+    NpzFeatureOptions no;
+    no.folder = (src.seq2single_root / "kpDesc_C5Tensor" / name).string();
+    NpzFeatureExtractor ex(no);
+    t->owned.resize(ex.NumFrames());
+    ParallelFor(ex.NumFrames(), o.threads, [&](long f) { t->owned[f] = ex.Load(static_cast<int>(f)); });
+    for (const auto& x : t->owned) t->match.tensors.push_back(x.View());
+    for (size_t f = 0; f < t->owned.size(); ++f)
+      CheckSameShape(t->match.tensors[0], t->match.tensors[f], no.folder + "/" + Seq2SingleTensorName(f));
+    ComputeAllKeypoints(&t->match, o.threads);
+    const fs::path gpath = src.seq2single_root / "imgGlobalDesc" / (name + ".npz");
+    if (fs::exists(gpath)) {
+      t->global = LoadGlobalDescriptors(gpath);
+      if (t->global->rows.rows() != t->match.num_frames())
+        JANUS_INPUT_ERROR(gpath.string() << ": " << t->global->rows.rows() << " descriptors for "
+                                         << t->match.num_frames() << " tensors in " << no.folder);
+    }
+    const fs::path dpath = src.seq2single_root / "depthData" / (name + ".npz");
+    if (o.load_depth && fs::exists(dpath)) {
+      const NpyArray d = ReadNpzArray(dpath, "arr_0");
+      if (d.shape.size() != 3 || d.shape[0] != t->match.num_frames())
+        JANUS_INPUT_ERROR(dpath.string() << ": arr_0 must be N x H x W with N = "
+                                         << t->match.num_frames() << " frames");
+      const int H = static_cast<int>(d.shape[1]), W = static_cast<int>(d.shape[2]);
+      const std::vector<float> all = d.ToFloat();
+      LoadDepthFromMaps(t.get(), [&](int f) {
+        return cv::Mat(H, W, CV_32FC1, const_cast<float*>(all.data()) + static_cast<size_t>(f) * H * W);
+      }, cv::Size(), o, dpath.string());
+    }
+    return t;
+  }
+  t->dataset = std::make_unique<Dataset>(Dataset::Open(src.dataset));
+  const auto extractor = FeatureExtractor::Create(o.features);
+  const fs::path root = o.store_root.empty() ? DefaultFeatureStoreRoot(*t->dataset) : o.store_root;
+  const fs::path folder = ExtractTraverse(*t->dataset, src.traverse, src.camera, *extractor, root,
+                                          o.overwrite_features);
+  t->store = FeatureStore::Open(folder);
+  for (int f = 0; f < t->store->num_frames(); ++f) t->match.tensors.push_back(t->store->Frame(f));
+  t->match.dataset = t->dataset.get();
+  t->match.traverse = src.traverse;
+  t->match.camera = src.camera;
+  ComputeAllKeypoints(&t->match, o.threads);
+  if (o.load_depth && t->dataset->HasDepth(src.traverse, src.camera)) {
+    const MountedCamera cam = t->dataset->ReadCalib(src.traverse, src.camera);
+    LoadDepthFromMaps(t.get(), [&](int f) { return t->dataset->ReadDepth(src.traverse, src.camera, f); },
+                      cv::Size(cam.camera.width, cam.camera.height), o, t->match.name);
+  }
+  return t;
+}
+
+void PipelineOptions::Check() const {
+  retrieval.Check();
+  vlad.Check();
+  JANUS_CHECK_OPTION(PipelineOptions, retrieved_list, retrieved_list >= 1);
+}
+
+PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& query,
+                           PlaceMatcher& matcher, const PipelineOptions& o) {
+  o.Check();
+  CheckCompatible(ref.match, query.match);
+  PipelineResult out;
+  GlobalDescriptors gr, gq;
+  if (ref.global && query.global) {
+    gr = *ref.global;
+    gq = *query.global;
+    out.global_source = "imported";
+  } else {
+    const Vlad vlad = Vlad::Train(ref.match.tensors, o.vlad);
+    gr = EncodeAll(vlad, ref.match.tensors);
+    gq = EncodeAll(vlad, query.match.tensors);
+    gr.source = ref.match.name + " (VLAD)";
+    gq.source = query.match.name + " (VLAD)";
+    out.global_source = "vlad";
+  }
+  if (gr.rows.rows() != ref.match.num_frames() || gq.rows.rows() != query.match.num_frames())
+    JANUS_INPUT_ERROR("global descriptors do not cover every frame of " << ref.match.name << " / "
+                                                                        << query.match.name);
+  RetrievalOptions ro = o.retrieval;
+  ro.top_n = std::max(o.retrieval.top_n, o.retrieved_list);
+  const Retrieval deep = RetrieveTopN(gr, gq, ro);
+  Retrieval top;
+  top.top_n = std::min<int>(o.retrieval.top_n, deep.top_n);
+  for (size_t q = 0; q < deep.candidates.size(); ++q) {
+    top.candidates.emplace_back(deep.candidates[q].begin(), deep.candidates[q].begin() + top.top_n);
+    top.distances.emplace_back(deep.distances[q].begin(), deep.distances[q].begin() + top.top_n);
+    out.retrieved.emplace_back(deep.candidates[q].begin(),
+                               deep.candidates[q].begin() + std::min<int>(o.retrieved_list, deep.candidates[q].size()));
+  }
+  MatchContext ctx{&ref.match, &query.match, &top};
+  out.matches = MatchAll(matcher, ctx, o.threads);
+  return out;
+}
+
+void ExportSeq2Single(const LoadedTraverse& t, const fs::path& root, const std::string& name,
+                      const VladOptions& vlad_options, const Vlad* codebook) {
+  const int n = t.match.num_frames();
+  const fs::path kdir = root / "kpDesc_C5Tensor" / name;
+  fs::create_directories(kdir);
+  Progress progress("export " + name, n);
+  ParallelFor(n, 0, [&](long f) {
+    WriteSeq2SingleTensor(kdir / Seq2SingleTensorName(static_cast<int>(f)), t.match.tensors[f]);
+    progress.Tick();
+  });
+  progress.Finish();
+  const Vlad vlad = codebook ? *codebook : Vlad::Train(t.match.tensors, vlad_options);
+  SaveGlobalDescriptors(root / "imgGlobalDesc" / (name + ".npz"), EncodeAll(vlad, t.match.tensors));
+  if (t.dataset && t.dataset->HasDepth(t.source.traverse, t.source.camera)) {
+    const MountedCamera cam = t.dataset->ReadCalib(t.source.traverse, t.source.camera);
+    const int H = cam.camera.height, W = cam.camera.width;
+    std::vector<float> all(static_cast<size_t>(n) * H * W);
+    ParallelFor(n, 0, [&](long f) {
+      const cv::Mat d = t.dataset->ReadDepth(t.source.traverse, t.source.camera, static_cast<int>(f));
+      if (d.rows != H || d.cols != W)
+        JANUS_INPUT_ERROR(t.dataset->DepthPath(t.source.traverse, t.source.camera, static_cast<int>(f)).string()
+                          << ": depth map is " << d.cols << "x" << d.rows << ", calib says " << W << "x" << H);
+      for (int y = 0; y < H; ++y)
+        std::copy(d.ptr<float>(y), d.ptr<float>(y) + W, all.data() + (static_cast<size_t>(f) * H + y) * W);
+    });
+    WriteNpz(root / "depthData" / (name + ".npz"), {{"arr_0", NpyArray::FromFloat({n, H, W}, all.data())}}, true);
+  }
+}
+
+}  // namespace janus
