@@ -855,6 +855,24 @@ class WorldBuilder {
     crown.params["species"] = species;
     crown.params["deciduous"] = deciduous;
     crown.params["season_dependent"] = deciduous;
+    // Broad crowns (oak, plane) are clusters: two or three smaller lobes around the main one.
+    if (species == 0 || species == 3) {
+      const Vector3d main_size = crown.size, leaf = crown.color;
+      const int lobes = rng_.UniformInt(2, 3);
+      for (int k = 0; k < lobes; ++k) {
+        const double az = rng_.Uniform(0, 2 * kPi);
+        const double r = main_size.x() * rng_.Uniform(0.45, 0.65);
+        SceneObject& lobe = Add("tree_canopy", kVegetationClass, Shape::kEllipsoid, "foliage", Jitter(rng_, leaf, 0.08), 2.0);
+        lobe.world_from_object = Placement(Vector3d(p.x() + r * std::cos(az), p.y() + r * std::sin(az),
+                                                    base_z + cz + main_size.z() * rng_.Uniform(-0.35, 0.2)),
+                                           rng_.Uniform(0, 2 * kPi));
+        lobe.size = main_size * rng_.Uniform(0.5, 0.7);
+        lobe.params["part_of"] = part;
+        lobe.params["species"] = species;
+        lobe.params["deciduous"] = deciduous;
+        lobe.params["season_dependent"] = deciduous;
+      }
+    }
   }
 
   std::string NextGroup(const std::string& kind) {
@@ -1017,7 +1035,8 @@ class WorldBuilder {
     b.params["window_cols_side"] = std::max(1, static_cast<int>(std::round(depth / cell_w)));
     b.params["window_width_frac"] = mat == "glass" ? rng_.Uniform(0.8, 0.95) : rng_.Uniform(0.35, 0.6);
     b.params["window_height_frac"] = mat == "glass" ? rng_.Uniform(0.75, 0.9) : rng_.Uniform(0.4, 0.62);
-    b.params["shop_front"] = !backdrop && floors >= 2 && rng_.Bernoulli(0.35);
+    const bool b_shop = rng_.Bernoulli(0.35);
+    b.params["shop_front"] = !backdrop && floors >= 2 && b_shop;
     b.params["emissive_night"] = 1;
     const Vector3d wc = Jitter(rng_, Rgb(0.15, 0.18, 0.22), 0.3);
     b.params["window_color_r"] = wc.x();
@@ -1038,6 +1057,34 @@ class WorldBuilder {
       const Vector2d rc = c + Dir(yaw) * rng_.Uniform(-0.25, 0.25) * width + LeftOf(yaw) * rng_.Uniform(-0.2, 0.2) * depth;
       SceneObject& box = Box("rooftop", kBuildingClass, rc, height, yaw, rs, "concrete", Jitter(rng_, Rgb(0.5, 0.5, 0.5), 0.1));
       box.params["part_of"] = part;
+    }
+    // Relief on street-front facades: balconies on residential blocks, an awning over a
+    // shop front.
+    const bool shop = !backdrop && floors >= 2 && b_shop;
+    const Vector2d fwd = Dir(yaw), toward = LeftOf(yaw);  // local x, local +y (street side)
+    const Vector2d facade = c + toward * (depth / 2);
+    if (!backdrop && mat != "glass" && floors >= 3 && rng_.Bernoulli(0.35)) {
+      const int cols = std::max(1, static_cast<int>(std::round(width / cell_w)));
+      const Vector3d bc = Jitter(rng_, color * 0.85, 0.05);
+      const int step = rng_.UniformInt(1, 2);
+      for (int col = step > 1 ? 1 : 0; col < cols; col += step) {
+        const double x = -width / 2 + (col + 0.5) * width / cols;
+        for (int f = shop ? 1 : 1; f < floors; ++f) {
+          const Vector2d bp = facade + fwd * x + toward * 0.5;
+          SceneObject& bal = Box("balcony", kBuildingClass, bp, f * (height / floors), yaw,
+                                 Vector3d(std::min(cell_w * 0.8, 2.4), 1.0, 1.0), mat, bc, 1.0);
+          bal.params["part_of"] = part;
+        }
+      }
+    }
+    if (shop) {
+      static const Vector3d kAwning[] = {Rgb(0.6, 0.1, 0.1), Rgb(0.1, 0.35, 0.2), Rgb(0.15, 0.2, 0.5), Rgb(0.8, 0.6, 0.15)};
+      const Vector2d ap = facade + toward * 0.6;
+      SceneObject& aw = Add("awning", kBuildingClass, Shape::kBox, "cloth", kAwning[rng_.UniformInt(0, 3)], 1.0);
+      aw.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.3, Vector3d::UnitX()));
+      aw.world_from_object.translation = Vector3d(ap.x(), ap.y(), 2.9);
+      aw.size = Vector3d(width * rng_.Uniform(0.5, 0.85), 1.3, 0.06);
+      aw.params["part_of"] = part;
     }
     return true;
   }

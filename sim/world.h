@@ -33,7 +33,9 @@
 //     shop_front (1: the ground floor is a shop window band), emissive_night = 1
 //     (windows may be lit at night), window_color_r/g/b. material brick | plaster | glass
 //     | concrete. "roof" (class 2): a box rotated 45 degrees about its x axis sunk half
-//     into the building top: a gabled roof (material roof_tiles).
+//     into the building top: a gabled roof (material roof_tiles). "rooftop", "balcony"
+//     (boxes on the street facade) and "awning" (a tilted box over a shop front) are
+//     class 2 parts of their building (params part_of).
 //   type "tree_trunk" / "tree_branch" (class 6, kCylinder, material bark) and
 //     "tree_canopy" (class 6, kEllipsoid or kCone, material foliage): params species
 //     (0 oak, 1 poplar, 2 spruce, 3 plane, 4 birch), deciduous (1: canopy follows
