@@ -1,12 +1,95 @@
-// janus bench render.
+// janus bench render: frames per second of rgb + depth + labels, per camera.
+//
+//   janus bench render [--world scenes/default.yaml] [--width W --height H] [--frames N]
+//                      [--condition overcast_summer] [--camera front]
+//
+// Renders N consecutive frames of the first traverse's camera (default: the front camera
+// of a forward traverse of the default world) at 320x240 and 640x480 (or only W x H), after
+// one warm-up frame, and prints frames per second. Nothing is written to disk.
+#include <chrono>
+#include <cstdio>
+
 #include "apps/commands.h"
+#include "core/error.h"
+#include "sim/condition.h"
+#include "sim/render/vtk/renderer.h"
+#include "sim/render/vtk/vtk_renderer.h"
+#include "sim/traverse.h"
+#include "sim/world.h"
+#include "sim/world_options.h"
 
 namespace janus::apps {
+namespace {
+
+struct BenchRenderArgs {
+  std::string world;           // "" = built-in defaults (WorldOptions{}).
+  int width = 0, height = 0;   // 0: 320x240 and 640x480.
+  int frames = 60;
+  std::string condition = "overcast_summer";
+  std::string camera = "front";
+};
+
+void RunBenchRender(const BenchRenderArgs& args) {
+  if (args.frames < 1) JANUS_INPUT_ERROR("--frames = " << args.frames << ": violated constraint frames >= 1");
+  if ((args.width > 0) != (args.height > 0) || args.width < 0 || args.height < 0)
+    JANUS_INPUT_ERROR("--width/--height: give both, positive");
+  sim::WorldOptions world;
+  sim::RigOptions rig;
+  sim::TraverseOptions traverse;
+  if (!args.world.empty()) {
+    const sim::WorldSpec spec = sim::LoadWorldSpec(args.world);
+    world = spec.world;
+    rig = spec.rig;
+    if (!spec.traverses.empty()) traverse = spec.traverses.front();
+  }
+  traverse.condition = sim::ConditionSpec();
+  traverse.condition.preset = args.condition;
+  traverse.condition.Resolve();  // Validates the preset name.
+  const sim::Scene scene = sim::GenerateWorld(world);
+  const sim::TraversePlan plan = sim::PlanTraverse(scene, traverse, rig);
+  const MountedCamera* mounted = nullptr;
+  for (const auto& c : plan.cameras)
+    if (c.name == args.camera) mounted = &c;
+  if (!mounted) JANUS_INPUT_ERROR("--camera '" << args.camera << "': not in the rig");
+  std::vector<std::pair<int, int>> sizes = {{320, 240}, {640, 480}};
+  if (args.width > 0) sizes = {{args.width, args.height}};
+
+  sim::VtkRenderer renderer{sim::RenderOptions{}};
+  const auto t_build = std::chrono::steady_clock::now();
+  renderer.SetScene(scene, sim::Appearance::FromParams(plan.info.condition_params), plan.present_groups);
+  const double build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_build).count();
+  std::printf("bench render: world %zu objects, %ld triangles in %d batches; scene build %.2f s\n",
+              scene.objects.size(), renderer.num_triangles(), renderer.num_actors(), build_s);
+  std::printf("condition %s, camera %s, %d frames of %zu (%.1f m spacing)\n", args.condition.c_str(),
+              args.camera.c_str(), args.frames, plan.poses.size(), plan.info.frame_spacing_m);
+  for (const auto& [w, h] : sizes) {
+    const Camera cam = Camera::FromHorizontalFov(w, h, rig.hfov_deg);
+    auto view = [&](int i) {
+      const FramePose& p = plan.poses[i % plan.poses.size()];
+      return WorldFromCamera(p.world_from_vehicle, mounted->camera_from_vehicle);
+    };
+    renderer.Render(cam, view(0), 0);  // Warm-up: window resize, shader compilation, uploads.
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < args.frames; ++i) renderer.Render(cam, view(i + 1), i);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%dx%d: %.1f fps (%.1f ms per frame: rgb + depth + labels, one camera)\n", w, h,
+                args.frames / s, 1000.0 * s / args.frames);
+  }
+}
+
+}  // namespace
 
 void RegisterBenchRender(CLI::App* bench) {
-  CLI::App* cmd = bench->add_subcommand("render", "Benchmark: rendering frames per second (issue 3)");
-  cmd->allow_extras();
-  cmd->callback([] { NotBuilt("bench render", "rendering frames per second (issue 3)"); });
+  CLI::App* cmd = bench->add_subcommand("render", "Benchmark: rendering frames per second (rgb + depth + labels)");
+  auto args = std::make_shared<BenchRenderArgs>();
+  cmd->add_option("--world", args->world, "World YAML (default: built-in default world)");
+  cmd->add_option("--width", args->width, "Image width (default: 320 and 640)");
+  cmd->add_option("--height", args->height, "Image height (default: 240 and 480)");
+  cmd->add_option("--frames", args->frames, "Frames per resolution (default 60)");
+  cmd->add_option("--condition", args->condition, "Condition preset (default overcast_summer)");
+  cmd->add_option("--camera", args->camera, "Camera of the rig (default front)");
+  cmd->callback([args] { RunBenchRender(*args); });
 }
 
 }  // namespace janus::apps

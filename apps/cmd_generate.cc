@@ -1,12 +1,109 @@
 // janus generate: Build a world from a world YAML, drive its traverses and render them.
+//
+//   janus generate scenes/tiny.yaml -o /data/tiny [--seed N] [--renderer vtk] [--no-render]
+//
+// Everything is validated (world YAML, presets, alpha, spacing, route length, output
+// folder) before anything is written: bad input exits 2 with nothing on disk.
+#include <chrono>
+#include <filesystem>
+
 #include "apps/commands.h"
+#include "apps/version.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/logging.h"
+#include "core/progress.h"
+#include "sim/render/vtk/dataset_render.h"
+#include "sim/render/vtk/renderer.h"
+#include "sim/traverse.h"
+#include "sim/world.h"
+#include "sim/world_options.h"
+
+namespace fs = std::filesystem;
 
 namespace janus::apps {
+namespace {
+
+struct GenerateArgs {
+  std::string world_yaml;
+  std::string output;
+  long long seed = -1;          // -1: the world YAML's seed.
+  std::string renderer = "vtk";
+  bool no_render = false;
+  bool overwrite = false;
+};
+
+void RunGenerate(const GenerateArgs& args) {
+  // 1. Validate everything.
+  sim::WorldSpec spec = sim::LoadWorldSpec(args.world_yaml);
+  if (args.seed >= 0) spec.world.seed = static_cast<uint64_t>(args.seed);
+  const auto backends = sim::Renderer::Backends();
+  if (std::find(backends.begin(), backends.end(), args.renderer) == backends.end())
+    JANUS_INPUT_ERROR("--renderer '" << args.renderer << "': unknown renderer (known: vtk)");
+  const fs::path out(args.output);
+  if (fs::exists(out) && !fs::is_directory(out))
+    JANUS_INPUT_ERROR(out.string() << ": exists and is not a folder");
+  if (fs::is_directory(out) && !fs::is_empty(out) && !args.overwrite)
+    JANUS_INPUT_ERROR(out.string() << ": folder exists and is not empty (use --overwrite)");
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::Scene scene = sim::GenerateWorld(spec.world);
+  std::vector<sim::TraversePlan> plans;
+  long total_frames = 0;
+  for (const sim::TraverseOptions& t : spec.traverses) {
+    plans.push_back(sim::PlanTraverse(scene, t, spec.rig));
+    total_frames += static_cast<long>(plans.back().poses.size() * plans.back().cameras.size());
+  }
+  std::unique_ptr<sim::Renderer> renderer;
+  if (!args.no_render) renderer = sim::Renderer::Create(args.renderer);  // Checks the X server.
+
+  // 2. Write the world and the traverses.
+  sim::WriteScene(out / "world" / "scene.json", scene);
+  DatasetWriter writer(out);
+  DatasetInfo info;
+  info.name = fs::path(args.world_yaml).stem().string();
+  info.generator = "janus generate";
+  info.generator_version = kVersion;
+  info.seed = spec.world.seed;
+  for (const auto& p : plans) info.traverses.push_back(p.info.name);
+  for (const auto& p : plans) {
+    writer.WriteTraverse(p.info);
+    writer.WritePoses(p.info.name, p.poses);
+    for (const MountedCamera& cam : p.cameras) writer.WriteCalib(p.info.name, cam);
+  }
+  writer.WriteInfo(info);
+  JANUS_LOG_INFO("generate: world of {} objects, {} lights; {} traverses, {} frames to render",
+                 scene.objects.size(), scene.lights.size(), plans.size(), total_frames);
+  if (!renderer) return;
+
+  // 3. Render from what was written (scene.json, poses.csv, calib.yaml), exactly as
+  // `janus render` does, so that re-rendering reproduces the dataset byte for byte.
+  const Dataset dataset = Dataset::Open(out);
+  const sim::Scene written = sim::ReadScene(out / "world" / "scene.json");
+  Progress progress("render", total_frames);
+  for (const sim::TraversePlan& p : plans) {
+    const sim::TraverseRenderJob job = sim::ReadRenderJob(dataset, written, p.info.name, {});
+    sim::RenderTraverse(*renderer, written, job, writer, &progress);
+  }
+  progress.Finish();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  JANUS_LOG_INFO("generate: wrote {} in {:.1f} s", out.string(), s);
+}
+
+}  // namespace
 
 void RegisterGenerate(CLI::App* app) {
-  CLI::App* cmd = app->add_subcommand("generate", "Build a world from a world YAML, drive its traverses and render them");
-  cmd->allow_extras();
-  cmd->callback([] { NotBuilt("generate", "procedural world, traverses and VTK rendering (issue 3)"); });
+  CLI::App* cmd = app->add_subcommand(
+      "generate", "Build a world from a world YAML, drive its traverses and render them");
+  auto args = std::make_shared<GenerateArgs>();
+  cmd->add_option("world", args->world_yaml, "World YAML (scenes/tiny.yaml, scenes/default.yaml)")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "Output dataset folder (must be empty or absent)")
+      ->required();
+  cmd->add_option("--seed", args->seed, "Override the world seed");
+  cmd->add_option("--renderer", args->renderer, "Rendering backend (vtk)");
+  cmd->add_flag("--no-render", args->no_render, "Write world, poses and calibration only");
+  cmd->add_flag("--overwrite", args->overwrite, "Allow a non-empty output folder");
+  cmd->callback([args] { RunGenerate(*args); });
 }
 
 }  // namespace janus::apps

@@ -1,5 +1,6 @@
 #include "sim/render/vtk/dataset_render.h"
 
+#include <algorithm>
 #include <set>
 #include <sstream>
 
@@ -34,6 +35,26 @@ uint64_t FrameNoiseSeed(const TraverseInfo& info, const std::string& camera, int
     }
   }
   return DeriveSeed(seed, "noise/" + camera + "/" + std::to_string(frame));
+}
+
+TraverseRenderJob ReadRenderJob(const Dataset& dataset, const Scene& scene,
+                                const std::string& traverse, const std::vector<std::string>& cameras) {
+  if (!dataset.HasTraverse(traverse))
+    JANUS_INPUT_ERROR(dataset.root().string() << ": no traverse '" << traverse << "' (see dataset.yaml)");
+  TraverseRenderJob job;
+  job.info = dataset.ReadTraverse(traverse);
+  job.poses = dataset.ReadPoses(traverse);
+  for (const std::string& c : cameras.empty() ? job.info.cameras : cameras) {
+    if (std::find(job.info.cameras.begin(), job.info.cameras.end(), c) == job.info.cameras.end())
+      JANUS_INPUT_ERROR(dataset.root().string() << "/" << traverse << ": no camera '" << c
+                                                << "' (see traverse.yaml)");
+    job.cameras.push_back(dataset.ReadCalib(traverse, c));
+  }
+  job.present = PresentGroupsFromInfo(scene, job.info);
+  Appearance::FromParams(job.info.condition_params, traverse + "/traverse.yaml");  // Validates.
+  job.first_frame = 0;
+  job.end_frame = static_cast<int>(job.poses.size());
+  return job;
 }
 
 void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRenderJob& job,

@@ -30,6 +30,13 @@ GroupPresence PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info
 // (extra.traverse_seed, else its name).
 uint64_t FrameNoiseSeed(const TraverseInfo& info, const std::string& camera, int frame);
 
+// The job of re-rendering `traverse` of a dataset on disk (traverse.yaml, poses.csv,
+// calib.yaml of `cameras`, all cameras when empty). InputError for an unknown traverse or
+// camera. `janus generate` renders through this too, so that `janus render` of the same
+// dataset reproduces it byte for byte.
+TraverseRenderJob ReadRenderJob(const Dataset& dataset, const Scene& scene,
+                                const std::string& traverse, const std::vector<std::string>& cameras);
+
 // Renders every requested frame of every camera of `job` and writes rgb/depth/labels
 // atomically through `writer`. Ticks `progress` once per frame and camera.
 void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRenderJob& job,
