@@ -46,6 +46,25 @@ void DisparityGaussian(double sigma_px, const DepthNoiseFrame& frame, Rng* rng, 
   }
 }
 
+void InverseDepthGaussian(double sigma_inv_m, Rng* rng, cv::Mat* depth) {
+  for (int r = 0; r < depth->rows; ++r) {
+    float* row = depth->ptr<float>(r);
+    for (int c = 0; c < depth->cols; ++c) {
+      if (row[c] <= 0) continue;
+      const double inv = 1.0 / row[c] + sigma_inv_m * rng->Normal();
+      row[c] = inv > 0 ? static_cast<float>(1.0 / inv) : 0.0f;
+    }
+  }
+}
+
+void RangeLimit(double max_m, cv::Mat* depth) {
+  for (int r = 0; r < depth->rows; ++r) {
+    float* row = depth->ptr<float>(r);
+    for (int c = 0; c < depth->cols; ++c)
+      if (row[c] > max_m) row[c] = static_cast<float>(max_m);
+  }
+}
+
 void GlobalScale(double sigma_log, Rng* rng, cv::Mat* depth) {
   const double factor = std::exp(sigma_log * rng->Normal());
   for (int r = 0; r < depth->rows; ++r) {
@@ -116,8 +135,9 @@ void Quantisation(double step_m, cv::Mat* depth) {
 
 const std::vector<std::string>& DepthNoiseModelTypes() {
   static const std::vector<std::string> kTypes = {
-      "multiplicative_gaussian", "disparity_gaussian", "scale",
-      "edge_bleeding",           "holes",              "quantisation"};
+      "multiplicative_gaussian", "disparity_gaussian", "inverse_depth_gaussian",
+      "scale",                   "edge_bleeding",      "holes",
+      "quantisation",            "range_limit"};
   return kTypes;
 }
 
@@ -141,18 +161,21 @@ void DepthNoiseModelOptions::Check() const {
   if (type == "holes") JANUS_CHECK_OPTION(DepthNoiseModelOptions, severity, severity <= 1);
   if (type == "edge_bleeding")
     JANUS_CHECK_OPTION(DepthNoiseModelOptions, severity, severity == std::floor(severity));
+  if (type == "range_limit") JANUS_CHECK_OPTION(DepthNoiseModelOptions, severity, severity > 0);
 }
 
 std::vector<DepthNoiseModelOptions> DepthNoisePreset(const std::string& name) {
   if (name == "monocular-like") {
-    // A single-view network trained on KITTI (docs/method.md gives the reasoning):
-    // per-frame scale error of ~10 %, a dense error of ~8 % relative, an error growing
-    // with depth^2 as the network regresses disparity, and smooth depth edges. It has no
-    // holes and no quantisation: such networks predict dense, continuous depth.
-    return {{"scale", 0.10},
+    // A single-view network trained on KITTI (docs/depth_and_baselines.md gives the
+    // reasoning): smooth depth edges, a bounded output range (80 m), a per-frame scale
+    // error of ~10 %, a dense error of 8 % relative and an error growing with depth^2 as
+    // the network regresses inverse depth (4 % at 20 m, 8 % at 40 m). No holes and no
+    // quantisation: such networks predict dense, continuous depth.
+    return {{"edge_bleeding", 2},
+            {"range_limit", 80},
+            {"scale", 0.10},
             {"multiplicative_gaussian", 0.08},
-            {"disparity_gaussian", 0.5},
-            {"edge_bleeding", 2}};
+            {"inverse_depth_gaussian", 0.002}};
   }
   const std::string hint = DidYouMean(name, DepthNoisePresets());
   JANUS_INPUT_ERROR("DepthNoiseOptions::preset = '"
@@ -181,6 +204,8 @@ void ApplyDepthNoiseModel(const DepthNoiseModelOptions& model, const DepthNoiseF
   const double s = model.severity;
   if (model.type == "multiplicative_gaussian") MultiplicativeGaussian(s, &rng, depth);
   else if (model.type == "disparity_gaussian") DisparityGaussian(s, frame, &rng, depth);
+  else if (model.type == "inverse_depth_gaussian") InverseDepthGaussian(s, &rng, depth);
+  else if (model.type == "range_limit") RangeLimit(s, depth);
   else if (model.type == "scale") GlobalScale(s, &rng, depth);
   else if (model.type == "edge_bleeding") EdgeBleeding(static_cast<int>(s), depth);
   else if (model.type == "holes") Holes(s, &rng, depth);

@@ -27,7 +27,10 @@ struct DepthNoiseFrame {
 struct DepthNoiseModelOptions {
   // One of DepthNoiseModelTypes():
   //  multiplicative_gaussian  z' = z (1 + s n), n ~ N(0, 1); s = relative sigma.
-  //  disparity_gaussian       disparity f b / z plus s n pixels; depth error grows with z^2.
+  //  disparity_gaussian       disparity f b / z plus s n pixels; depth error grows with z^2
+  //                           (f: the camera's fx, b: DepthNoiseOptions::baseline_m).
+  //  inverse_depth_gaussian   1 / z plus s n (s in 1/m): the same z^2 growth independent of
+  //                           the image resolution (disparity noise of s f b pixels).
   //  scale                    z' = z exp(s n), one n per frame (monocular scale ambiguity);
   //                           s = sigma of the log scale factor.
   //  edge_bleeding            depth within s pixels of a discontinuity becomes the mean of
@@ -35,8 +38,12 @@ struct DepthNoiseModelOptions {
   //                           s = radius in pixels (an integer).
   //  holes                    each valid pixel loses its depth (0) with probability s.
   //  quantisation             z' = q round(z / q) with q = s metres (0 results become q).
+  //  range_limit              z' = min(z, s): the bounded output range of an estimator.
+  // A non-positive result of the Gaussian models is no depth (0). edge_bleeding finds the
+  // discontinuities of its input, so put it before the random models in a chain.
   std::string type = "multiplicative_gaussian";
-  double severity = 0;  // See above; >= 0 (holes: <= 1; edge_bleeding: an integer).
+  double severity = 0;  // See above; >= 0 (holes: <= 1; edge_bleeding: an integer;
+                        // range_limit: > 0).
 
   void Check() const;
 };

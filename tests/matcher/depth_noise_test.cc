@@ -88,6 +88,34 @@ TEST(DepthNoise, DisparityGaussianHasSigmaInDisparityAndGrowsWithDepthSquared) {
   EXPECT_GT(Of(far_err).std / Of(near_err).std, 8.0);  // ~ (30/10)^2 = 9
 }
 
+TEST(DepthNoise, InverseDepthGaussianHasSigmaInInverseDepth) {
+  const double sigma = 0.004;  // 1/m
+  cv::Mat gt(400, 500, CV_32FC1);
+  for (int r = 0; r < gt.rows; ++r)
+    for (int c = 0; c < gt.cols; ++c) gt.at<float>(r, c) = c < 250 ? 10.0f : 30.0f;
+  cv::Mat d = gt.clone();
+  ApplyDepthNoiseModel(Model("inverse_depth_gaussian", sigma), kFrame, 5, &d);
+  std::vector<double> inv_err, near_rel, far_rel;
+  for (int i = 0; i < gt.rows * gt.cols; ++i) {
+    const double g = gt.at<float>(i), p = d.at<float>(i);
+    ASSERT_GT(p, 0);
+    inv_err.push_back(1 / p - 1 / g);
+    (g < 20 ? near_rel : far_rel).push_back((p - g) / g);
+  }
+  EXPECT_NEAR(Of(inv_err).std, sigma, 0.05 * sigma);
+  EXPECT_NEAR(Of(near_rel).std, sigma * 10, 0.05 * sigma * 10);  // Relative error ~ z sigma.
+  EXPECT_NEAR(Of(far_rel).std, sigma * 30, 0.08 * sigma * 30);
+}
+
+TEST(DepthNoise, RangeLimitClampsFarDepth) {
+  const cv::Mat gt = RampDepth(100, 100, 1, 200);
+  cv::Mat d = gt.clone();
+  ApplyDepthNoiseModel(Model("range_limit", 80), kFrame, 0, &d);
+  for (int i = 0; i < gt.rows * gt.cols; ++i)
+    ASSERT_EQ(d.at<float>(i), std::min(gt.at<float>(i), 80.0f));
+  EXPECT_THROW(Model("range_limit", 0).Check(), InputError);
+}
+
 TEST(DepthNoise, ScaleIsOneFactorPerFrameWithLogSigma) {
   const double sigma = 0.15;
   const cv::Mat gt = RampDepth(8, 8, 1, 50);
@@ -185,7 +213,7 @@ TEST(DepthNoise, ChainIsDeterministicPerFrameWhateverTheOrder) {
   EXPECT_GT(cv::norm(a3, a4, cv::NORM_INF), 0.0);
   const cv::Mat other = ApplyDepthNoise(options, kFrame, "t1", "front", 3, gt);
   EXPECT_GT(cv::norm(a3, other, cv::NORM_INF), 0.0);
-  EXPECT_EQ(options.ResolvedModels().size(), 4u);
+  EXPECT_EQ(options.ResolvedModels().size(), 5u);
 }
 
 TEST(DepthNoise, BadOptionsAreInputErrors) {

@@ -196,11 +196,11 @@ TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
   ReadDepthSourceOptions(&okmap, &y);
   okmap.Finish();
   EXPECT_EQ(y.type, "noisy");
-  EXPECT_EQ(y.noisy.ResolvedModels().size(), 5u);
+  EXPECT_EQ(y.noisy.ResolvedModels().size(), 6u);
   EXPECT_EQ(y.Describe(),
-            "type=noisy seed=8 baseline_m=0.54000000000000004 models=[scale:0.10000000000000001,"
-            "multiplicative_gaussian:0.080000000000000002,disparity_gaussian:0.5,edge_bleeding:2,"
-            "holes:0.20000000000000001]");
+            "type=noisy seed=8 baseline_m=0.54000000000000004 models=[edge_bleeding:2,"
+            "range_limit:80,scale:0.10000000000000001,multiplicative_gaussian:0.080000000000000002,"
+            "inverse_depth_gaussian:0.002,holes:0.20000000000000001]");
 }
 
 // The CLI end to end: gt against itself is perfect; bad input exits 2 with one line.
