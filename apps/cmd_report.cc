@@ -1,12 +1,30 @@
-// janus report: Write the HTML report of a sweep.
+// janus report: (re)write the figures and HTML report of a sweep from its results.
+//
+//   janus report SWEEP.yaml [-o OUTPUT]
+#include <cstdio>
+#include <string>
+
 #include "apps/commands.h"
+#include "core/error.h"
+#include "experiments/figures.h"
+#include "experiments/results_db.h"
+#include "experiments/sweep_spec.h"
 
 namespace janus::apps {
 
 void RegisterReport(CLI::App* app) {
+  auto spec_path = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
   CLI::App* cmd = app->add_subcommand("report", "Write the HTML report of a sweep");
-  cmd->allow_extras();
-  cmd->callback([] { NotBuilt("report", "HTML reports (issue 6)"); });
+  cmd->add_option("spec", *spec_path, "Sweep YAML whose results to report")->required();
+  cmd->add_option("-o,--output", *output, "The sweep's output folder (overrides the YAML's)");
+  cmd->callback([spec_path, output] {
+    experiments::SweepSpec spec = experiments::LoadSweepSpec(*spec_path);
+    if (!output->empty()) spec.output = *output;
+    const auto rows = experiments::ReadResultsDb(spec.output / "results.sqlite");
+    const auto html = experiments::WriteSweepReport(spec, rows, {});
+    std::printf("report %s\n", html.string().c_str());
+  });
 }
 
 }  // namespace janus::apps

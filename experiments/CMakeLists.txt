@@ -1,8 +1,18 @@
 janus_add_library(NAME janus_experiments
   SRCS
+    cache.cc
+    figures.cc
     results_db.cc
+    runner.cc
+    sweep_spec.cc
   PUBLIC_LINK_LIBS
     janus_core
     janus_report
+    janus_matcher
+    janus_depth
+    janus_analysis
     SQLite::SQLite3
 )
+if(TARGET janus_baselines)
+  target_link_libraries(janus_experiments PUBLIC janus_baselines)
+endif()

@@ -16,8 +16,9 @@ std::string Quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
-    if (c == '_') {
-      out += "\\\\_";  // enhanced text mode: literal underscore
+    if (c == '_' || c == '@' || c == '^' || c == '&' || c == '~' || c == '{' || c == '}') {
+      out += "\\\\";  // enhanced text mode: the next character is literal
+      out += c;
       continue;
     }
     out += c;

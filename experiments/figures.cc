@@ -1,0 +1,376 @@
+#include "experiments/figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "analysis/report/html_report.h"
+#include "analysis/report/plot.h"
+#include "core/io.h"
+
+namespace fs = std::filesystem;
+
+namespace janus::experiments {
+namespace {
+
+using analysis::GridPlot;
+using analysis::HtmlReport;
+using analysis::LinePlot;
+using analysis::Series;
+using Params = std::map<std::string, std::string>;
+
+std::string Num(double v) {
+  char buf[40];
+  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof(buf), "%.0f", v);
+    return buf;
+  }
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::string Fixed(double v, int digits = 3) {
+  if (std::isnan(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+std::string Get(const Params& p, const std::string& k) {
+  const auto it = p.find(k);
+  return it == p.end() ? "" : it->second;
+}
+
+// Index of rows by (params, metric).
+class RowIndex {
+ public:
+  explicit RowIndex(const std::vector<ResultRow>& rows) : rows_(rows) {}
+  // Value of `metric` for the row whose params contain all of `match` and have exactly the
+  // keys in `match` plus any of `free` (NaN if absent).
+  double Value(const Params& match, const std::string& metric) const {
+    for (const auto& r : rows_) {
+      if (r.metric != metric) continue;
+      bool ok = true;
+      for (const auto& [k, v] : match)
+        if (Get(r.params, k) != v) {
+          ok = false;
+          break;
+        }
+      if (ok) return r.value;
+    }
+    return std::nan("");
+  }
+  std::vector<std::string> Distinct(const std::string& key,
+                                    const std::function<bool(const ResultRow&)>& pred) const {
+    std::set<std::string> s;
+    for (const auto& r : rows_)
+      if (pred(r) && r.params.count(key)) s.insert(r.params.at(key));
+    std::vector<std::string> v(s.begin(), s.end());
+    std::sort(v.begin(), v.end(), [](const std::string& a, const std::string& b) {
+      char* ea = nullptr;
+      char* eb = nullptr;
+      const double da = std::strtod(a.c_str(), &ea), db = std::strtod(b.c_str(), &eb);
+      if (*ea == '\0' && *eb == '\0' && !a.empty() && !b.empty()) return da < db;
+      return a < b;
+    });
+    return v;
+  }
+
+ private:
+  const std::vector<ResultRow>& rows_;
+};
+
+std::string Slug(std::string s) {
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '.') c = '_';
+  return s;
+}
+
+std::string RecallMetric(double r) { return "recall@" + Num(r) + "m"; }
+
+}  // namespace
+
+std::string ResolvedSweepYaml(const SweepSpec& spec) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << spec.name;
+  e << YAML::Key << "dataset" << YAML::Value << fs::absolute(spec.dataset).string();
+  e << YAML::Key << "output" << YAML::Value << spec.output.string();
+  e << YAML::Key << "reference" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+    << "traverse" << YAML::Value << spec.reference.traverse << YAML::Key << "camera"
+    << YAML::Value << spec.reference.camera << YAML::EndMap;
+  e << YAML::Key << "queries" << YAML::Value << YAML::BeginSeq;
+  for (const auto& q : spec.queries)
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "traverse" << YAML::Value << q.traverse
+      << YAML::Key << "camera" << YAML::Value << q.camera << YAML::EndMap;
+  e << YAML::EndSeq;
+  e << YAML::Key << "features" << YAML::Value << spec.features.ConfigString();
+  e << YAML::Key << "vlad" << YAML::Value << spec.vlad.ConfigString();
+  e << YAML::Key << "top_n" << YAML::Value << spec.top_n;
+  e << YAML::Key << "methods" << YAML::Value << YAML::Flow << spec.methods;
+  e << YAML::Key << "depth_sources" << YAML::Value << YAML::BeginSeq;
+  for (const auto& s : spec.depth_sources)
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name
+      << YAML::Key << "resolved" << YAML::Value << s.options.Describe() << YAML::EndMap;
+  e << YAML::EndSeq;
+  e << YAML::Key << "depth_threshold_m" << YAML::Value << YAML::Flow << spec.depth_threshold_m;
+  e << YAML::Key << "seq_len" << YAML::Value << YAML::Flow << spec.seq_len;
+  e << YAML::Key << "frame_skip" << YAML::Value << YAML::Flow << spec.frame_skip;
+  e << YAML::Key << "radius_m" << YAML::Value << spec.radius_m;
+  e << YAML::Key << "radii_m" << YAML::Value << YAML::Flow << spec.radii_m;
+  e << YAML::Key << "sample_cell_centre" << YAML::Value << spec.sample_cell_centre;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
+                          const std::vector<StageTiming>& timings) {
+  const fs::path out = spec.output;
+  const fs::path fig = out / "figures";
+  fs::create_directories(fig);
+  WriteFileAtomic(out / "sweep.resolved.yaml", ResolvedSweepYaml(spec));
+  RowIndex index(rows);
+  HtmlReport report("janus sweep: " + spec.name);
+  report.Paragraph("Reference " + spec.reference.traverse + "/" + spec.reference.camera +
+                   "; " + std::to_string(spec.queries.size()) + " query traverse(s); top-" +
+                   std::to_string(spec.top_n) + " from VLAD; recall is the fraction of all "
+                   "queries (misses count as failures) whose match lies within the radius of "
+                   "the ground-truth reference frame (nearest by position).");
+  const std::string grid_metric = RecallMetric(spec.radius_m);
+  const bool small_grid =
+      spec.depth_threshold_m.size() * spec.seq_len.size() * spec.frame_skip.size() <= 6;
+  const auto& sources = spec.depth_sources;
+
+  // 1. Recall vs radius, per query traverse.
+  report.Section("Recall vs localisation radius");
+  std::vector<std::vector<std::string>> best_rows;
+  for (const auto& q : spec.queries) {
+    LinePlot plot;
+    plot.title = "recall vs radius: query " + q.traverse + "/" + q.camera;
+    plot.xlabel = "localisation radius (m)";
+    plot.ylabel = "recall";
+    auto add = [&](const std::string& title, Params match) {
+      match["query_traverse"] = q.traverse;
+      match["query_camera"] = q.camera;
+      Series s;
+      s.title = title;
+      for (double r : spec.radii_m) {
+        s.x.push_back(r);
+        s.y.push_back(index.Value(match, RecallMetric(r)));
+      }
+      plot.series.push_back(s);
+    };
+    for (const auto& m : spec.methods) {
+      if (m == "seq2single" || m == "seq2single+layout") continue;
+      add(m, {{"method", m}});
+    }
+    for (const std::string m : {"seq2single", "seq2single+layout"}) {
+      if (std::find(spec.methods.begin(), spec.methods.end(), m) == spec.methods.end()) continue;
+      for (const auto& src : sources) {
+        if (small_grid) {
+          for (double d : spec.depth_threshold_m)
+            for (int l : spec.seq_len)
+              for (int sk : spec.frame_skip) {
+                std::string title = m + " l=" + std::to_string(l) + " d=" + Num(d);
+                if (spec.frame_skip.size() > 1) title += " skip=" + std::to_string(sk);
+                if (sources.size() > 1) title += " (" + src.name + ")";
+                add(title, {{"method", m}, {"depth_source", src.name}, {"d", Num(d)},
+                            {"l", std::to_string(l)}, {"skip", std::to_string(sk)}});
+              }
+        } else {
+          // The best cell at the grid radius.
+          double best = -1;
+          Params best_match;
+          for (double d : spec.depth_threshold_m)
+            for (int l : spec.seq_len)
+              for (int sk : spec.frame_skip) {
+                Params mm = {{"method", m}, {"depth_source", src.name}, {"d", Num(d)},
+                             {"l", std::to_string(l)}, {"skip", std::to_string(sk)},
+                             {"query_traverse", q.traverse}, {"query_camera", q.camera}};
+                const double v = index.Value(mm, grid_metric);
+                if (v > best) {
+                  best = v;
+                  best_match = mm;
+                }
+              }
+          if (best >= 0)
+            add(m + " best (l=" + best_match["l"] + ", d=" + best_match["d"] + ", skip=" +
+                    best_match["skip"] + ", " + src.name + ")",
+                best_match);
+        }
+      }
+    }
+    const std::string stem = "recall_radius_" + Slug(q.traverse + "_" + q.camera);
+    analysis::PlotLines(plot, fig / stem);
+    report.Figure(out, "figures/" + stem, plot.title);
+    for (const auto& s : plot.series) {
+      double at = std::nan("");
+      for (size_t i = 0; i < s.x.size(); ++i)
+        if (s.x[i] == spec.radius_m) at = s.y[i];
+      best_rows.push_back({q.traverse, s.title, Fixed(at)});
+    }
+  }
+  report.Table({"query", "method / cell", grid_metric}, best_rows);
+
+  // 2. d x l grids per (query, source, skip).
+  if (spec.depth_threshold_m.size() > 1 && spec.seq_len.size() > 1 &&
+      std::find(spec.methods.begin(), spec.methods.end(), "seq2single") != spec.methods.end()) {
+    report.Section("Characterisation grids: " + grid_metric + " over d x l");
+    std::vector<std::vector<std::string>> table;
+    for (const auto& q : spec.queries)
+      for (const auto& src : sources)
+        for (int sk : spec.frame_skip) {
+          GridPlot g;
+          g.title = grid_metric + ": " + q.traverse + " vs " + spec.reference.traverse + ", " +
+                    src.name + ", skip " + std::to_string(sk) + "x";
+          g.xlabel = "sequence length l (frames)";
+          g.ylabel = "depth threshold d (m)";
+          g.zlabel = "recall";
+          for (int l : spec.seq_len) g.xtics.push_back(std::to_string(l));
+          for (double d : spec.depth_threshold_m) {
+            g.ytics.push_back(Num(d));
+            std::vector<double> row;
+            for (int l : spec.seq_len)
+              row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
+                                         {"query_camera", q.camera}, {"depth_source", src.name},
+                                         {"d", Num(d)}, {"l", std::to_string(l)},
+                                         {"skip", std::to_string(sk)}},
+                                        grid_metric));
+            g.values.push_back(row);
+          }
+          const std::string stem = "grid_" + Slug(q.traverse + "_" + src.name + "_skip" +
+                                                  std::to_string(sk));
+          analysis::PlotHeatmap(g, fig / (stem + "_heat"));
+          analysis::PlotSurface(g, fig / (stem + "_surface"));
+          report.Figure(out, "figures/" + stem + "_heat", g.title + " (best cell boxed)");
+          report.Figure(out, "figures/" + stem + "_surface", g.title + " (surface)");
+          const auto best = analysis::BestCell(g);
+          if (best.first >= 0)
+            table.push_back({q.traverse, src.name, std::to_string(sk) + "x",
+                             g.ytics[best.first], g.xtics[best.second],
+                             Fixed(g.values[best.first][best.second]),
+                             Fixed(g.values[0][0])});
+        }
+    report.Table({"query", "depth source", "skip", "best d (m)", "best l", "best " + grid_metric,
+                  "d=" + Num(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0])},
+                 table);
+  }
+
+  // 3. Noise severity x d.
+  std::vector<const NamedDepthSource*> noisy;
+  for (const auto& s : sources)
+    if (!s.noise_model.empty()) noisy.push_back(&s);
+  if (noisy.size() > 1) {
+    report.Section("Depth noise: " + grid_metric + " over noise severity x d");
+    for (const auto& q : spec.queries)
+      for (int l : spec.seq_len)
+        for (int sk : spec.frame_skip) {
+          GridPlot g;
+          g.title = grid_metric + ": " + q.traverse + ", " + noisy[0]->noise_model + ", l=" +
+                    std::to_string(l) + ", skip " + std::to_string(sk) + "x";
+          g.xlabel = "noise severity (" + noisy[0]->noise_model + ")";
+          g.ylabel = "depth threshold d (m)";
+          g.zlabel = "recall";
+          for (const auto* s : noisy) g.xtics.push_back(Num(s->noise_severity));
+          for (double d : spec.depth_threshold_m) {
+            g.ytics.push_back(Num(d));
+            std::vector<double> row;
+            for (const auto* s : noisy)
+              row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
+                                         {"depth_source", s->name}, {"d", Num(d)},
+                                         {"l", std::to_string(l)}, {"skip", std::to_string(sk)}},
+                                        grid_metric));
+            g.values.push_back(row);
+          }
+          const std::string stem = "noise_" + Slug(q.traverse + "_l" + std::to_string(l) +
+                                                   "_skip" + std::to_string(sk));
+          analysis::PlotHeatmap(g, fig / stem);
+          report.Figure(out, "figures/" + stem, g.title);
+        }
+  }
+
+  // 4. Appearance degree alpha x d.
+  const auto alpha_to = index.Distinct("condition_to", [](const ResultRow& r) {
+    return r.params.count("alpha") > 0;
+  });
+  if (!alpha_to.empty()) {
+    report.Section("Appearance change: " + grid_metric + " over alpha x d");
+    for (const auto& to : alpha_to) {
+      // Query traverses of this interpolation, ordered by alpha.
+      std::vector<std::pair<double, TraverseCamera>> qs;
+      for (const auto& q : spec.queries) {
+        for (const auto& r : rows)
+          if (Get(r.params, "query_traverse") == q.traverse && Get(r.params, "condition_to") == to &&
+              r.params.count("alpha")) {
+            qs.push_back({std::strtod(r.params.at("alpha").c_str(), nullptr), q});
+            break;
+          }
+      }
+      std::sort(qs.begin(), qs.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (const auto& src : sources)
+        for (int l : spec.seq_len) {
+          GridPlot g;
+          g.title = grid_metric + ": toward " + to + ", l=" + std::to_string(l) + ", " + src.name;
+          g.xlabel = "appearance change alpha";
+          g.ylabel = "depth threshold d (m)";
+          g.zlabel = "recall";
+          for (const auto& [a, q] : qs) g.xtics.push_back(Num(a));
+          for (double d : spec.depth_threshold_m) {
+            g.ytics.push_back(Num(d));
+            std::vector<double> row;
+            for (const auto& [a, q] : qs)
+              row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
+                                         {"depth_source", src.name}, {"d", Num(d)},
+                                         {"l", std::to_string(l)},
+                                         {"skip", std::to_string(spec.frame_skip[0])}},
+                                        grid_metric));
+            g.values.push_back(row);
+          }
+          const std::string stem = "alpha_" + Slug(to + "_l" + std::to_string(l) + "_" + src.name);
+          analysis::PlotHeatmap(g, fig / stem);
+          report.Figure(out, "figures/" + stem, g.title);
+        }
+    }
+  }
+
+  // 5. Retrieval recall@N.
+  {
+    std::vector<std::vector<std::string>> t;
+    for (const auto& q : spec.queries) {
+      std::vector<std::string> row = {q.traverse};
+      for (int n : {1, 5, 10, 20})
+        row.push_back(Fixed(index.Value({{"method", "netvlad_top1"}, {"query_traverse", q.traverse}},
+                                        "recall@" + std::to_string(n))));
+      t.push_back(row);
+    }
+    report.Section("Retrieval (VLAD) recall@N at " + Num(spec.radius_m) + " m");
+    report.Table({"query", "recall@1", "recall@5", "recall@10", "recall@20"}, t);
+  }
+
+  report.Section("Results");
+  report.Paragraph("Every cell and metric: results.sqlite (table results, one row per cell and "
+                   "metric, every parameter a column) and results.csv (tidy).");
+  report.Section("Stage timings (this run)");
+  {
+    std::vector<std::vector<std::string>> t;
+    for (const auto& s : timings) t.push_back({s.stage, Fixed(s.seconds, 2), std::to_string(s.items)});
+    report.Table({"stage", "seconds", "items"}, t);
+  }
+  report.Section("Resolved configuration");
+  report.Preformatted(ResolvedSweepYaml(spec));
+  const fs::path html = out / "index.html";
+  report.Write(html);
+  return html;
+}
+
+}  // namespace janus::experiments

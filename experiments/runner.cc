@@ -1,0 +1,584 @@
+#include "experiments/runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "analysis/ground_truth.h"
+#include "analysis/metrics.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/logging.h"
+#include "core/options.h"
+#include "core/progress.h"
+#include "experiments/cache.h"
+#include "experiments/figures.h"
+#include "matcher/depth/depth_source.h"
+#include "matcher/feature_store.h"
+#include "matcher/keypoints.h"
+#include "matcher/parallel.h"
+#include "matcher/place_matcher.h"
+#include "matcher/retrieval.h"
+#include "matcher/seq2single.h"
+
+namespace fs = std::filesystem;
+
+namespace janus::experiments {
+
+void RunOptions::Check() const {
+  JANUS_CHECK_OPTION(RunOptions, shard_count, shard_count >= 1);
+  JANUS_CHECK_OPTION(RunOptions, shard_index, shard_index >= 0 && shard_index < shard_count);
+  JANUS_CHECK_OPTION(RunOptions, threads, threads >= 0);
+}
+
+std::string SweepSummary::BriefReport() const {
+  std::ostringstream s;
+  s << "sweep " << output.string() << ": " << units_total << " units (" << units_run
+    << " computed, " << units_reused << " reused), " << cells << " cells";
+  for (const auto& t : timings) {
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "; %s %.2fs", t.stage.c_str(), t.seconds);
+    s << buf;
+  }
+  if (!database.empty()) s << "; results " << database.string();
+  if (!report.empty()) s << "; report " << report.string();
+  return s.str();
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Num(double v) {
+  char buf[40];
+  if (std::isfinite(v) && std::abs(v) < 1e15 && v == std::floor(v)) {
+    std::snprintf(buf, sizeof(buf), "%.0f", v);
+    return buf;
+  }
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+class Timer {
+ public:
+  explicit Timer(std::vector<StageTiming>* out) : out_(out) {}
+  void Add(const std::string& stage, Clock::time_point since, long items) {
+    const double s = std::chrono::duration<double>(Clock::now() - since).count();
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& t : *out_)
+      if (t.stage == stage) {
+        t.seconds += s;
+        t.items += items;
+        return;
+      }
+    out_->push_back({stage, s, items});
+  }
+
+ private:
+  std::vector<StageTiming>* out_;
+  std::mutex mutex_;
+};
+
+fs::path UnitsDir(const SweepSpec& spec) { return spec.output / "units"; }
+fs::path UnitPath(const SweepSpec& spec, const WorkUnit& u) {
+  return UnitsDir(spec) / (ContentHash(u.key) + ".rows");
+}
+
+// Unit files: a key line, then one row per line: k=v|k=v|...\tmetric\tvalue.
+std::string SerializeRows(const std::string& key, const std::vector<ResultRow>& rows) {
+  std::ostringstream s;
+  s << "janus-unit " << key << "\n";
+  for (const auto& r : rows) {
+    bool first = true;
+    for (const auto& [k, v] : r.params) {
+      s << (first ? "" : "|") << k << "=" << v;
+      first = false;
+    }
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.17g", r.value);
+    s << "\t" << r.metric << "\t" << buf << "\n";
+  }
+  s << "end\n";
+  return s.str();
+}
+
+std::vector<ResultRow> ParseRows(const fs::path& path, const std::string& key) {
+  const std::string text = ReadFile(path);
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  if (line != "janus-unit " + key)
+    JANUS_INPUT_ERROR(path.string() << ": unit file does not belong to this sweep unit");
+  std::vector<ResultRow> rows;
+  bool ended = false;
+  while (std::getline(in, line)) {
+    if (line == "end") {
+      ended = true;
+      break;
+    }
+    ResultRow r;
+    const size_t t1 = line.find('\t'), t2 = line.rfind('\t');
+    if (t1 == std::string::npos || t2 == t1) JANUS_INPUT_ERROR(path.string() << ": malformed row");
+    std::istringstream ps(line.substr(0, t1));
+    std::string kv;
+    while (std::getline(ps, kv, '|')) {
+      const size_t eq = kv.find('=');
+      if (eq == std::string::npos) JANUS_INPUT_ERROR(path.string() << ": malformed parameter");
+      r.params[kv.substr(0, eq)] = kv.substr(eq + 1);
+    }
+    r.metric = line.substr(t1 + 1, t2 - t1 - 1);
+    r.value = std::strtod(line.c_str() + t2 + 1, nullptr);
+    rows.push_back(std::move(r));
+  }
+  if (!ended) JANUS_INPUT_ERROR(path.string() << ": truncated unit file");
+  return rows;
+}
+
+void CheckTraverseCamera(const Dataset& d, const TraverseCamera& tc, const std::string& what) {
+  if (!d.HasTraverse(tc.traverse))
+    JANUS_INPUT_ERROR(what << ": dataset " << d.root().string() << " has no traverse '"
+                           << tc.traverse << "'");
+  const TraverseInfo t = d.ReadTraverse(tc.traverse);
+  if (std::find(t.cameras.begin(), t.cameras.end(), tc.camera) == t.cameras.end())
+    JANUS_INPUT_ERROR(what << ": traverse '" << tc.traverse << "' has no camera '" << tc.camera
+                           << "'");
+}
+
+// Everything shared by all units of one sweep run.
+struct Shared {
+  const SweepSpec* spec = nullptr;
+  std::unique_ptr<Dataset> dataset;
+  std::unique_ptr<FeatureExtractor> extractor;
+  StageCache cache{""};
+  fs::path store_root;
+  std::unique_ptr<FeatureStore> ref_store;
+  MatchTraverse ref;
+  GlobalDescriptors ref_global;
+  std::string vlad_key;
+  std::unique_ptr<Vlad> vlad;
+  MountedCamera ref_calib;
+  int threads = 0;
+};
+
+MatchTraverse TraverseFromStore(const FeatureStore& store, const Dataset& dataset,
+                                const TraverseCamera& tc, int threads) {
+  MatchTraverse t;
+  t.name = dataset.root().string() + ":" + tc.traverse + "/" + tc.camera;
+  for (int f = 0; f < store.num_frames(); ++f) t.tensors.push_back(store.Frame(f));
+  ComputeAllKeypoints(&t, threads);
+  t.dataset = &dataset;
+  t.traverse = tc.traverse;
+  t.camera = tc.camera;
+  return t;
+}
+
+std::vector<std::vector<float>> KeypointDepthsFor(Shared& sh, const NamedDepthSource& src,
+                                                  Timer& timer) {
+  const SweepSpec& spec = *sh.spec;
+  const std::string key = "kpdepth;store=" + sh.ref_store->folder().string() +
+                          ";source=" + src.options.Describe() +
+                          ";cell_centre=" + std::to_string(spec.sample_cell_centre);
+  const int F = sh.ref.num_frames();
+  const int C = sh.ref.tensors.empty() ? 0 : sh.ref.tensors[0].channels;
+  const auto t0 = Clock::now();
+  const fs::path entry = sh.cache.GetOrBuild("kpdepth", key, [&](const fs::path& tmp) {
+    auto source = DepthSource::Create(src.options);
+    source->Validate(*sh.dataset, spec.reference.traverse, spec.reference.camera);
+    std::vector<float> table(static_cast<size_t>(F) * C, 0.f);
+    KeypointDepthOptions kopt;
+    kopt.sample_cell_centre = spec.sample_cell_centre;
+    Progress progress("depth " + src.name, F);
+    ParallelFor(F, sh.threads, [&](long f) {
+      const cv::Mat depth =
+          source->Depth(*sh.dataset, spec.reference.traverse, spec.reference.camera, f);
+      const auto d = KeypointDepths(sh.ref.keypoints[f], depth, kopt,
+                                    sh.dataset->DepthPath(spec.reference.traverse,
+                                                          spec.reference.camera, f).string(),
+                                    cv::Size(sh.ref_calib.camera.width, sh.ref_calib.camera.height));
+      std::copy(d.begin(), d.end(), table.begin() + static_cast<size_t>(f) * C);
+      progress.Tick();
+    });
+    WriteFloatArray(tmp / "depth.f32", {static_cast<size_t>(F), static_cast<size_t>(C)}, table);
+  });
+  std::vector<size_t> shape;
+  const std::vector<float> table = ReadFloatArray(entry / "depth.f32", &shape);
+  timer.Add("depth", t0, F);
+  std::vector<std::vector<float>> out(F);
+  for (int f = 0; f < F; ++f)
+    out[f].assign(table.begin() + static_cast<size_t>(f) * C,
+                  table.begin() + static_cast<size_t>(f + 1) * C);
+  return out;
+}
+
+// Per-query distances over the widest window, cached.
+std::vector<QueryDistances> DistancesFor(Shared& sh, const MatchTraverse& query,
+                                         const fs::path& query_store, const Retrieval& retrieval,
+                                         Timer& timer) {
+  const SweepSpec& spec = *sh.spec;
+  WindowSpec windows;
+  windows.max_sequence_length = *std::max_element(spec.seq_len.begin(), spec.seq_len.end());
+  windows.frame_skips = spec.frame_skip;
+  std::ostringstream key;
+  key << "dist;ref=" << sh.ref_store->folder().string() << ";query=" << query_store.string()
+      << ";vlad=" << sh.vlad_key << ";top_n=" << spec.top_n
+      << ";max_l=" << windows.max_sequence_length << ";skips=";
+  for (int s : windows.frame_skips) key << s << ",";
+  const int Q = query.num_frames();
+  const auto t0 = Clock::now();
+  const fs::path entry = sh.cache.GetOrBuild("dist", key.str(), [&](const fs::path& tmp) {
+    std::vector<QueryDistances> all(Q);
+    Progress progress("distances", Q);
+    ParallelFor(Q, sh.threads, [&](long q) {
+      all[q] = ComputeDistances(sh.ref, query, q, retrieval.candidates[q], windows);
+      progress.Tick();
+    });
+    // CSR layout: per query, candidates and frames (ints), dist (floats).
+    std::vector<int> header, ints;
+    std::vector<float> floats;
+    for (const auto& qd : all) {
+      header.push_back(static_cast<int>(qd.candidates.size()));
+      header.push_back(static_cast<int>(qd.frames.size()));
+      header.push_back(qd.channels);
+      ints.insert(ints.end(), qd.candidates.begin(), qd.candidates.end());
+      ints.insert(ints.end(), qd.frames.begin(), qd.frames.end());
+      floats.insert(floats.end(), qd.dist.begin(), qd.dist.end());
+    }
+    WriteIntArray(tmp / "header.i32", {header.size()}, header);
+    WriteIntArray(tmp / "index.i32", {ints.size()}, ints);
+    WriteFloatArray(tmp / "dist.f32", {floats.size()}, floats);
+  });
+  std::vector<size_t> shape;
+  const auto header = ReadIntArray(entry / "header.i32", &shape);
+  const auto ints = ReadIntArray(entry / "index.i32", &shape);
+  const auto floats = ReadFloatArray(entry / "dist.f32", &shape);
+  if (header.size() != static_cast<size_t>(3 * Q))
+    JANUS_FAILURE(entry.string() << ": cached distances do not match the query traverse");
+  std::vector<QueryDistances> all(Q);
+  size_t pi = 0, pf = 0;
+  for (int q = 0; q < Q; ++q) {
+    QueryDistances& qd = all[q];
+    qd.query = q;
+    const int n = header[3 * q], nf = header[3 * q + 1];
+    qd.channels = header[3 * q + 2];
+    qd.candidates.assign(ints.begin() + pi, ints.begin() + pi + n);
+    pi += n;
+    qd.frames.assign(ints.begin() + pi, ints.begin() + pi + nf);
+    pi += nf;
+    const size_t nd = static_cast<size_t>(nf) * qd.channels;
+    qd.dist.assign(floats.begin() + pf, floats.begin() + pf + nd);
+    pf += nd;
+  }
+  timer.Add("distances", t0, Q);
+  return all;
+}
+
+std::vector<QueryMatch> ToQueryMatches(const std::vector<MatchResult>& results,
+                                       const Retrieval& wide) {
+  std::vector<QueryMatch> out;
+  out.reserve(results.size());
+  for (const auto& r : results) {
+    QueryMatch m;
+    m.query = r.query;
+    m.match = r.match;
+    m.score = r.score;
+    m.candidates = r.candidates;
+    m.retrieved = wide.candidates[r.query];
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+void AddMetricRows(const std::map<std::string, std::string>& params, const Metrics& m,
+                   const SweepSpec& spec, bool with_recall_at_n, std::vector<ResultRow>* rows) {
+  for (double r : spec.radii_m) rows->push_back({params, "recall@" + Num(r) + "m", m.recall_at(r)});
+  if (std::find(spec.radii_m.begin(), spec.radii_m.end(), spec.radius_m) == spec.radii_m.end())
+    rows->push_back({params, "recall@" + Num(spec.radius_m) + "m", m.recall_at(spec.radius_m)});
+  rows->push_back({params, "pr_auc", m.pr_auc});
+  rows->push_back({params, "misses", static_cast<double>(m.num_misses)});
+  rows->push_back({params, "queries", static_cast<double>(m.num_queries)});
+  if (with_recall_at_n)
+    for (const auto& [n, v] : m.recall_at_n)
+      rows->push_back({params, "recall@" + std::to_string(n), v});
+}
+
+std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, long* cells) {
+  const SweepSpec& spec = *sh.spec;
+  const TraverseCamera& qtc = spec.queries[unit.query_index];
+  const NamedDepthSource& src = spec.depth_sources[unit.source_index];
+  const Dataset& dataset = *sh.dataset;
+
+  // Query features (cached in the store) and retrieval.
+  auto t0 = Clock::now();
+  const fs::path qfolder =
+      ExtractTraverse(dataset, qtc.traverse, qtc.camera, *sh.extractor, sh.store_root);
+  auto qstore = FeatureStore::Open(qfolder);
+  MatchTraverse query = TraverseFromStore(*qstore, dataset, qtc, sh.threads);
+  CheckCompatible(sh.ref, query);
+  timer.Add("features", t0, query.num_frames());
+
+  t0 = Clock::now();
+  const std::string gkey = "global;store=" + qfolder.string() + ";vlad=" + sh.vlad_key;
+  const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
+    SaveGlobalDescriptors(tmp / "global.npz", EncodeAll(*sh.vlad, query.tensors));
+  });
+  const GlobalDescriptors qglobal = LoadGlobalDescriptors(gentry / "global.npz");
+  RetrievalOptions ropt;
+  ropt.top_n = spec.top_n;
+  const Retrieval retrieval = RetrieveTopN(sh.ref_global, qglobal, ropt);
+  RetrievalOptions wide_opt;
+  wide_opt.top_n = std::max(20, spec.top_n);
+  const Retrieval wide = RetrieveTopN(sh.ref_global, qglobal, wide_opt);
+  timer.Add("retrieval", t0, query.num_frames());
+
+  // Ground truth and the unit's fixed parameters.
+  const GroundTruth gt = GroundTruthFromDataset(dataset, spec.reference.traverse, qtc.traverse);
+  const TraverseInfo qinfo = dataset.ReadTraverse(qtc.traverse);
+  std::map<std::string, std::string> base = {
+      {"sweep", spec.name},          {"ref_traverse", spec.reference.traverse},
+      {"ref_camera", spec.reference.camera}, {"query_traverse", qtc.traverse},
+      {"query_camera", qtc.camera},  {"condition", qinfo.condition}};
+  if (qinfo.extra.count("alpha")) base["alpha"] = qinfo.extra.at("alpha");
+  if (qinfo.extra.count("condition_to")) base["condition_to"] = qinfo.extra.at("condition_to");
+  EvaluationOptions eopt;
+  eopt.radius_m = spec.radius_m;
+  eopt.max_radius_m = std::max(spec.radius_m,
+                               *std::max_element(spec.radii_m.begin(), spec.radii_m.end()));
+  eopt.radius_step_m = 1;
+
+  std::vector<ResultRow> rows;
+  MatchContext context{&sh.ref, &query, &retrieval};
+
+  // Depth-independent methods once per query traverse (in the first depth source's unit).
+  if (unit.source_index == 0) {
+    sh.ref.keypoint_depth_m.clear();  // These methods never see a depth source.
+    t0 = Clock::now();
+    for (const auto& method : spec.methods) {
+      if (method == "seq2single" || method == "seq2single+layout") continue;
+      auto matcher = CreatePlaceMatcher(method);
+      matcher->Prepare(context);
+      const auto results = MatchAll(*matcher, context, sh.threads);
+      const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
+      auto params = base;
+      params["method"] = method;
+      AddMetricRows(params, m, spec, method == "netvlad_top1", &rows);
+    }
+    timer.Add("baselines", t0, query.num_frames());
+  }
+
+  const bool want_s2s = std::find(spec.methods.begin(), spec.methods.end(), "seq2single") !=
+                        spec.methods.end();
+  const bool want_layout = std::find(spec.methods.begin(), spec.methods.end(),
+                                     "seq2single+layout") != spec.methods.end();
+  if (!want_s2s && !want_layout) return rows;
+
+  // Depth of the reference keypoints for this source, then the whole grid.
+  sh.ref.keypoint_depth_m = KeypointDepthsFor(sh, src, timer);
+  auto src_params = base;
+  src_params["depth_source"] = src.name;
+  if (!src.noise_model.empty()) {
+    src_params["noise_model"] = src.noise_model;
+    src_params["noise_severity"] = Num(src.noise_severity);
+  }
+
+  if (want_s2s) {
+    const auto distances = DistancesFor(sh, query, qfolder, retrieval, timer);
+    t0 = Clock::now();
+    GridSpec grid;
+    grid.depth_thresholds_m = spec.depth_threshold_m;
+    grid.sequence_lengths = spec.seq_len;
+    grid.frame_skips = spec.frame_skip;
+    const GridResult result = EvaluateGrid(distances, FlattenDepths(sh.ref), sh.ref.num_frames(),
+                                           grid, sh.threads);
+    for (size_t i_d = 0; i_d < grid.depth_thresholds_m.size(); ++i_d)
+      for (size_t i_l = 0; i_l < grid.sequence_lengths.size(); ++i_l)
+        for (size_t i_s = 0; i_s < grid.frame_skips.size(); ++i_s) {
+          const Metrics m = Evaluate(ToQueryMatches(result.At(i_d, i_l, i_s), wide), gt, eopt);
+          auto params = src_params;
+          params["method"] = "seq2single";
+          params["d"] = Num(grid.depth_thresholds_m[i_d]);
+          params["l"] = Num(grid.sequence_lengths[i_l]);
+          params["skip"] = Num(grid.frame_skips[i_s]);
+          AddMetricRows(params, m, spec, false, &rows);
+          ++*cells;
+        }
+    timer.Add("grid", t0, static_cast<long>(result.cells.size()));
+  }
+
+  if (want_layout) {
+    t0 = Clock::now();
+    for (double d : spec.depth_threshold_m)
+      for (int l : spec.seq_len)
+        for (int s : spec.frame_skip) {
+          YAML::Node node;
+          node["depth_threshold_m"] = d;
+          node["sequence_length"] = l;
+          node["frame_skip"] = s;
+          node["threads"] = sh.threads;
+          YamlMap opts(node, "sweep " + spec.name + " (seq2single+layout)");
+          auto matcher = CreatePlaceMatcher("seq2single+layout", &opts);
+          matcher->Prepare(context);
+          const auto results = MatchAll(*matcher, context, sh.threads);
+          const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
+          auto params = src_params;
+          params["method"] = "seq2single+layout";
+          params["d"] = Num(d);
+          params["l"] = Num(l);
+          params["skip"] = Num(s);
+          AddMetricRows(params, m, spec, false, &rows);
+          ++*cells;
+        }
+    timer.Add("seq2single+layout", t0, 0);
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::vector<WorkUnit> PlanUnits(const SweepSpec& spec) {
+  std::vector<WorkUnit> units;
+  for (size_t q = 0; q < spec.queries.size(); ++q)
+    for (size_t s = 0; s < spec.depth_sources.size(); ++s) {
+      WorkUnit u;
+      u.query_index = static_cast<int>(q);
+      u.source_index = static_cast<int>(s);
+      std::ostringstream key;
+      key << spec.Describe() << ";methods=";
+      for (const auto& m : spec.methods) key << m << ",";
+      key << ";query=" << spec.queries[q].traverse << "/" << spec.queries[q].camera
+          << ";source=" << spec.depth_sources[s].name << ":"
+          << spec.depth_sources[s].options.Describe() << ";d=";
+      for (double d : spec.depth_threshold_m) key << Num(d) << ",";
+      key << ";l=";
+      for (int l : spec.seq_len) key << l << ",";
+      key << ";skip=";
+      for (int x : spec.frame_skip) key << x << ",";
+      key << ";radius=" << Num(spec.radius_m) << ";radii=";
+      for (double r : spec.radii_m) key << Num(r) << ",";
+      key << ";sweep=" << spec.name << ";dataset=" << fs::absolute(spec.dataset).string();
+      u.key = key.str();
+      units.push_back(std::move(u));
+    }
+  return units;
+}
+
+std::vector<ResultRow> CollectUnitRows(const SweepSpec& spec, bool require_all) {
+  std::vector<ResultRow> rows;
+  std::vector<std::string> missing;
+  for (const auto& u : PlanUnits(spec)) {
+    const fs::path p = UnitPath(spec, u);
+    if (!fs::exists(p)) {
+      missing.push_back(spec.queries[u.query_index].traverse + "/" +
+                        spec.depth_sources[u.source_index].name);
+      continue;
+    }
+    auto r = ParseRows(p, u.key);
+    rows.insert(rows.end(), r.begin(), r.end());
+  }
+  if (require_all && !missing.empty()) {
+    std::string list;
+    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+    JANUS_FAILURE("sweep '" << spec.name << "' is incomplete: " << missing.size()
+                            << " unit(s) not finished (" << list
+                            << "); run the missing shards, then merge again");
+  }
+  return rows;
+}
+
+SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
+  spec.Check();
+  options.Check();
+  SweepSummary summary;
+  summary.output = spec.output;
+  Timer timer(&summary.timings);
+  const std::vector<WorkUnit> units = PlanUnits(spec);
+  summary.units_total = static_cast<int>(units.size());
+
+  if (!options.merge_only) {
+    Shared sh;
+    sh.spec = &spec;
+    sh.threads = ResolveThreads(options.threads ? options.threads : spec.threads);
+    sh.dataset = std::make_unique<Dataset>(Dataset::Open(spec.dataset));
+    CheckTraverseCamera(*sh.dataset, spec.reference, "reference");
+    for (const auto& q : spec.queries) CheckTraverseCamera(*sh.dataset, q, "query");
+    for (const auto& s : spec.depth_sources) {
+      auto source = DepthSource::Create(s.options);
+      source->Validate(*sh.dataset, spec.reference.traverse, spec.reference.camera);
+    }
+    for (const auto& m : spec.methods) (void)CreatePlaceMatcher(m == "seq2single+layout" ? "seq2single" : m);
+
+    // This shard's units that are not finished yet.
+    std::vector<const WorkUnit*> todo;
+    for (size_t i = 0; i < units.size(); ++i) {
+      if (static_cast<int>(i % options.shard_count) != options.shard_index) continue;
+      if (fs::exists(UnitPath(spec, units[i]))) {
+        ++summary.units_reused;
+        continue;
+      }
+      todo.push_back(&units[i]);
+    }
+    fs::create_directories(spec.output);
+    if (!todo.empty()) {
+      sh.extractor = FeatureExtractor::Create(spec.features);
+      sh.store_root = DefaultFeatureStoreRoot(*sh.dataset);
+      sh.cache = StageCache(sh.dataset->root() / "cache" / "stages");
+      auto t0 = Clock::now();
+      const fs::path ref_folder = ExtractTraverse(*sh.dataset, spec.reference.traverse,
+                                                  spec.reference.camera, *sh.extractor,
+                                                  sh.store_root);
+      sh.ref_store = FeatureStore::Open(ref_folder);
+      sh.ref = TraverseFromStore(*sh.ref_store, *sh.dataset, spec.reference, sh.threads);
+      sh.ref_calib = sh.dataset->ReadCalib(spec.reference.traverse, spec.reference.camera);
+      timer.Add("features", t0, sh.ref.num_frames());
+
+      t0 = Clock::now();
+      sh.vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
+      const fs::path ventry = sh.cache.GetOrBuild("vlad", sh.vlad_key, [&](const fs::path& tmp) {
+        Vlad::Train(sh.ref.tensors, spec.vlad).Save(tmp / "vlad.npz");
+      });
+      sh.vlad = std::make_unique<Vlad>(Vlad::Load(ventry / "vlad.npz", spec.vlad));
+      const std::string gkey = "global;store=" + ref_folder.string() + ";vlad=" + sh.vlad_key;
+      const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
+        SaveGlobalDescriptors(tmp / "global.npz", EncodeAll(*sh.vlad, sh.ref.tensors));
+      });
+      sh.ref_global = LoadGlobalDescriptors(gentry / "global.npz");
+      timer.Add("vlad", t0, sh.ref.num_frames());
+
+      Progress progress("sweep " + spec.name + " units", static_cast<long>(todo.size()));
+      for (const WorkUnit* u : todo) {
+        auto rows = RunUnit(sh, *u, timer, &summary.cells);
+        SortRows(&rows);
+        WriteFileAtomic(UnitPath(spec, *u), SerializeRows(u->key, rows));
+        ++summary.units_run;
+        progress.Tick();
+      }
+    }
+  }
+
+  if (options.no_merge) return summary;
+  const bool whole = options.merge_only || options.shard_count == 1;
+  if (!whole) return summary;
+  const auto t0 = Clock::now();
+  const std::vector<ResultRow> rows = CollectUnitRows(spec, /*require_all=*/true);
+  summary.database = spec.output / "results.sqlite";
+  summary.csv = spec.output / "results.csv";
+  WriteResultsDb(summary.database, rows,
+                 {{"sweep", spec.name}, {"dataset", fs::absolute(spec.dataset).string()},
+                  {"describe", spec.Describe()}});
+  WriteResultsCsv(summary.csv, rows);
+  timer.Add("merge", t0, static_cast<long>(rows.size()));
+  if (options.report) {
+    const auto t1 = Clock::now();
+    summary.report = WriteSweepReport(spec, rows, summary.timings);
+    timer.Add("report", t1, 1);
+  }
+  return summary;
+}
+
+}  // namespace janus::experiments

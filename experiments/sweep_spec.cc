@@ -1,0 +1,196 @@
+#include "experiments/sweep_spec.h"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include "core/options.h"
+#include "matcher/place_matcher.h"
+
+namespace fs = std::filesystem;
+
+namespace janus::experiments {
+
+std::vector<std::string> SweepMethods() { return PlaceMatcherNames(); }
+
+namespace {
+
+template <typename T>
+bool AllOf(const std::vector<T>& v, bool (*pred)(T)) {
+  return std::all_of(v.begin(), v.end(), pred);
+}
+bool Positive(double x) { return x > 0; }
+bool NonNegative(double x) { return x >= 0; }
+bool AtLeastOne(int x) { return x >= 1; }
+
+template <typename T>
+bool Unique(const std::vector<T>& v) {
+  return std::set<T>(v.begin(), v.end()).size() == v.size();
+}
+
+bool KnownMethods(const std::vector<std::string>& methods) {
+  const auto known = SweepMethods();
+  for (const auto& m : methods)
+    if (std::find(known.begin(), known.end(), m) == known.end()) return false;
+  return true;
+}
+
+TraverseCamera ReadTraverseCamera(YamlMap map) {
+  TraverseCamera tc;
+  map.Require("traverse", &tc.traverse);
+  map.Require("camera", &tc.camera);
+  map.Finish();
+  return tc;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+}  // namespace
+
+void SweepSpec::Check() const {
+  JANUS_CHECK_OPTION(SweepSpec, name, !name.empty());
+  if (queries.empty()) throw OptionViolation("SweepSpec", "queries", "[]", "at least one query");
+  JANUS_CHECK_OPTION(SweepSpec, top_n, top_n >= 1);
+  JANUS_CHECK_OPTION(SweepSpec, radius_m, radius_m >= 0);
+  JANUS_CHECK_OPTION(SweepSpec, threads, threads >= 0);
+  if (!(AllOf<double>(depth_threshold_m, Positive) && !depth_threshold_m.empty()))
+    throw OptionViolation("SweepSpec", "depth_threshold_m", "[...]",
+                          "a non-empty list of values > 0");
+  if (!(AllOf<int>(seq_len, AtLeastOne) && !seq_len.empty()))
+    throw OptionViolation("SweepSpec", "seq_len", "[...]", "a non-empty list of values >= 1");
+  if (!(AllOf<int>(frame_skip, AtLeastOne) && !frame_skip.empty()))
+    throw OptionViolation("SweepSpec", "frame_skip", "[...]", "a non-empty list of values >= 1");
+  if (!(AllOf<double>(radii_m, NonNegative) && !radii_m.empty()))
+    throw OptionViolation("SweepSpec", "radii_m", "[...]", "a non-empty list of values >= 0");
+  if (!Unique(depth_threshold_m) || !Unique(seq_len) || !Unique(frame_skip))
+    throw OptionViolation("SweepSpec", "depth_threshold_m", "[...]",
+                          "axis values (depth_threshold_m, seq_len, frame_skip) are unique");
+  if (methods.empty() || !KnownMethods(methods))
+    throw OptionViolation("SweepSpec", "methods", "[" + Join(methods) + "]",
+                          "each method one of " + Join(SweepMethods()));
+  if (depth_sources.empty())
+    throw OptionViolation("SweepSpec", "depth_sources", "[]", "at least one depth source");
+  std::set<std::string> names;
+  for (const auto& s : depth_sources) {
+    if (!names.insert(s.name).second)
+      throw OptionViolation("SweepSpec", "depth_sources", s.name, "depth source names are unique");
+    s.options.Check();
+  }
+  features.Check();
+  vlad.Check();
+}
+
+std::string SweepSpec::Describe() const {
+  std::ostringstream s;
+  s << "reference=" << reference.traverse << "/" << reference.camera << ";features="
+    << features.ConfigString() << ";vlad=" << vlad.ConfigString() << ";top_n=" << top_n
+    << ";cell_centre=" << sample_cell_centre;
+  return s.str();
+}
+
+SweepSpec LoadSweepSpec(const fs::path& path) {
+  YamlMap map(LoadYamlFile(path), path.string());
+  SweepSpec spec;
+  spec.source_file = path;
+  std::string dataset, world, output;
+  map.Require("name", &spec.name);
+  map.Get("dataset", &dataset);
+  map.Get("world", &world);
+  map.Get("output", &output);
+  spec.dataset = dataset;
+  spec.world = world;
+  spec.output = output.empty() ? fs::path("out/sweeps") / spec.name : fs::path(output);
+  if (dataset.empty() == world.empty())
+    map.Fail(dataset.empty() ? "dataset" : "world",
+             "give exactly one of 'dataset' (an existing dataset) or 'world' (a world YAML)");
+  if (map.Has("reference")) spec.reference = ReadTraverseCamera(map.Child("reference"));
+  {
+    YAML::Node q = map.Raw("queries");
+    if (!q || !q.IsSequence()) map.Fail("queries", "required: a list of {traverse, camera}");
+    for (size_t i = 0; i < q.size(); ++i)
+      spec.queries.push_back(ReadTraverseCamera(
+          YamlMap(q[i], path.string(), "queries[" + std::to_string(i) + "]")));
+  }
+  {
+    YamlMap f = map.Child("features");
+    ReadFeatureExtractorOptions(f, &spec.features);
+    f.Finish();
+  }
+  {
+    YamlMap v = map.Child("vlad");
+    v.Get("num_clusters", &spec.vlad.num_clusters);
+    v.Get("kmeans_iterations", &spec.vlad.kmeans_iterations);
+    v.Get("max_training_locals", &spec.vlad.max_training_locals);
+    v.Get("seed", &spec.vlad.seed);
+    v.Get("intra_normalization", &spec.vlad.intra_normalization);
+    v.Get("pca_dims", &spec.vlad.pca_dims);
+    v.Finish();
+    CheckAt(v, [&] { spec.vlad.Check(); });
+  }
+  map.Get("top_n", &spec.top_n);
+  map.Get("methods", &spec.methods);
+  {
+    YAML::Node ds = map.Raw("depth_sources");
+    if (ds) {
+      if (!ds.IsSequence()) map.Fail("depth_sources", "expected a list of depth sources");
+      for (size_t i = 0; i < ds.size(); ++i) {
+        YamlMap m(ds[i], path.string(), "depth_sources[" + std::to_string(i) + "]");
+        NamedDepthSource s;
+        m.Require("name", &s.name);
+        ReadDepthSourceOptions(&m, &s.options);
+        m.Finish();
+        CheckAt(m, [&] { s.options.Check(); });
+        spec.depth_sources.push_back(s);
+      }
+    }
+  }
+  if (map.Has("noise_sweep")) {
+    YamlMap n = map.Child("noise_sweep");
+    std::string model = "multiplicative_gaussian", base = "gt";
+    std::vector<double> severities;
+    unsigned long long seed = 0;
+    n.Get("model", &model);
+    n.Require("severities", &severities);
+    n.Get("seed", &seed);
+    n.Finish();
+    for (double sev : severities) {
+      NamedDepthSource s;
+      s.options.type = "noisy";
+      s.options.noisy.seed = seed;
+      DepthNoiseModelOptions m;
+      m.type = model;
+      m.severity = sev;
+      s.options.noisy.models = {m};
+      s.noise_model = model;
+      s.noise_severity = sev;
+      std::ostringstream name;
+      name << model << "_" << sev;
+      s.name = name.str();
+      CheckAt(n, [&] {
+        try {
+          s.options.Check();
+        } catch (const OptionViolation& v) {
+          throw OptionViolation("SweepSpec", "severities", std::to_string(sev), v.what());
+        }
+      });
+      spec.depth_sources.push_back(s);
+    }
+  }
+  if (spec.depth_sources.empty()) spec.depth_sources.push_back({"gt", 0, "", {}});
+  map.Get("depth_threshold_m", &spec.depth_threshold_m);
+  map.Get("seq_len", &spec.seq_len);
+  map.Get("frame_skip", &spec.frame_skip);
+  map.Get("radius_m", &spec.radius_m);
+  map.Get("radii_m", &spec.radii_m);
+  map.Get("sample_cell_centre", &spec.sample_cell_centre);
+  map.Get("threads", &spec.threads);
+  map.Finish();
+  CheckAt(map, [&] { spec.Check(); });
+  return spec;
+}
+
+}  // namespace janus::experiments
