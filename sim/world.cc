@@ -296,6 +296,9 @@ class WorldBuilder {
         S_(o.route.sidewalk_width_m) {}
 
   Scene Build() {
+    Rng phase_rng(DeriveSeed(o_.seed, "neighbourhoods"));
+    urban_phase_[0] = phase_rng.Uniform(0, 2 * kPi);
+    urban_phase_[1] = phase_rng.Uniform(0, 2 * kPi);
     scene_.generator_version = JANUS_VERSION_STRING;
     scene_.seed = o_.seed;
     scene_.lane_width_m = W_;
@@ -976,7 +979,19 @@ class WorldBuilder {
     std::function<void(double l, Vector2d* p, Vector2d* t, Vector2d* out)> at;
     double l0, l1;
     std::vector<Interval> blocked;
+    std::function<double(double l)> route_s;  // Route distance of parameter l.
   };
+
+  // How urban the street is at route distance s, in [0, 1]: a slow seeded wave (two
+  // sinusoids of wavelength ~neighbourhood_scale_m and ~0.4 of it), so the route passes
+  // through a dense, tall centre and low, green residential stretches.
+  double Urbanity(double s) const {
+    const double L = o_.density.neighbourhood_scale_m;
+    if (L <= 0) return 0.5;
+    const double v = 0.65 * std::sin(2 * kPi * s / L + urban_phase_[0]) +
+                     0.35 * std::sin(2 * kPi * s / (0.4 * L) + urban_phase_[1]);
+    return std::clamp(0.5 + 0.5 * v, 0.0, 1.0);
+  }
 
   // Places a building whose street facade is centred at front_mid + out * setback; where
   // it does not fit (inside of curves, corners) it shrinks, narrower and shallower, up to
@@ -1044,7 +1059,7 @@ class WorldBuilder {
     b.params["window_color_b"] = wc.z();
     if (backdrop) b.params["backdrop"] = 1;
     // Gabled roof on low brick / plaster houses; rooftop boxes on tall flat ones.
-    if ((mat == "brick" || mat == "plaster") && height < 14 && rng_.Bernoulli(0.6)) {
+    if ((mat == "brick" || mat == "plaster") && height < 14 && rng_.Bernoulli(roof_probability_)) {
       const double a = depth / std::sqrt(2.0);
       SceneObject& roof = Add("roof", kBuildingClass, Shape::kBox, "roof_tiles",
                               Jitter(rng_, rng_.Bernoulli(0.6) ? Rgb(0.45, 0.2, 0.15) : Rgb(0.25, 0.25, 0.28), 0.1), 1.0);
@@ -1093,7 +1108,8 @@ class WorldBuilder {
     const DensityOptions& d = o_.density;
     double l = line.l0;
     while (l < line.l1 - d.min_building_width_m) {
-      const bool build = rng_.Bernoulli(d.building_frontage);
+      const double urban = Urbanity(line.route_s(l));
+      const bool build = rng_.Bernoulli(std::pow(d.building_frontage, 1.5 - urban));
       const double w = build ? rng_.Uniform(d.min_building_width_m, d.max_building_width_m) : rng_.Uniform(4, 14);
       double skip = 0;
       if (l + w > line.l1) break;
@@ -1104,10 +1120,11 @@ class WorldBuilder {
       Vector2d p, t, out;
       line.at(l + w / 2, &p, &t, &out);
       if (build) {
-        const double setback = rng_.Bernoulli(0.45) ? 0.0 : rng_.Uniform(1.5, std::max(1.5, d.max_setback_m));
+        const double setback = rng_.Bernoulli(0.1 + 0.75 * urban) ? 0.0 : rng_.Uniform(1.5, std::max(1.5, d.max_setback_m));
         const double depth = rng_.Uniform(8, 18);
-        const double height = d.min_building_height_m +
-                              (d.max_building_height_m - d.min_building_height_m) * std::pow(rng_.Uniform(), 1.6);
+        const double height = d.min_building_height_m + (d.max_building_height_m - d.min_building_height_m) *
+                                                            std::pow(rng_.Uniform(), 2.6 - 2.0 * urban);
+        roof_probability_ = 0.9 - 0.8 * urban;
         if (w > 12 && rng_.Bernoulli(0.3)) {
           // A main block and a lower wing set further back: an L-shaped frontage.
           const double main_w = w * rng_.Uniform(0.55, 0.72), wing_w = w - main_w;
@@ -1185,6 +1202,7 @@ class WorldBuilder {
       };
       line.l0 = 0;
       line.l1 = total_;
+      line.route_s = [](double l) { return l; };
       line.blocked = ArmZones(side, W_ + kKerbWidth + S_, 0.5);
       BuildLotsAlong(line, true);
     }
@@ -1204,6 +1222,8 @@ class WorldBuilder {
           };
           line.l0 = side_u_ + 0.5;
           line.l1 = side_u_ + L;
+          const double cs = c.s;
+          line.route_s = [cs](double) { return cs; };
           BuildLotsAlong(line, false);
         }
         const Vector2d end = f.p + axis * (side_u_ + L + 0.3);
@@ -1240,7 +1260,9 @@ class WorldBuilder {
  public:
   std::map<std::string, int> stats_;  // placement counts (debugging)
  private:
-  const int species_street_[2] = {3, 0};  // street trees: plane on the right, oak on the left
+  const int species_street_[2] = {3, 0};
+  double urban_phase_[2] = {0, 0};
+  double roof_probability_ = 0.6;  // of the building being placed  // street trees: plane on the right, oak on the left
   Scene scene_;
 };
 

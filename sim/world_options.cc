@@ -78,6 +78,8 @@ void DensityOptions::Check() const {
                      pedestrian_spacing_m == 0 || pedestrian_spacing_m >= 3);
   JANUS_CHECK_OPTION(DensityOptions, bicycle_spacing_m,
                      bicycle_spacing_m == 0 || bicycle_spacing_m >= 3);
+  JANUS_CHECK_OPTION(DensityOptions, neighbourhood_scale_m,
+                     neighbourhood_scale_m == 0 || neighbourhood_scale_m >= 100);
 }
 
 void WorldOptions::Check() const {
@@ -159,6 +161,7 @@ void LoadDensity(YamlMap map, DensityOptions* d) {
   map.Get("hedge_probability", &d->hedge_probability);
   map.Get("pedestrian_spacing_m", &d->pedestrian_spacing_m);
   map.Get("bicycle_spacing_m", &d->bicycle_spacing_m);
+  map.Get("neighbourhood_scale_m", &d->neighbourhood_scale_m);
   map.Finish();
   CheckAt(map, [&] { d->Check(); });
 }

@@ -56,6 +56,8 @@ struct DensityOptions {
   double hedge_probability = 0.3;    // Probability of a hedge in front of a set-back lot.
   double pedestrian_spacing_m = 60;  // Pedestrians (movable) per side (0 = none).
   double bicycle_spacing_m = 90;     // Parked bicycles (movable) per side (0 = none).
+  double neighbourhood_scale_m = 700;  // Wavelength of the urban-to-residential variation
+                                       // along the route (0 = uniform street).
 
   void Check() const;
 };

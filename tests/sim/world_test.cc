@@ -31,10 +31,9 @@ TEST(World, DifferentSeedDiffers) {
   const Scene a = GenerateWorld(Small(5));
   const Scene b = GenerateWorld(Small(6));
   EXPECT_NE(SceneToJson(a), SceneToJson(b));
-  // Not only a header difference: the layouts differ.
-  EXPECT_NE(a.objects.size() == b.objects.size() &&
-                (a.route.back().xy - b.route.back().xy).norm() < 1e-6,
-            true);
+  // Not only a header difference: the route and the layout differ.
+  EXPECT_GT((a.route.back().xy - b.route.back().xy).norm(), 1.0);
+  EXPECT_NE(a.objects.size(), b.objects.size());
 }
 
 TEST(World, RouteIsDenseAndHasTheRequestedLength) {
