@@ -236,8 +236,8 @@ std::map<std::string, double> Condition::ToMap() const {
   return m;
 }
 
-Condition Condition::FromMap(const std::map<std::string, double>& params,
-                             const std::string& source, const std::string& name) {
+Condition Condition::FromMap(const std::map<std::string, double>& params, const std::string& source,
+                             const std::string& name) {
   Condition c;
   c.name = name;
   std::vector<std::string> names = ConditionParameterNames();
@@ -274,13 +274,11 @@ void Condition::Check() const {
   for (const auto& f : Fields()) {
     const std::string n = f.name;
     if (n == "sun_elevation_deg" || n == "sun_azimuth_deg" || n == "sun_intensity" ||
-        n == "sky_intensity" || n == "fog_density" || n == "exposure" ||
-        n == "sensor_noise_sigma")
+        n == "sky_intensity" || n == "fog_density" || n == "exposure" || n == "sensor_noise_sigma")
       continue;
     const double v = this->*f.member;
     if (!(v >= 0 && v <= 1))
-      throw OptionViolation("Condition", n, internal::OptionValueString(v),
-                            "0 <= " + n + " <= 1");
+      throw OptionViolation("Condition", n, internal::OptionValueString(v), "0 <= " + n + " <= 1");
   }
 }
 
@@ -294,9 +292,16 @@ const std::vector<std::string>& ConditionParameterNames() {
 }
 
 const std::vector<std::string>& ConditionPresetNames() {
-  static const std::vector<std::string> names = {
-      "overcast_summer", "overcast_autumn", "dawn_winter", "night_autumn", "sunny_noon",
-      "sunset",          "fog",             "rain",        "snow",         "night_rain"};
+  static const std::vector<std::string> names = {"overcast_summer",
+                                                 "overcast_autumn",
+                                                 "dawn_winter",
+                                                 "night_autumn",
+                                                 "sunny_noon",
+                                                 "sunset",
+                                                 "fog",
+                                                 "rain",
+                                                 "snow",
+                                                 "night_rain"};
   return names;
 }
 

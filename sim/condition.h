@@ -20,28 +20,29 @@ namespace janus::sim {
 struct Condition {
   std::string name = "overcast_summer";  // Preset name or "<from>_to_<to>_<alpha>".
 
-  double sun_elevation_deg = 45;   // Sun above the horizon; < 0 = below (no direct sun).
-  double sun_azimuth_deg = 180;    // Compass azimuth of the sun.
-  double sun_intensity = 1.0;      // Direct sunlight strength, >= 0.
+  double sun_elevation_deg = 45;  // Sun above the horizon; < 0 = below (no direct sun).
+  double sun_azimuth_deg = 180;   // Compass azimuth of the sun.
+  double sun_intensity = 1.0;     // Direct sunlight strength, >= 0.
   double sun_color_r = 1.0, sun_color_g = 0.97, sun_color_b = 0.92;  // Sunlight colour.
-  double sky_intensity = 1.0;      // Diffuse skylight / sky brightness, >= 0.
+  double sky_intensity = 1.0;  // Diffuse skylight / sky brightness, >= 0.
   double sky_color_r = 0.55, sky_color_g = 0.7, sky_color_b = 0.95;  // Sky (zenith) colour.
-  double horizon_color_r = 0.8, horizon_color_g = 0.85, horizon_color_b = 0.92;  // Sky at the horizon.
-  double overcast = 0;             // 0 clear .. 1 fully overcast (diffuse light only, no shadows).
-  double fog_density = 0;          // Exponential attenuation with depth, 1/m (0.03: ~100 m visibility).
+  double horizon_color_r = 0.8, horizon_color_g = 0.85,
+         horizon_color_b = 0.92;  // Sky at the horizon.
+  double overcast = 0;            // 0 clear .. 1 fully overcast (diffuse light only, no shadows).
+  double fog_density = 0;  // Exponential attenuation with depth, 1/m (0.03: ~100 m visibility).
   double fog_color_r = 0.75, fog_color_g = 0.77, fog_color_b = 0.8;  // Airlight colour.
-  double rain = 0;                 // Falling rain 0..1 (streaks, haze).
-  double wetness = 0;              // Wet surfaces 0..1: darker, more specular ground.
+  double rain = 0;     // Falling rain 0..1 (streaks, haze).
+  double wetness = 0;  // Wet surfaces 0..1: darker, more specular ground.
   double foliage_color_r = 0.2, foliage_color_g = 0.42, foliage_color_b = 0.12;  // Leaves.
-  double foliage_density = 1;      // Fraction of leaves on deciduous trees 0..1.
-  double bare_trees = 0;           // Fraction of deciduous trees without leaves 0..1.
+  double foliage_density = 1;  // Fraction of leaves on deciduous trees 0..1.
+  double bare_trees = 0;       // Fraction of deciduous trees without leaves 0..1.
   double grass_color_r = 0.25, grass_color_g = 0.45, grass_color_b = 0.15;  // Grass albedo.
-  double snow_cover = 0;           // Snow on ground, roofs, sidewalks and canopies 0..1.
-  double night = 0;                // 0 day .. 1 night (sky dark, artificial lights on).
-  double street_lamps = 0;         // Street lamp intensity 0..1.
-  double lit_windows_fraction = 0; // Fraction of windows lit 0..1.
-  double headlights = 0;           // The vehicle's headlight cone 0..1.
-  double exposure = 1;             // Camera exposure multiplier, > 0.
+  double snow_cover = 0;              // Snow on ground, roofs, sidewalks and canopies 0..1.
+  double night = 0;                   // 0 day .. 1 night (sky dark, artificial lights on).
+  double street_lamps = 0;            // Street lamp intensity 0..1.
+  double lit_windows_fraction = 0;    // Fraction of windows lit 0..1.
+  double headlights = 0;              // The vehicle's headlight cone 0..1.
+  double exposure = 1;                // Camera exposure multiplier, > 0.
   double sensor_noise_sigma = 0.005;  // Additive Gaussian sensor noise, fraction of full scale.
 
   // Every numeric parameter by name (sorted), for traverse.yaml.
@@ -66,11 +67,11 @@ Condition Interpolate(const Condition& a, const Condition& b, double alpha);
 
 // How a traverse names its condition: a preset, or the interpolation of two presets.
 struct ConditionSpec {
-  std::string preset = "overcast_summer";  // Used when `from` is empty.
-  std::string from;                        // Interpolation start preset ("" = use preset).
-  std::string to;                          // Interpolation end preset.
-  double alpha = 0;                        // Degree in [0, 1].
-  std::map<std::string, double> overrides; // Parameter overrides applied last.
+  std::string preset = "overcast_summer";   // Used when `from` is empty.
+  std::string from;                         // Interpolation start preset ("" = use preset).
+  std::string to;                           // Interpolation end preset.
+  double alpha = 0;                         // Degree in [0, 1].
+  std::map<std::string, double> overrides;  // Parameter overrides applied last.
 
   // Resolves to a Condition (InputError on an unknown preset or alpha outside [0, 1]).
   Condition Resolve() const;

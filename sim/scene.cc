@@ -24,8 +24,8 @@ struct ShapeEntry {
   const char* name;
 };
 constexpr ShapeEntry kShapes[] = {
-    {Shape::kBox, "box"},           {Shape::kCylinder, "cylinder"},
-    {Shape::kCone, "cone"},         {Shape::kEllipsoid, "ellipsoid"},
+    {Shape::kBox, "box"},         {Shape::kCylinder, "cylinder"},
+    {Shape::kCone, "cone"},       {Shape::kEllipsoid, "ellipsoid"},
     {Shape::kPolygon, "polygon"},
 };
 
@@ -54,11 +54,21 @@ std::string Str(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -271,14 +281,30 @@ class Parser {
       if (pos_ >= s_.size()) Error("unterminated string");
       const char e = s_[pos_++];
       switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'n': out += '\n'; break;
-        case 't': out += '\t'; break;
-        case 'r': out += '\r'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
+        case '"':
+          out += '"';
+          break;
+        case '\\':
+          out += '\\';
+          break;
+        case '/':
+          out += '/';
+          break;
+        case 'n':
+          out += '\n';
+          break;
+        case 't':
+          out += '\t';
+          break;
+        case 'r':
+          out += '\r';
+          break;
+        case 'b':
+          out += '\b';
+          break;
+        case 'f':
+          out += '\f';
+          break;
         case 'u': {
           if (pos_ + 4 > s_.size()) Error("bad \\u escape");
           const unsigned code = std::strtoul(s_.substr(pos_, 4).c_str(), nullptr, 16);
@@ -295,7 +321,8 @@ class Parser {
           }
           break;
         }
-        default: Error("bad escape");
+        default:
+          Error("bad escape");
       }
     }
     return out;
@@ -350,7 +377,8 @@ class Reader {
   }
   const std::vector<Json>& Array(const Json& v, const std::string& path, size_t n = 0) const {
     if (v.kind != Json::kArray) Fail(path, "expected a list");
-    if (n && v.items.size() != n) Fail(path, "expected a list of " + std::to_string(n) + " numbers");
+    if (n && v.items.size() != n)
+      Fail(path, "expected a list of " + std::to_string(n) + " numbers");
     return v.items;
   }
   Eigen::Vector3d Vec3(const Json& v, const std::string& path) const {
@@ -466,15 +494,15 @@ Scene SceneFromJson(const std::string& json, const std::string& source_name) {
     }
     const Json& pose = *r.Field(item, "world_from_object", p, true);
     r.RequireObject(pose, p + "world_from_object");
-    const auto& q = r.Array(*r.Field(pose, "q", p + "world_from_object.", true),
-                            p + "world_from_object.q", 4);
+    const auto& q =
+        r.Array(*r.Field(pose, "q", p + "world_from_object.", true), p + "world_from_object.q", 4);
     const std::string qp = p + "world_from_object.q";
-    o.world_from_object.rotation =
-        Eigen::Quaterniond(r.Number(q[0], qp), r.Number(q[1], qp), r.Number(q[2], qp),
-                           r.Number(q[3], qp));
+    o.world_from_object.rotation = Eigen::Quaterniond(r.Number(q[0], qp), r.Number(q[1], qp),
+                                                      r.Number(q[2], qp), r.Number(q[3], qp));
     // Kept as written (six decimals, norm within ~1e-6 of 1) so that reading and writing
     // again gives the same bytes; renderers normalise.
-    if (std::abs(o.world_from_object.rotation.norm() - 1) > 1e-3) r.Fail(qp, "not a unit quaternion");
+    if (std::abs(o.world_from_object.rotation.norm() - 1) > 1e-3)
+      r.Fail(qp, "not a unit quaternion");
     o.world_from_object.translation =
         r.Vec3(*r.Field(pose, "t", p + "world_from_object.", true), p + "world_from_object.t");
     if (const Json* v = r.Field(item, "size", p, false)) o.size = r.Vec3(*v, p + "size");
@@ -485,7 +513,8 @@ Scene SceneFromJson(const std::string& json, const std::string& source_name) {
     }
     if (o.shape == Shape::kPolygon && o.polygon.size() < 3)
       r.Fail(p + "polygon", "a polygon needs at least 3 vertices");
-    if (const Json* v = r.Field(item, "material", p, false)) o.material = r.String(*v, p + "material");
+    if (const Json* v = r.Field(item, "material", p, false))
+      o.material = r.String(*v, p + "material");
     if (const Json* v = r.Field(item, "color", p, false)) o.color = r.Vec3(*v, p + "color");
     if (const Json* v = r.Field(item, "texture_seed", p, false))
       o.texture_seed = r.Unsigned(*v, p + "texture_seed");

@@ -36,7 +36,8 @@ class SmoothJitter {
   }
   double operator()(double s) const {
     double v = 0;
-    for (int k = 0; k < 3; ++k) v += kWeights[k] * std::sin(2 * M_PI * s / wavelength_[k] + phase_[k]);
+    for (int k = 0; k < 3; ++k)
+      v += kWeights[k] * std::sin(2 * M_PI * s / wavelength_[k] + phase_[k]);
     return amplitude_ * v;
   }
 
@@ -119,7 +120,8 @@ std::set<std::string> PresentGroups(const Scene& scene, double change_fraction, 
 TraversePlan PlanTraverse(const Scene& scene, const TraverseOptions& t, const RigOptions& rig) {
   t.Check();
   rig.Check();
-  if (scene.route.size() < 2) JANUS_INPUT_ERROR("traverse '" << t.name << "': the scene has no route");
+  if (scene.route.size() < 2)
+    JANUS_INPUT_ERROR("traverse '" << t.name << "': the scene has no route");
   const std::string where = "traverse '" + t.name + "'";
   TraversePlan plan;
   try {
@@ -164,10 +166,11 @@ TraversePlan PlanTraverse(const Scene& scene, const TraverseOptions& t, const Ri
     f.frame = k;
     f.t = travelled / t.speed_mps;
     f.distance_m = s;
-    f.world_from_vehicle = VehiclePose(Eigen::Vector3d(xy.x(), xy.y(), 0),
-                                       WrapAngle(travel_heading + yaw_j(travelled)),
-                                       pitch_j(travelled));
-    f.gps = xy + Eigen::Vector2d(gps_rng.Normal(0, t.gps_noise_m), gps_rng.Normal(0, t.gps_noise_m));
+    f.world_from_vehicle =
+        VehiclePose(Eigen::Vector3d(xy.x(), xy.y(), 0),
+                    WrapAngle(travel_heading + yaw_j(travelled)), pitch_j(travelled));
+    f.gps =
+        xy + Eigen::Vector2d(gps_rng.Normal(0, t.gps_noise_m), gps_rng.Normal(0, t.gps_noise_m));
     plan.poses.push_back(f);
   }
 

@@ -21,11 +21,11 @@
 namespace janus::sim {
 
 struct TraversePlan {
-  TraverseInfo info;                       // traverse.yaml contents (condition params, ...).
-  std::vector<FramePose> poses;            // One per frame; distance_m is the route distance.
-  std::vector<MountedCamera> cameras;      // The rig, in RigOptions::cameras order.
-  std::set<std::string> present_groups;    // Movable groups present in this traverse.
-  Condition condition;                     // Resolved appearance.
+  TraverseInfo info;                     // traverse.yaml contents (condition params, ...).
+  std::vector<FramePose> poses;          // One per frame; distance_m is the route distance.
+  std::vector<MountedCamera> cameras;    // The rig, in RigOptions::cameras order.
+  std::set<std::string> present_groups;  // Movable groups present in this traverse.
+  Condition condition;                   // Resolved appearance.
 };
 
 // The rig's cameras. Camera frame is OpenCV's (x right, y down, z forward); front looks

@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -27,9 +27,9 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 constexpr double kPi = M_PI;
-constexpr double kKerbWidth = 0.2;    // Kerb stone width, metres.
-constexpr double kMarkingZ = 0.01;    // Lane markings above the road.
-constexpr double kTerrainZ = -0.02;   // Grass ground below the road.
+constexpr double kKerbWidth = 0.2;   // Kerb stone width, metres.
+constexpr double kMarkingZ = 0.01;   // Lane markings above the road.
+constexpr double kTerrainZ = -0.02;  // Grass ground below the road.
 
 Vector2d Dir(double heading) { return {std::cos(heading), std::sin(heading)}; }
 Vector2d LeftOf(double heading) { return {-std::sin(heading), std::cos(heading)}; }
@@ -37,11 +37,11 @@ Vector2d LeftOf(double heading) { return {-std::sin(heading), std::cos(heading)}
 // ------------------------------------------------------------------ route geometry
 
 struct Segment {
-  double s0 = 0;         // Route distance at the start.
-  double length = 0;     // Arc length.
+  double s0 = 0;                   // Route distance at the start.
+  double length = 0;               // Arc length.
   Vector2d p0 = Vector2d::Zero();  // Start point.
-  double h0 = 0;         // Start heading.
-  double curvature = 0;  // 1/R, signed (positive = left turn); 0 = straight.
+  double h0 = 0;                   // Start heading.
+  double curvature = 0;            // 1/R, signed (positive = left turn); 0 = straight.
 };
 
 struct Frame2 {
@@ -90,7 +90,8 @@ class RouteGeometry {
       if (hi - lo < 1e-6) continue;
       const double max_len = g.curvature == 0 ? max_straight : max_curved;
       const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / max_len - 1e-9)));
-      for (int i = 0; i < n; ++i) out.emplace_back(lo + (hi - lo) * i / n, lo + (hi - lo) * (i + 1) / n);
+      for (int i = 0; i < n; ++i)
+        out.emplace_back(lo + (hi - lo) * i / n, lo + (hi - lo) * (i + 1) / n);
     }
     return out;
   }
@@ -104,8 +105,8 @@ class RouteGeometry {
   static Frame2 EvalSeg(const Segment& g, double ds) {
     if (g.curvature == 0) return {g.p0 + ds * Dir(g.h0), g.h0};
     const double h = g.h0 + g.curvature * ds;
-    const Vector2d p = g.p0 + (1.0 / g.curvature) *
-                                  Vector2d(std::sin(h) - std::sin(g.h0), -(std::cos(h) - std::cos(g.h0)));
+    const Vector2d p = g.p0 + (1.0 / g.curvature) * Vector2d(std::sin(h) - std::sin(g.h0),
+                                                             -(std::cos(h) - std::cos(g.h0)));
     return {p, h};
   }
   std::vector<Segment> segs_;
@@ -115,8 +116,8 @@ class RouteGeometry {
 
 // An oriented rectangle on the ground.
 struct Footprint {
-  Vector2d c;       // Centre.
-  Vector2d half;    // Half extents along its local x, y.
+  Vector2d c;     // Centre.
+  Vector2d half;  // Half extents along its local x, y.
   double yaw = 0;
   std::array<Vector2d, 4> Corners() const {
     const Vector2d ax = Dir(yaw) * half.x(), ay = LeftOf(yaw) * half.y();
@@ -171,7 +172,9 @@ class Grid {
 
  private:
   long Cell(double v) const { return static_cast<long>(std::floor(v / cell_)); }
-  static long long Key(long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); }
+  static long long Key(long x, long y) {
+    return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL);
+  }
   double cell_;
   std::unordered_map<long long, std::vector<int>> cells_;
 };
@@ -185,7 +188,8 @@ class SpaceIndex {
   void AddCorridor(const Vector2d& a, const Vector2d& b, double half_width) {
     corridors_.push_back({a, b, half_width});
     const Vector2d r = Vector2d::Constant(half_width);
-    corridor_grid_.Insert(a.cwiseMin(b) - r, a.cwiseMax(b) + r, static_cast<int>(corridors_.size()) - 1);
+    corridor_grid_.Insert(a.cwiseMin(b) - r, a.cwiseMax(b) + r,
+                          static_cast<int>(corridors_.size()) - 1);
   }
   // True when p is at least `margin` outside every corridor.
   bool Clear(const Vector2d& p, double margin = 0) const {
@@ -239,7 +243,8 @@ class SpaceIndex {
 
 // Intervals [a, b] of route distance.
 using Interval = std::pair<double, double>;
-bool Intersects(double a, double b, const std::vector<Interval>& blocked, double* skip_to = nullptr) {
+bool Intersects(double a, double b, const std::vector<Interval>& blocked,
+                double* skip_to = nullptr) {
   for (const auto& [lo, hi] : blocked)
     if (a < hi && b > lo) {
       if (skip_to) *skip_to = hi;
@@ -267,7 +272,8 @@ std::vector<Interval> Complement(double a, double b, std::vector<Interval> block
 Vector3d Rgb(double r, double g, double b) { return {r, g, b}; }
 Vector3d Jitter(Rng& rng, const Vector3d& c, double amount) {
   Vector3d out;
-  for (int i = 0; i < 3; ++i) out[i] = std::clamp(c[i] * (1 + rng.Uniform(-amount, amount)), 0.0, 1.0);
+  for (int i = 0; i < 3; ++i)
+    out[i] = std::clamp(c[i] * (1 + rng.Uniform(-amount, amount)), 0.0, 1.0);
   return out;
 }
 
@@ -387,9 +393,10 @@ class WorldBuilder {
   // A rectangle in the frame of the route at s (straight parts): s in [a, b], u in [u0, u1].
   void RouteRect(const std::string& type, int cls, double a, double b, double u0, double u1,
                  double z, const std::string& mat, const Vector3d& color, double tex_scale) {
-    Polygon(type, cls,
-            {route_.Offset(a, u0), route_.Offset(b, u0), route_.Offset(b, u1), route_.Offset(a, u1)},
-            z, mat, color, tex_scale);
+    Polygon(
+        type, cls,
+        {route_.Offset(a, u0), route_.Offset(b, u0), route_.Offset(b, u1), route_.Offset(a, u1)}, z,
+        mat, color, tex_scale);
   }
   // Boxes of height h along the route over [a, b] between laterals u0 < u1 (kerbs).
   void RouteBoxes(const std::string& type, int cls, double a, double b, double u0, double u1,
@@ -461,7 +468,9 @@ class WorldBuilder {
         for (int side : {+1, -1}) {
           if (!HasArm(c, side)) continue;
           const Vector2d a = f.p + side * kerb_u_ * LeftOf(f.h);
-          const Vector2d b = f.p + side * (side_u_ + r.cross_street_length_m - (W_ + kKerbWidth + S_)) * LeftOf(f.h);
+          const Vector2d b =
+              f.p +
+              side * (side_u_ + r.cross_street_length_m - (W_ + kKerbWidth + S_)) * LeftOf(f.h);
           space_.AddCorridor(a, b, W_ + kKerbWidth + S_);
         }
       }
@@ -494,8 +503,11 @@ class WorldBuilder {
       hi = hi.cwiseMax(p.xy);
     }
     const double m = 250;
-    SceneObject& o = Polygon("terrain", kVegetationClass, {{lo.x() - m, lo.y() - m}, {hi.x() + m, lo.y() - m},
-                                                           {hi.x() + m, hi.y() + m}, {lo.x() - m, hi.y() + m}},
+    SceneObject& o = Polygon("terrain", kVegetationClass,
+                             {{lo.x() - m, lo.y() - m},
+                              {hi.x() + m, lo.y() - m},
+                              {hi.x() + m, hi.y() + m},
+                              {lo.x() - m, hi.y() + m}},
                              kTerrainZ, "grass", Rgb(0.25, 0.42, 0.15), 3.0);
     o.params["season_dependent"] = 1;
   }
@@ -511,12 +523,15 @@ class WorldBuilder {
     const auto centre_free = Complement(0, total_, CrossingZones(W_, 5.5));
     for (const auto& [a, b] : centre_free) {
       for (double s = a + 1; s + 3 <= b; s += 9)
-        RouteStrip("lane_marking", kLaneMarkingClass, s, s + 3, -0.06, 0.06, kMarkingZ, "paint", paint, 1.0);
+        RouteStrip("lane_marking", kLaneMarkingClass, s, s + 3, -0.06, 0.06, kMarkingZ, "paint",
+                   paint, 1.0);
     }
     // Edge lines between lanes and parking lanes.
     for (const auto& [a, b] : Complement(0, total_, CrossingZones(W_, 4.6))) {
-      RouteStrip("lane_marking", kLaneMarkingClass, a, b, -W_ - 0.06, -W_ + 0.06, kMarkingZ, "paint", paint, 1.0, 25);
-      RouteStrip("lane_marking", kLaneMarkingClass, a, b, W_ - 0.06, W_ + 0.06, kMarkingZ, "paint", paint, 1.0, 25);
+      RouteStrip("lane_marking", kLaneMarkingClass, a, b, -W_ - 0.06, -W_ + 0.06, kMarkingZ,
+                 "paint", paint, 1.0, 25);
+      RouteStrip("lane_marking", kLaneMarkingClass, a, b, W_ - 0.06, W_ + 0.06, kMarkingZ, "paint",
+                 paint, 1.0, 25);
     }
     // Manhole covers and drain grates in the lanes and along the kerbs.
     for (double s = rng_.Uniform(5, 30); s < total_; s += rng_.Uniform(15, 45)) {
@@ -528,12 +543,14 @@ class WorldBuilder {
       const Vector2d c = route_.Offset(s, u);
       std::vector<Vector2d> pts;
       if (grate) {
-        for (const auto& q : {Vector2d(-0.5, -0.25), Vector2d(0.5, -0.25), Vector2d(0.5, 0.25), Vector2d(-0.5, 0.25)})
+        for (const auto& q : {Vector2d(-0.5, -0.25), Vector2d(0.5, -0.25), Vector2d(0.5, 0.25),
+                              Vector2d(-0.5, 0.25)})
           pts.push_back(c + q.x() * Dir(f.h) + q.y() * LeftOf(f.h));
       } else {
         for (int k = 0; k < 16; ++k) pts.push_back(c + 0.35 * Dir(2 * kPi * k / 16));
       }
-      SceneObject& m = Polygon(grate ? "drain_grate" : "manhole", kRoadClass, pts, 0.006, "metal", Rgb(0.16, 0.16, 0.16), 0.5);
+      SceneObject& m = Polygon(grate ? "drain_grate" : "manhole", kRoadClass, pts, 0.006, "metal",
+                               Rgb(0.16, 0.16, 0.16), 0.5);
       m.params["part_of"] = m.instance_id;
     }
     // Kerbs and sidewalks, interrupted where a crossing street's arm joins.
@@ -541,8 +558,10 @@ class WorldBuilder {
       const double k0 = side * kerb_u_, k1 = side * (kerb_u_ + kKerbWidth);
       const double w0 = side * (kerb_u_ + kKerbWidth), w1 = side * side_u_;
       for (const auto& [a, b] : Complement(0, total_, ArmZones(side, W_ + kKerbWidth, 0))) {
-        RouteBoxes("kerb", kSidewalkClass, a, b, std::min(k0, k1), std::max(k0, k1), kerb_h_, "concrete", concrete);
-        RouteStrip("sidewalk", kSidewalkClass, a, b, std::min(w0, w1), std::max(w0, w1), kerb_h_, "paving", paving, 1.5);
+        RouteBoxes("kerb", kSidewalkClass, a, b, std::min(k0, k1), std::max(k0, k1), kerb_h_,
+                   "concrete", concrete);
+        RouteStrip("sidewalk", kSidewalkClass, a, b, std::min(w0, w1), std::max(w0, w1), kerb_h_,
+                   "paving", paving, 1.5);
       }
     }
   }
@@ -570,29 +589,35 @@ class WorldBuilder {
         for (double e : {-1.0, 1.0}) {
           const double a = e < 0 ? s - W_ - kKerbWidth : s + W_;
           lat(kerb_u_, side_u_ + L, &lo, &hi);
-          const Vector2d p0 = route_.Offset(a + kKerbWidth / 2, lo), p1 = route_.Offset(a + kKerbWidth / 2, hi);
+          const Vector2d p0 = route_.Offset(a + kKerbWidth / 2, lo),
+                         p1 = route_.Offset(a + kKerbWidth / 2, hi);
           const Vector2d d = p1 - p0;
           Box("kerb", kSidewalkClass, 0.5 * (p0 + p1), 0, std::atan2(d.y(), d.x()),
               Vector3d(d.norm(), kKerbWidth, kerb_h_), "concrete", concrete);
           // Arm sidewalk beyond the main sidewalk.
           const double b0 = e < 0 ? s - W_ - kKerbWidth - S_ : s + W_ + kKerbWidth;
           lat(side_u_, side_u_ + L, &lo, &hi);
-          RouteRect("sidewalk", kSidewalkClass, b0, b0 + S_, lo, hi, kerb_h_, "paving", paving, 1.5);
+          RouteRect("sidewalk", kSidewalkClass, b0, b0 + S_, lo, hi, kerb_h_, "paving", paving,
+                    1.5);
         }
         // Arm centre line.
         for (double u = side_u_ + 2; u + 3 <= side_u_ + L; u += 9) {
           lat(u, u + 3, &lo, &hi);
-          RouteRect("lane_marking", kLaneMarkingClass, s - 0.06, s + 0.06, lo, hi, kMarkingZ, "paint", paint, 1.0);
+          RouteRect("lane_marking", kLaneMarkingClass, s - 0.06, s + 0.06, lo, hi, kMarkingZ,
+                    "paint", paint, 1.0);
         }
       }
       // Zebra crossings and stop lines on the route both sides of the crossing.
       for (double e : {-1.0, 1.0}) {
         const double z0 = e < 0 ? s - W_ - 4.0 : s + W_ + 1.0;
         for (double u = -kerb_u_ + 0.4; u + 0.5 <= kerb_u_ - 0.3; u += 1.0)
-          RouteRect("zebra_stripe", kLaneMarkingClass, z0, z0 + 3.0, u, u + 0.5, kMarkingZ, "paint", paint, 1.0);
+          RouteRect("zebra_stripe", kLaneMarkingClass, z0, z0 + 3.0, u, u + 0.5, kMarkingZ, "paint",
+                    paint, 1.0);
       }
-      RouteRect("stop_line", kLaneMarkingClass, s - W_ - 5.0, s - W_ - 4.6, -W_, 0, kMarkingZ, "paint", paint, 1.0);
-      RouteRect("stop_line", kLaneMarkingClass, s + W_ + 4.6, s + W_ + 5.0, 0, W_, kMarkingZ, "paint", paint, 1.0);
+      RouteRect("stop_line", kLaneMarkingClass, s - W_ - 5.0, s - W_ - 4.6, -W_, 0, kMarkingZ,
+                "paint", paint, 1.0);
+      RouteRect("stop_line", kLaneMarkingClass, s + W_ + 4.6, s + W_ + 5.0, 0, W_, kMarkingZ,
+                "paint", paint, 1.0);
       // Lane arrows before the stop lines, bollards at the corners of every arm.
       LaneArrow(s - W_ - 13.0, -1);
       LaneArrow(s + W_ + 13.0, +1);
@@ -600,8 +625,10 @@ class WorldBuilder {
         if (!HasArm(c, side)) continue;
         for (double e : {-1.0, 1.0})
           for (double k : {0.6, 1.8}) {
-            const Vector2d b = route_.Offset(s + e * (W_ + kKerbWidth + k), side * (kerb_u_ + kKerbWidth + 0.35));
-            SceneObject& bo = Cylinder("bollard", kPoleClass, Vector3d(b.x(), b.y(), kerb_h_), 0.08, 0.9, "metal", Rgb(0.2, 0.2, 0.22));
+            const Vector2d b =
+                route_.Offset(s + e * (W_ + kKerbWidth + k), side * (kerb_u_ + kKerbWidth + 0.35));
+            SceneObject& bo = Cylinder("bollard", kPoleClass, Vector3d(b.x(), b.y(), kerb_h_), 0.08,
+                                       0.9, "metal", Rgb(0.2, 0.2, 0.22));
             bo.params["part_of"] = bo.instance_id;
           }
       }
@@ -620,10 +647,12 @@ class WorldBuilder {
     const double dir = side < 0 ? 1 : -1;  // along the route for the forward lane
     const double uc = side * W_ / 2;
     // (along, lateral) outline of an arrow 5 m long, tip at 0, pointing +along.
-    const std::vector<Vector2d> shape = {{0, 0}, {-1.6, 0.45}, {-1.6, 0.15}, {-5, 0.15}, {-5, -0.15}, {-1.6, -0.15}, {-1.6, -0.45}};
+    const std::vector<Vector2d> shape = {{0, 0},      {-1.6, 0.45},  {-1.6, 0.15}, {-5, 0.15},
+                                         {-5, -0.15}, {-1.6, -0.15}, {-1.6, -0.45}};
     std::vector<Vector2d> pts;
     for (const auto& q : shape) pts.push_back(route_.Offset(s + dir * q.x(), uc + dir * q.y()));
-    Polygon("lane_marking", kLaneMarkingClass, pts, kMarkingZ, "paint", Rgb(0.92, 0.92, 0.88), 1.0).params["arrow"] = 1;
+    Polygon("lane_marking", kLaneMarkingClass, pts, kMarkingZ, "paint", Rgb(0.92, 0.92, 0.88), 1.0)
+        .params["arrow"] = 1;
   }
 
   // A traffic light on `side` at route distance s facing the traffic approaching on that
@@ -633,18 +662,22 @@ class WorldBuilder {
     const Vector2d facing = side < 0 ? Vector2d(-Dir(f.h)) : Vector2d(Dir(f.h));  // toward drivers
     const Vector2d base = route_.Offset(s, side * (kerb_u_ + kKerbWidth + 0.5));
     const Vector3d metal = Rgb(0.25, 0.26, 0.27);
-    SceneObject& pole = Cylinder("traffic_light_pole", kPoleClass, Vector3d(base.x(), base.y(), kerb_h_), 0.1, 5.8, "metal", metal);
+    SceneObject& pole = Cylinder("traffic_light_pole", kPoleClass,
+                                 Vector3d(base.x(), base.y(), kerb_h_), 0.1, 5.8, "metal", metal);
     const int part = pole.instance_id;
     pole.params["part_of"] = part;
     const double yaw = std::atan2(facing.y(), facing.x()) - kPi / 2;  // local +y = facing
     auto housing = [&](const Vector2d& p, double z) {
-      SceneObject& h = Box("traffic_light", kTrafficLightClass, p, z, yaw, Vector3d(0.34, 0.28, 0.95), "metal", Rgb(0.12, 0.12, 0.1));
+      SceneObject& h = Box("traffic_light", kTrafficLightClass, p, z, yaw,
+                           Vector3d(0.34, 0.28, 0.95), "metal", Rgb(0.12, 0.12, 0.1));
       h.params["part_of"] = part;
       h.params["state"] = state;
       for (int k = 0; k < 3; ++k) {
         const Vector2d lp = p + facing * 0.15;
         SceneObject& l = Add("traffic_light_lamp", kTrafficLightClass, Shape::kEllipsoid, "glass",
-                             k == 0 ? Rgb(0.8, 0.1, 0.05) : k == 1 ? Rgb(0.9, 0.6, 0.05) : Rgb(0.1, 0.75, 0.3));
+                             k == 0   ? Rgb(0.8, 0.1, 0.05)
+                             : k == 1 ? Rgb(0.9, 0.6, 0.05)
+                                      : Rgb(0.1, 0.75, 0.3));
         l.world_from_object = Placement(Vector3d(lp.x(), lp.y(), z + 0.78 - 0.3 * k), yaw);
         l.size = Vector3d(0.11, 0.05, 0.11);
         l.params["light"] = k;
@@ -657,8 +690,9 @@ class WorldBuilder {
     // Mast arm toward the centre line, a second light over the lane.
     const Vector2d inward = -side * LeftOf(f.h);
     const double arm_len = kerb_u_ + kKerbWidth + 0.5 - W_ * 0.5;
-    SceneObject& arm = Box("traffic_light_arm", kPoleClass, base + inward * (arm_len / 2), kerb_h_ + 5.6,
-                           std::atan2(inward.y(), inward.x()), Vector3d(arm_len, 0.12, 0.12), "metal", metal);
+    SceneObject& arm =
+        Box("traffic_light_arm", kPoleClass, base + inward * (arm_len / 2), kerb_h_ + 5.6,
+            std::atan2(inward.y(), inward.x()), Vector3d(arm_len, 0.12, 0.12), "metal", metal);
     arm.params["part_of"] = part;
     housing(base + inward * arm_len + facing * 0.2, kerb_h_ + 4.6);
   }
@@ -677,7 +711,8 @@ class WorldBuilder {
       };
       // Lamps, staggered between sides.
       if (d.lamp_spacing_m > 0) {
-        for (double s = (side > 0 ? 0.25 : 0.75) * d.lamp_spacing_m; s < total_; s += d.lamp_spacing_m) {
+        for (double s = (side > 0 ? 0.25 : 0.75) * d.lamp_spacing_m; s < total_;
+             s += d.lamp_spacing_m) {
           const double ss = s + rng_.Uniform(-1.5, 1.5);
           if (!free_at(ss, 2.5)) continue;
           used.push_back(ss);
@@ -685,7 +720,8 @@ class WorldBuilder {
         }
       }
       if (d.tree_spacing_m > 0) {
-        for (double s = rng_.Uniform(0, d.tree_spacing_m); s < total_; s += d.tree_spacing_m * rng_.Uniform(0.75, 1.25)) {
+        for (double s = rng_.Uniform(0, d.tree_spacing_m); s < total_;
+             s += d.tree_spacing_m * rng_.Uniform(0.75, 1.25)) {
           if (!free_at(s, 3.0)) continue;
           used.push_back(s);
           const Vector2d p = route_.Offset(s, side * (kerb_u_ + kKerbWidth + 1.0));
@@ -693,7 +729,8 @@ class WorldBuilder {
         }
       }
       if (d.sign_spacing_m > 0) {
-        for (double s = rng_.Uniform(0.2, 1.0) * d.sign_spacing_m; s < total_; s += d.sign_spacing_m * rng_.Uniform(0.7, 1.3)) {
+        for (double s = rng_.Uniform(0.2, 1.0) * d.sign_spacing_m; s < total_;
+             s += d.sign_spacing_m * rng_.Uniform(0.7, 1.3)) {
           if (!free_at(s, 2.0)) continue;
           used.push_back(s);
           Sign(s, side);
@@ -701,28 +738,34 @@ class WorldBuilder {
       }
       // Utility poles at the back of the sidewalk.
       if (d.pole_spacing_m > 0) {
-        for (double s = rng_.Uniform(0, d.pole_spacing_m); s < total_; s += d.pole_spacing_m * rng_.Uniform(0.85, 1.15)) {
+        for (double s = rng_.Uniform(0, d.pole_spacing_m); s < total_;
+             s += d.pole_spacing_m * rng_.Uniform(0.85, 1.15)) {
           if (Intersects(s - 1, s + 1, zones)) continue;
           const Vector2d p = route_.Offset(s, side * (side_u_ - 0.35));
-          SceneObject& pole = Cylinder("utility_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.14, 9.0, "wood", Jitter(rng_, Rgb(0.35, 0.27, 0.2), 0.15));
+          SceneObject& pole = Cylinder("utility_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_),
+                                       0.14, 9.0, "wood", Jitter(rng_, Rgb(0.35, 0.27, 0.2), 0.15));
           pole.params["part_of"] = pole.instance_id;
           const int part = pole.instance_id;
           const Vector3d wood = pole.color;
           const Frame2 f = route_.At(s);
-          SceneObject& arm = Box("crossarm", kPoleClass, p, kerb_h_ + 8.2, f.h + kPi / 2, Vector3d(1.8, 0.12, 0.12), "wood", wood);
+          SceneObject& arm = Box("crossarm", kPoleClass, p, kerb_h_ + 8.2, f.h + kPi / 2,
+                                 Vector3d(1.8, 0.12, 0.12), "wood", wood);
           arm.params["part_of"] = part;
         }
       }
       // Pedestrians and parked bicycles on the sidewalk (movable).
       if (d.pedestrian_spacing_m > 0) {
-        for (double s = rng_.Uniform(0, d.pedestrian_spacing_m); s < total_; s += d.pedestrian_spacing_m * rng_.Uniform(0.5, 1.5)) {
+        for (double s = rng_.Uniform(0, d.pedestrian_spacing_m); s < total_;
+             s += d.pedestrian_spacing_m * rng_.Uniform(0.5, 1.5)) {
           if (Intersects(s - 1, s + 1, zones)) continue;
-          const Vector2d p = route_.Offset(s, side * rng_.Uniform(kerb_u_ + kKerbWidth + 0.8, side_u_ - 0.6));
+          const Vector2d p =
+              route_.Offset(s, side * rng_.Uniform(kerb_u_ + kKerbWidth + 0.8, side_u_ - 0.6));
           Pedestrian(p, rng_.Uniform(-kPi, kPi));
         }
       }
       if (d.bicycle_spacing_m > 0) {
-        for (double s = rng_.Uniform(0, d.bicycle_spacing_m); s < total_; s += d.bicycle_spacing_m * rng_.Uniform(0.6, 1.4)) {
+        for (double s = rng_.Uniform(0, d.bicycle_spacing_m); s < total_;
+             s += d.bicycle_spacing_m * rng_.Uniform(0.6, 1.4)) {
           if (Intersects(s - 1.5, s + 1.5, zones)) continue;
           const Vector2d p = route_.Offset(s, side * (side_u_ - 0.8));
           Bicycle(p, route_.At(s).h + (rng_.Bernoulli(0.5) ? 0 : kPi));
@@ -737,15 +780,18 @@ class WorldBuilder {
     const Vector2d inward = -side * LeftOf(f.h);
     const Vector3d metal = Rgb(0.3, 0.32, 0.33);
     const double h = 7.0;
-    SceneObject& pole = Cylinder("lamp_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.08, h, "metal", metal);
+    SceneObject& pole =
+        Cylinder("lamp_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.08, h, "metal", metal);
     const int part = pole.instance_id;
     pole.params["part_of"] = part;
-    SceneObject& arm = Box("lamp_arm", kPoleClass, p + inward * 0.9, kerb_h_ + h - 0.12, std::atan2(inward.y(), inward.x()),
-                           Vector3d(1.8, 0.08, 0.08), "metal", metal);
+    SceneObject& arm =
+        Box("lamp_arm", kPoleClass, p + inward * 0.9, kerb_h_ + h - 0.12,
+            std::atan2(inward.y(), inward.x()), Vector3d(1.8, 0.08, 0.08), "metal", metal);
     arm.params["part_of"] = part;
     const Vector2d hp = p + inward * 1.75;
-    SceneObject& head = Box("lamp_head", kPoleClass, hp, kerb_h_ + h - 0.3, std::atan2(inward.y(), inward.x()),
-                            Vector3d(0.6, 0.28, 0.18), "metal", Rgb(0.85, 0.82, 0.7));
+    SceneObject& head =
+        Box("lamp_head", kPoleClass, hp, kerb_h_ + h - 0.3, std::atan2(inward.y(), inward.x()),
+            Vector3d(0.6, 0.28, 0.18), "metal", Rgb(0.85, 0.82, 0.7));
     head.params["part_of"] = part;
     head.params["emissive_night"] = 1;
     SceneLight light;
@@ -760,20 +806,24 @@ class WorldBuilder {
     const Frame2 f = route_.At(s);
     const Vector2d p = route_.Offset(s, side * (kerb_u_ + kKerbWidth + 0.35));
     const Vector2d facing = side < 0 ? Vector2d(-Dir(f.h)) : Vector2d(Dir(f.h));
-    SceneObject& pole = Cylinder("sign_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.035, 2.7, "metal", Rgb(0.55, 0.56, 0.57));
+    SceneObject& pole = Cylinder("sign_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.035,
+                                 2.7, "metal", Rgb(0.55, 0.56, 0.57));
     const int part = pole.instance_id;
     pole.params["part_of"] = part;
     const int kind = rng_.UniformInt(0, 3);
-    static const Vector3d kColors[] = {Rgb(0.8, 0.1, 0.1), Rgb(0.1, 0.25, 0.7), Rgb(0.95, 0.8, 0.1), Rgb(0.95, 0.95, 0.95)};
+    static const Vector3d kColors[] = {Rgb(0.8, 0.1, 0.1), Rgb(0.1, 0.25, 0.7), Rgb(0.95, 0.8, 0.1),
+                                       Rgb(0.95, 0.95, 0.95)};
     const Vector3d color = kColors[rng_.UniformInt(0, 3)];
     const double yaw = std::atan2(facing.y(), facing.x()) - kPi / 2;  // local +y = facing
     const Vector2d c = p + facing * 0.06;
     const double zc = kerb_h_ + 2.35;
     // Rotation taking local z to `facing` (and local x horizontal, local y down).
-    const Eigen::Quaterniond upright(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitX()));
+    const Eigen::Quaterniond upright(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
+                                     Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitX()));
     SceneObject* plate = nullptr;
     if (kind == 1) {
-      plate = &Box("sign_plate", kTrafficSignClass, c, zc - 0.35, yaw, Vector3d(0.6, 0.03, 0.7), "paint", color);
+      plate = &Box("sign_plate", kTrafficSignClass, c, zc - 0.35, yaw, Vector3d(0.6, 0.03, 0.7),
+                   "paint", color);
     } else if (kind == 0) {
       plate = &Add("sign_plate", kTrafficSignClass, Shape::kCylinder, "paint", color);
       plate->world_from_object.rotation = upright;
@@ -784,11 +834,13 @@ class WorldBuilder {
       const int n = kind == 2 ? 3 : 8;
       const double r = kind == 2 ? 0.45 : 0.36;
       for (int i = 0; i < n; ++i) {
-        const double a = (kind == 2 ? -kPi / 2 : kPi / 8) + 2 * kPi * i / n;  // triangle apex up (local y down)
+        const double a =
+            (kind == 2 ? -kPi / 2 : kPi / 8) + 2 * kPi * i / n;  // triangle apex up (local y down)
         pts.emplace_back(r * std::cos(a), r * std::sin(a));
       }
       if (PolygonArea(pts) < 0) std::reverse(pts.begin(), pts.end());
-      plate = &Add("sign_plate", kTrafficSignClass, Shape::kPolygon, "paint", kind == 3 ? kColors[0] : color);
+      plate = &Add("sign_plate", kTrafficSignClass, Shape::kPolygon, "paint",
+                   kind == 3 ? kColors[0] : color);
       plate->world_from_object.rotation = upright;
       plate->world_from_object.translation = Vector3d(c.x(), c.y(), zc);
       plate->polygon = pts;
@@ -808,52 +860,70 @@ class WorldBuilder {
     Vector3d bark = Rgb(0.3, 0.22, 0.16);
     switch (species) {
       case 0:  // oak: round crown
-        trunk_h = 3.0 * size; trunk_r = 0.2 * size;
-        canopy = Vector3d(3.0, 3.0, 2.6) * size; cz = trunk_h + 1.6 * size;
+        trunk_h = 3.0 * size;
+        trunk_r = 0.2 * size;
+        canopy = Vector3d(3.0, 3.0, 2.6) * size;
+        cz = trunk_h + 1.6 * size;
         break;
       case 1:  // poplar: columnar
-        trunk_h = 2.0 * size; trunk_r = 0.14 * size;
-        canopy = Vector3d(1.3, 1.3, 5.0) * size; cz = trunk_h + 4.0 * size;
+        trunk_h = 2.0 * size;
+        trunk_r = 0.14 * size;
+        canopy = Vector3d(1.3, 1.3, 5.0) * size;
+        cz = trunk_h + 4.0 * size;
         break;
       case 2:  // spruce: cone
-        trunk_h = 1.6 * size; trunk_r = 0.16 * size;
-        canopy = Vector3d(2.0, 2.0, 8.5) * size; cz = 1.0 * size;
+        trunk_h = 1.6 * size;
+        trunk_r = 0.16 * size;
+        canopy = Vector3d(2.0, 2.0, 8.5) * size;
+        cz = 1.0 * size;
         break;
       case 3:  // plane: broad crown
-        trunk_h = 3.8 * size; trunk_r = 0.25 * size;
-        canopy = Vector3d(4.2, 4.2, 3.0) * size; cz = trunk_h + 1.8 * size;
+        trunk_h = 3.8 * size;
+        trunk_r = 0.25 * size;
+        canopy = Vector3d(4.2, 4.2, 3.0) * size;
+        cz = trunk_h + 1.8 * size;
         bark = Rgb(0.45, 0.42, 0.33);
         break;
       default:  // birch: light trunk, small crown
-        trunk_h = 3.2 * size; trunk_r = 0.11 * size;
-        canopy = Vector3d(1.9, 1.9, 2.6) * size; cz = trunk_h + 1.4 * size;
+        trunk_h = 3.2 * size;
+        trunk_r = 0.11 * size;
+        canopy = Vector3d(1.9, 1.9, 2.6) * size;
+        cz = trunk_h + 1.4 * size;
         bark = Rgb(0.85, 0.84, 0.8);
         break;
     }
     // Trunks of deciduous trees reach into the crown so bare trees keep their shape.
     const double trunk_total = deciduous ? cz + 0.4 * canopy.z() : trunk_h;
-    SceneObject& trunk = Cylinder("tree_trunk", kVegetationClass, Vector3d(p.x(), p.y(), base_z), trunk_r, trunk_total, "bark", Jitter(rng_, bark, 0.1));
+    SceneObject& trunk = Cylinder("tree_trunk", kVegetationClass, Vector3d(p.x(), p.y(), base_z),
+                                  trunk_r, trunk_total, "bark", Jitter(rng_, bark, 0.1));
     const int part = trunk.instance_id;
     trunk.params["part_of"] = part;
     trunk.params["species"] = species;
     const Vector3d bark_color = trunk.color;  // (references die when objects grow)
-    static const Vector3d kLeaf[] = {Rgb(0.2, 0.42, 0.12), Rgb(0.25, 0.45, 0.15), Rgb(0.1, 0.28, 0.12), Rgb(0.22, 0.4, 0.14), Rgb(0.3, 0.5, 0.18)};
+    static const Vector3d kLeaf[] = {Rgb(0.2, 0.42, 0.12), Rgb(0.25, 0.45, 0.15),
+                                     Rgb(0.1, 0.28, 0.12), Rgb(0.22, 0.4, 0.14),
+                                     Rgb(0.3, 0.5, 0.18)};
     if (deciduous) {
       for (int k = 0; k < 3; ++k) {  // branches, visible when the tree is bare
         const double az = rng_.Uniform(0, 2 * kPi) + k * 2 * kPi / 3;
         const double tilt = rng_.Uniform(0.5, 0.9);
         SceneObject& b = Add("tree_branch", kVegetationClass, Shape::kCylinder, "bark", bark_color);
-        b.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(az, Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, Vector3d::UnitY()));
-        b.world_from_object.translation = Vector3d(p.x(), p.y(), base_z + trunk_h * rng_.Uniform(0.75, 1.0));
+        b.world_from_object.rotation = Eigen::Quaterniond(
+            Eigen::AngleAxisd(az, Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, Vector3d::UnitY()));
+        b.world_from_object.translation =
+            Vector3d(p.x(), p.y(), base_z + trunk_h * rng_.Uniform(0.75, 1.0));
         b.size = Vector3d(trunk_r * 0.45, trunk_r * 0.45, 0.8 * std::max(canopy.x(), 1.2));
         b.params["part_of"] = part;
         b.params["species"] = species;
       }
     }
-    SceneObject& crown = Add("tree_canopy", kVegetationClass, species == 2 ? Shape::kCone : Shape::kEllipsoid, "foliage",
-                             Jitter(rng_, kLeaf[species], 0.12), 2.0);
-    crown.world_from_object = Placement(Vector3d(p.x(), p.y(), base_z + cz), rng_.Uniform(0, 2 * kPi));
-    crown.size = Vector3d(canopy.x() * rng_.Uniform(0.9, 1.1), canopy.y() * rng_.Uniform(0.9, 1.1), canopy.z());
+    SceneObject& crown =
+        Add("tree_canopy", kVegetationClass, species == 2 ? Shape::kCone : Shape::kEllipsoid,
+            "foliage", Jitter(rng_, kLeaf[species], 0.12), 2.0);
+    crown.world_from_object =
+        Placement(Vector3d(p.x(), p.y(), base_z + cz), rng_.Uniform(0, 2 * kPi));
+    crown.size = Vector3d(canopy.x() * rng_.Uniform(0.9, 1.1), canopy.y() * rng_.Uniform(0.9, 1.1),
+                          canopy.z());
     crown.params["part_of"] = part;
     crown.params["species"] = species;
     crown.params["deciduous"] = deciduous;
@@ -865,10 +935,12 @@ class WorldBuilder {
       for (int k = 0; k < lobes; ++k) {
         const double az = rng_.Uniform(0, 2 * kPi);
         const double r = main_size.x() * rng_.Uniform(0.45, 0.65);
-        SceneObject& lobe = Add("tree_canopy", kVegetationClass, Shape::kEllipsoid, "foliage", Jitter(rng_, leaf, 0.08), 2.0);
-        lobe.world_from_object = Placement(Vector3d(p.x() + r * std::cos(az), p.y() + r * std::sin(az),
-                                                    base_z + cz + main_size.z() * rng_.Uniform(-0.35, 0.2)),
-                                           rng_.Uniform(0, 2 * kPi));
+        SceneObject& lobe = Add("tree_canopy", kVegetationClass, Shape::kEllipsoid, "foliage",
+                                Jitter(rng_, leaf, 0.08), 2.0);
+        lobe.world_from_object =
+            Placement(Vector3d(p.x() + r * std::cos(az), p.y() + r * std::sin(az),
+                               base_z + cz + main_size.z() * rng_.Uniform(-0.35, 0.2)),
+                      rng_.Uniform(0, 2 * kPi));
         lobe.size = main_size * rng_.Uniform(0.5, 0.7);
         lobe.params["part_of"] = part;
         lobe.params["species"] = species;
@@ -895,15 +967,21 @@ class WorldBuilder {
     const std::string g = NextGroup("pedestrian");
     const bool present = rng_.Bernoulli(0.6);
     const double h = rng_.Uniform(1.55, 1.9);
-    static const Vector3d kClothes[] = {Rgb(0.1, 0.1, 0.12), Rgb(0.2, 0.25, 0.45), Rgb(0.55, 0.1, 0.1), Rgb(0.4, 0.4, 0.38), Rgb(0.7, 0.6, 0.4), Rgb(0.15, 0.35, 0.2)};
-    SceneObject& legs = Box("pedestrian_legs", kPedestrianClass, p, kerb_h_, yaw, Vector3d(0.3, 0.22, 0.47 * h), "cloth", kClothes[rng_.UniformInt(0, 5)]);
+    static const Vector3d kClothes[] = {Rgb(0.1, 0.1, 0.12), Rgb(0.2, 0.25, 0.45),
+                                        Rgb(0.55, 0.1, 0.1), Rgb(0.4, 0.4, 0.38),
+                                        Rgb(0.7, 0.6, 0.4),  Rgb(0.15, 0.35, 0.2)};
+    SceneObject& legs =
+        Box("pedestrian_legs", kPedestrianClass, p, kerb_h_, yaw, Vector3d(0.3, 0.22, 0.47 * h),
+            "cloth", kClothes[rng_.UniformInt(0, 5)]);
     const int part = legs.instance_id;
     MarkMovable(legs, g, present, part);
-    SceneObject& torso = Add("pedestrian_torso", kPedestrianClass, Shape::kEllipsoid, "cloth", kClothes[rng_.UniformInt(0, 5)]);
+    SceneObject& torso = Add("pedestrian_torso", kPedestrianClass, Shape::kEllipsoid, "cloth",
+                             kClothes[rng_.UniformInt(0, 5)]);
     torso.world_from_object = Placement(Vector3d(p.x(), p.y(), kerb_h_ + 0.62 * h), yaw);
     torso.size = Vector3d(0.21, 0.14, 0.17 * h);
     MarkMovable(torso, g, present, part);
-    SceneObject& head = Add("pedestrian_head", kPedestrianClass, Shape::kEllipsoid, "skin", Jitter(rng_, Rgb(0.75, 0.58, 0.45), 0.3));
+    SceneObject& head = Add("pedestrian_head", kPedestrianClass, Shape::kEllipsoid, "skin",
+                            Jitter(rng_, Rgb(0.75, 0.58, 0.45), 0.3));
     head.world_from_object = Placement(Vector3d(p.x(), p.y(), kerb_h_ + 0.91 * h), yaw);
     head.size = Vector3d(0.1, 0.11, 0.12);
     MarkMovable(head, g, present, part);
@@ -912,16 +990,21 @@ class WorldBuilder {
   void Bicycle(const Vector2d& p, double yaw) {
     const std::string g = NextGroup("bicycle");
     const bool present = rng_.Bernoulli(0.6);
-    static const Vector3d kFrame[] = {Rgb(0.1, 0.1, 0.1), Rgb(0.7, 0.1, 0.1), Rgb(0.1, 0.3, 0.6), Rgb(0.8, 0.8, 0.8)};
+    static const Vector3d kFrame[] = {Rgb(0.1, 0.1, 0.1), Rgb(0.7, 0.1, 0.1), Rgb(0.1, 0.3, 0.6),
+                                      Rgb(0.8, 0.8, 0.8)};
     const Vector3d color = kFrame[rng_.UniformInt(0, 3)];
-    SceneObject& frame = Box("bicycle_frame", kBicycleClass, p, kerb_h_ + 0.45, yaw, Vector3d(1.0, 0.05, 0.45), "metal", color);
+    SceneObject& frame = Box("bicycle_frame", kBicycleClass, p, kerb_h_ + 0.45, yaw,
+                             Vector3d(1.0, 0.05, 0.45), "metal", color);
     const int part = frame.instance_id;
     MarkMovable(frame, g, present, part);
     for (double e : {-0.55, 0.55}) {
       const Vector2d c = p + e * Dir(yaw);
-      SceneObject& w = Add("bicycle_wheel", kBicycleClass, Shape::kCylinder, "rubber", Rgb(0.05, 0.05, 0.05));
+      SceneObject& w =
+          Add("bicycle_wheel", kBicycleClass, Shape::kCylinder, "rubber", Rgb(0.05, 0.05, 0.05));
       // Axis horizontal, across the bicycle (local y): rotate z -> y.
-      w.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(kPi / 2, Vector3d::UnitX()));
+      w.world_from_object.rotation =
+          Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(kPi / 2, Vector3d::UnitX()));
       const Vector2d off = LeftOf(yaw) * 0.02;  // cylinder base at -0.02 along the axis
       w.world_from_object.translation = Vector3d(c.x() + off.x(), c.y() + off.y(), kerb_h_ + 0.34);
       w.size = Vector3d(0.34, 0.34, 0.04);
@@ -931,25 +1014,33 @@ class WorldBuilder {
 
   void Car(const Vector2d& p, double yaw, bool present) {
     const std::string g = NextGroup("car");
-    static const Vector3d kPaint[] = {Rgb(0.8, 0.8, 0.82), Rgb(0.08, 0.08, 0.09), Rgb(0.45, 0.46, 0.48), Rgb(0.6, 0.05, 0.05),
-                                      Rgb(0.05, 0.15, 0.45), Rgb(0.9, 0.9, 0.88), Rgb(0.15, 0.3, 0.15), Rgb(0.75, 0.55, 0.1)};
+    static const Vector3d kPaint[] = {
+        Rgb(0.8, 0.8, 0.82),   Rgb(0.08, 0.08, 0.09), Rgb(0.45, 0.46, 0.48), Rgb(0.6, 0.05, 0.05),
+        Rgb(0.05, 0.15, 0.45), Rgb(0.9, 0.9, 0.88),   Rgb(0.15, 0.3, 0.15),  Rgb(0.75, 0.55, 0.1)};
     const Vector3d paint = Jitter(rng_, kPaint[rng_.UniformInt(0, 7)], 0.08);
-    const double len = rng_.Uniform(3.9, 4.9), wid = rng_.Uniform(1.7, 1.9), body_h = rng_.Uniform(0.65, 0.85);
+    const double len = rng_.Uniform(3.9, 4.9), wid = rng_.Uniform(1.7, 1.9),
+                 body_h = rng_.Uniform(0.65, 0.85);
     const bool van = rng_.Bernoulli(0.12);
-    SceneObject& body = Box("car_body", kCarClass, p, 0.28, yaw, Vector3d(len, wid, van ? body_h + 0.9 : body_h), "car_paint", paint);
+    SceneObject& body = Box("car_body", kCarClass, p, 0.28, yaw,
+                            Vector3d(len, wid, van ? body_h + 0.9 : body_h), "car_paint", paint);
     const int part = body.instance_id;
     MarkMovable(body, g, present, part);
     if (!van) {
       const double cab_len = len * rng_.Uniform(0.45, 0.6);
       const Vector2d cp = p - Dir(yaw) * (len * rng_.Uniform(0.0, 0.08));
-      SceneObject& cab = Box("car_cabin", kCarClass, cp, 0.28 + body_h, yaw, Vector3d(cab_len, wid * 0.9, rng_.Uniform(0.45, 0.6)), "car_glass", paint * 0.6);
+      SceneObject& cab =
+          Box("car_cabin", kCarClass, cp, 0.28 + body_h, yaw,
+              Vector3d(cab_len, wid * 0.9, rng_.Uniform(0.45, 0.6)), "car_glass", paint * 0.6);
       MarkMovable(cab, g, present, part);
     }
     for (double ex : {-0.36, 0.36})
       for (double ey : {-1.0, 1.0}) {
         const Vector2d c = p + Dir(yaw) * (ex * len) + LeftOf(yaw) * (ey * (wid / 2 - 0.12) - 0.11);
-        SceneObject& w = Add("car_wheel", kCarClass, Shape::kCylinder, "rubber", Rgb(0.04, 0.04, 0.04));
-        w.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitX()));
+        SceneObject& w =
+            Add("car_wheel", kCarClass, Shape::kCylinder, "rubber", Rgb(0.04, 0.04, 0.04));
+        w.world_from_object.rotation =
+            Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitX()));
         w.world_from_object.translation = Vector3d(c.x(), c.y(), 0.33);
         w.size = Vector3d(0.33, 0.33, 0.22);
         MarkMovable(w, g, present, part);
@@ -961,11 +1052,13 @@ class WorldBuilder {
     if (o_.route.parking_lane_width_m < 1.8) return;
     const auto zones = CrossingZones(W_, 12.0);
     for (int side : {+1, -1}) {
-      for (double s = rng_.Uniform(0, d.parking_slot_m); s + d.parking_slot_m < total_; s += d.parking_slot_m) {
+      for (double s = rng_.Uniform(0, d.parking_slot_m); s + d.parking_slot_m < total_;
+           s += d.parking_slot_m) {
         const double mid = s + d.parking_slot_m / 2;
         if (Intersects(s, s + d.parking_slot_m, zones)) continue;
         const Frame2 f = route_.At(mid);
-        const Vector2d p = route_.Offset(mid, side * (kerb_u_ - o_.route.parking_lane_width_m / 2 + 0.1));
+        const Vector2d p =
+            route_.Offset(mid, side * (kerb_u_ - o_.route.parking_lane_width_m / 2 + 0.1));
         const double yaw = (side < 0 ? f.h : f.h + kPi) + rng_.Uniform(-0.03, 0.03);
         Car(p, yaw, rng_.Bernoulli(d.parked_car_fraction));
       }
@@ -996,8 +1089,8 @@ class WorldBuilder {
   // Places a building whose street facade is centred at front_mid + out * setback; where
   // it does not fit (inside of curves, corners) it shrinks, narrower and shallower, up to
   // three times before giving up. Returns whether it was placed.
-  bool Building(const Vector2d& front_mid, const Vector2d& out, double width, double depth, double height,
-                double setback, bool backdrop) {
+  bool Building(const Vector2d& front_mid, const Vector2d& out, double width, double depth,
+                double height, double setback, bool backdrop) {
     const double yaw = std::atan2(out.x(), -out.y());  // local +y = -out (toward the street)
     Vector2d c;
     bool placed = false;
@@ -1029,15 +1122,18 @@ class WorldBuilder {
       color = Jitter(rng_, Rgb(0.6, 0.6, 0.58), 0.2);
     } else if (u < (height > 18 ? 0.85 : 0.72)) {
       mat = "brick";
-      static const Vector3d kBrick[] = {Rgb(0.55, 0.25, 0.18), Rgb(0.45, 0.2, 0.15), Rgb(0.62, 0.42, 0.3), Rgb(0.35, 0.18, 0.14)};
+      static const Vector3d kBrick[] = {Rgb(0.55, 0.25, 0.18), Rgb(0.45, 0.2, 0.15),
+                                        Rgb(0.62, 0.42, 0.3), Rgb(0.35, 0.18, 0.14)};
       color = Jitter(rng_, kBrick[rng_.UniformInt(0, 3)], 0.1);
     } else {
       mat = "plaster";
-      static const Vector3d kPlaster[] = {Rgb(0.9, 0.86, 0.75), Rgb(0.85, 0.78, 0.62), Rgb(0.78, 0.82, 0.85), Rgb(0.92, 0.9, 0.88),
-                                          Rgb(0.8, 0.65, 0.55), Rgb(0.7, 0.78, 0.65)};
+      static const Vector3d kPlaster[] = {Rgb(0.9, 0.86, 0.75),  Rgb(0.85, 0.78, 0.62),
+                                          Rgb(0.78, 0.82, 0.85), Rgb(0.92, 0.9, 0.88),
+                                          Rgb(0.8, 0.65, 0.55),  Rgb(0.7, 0.78, 0.65)};
       color = Jitter(rng_, kPlaster[rng_.UniformInt(0, 5)], 0.06);
     }
-    SceneObject& b = Box("building", kBuildingClass, c, 0, yaw, Vector3d(width, depth, height), mat, color, mat == "brick" ? 1.0 : 2.0);
+    SceneObject& b = Box("building", kBuildingClass, c, 0, yaw, Vector3d(width, depth, height), mat,
+                         color, mat == "brick" ? 1.0 : 2.0);
     const int part = b.instance_id;
     const double floor_h = mat == "glass" ? rng_.Uniform(3.4, 4.0) : rng_.Uniform(2.9, 3.5);
     const int floors = std::max(1, static_cast<int>(std::round(height / floor_h)));
@@ -1048,8 +1144,10 @@ class WorldBuilder {
     b.params["window_rows"] = floors;
     b.params["window_cols"] = std::max(1, static_cast<int>(std::round(width / cell_w)));
     b.params["window_cols_side"] = std::max(1, static_cast<int>(std::round(depth / cell_w)));
-    b.params["window_width_frac"] = mat == "glass" ? rng_.Uniform(0.8, 0.95) : rng_.Uniform(0.35, 0.6);
-    b.params["window_height_frac"] = mat == "glass" ? rng_.Uniform(0.75, 0.9) : rng_.Uniform(0.4, 0.62);
+    b.params["window_width_frac"] =
+        mat == "glass" ? rng_.Uniform(0.8, 0.95) : rng_.Uniform(0.35, 0.6);
+    b.params["window_height_frac"] =
+        mat == "glass" ? rng_.Uniform(0.75, 0.9) : rng_.Uniform(0.4, 0.62);
     const bool b_shop = rng_.Bernoulli(0.35);
     b.params["shop_front"] = !backdrop && floors >= 2 && b_shop;
     b.params["emissive_night"] = 1;
@@ -1061,16 +1159,22 @@ class WorldBuilder {
     // Gabled roof on low brick / plaster houses; rooftop boxes on tall flat ones.
     if ((mat == "brick" || mat == "plaster") && height < 14 && rng_.Bernoulli(roof_probability_)) {
       const double a = depth / std::sqrt(2.0);
-      SceneObject& roof = Add("roof", kBuildingClass, Shape::kBox, "roof_tiles",
-                              Jitter(rng_, rng_.Bernoulli(0.6) ? Rgb(0.45, 0.2, 0.15) : Rgb(0.25, 0.25, 0.28), 0.1), 1.0);
-      roof.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(kPi / 4, Vector3d::UnitX()));
+      SceneObject& roof =
+          Add("roof", kBuildingClass, Shape::kBox, "roof_tiles",
+              Jitter(rng_, rng_.Bernoulli(0.6) ? Rgb(0.45, 0.2, 0.15) : Rgb(0.25, 0.25, 0.28), 0.1),
+              1.0);
+      roof.world_from_object.rotation =
+          Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(kPi / 4, Vector3d::UnitX()));
       roof.world_from_object.translation = Vector3d(c.x(), c.y(), height);
       roof.size = Vector3d(width + 0.3, a, a);
       roof.params["part_of"] = part;
     } else if (height > 10 && rng_.Bernoulli(0.5)) {
       const Vector3d rs(rng_.Uniform(2, 5), rng_.Uniform(2, 4), rng_.Uniform(1.5, 3));
-      const Vector2d rc = c + Dir(yaw) * rng_.Uniform(-0.25, 0.25) * width + LeftOf(yaw) * rng_.Uniform(-0.2, 0.2) * depth;
-      SceneObject& box = Box("rooftop", kBuildingClass, rc, height, yaw, rs, "concrete", Jitter(rng_, Rgb(0.5, 0.5, 0.5), 0.1));
+      const Vector2d rc = c + Dir(yaw) * rng_.Uniform(-0.25, 0.25) * width +
+                          LeftOf(yaw) * rng_.Uniform(-0.2, 0.2) * depth;
+      SceneObject& box = Box("rooftop", kBuildingClass, rc, height, yaw, rs, "concrete",
+                             Jitter(rng_, Rgb(0.5, 0.5, 0.5), 0.1));
       box.params["part_of"] = part;
     }
     // Relief on street-front facades: balconies on residential blocks, an awning over a
@@ -1093,10 +1197,13 @@ class WorldBuilder {
       }
     }
     if (shop) {
-      static const Vector3d kAwning[] = {Rgb(0.6, 0.1, 0.1), Rgb(0.1, 0.35, 0.2), Rgb(0.15, 0.2, 0.5), Rgb(0.8, 0.6, 0.15)};
+      static const Vector3d kAwning[] = {Rgb(0.6, 0.1, 0.1), Rgb(0.1, 0.35, 0.2),
+                                         Rgb(0.15, 0.2, 0.5), Rgb(0.8, 0.6, 0.15)};
       const Vector2d ap = facade + toward * 0.6;
-      SceneObject& aw = Add("awning", kBuildingClass, Shape::kBox, "cloth", kAwning[rng_.UniformInt(0, 3)], 1.0);
-      aw.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.3, Vector3d::UnitX()));
+      SceneObject& aw =
+          Add("awning", kBuildingClass, Shape::kBox, "cloth", kAwning[rng_.UniformInt(0, 3)], 1.0);
+      aw.world_from_object.rotation = Eigen::Quaterniond(
+          Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.3, Vector3d::UnitX()));
       aw.world_from_object.translation = Vector3d(ap.x(), ap.y(), 2.9);
       aw.size = Vector3d(width * rng_.Uniform(0.5, 0.85), 1.3, 0.06);
       aw.params["part_of"] = part;
@@ -1110,7 +1217,8 @@ class WorldBuilder {
     while (l < line.l1 - d.min_building_width_m) {
       const double urban = Urbanity(line.route_s(l));
       const bool build = rng_.Bernoulli(std::pow(d.building_frontage, 1.5 - urban));
-      const double w = build ? rng_.Uniform(d.min_building_width_m, d.max_building_width_m) : rng_.Uniform(4, 14);
+      const double w = build ? rng_.Uniform(d.min_building_width_m, d.max_building_width_m)
+                             : rng_.Uniform(4, 14);
       double skip = 0;
       if (l + w > line.l1) break;
       if (Intersects(l, l + w, line.blocked, &skip)) {
@@ -1120,10 +1228,13 @@ class WorldBuilder {
       Vector2d p, t, out;
       line.at(l + w / 2, &p, &t, &out);
       if (build) {
-        const double setback = rng_.Bernoulli(0.1 + 0.75 * urban) ? 0.0 : rng_.Uniform(1.5, std::max(1.5, d.max_setback_m));
+        const double setback = rng_.Bernoulli(0.1 + 0.75 * urban)
+                                   ? 0.0
+                                   : rng_.Uniform(1.5, std::max(1.5, d.max_setback_m));
         const double depth = rng_.Uniform(8, 18);
-        const double height = d.min_building_height_m + (d.max_building_height_m - d.min_building_height_m) *
-                                                            std::pow(rng_.Uniform(), 2.6 - 2.0 * urban);
+        const double height =
+            d.min_building_height_m + (d.max_building_height_m - d.min_building_height_m) *
+                                          std::pow(rng_.Uniform(), 2.6 - 2.0 * urban);
         roof_probability_ = 0.9 - 0.8 * urban;
         if (w > 12 && rng_.Bernoulli(0.3)) {
           // A main block and a lower wing set further back: an L-shaped frontage.
@@ -1143,7 +1254,8 @@ class WorldBuilder {
         if (rng_.Bernoulli(d.backdrop_buildings)) {
           const double d2 = rng_.Uniform(10, 22);
           const double h2 = std::max(height + rng_.Uniform(2, 12), rng_.Uniform(12, 35));
-          Building(p, out, w * rng_.Uniform(0.8, 1.3), d2, std::min(h2, d.max_building_height_m * 1.6),
+          Building(p, out, w * rng_.Uniform(0.8, 1.3), d2,
+                   std::min(h2, d.max_building_height_m * 1.6),
                    setback + depth + rng_.Uniform(2, 8), true);
         }
       } else {
@@ -1160,7 +1272,8 @@ class WorldBuilder {
           Tree(pos, 0, -1, rng_.Uniform(0.9, 1.3));
         }
         if (rng_.Bernoulli(d.backdrop_buildings)) {
-          Building(p, out, w * rng_.Uniform(1.0, 1.6), rng_.Uniform(10, 20), rng_.Uniform(12, 30), rng_.Uniform(12, 20), true);
+          Building(p, out, w * rng_.Uniform(1.0, 1.6), rng_.Uniform(10, 20), rng_.Uniform(12, 30),
+                   rng_.Uniform(12, 20), true);
         }
       }
       l += w;
@@ -1176,14 +1289,17 @@ class WorldBuilder {
     const Vector2d c = p + out * 0.3;
     if (u < d.fence_probability) {
       const int style = rng_.UniformInt(0, 2);
-      SceneObject& f = Box("fence", kFenceClass, c, main ? 0.0 : 0.0, yaw, Vector3d(w - 0.4, 0.06, rng_.Uniform(0.9, 1.6)),
-                           style == 1 ? "metal" : "wood", style == 1 ? Rgb(0.3, 0.32, 0.3) : Jitter(rng_, Rgb(0.55, 0.45, 0.35), 0.2));
+      SceneObject& f =
+          Box("fence", kFenceClass, c, main ? 0.0 : 0.0, yaw,
+              Vector3d(w - 0.4, 0.06, rng_.Uniform(0.9, 1.6)), style == 1 ? "metal" : "wood",
+              style == 1 ? Rgb(0.3, 0.32, 0.3) : Jitter(rng_, Rgb(0.55, 0.45, 0.35), 0.2));
       f.params["fence_style"] = style;
     } else if (u < d.fence_probability + d.hedge_probability) {
       const double hd = std::min(0.9, depth * 0.5);
       Footprint fp{p + out * (0.2 + hd / 2), Vector2d((w - 0.6) / 2, hd / 2), yaw};
       if (!space_.FootprintFree(fp, 0.1)) return;
-      SceneObject& h = Box("hedge", kVegetationClass, fp.c, 0, yaw, Vector3d(w - 0.6, hd, rng_.Uniform(0.9, 1.8)), "foliage",
+      SceneObject& h = Box("hedge", kVegetationClass, fp.c, 0, yaw,
+                           Vector3d(w - 0.6, hd, rng_.Uniform(0.9, 1.8)), "foliage",
                            Jitter(rng_, Rgb(0.16, 0.33, 0.12), 0.15), 1.0);
       h.params["season_dependent"] = 1;
     }
@@ -1227,7 +1343,8 @@ class WorldBuilder {
           BuildLotsAlong(line, false);
         }
         const Vector2d end = f.p + axis * (side_u_ + L + 0.3);
-        Building(end, axis, 2 * (W_ + kKerbWidth + S_) + rng_.Uniform(6, 14), rng_.Uniform(10, 16), rng_.Uniform(10, 22), 0, true);
+        Building(end, axis, 2 * (W_ + kKerbWidth + S_) + rng_.Uniform(6, 14), rng_.Uniform(10, 16),
+                 rng_.Uniform(10, 22), 0, true);
       }
     }
   }
@@ -1239,13 +1356,15 @@ class WorldBuilder {
       const Frame2 f = route_.At(s);
       const Vector2d out = e * Dir(f.h);
       const Vector2d p = f.p + out * (side_u_ + 0.3);
-      Building(p, out, 2 * side_u_ + rng_.Uniform(8, 20), rng_.Uniform(10, 16), rng_.Uniform(12, 24), 0, true);
+      Building(p, out, 2 * side_u_ + rng_.Uniform(8, 20), rng_.Uniform(10, 16),
+               rng_.Uniform(12, 24), 0, true);
     }
   }
 
-  static constexpr int kBuildingClass = 2, kRoadClass = 3, kSidewalkClass = 4, kFenceClass = 5, kVegetationClass = 6,
-                       kPoleClass = 7, kCarClass = 8, kTrafficSignClass = 9, kPedestrianClass = 10, kBicycleClass = 11,
-                       kLaneMarkingClass = 12, kTrafficLightClass = 15;
+  static constexpr int kBuildingClass = 2, kRoadClass = 3, kSidewalkClass = 4, kFenceClass = 5,
+                       kVegetationClass = 6, kPoleClass = 7, kCarClass = 8, kTrafficSignClass = 9,
+                       kPedestrianClass = 10, kBicycleClass = 11, kLaneMarkingClass = 12,
+                       kTrafficLightClass = 15;
 
   const WorldOptions& o_;
   Rng rng_;
@@ -1257,12 +1376,14 @@ class WorldBuilder {
   std::vector<Crossing> crossings_;
   std::vector<double> crossing_furniture_;
   std::map<std::string, int> group_counts_;
+
  public:
   std::map<std::string, int> stats_;  // placement counts (debugging)
  private:
   const int species_street_[2] = {3, 0};
   double urban_phase_[2] = {0, 0};
-  double roof_probability_ = 0.6;  // of the building being placed  // street trees: plane on the right, oak on the left
+  double roof_probability_ =
+      0.6;  // of the building being placed  // street trees: plane on the right, oak on the left
   Scene scene_;
 };
 

@@ -18,9 +18,11 @@ void CheckCameraNames(const std::string& type, const std::vector<std::string>& c
       std::string msg = "unknown camera '" + c + "'";
       const std::string guess = DidYouMean(c, known);
       if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
-      throw OptionViolation(type, "cameras", c, "cameras in {front, rear, front_right, rear_right}; " + msg);
+      throw OptionViolation(type, "cameras", c,
+                            "cameras in {front, rear, front_right, rear_right}; " + msg);
     }
-    if (!seen.insert(c).second) throw OptionViolation(type, "cameras", c, "each camera listed once");
+    if (!seen.insert(c).second)
+      throw OptionViolation(type, "cameras", c, "each camera listed once");
   }
 }
 }  // namespace
@@ -37,8 +39,9 @@ void RouteOptions::Check() const {
                      parking_lane_width_m >= 0 && parking_lane_width_m <= 5);
   JANUS_CHECK_OPTION(RouteOptions, sidewalk_width_m,
                      sidewalk_width_m >= 1 && sidewalk_width_m <= 10);
-  JANUS_CHECK_OPTION(RouteOptions, min_curve_radius_m,
-                     min_curve_radius_m >= lane_width_m + parking_lane_width_m + sidewalk_width_m + 5);
+  JANUS_CHECK_OPTION(
+      RouteOptions, min_curve_radius_m,
+      min_curve_radius_m >= lane_width_m + parking_lane_width_m + sidewalk_width_m + 5);
   JANUS_CHECK_OPTION(RouteOptions, max_curve_radius_m, max_curve_radius_m >= min_curve_radius_m);
   JANUS_CHECK_OPTION(RouteOptions, min_curve_angle_deg, min_curve_angle_deg > 0);
   JANUS_CHECK_OPTION(RouteOptions, max_curve_angle_deg,
@@ -58,8 +61,9 @@ void DensityOptions::Check() const {
   JANUS_CHECK_OPTION(DensityOptions, max_building_width_m,
                      max_building_width_m >= min_building_width_m);
   JANUS_CHECK_OPTION(DensityOptions, min_building_height_m, min_building_height_m >= 2);
-  JANUS_CHECK_OPTION(DensityOptions, max_building_height_m,
-                     max_building_height_m >= min_building_height_m && max_building_height_m <= 300);
+  JANUS_CHECK_OPTION(
+      DensityOptions, max_building_height_m,
+      max_building_height_m >= min_building_height_m && max_building_height_m <= 300);
   JANUS_CHECK_OPTION(DensityOptions, max_setback_m, max_setback_m >= 0 && max_setback_m <= 50);
   JANUS_CHECK_OPTION(DensityOptions, backdrop_buildings,
                      backdrop_buildings >= 0 && backdrop_buildings <= 1);
@@ -285,10 +289,12 @@ WorldSpec LoadFromNode(const YAML::Node& root, const std::string& source) {
       const double s0 = t.start_m < 0 ? begin : t.start_m;
       const double s1 = t.end_m < 0 ? end : t.end_m;
       const double route_total = end + spec.world.route.end_margin_m;
-      if (s0 > route_total) tm.Fail("start_m", "start_m beyond the end of the route (" +
-                                                   internal::OptionValueString(route_total) + " m)");
-      if (s1 > route_total) tm.Fail("end_m", "end_m beyond the end of the route (" +
-                                                 internal::OptionValueString(route_total) + " m)");
+      if (s0 > route_total)
+        tm.Fail("start_m", "start_m beyond the end of the route (" +
+                               internal::OptionValueString(route_total) + " m)");
+      if (s1 > route_total)
+        tm.Fail("end_m", "end_m beyond the end of the route (" +
+                             internal::OptionValueString(route_total) + " m)");
       if (s1 - s0 < t.frame_spacing_m) {
         tm.Fail(t.end_m >= 0 ? "end_m" : "frame_spacing_m",
                 "the traverse covers " + internal::OptionValueString(s1 - s0) +

@@ -12,14 +12,15 @@ using ::testing::HasSubstr;
 
 TEST(Condition, EveryPresetExistsIsValidAndDistinct) {
   const auto& names = ConditionPresetNames();
-  for (const char* required : {"overcast_summer", "overcast_autumn", "dawn_winter", "night_autumn", "sunny_noon",
-                               "sunset", "fog", "rain", "snow", "night_rain"})
+  for (const char* required : {"overcast_summer", "overcast_autumn", "dawn_winter", "night_autumn",
+                               "sunny_noon", "sunset", "fog", "rain", "snow", "night_rain"})
     EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
   for (size_t i = 0; i < names.size(); ++i) {
     const Condition c = ConditionPreset(names[i]);
     EXPECT_EQ(c.name, names[i]);
     EXPECT_NO_THROW(c.Check()) << names[i];
-    for (size_t j = 0; j < i; ++j) EXPECT_NE(c.ToMap(), ConditionPreset(names[j]).ToMap()) << names[i] << " " << names[j];
+    for (size_t j = 0; j < i; ++j)
+      EXPECT_NE(c.ToMap(), ConditionPreset(names[j]).ToMap()) << names[i] << " " << names[j];
   }
 }
 
@@ -37,7 +38,8 @@ TEST(Condition, PresetsMeanWhatTheySay) {
   EXPECT_GT(ConditionPreset("sunny_noon").sun_intensity, 0.9);
   EXPECT_LT(ConditionPreset("sunny_noon").overcast, 0.1);
   // Autumn leaves are redder than summer ones.
-  EXPECT_GT(ConditionPreset("overcast_autumn").foliage_color_r, ConditionPreset("overcast_summer").foliage_color_r);
+  EXPECT_GT(ConditionPreset("overcast_autumn").foliage_color_r,
+            ConditionPreset("overcast_summer").foliage_color_r);
 }
 
 TEST(Condition, MapRoundTrip) {
@@ -47,14 +49,16 @@ TEST(Condition, MapRoundTrip) {
   EXPECT_EQ(Condition::FromMap(m, "t.yaml", "sunset").ToMap(), m);
   auto bad = m;
   bad["fog_densty"] = 1;
-  EXPECT_EQ([&] {
-    try {
-      Condition::FromMap(bad, "t.yaml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  }(), "t.yaml: unknown condition parameter 'fog_densty' (did you mean 'fog_density'?)");
+  EXPECT_EQ(
+      [&] {
+        try {
+          Condition::FromMap(bad, "t.yaml");
+        } catch (const InputError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      }(),
+      "t.yaml: unknown condition parameter 'fog_densty' (did you mean 'fog_density'?)");
   auto missing = m;
   missing.erase("night");
   EXPECT_THROW(Condition::FromMap(missing, "t.yaml"), InputError);
@@ -87,7 +91,8 @@ TEST(Condition, InterpolationIsMonotonicInAlpha) {
   for (const auto& [name, v] : ma) changing += v != mb.at(name);
   EXPECT_GT(changing, 15);
   // Halfway is halfway.
-  EXPECT_NEAR(Interpolate(a, b, 0.5).sun_elevation_deg, 0.5 * (a.sun_elevation_deg + b.sun_elevation_deg), 1e-12);
+  EXPECT_NEAR(Interpolate(a, b, 0.5).sun_elevation_deg,
+              0.5 * (a.sun_elevation_deg + b.sun_elevation_deg), 1e-12);
 }
 
 std::string ErrorOf(const std::function<void()>& f) {
@@ -100,9 +105,10 @@ std::string ErrorOf(const std::function<void()>& f) {
 }
 
 TEST(Condition, BadInputErrors) {
-  EXPECT_EQ(ErrorOf([] { ConditionPreset("sunny"); }),
-            "unknown condition preset 'sunny' (did you mean 'sunset'?); known presets: overcast_summer "
-            "overcast_autumn dawn_winter night_autumn sunny_noon sunset fog rain snow night_rain");
+  EXPECT_EQ(
+      ErrorOf([] { ConditionPreset("sunny"); }),
+      "unknown condition preset 'sunny' (did you mean 'sunset'?); known presets: overcast_summer "
+      "overcast_autumn dawn_winter night_autumn sunny_noon sunset fog rain snow night_rain");
   EXPECT_EQ(ErrorOf([] { Interpolate(ConditionPreset("fog"), ConditionPreset("rain"), 1.5); }),
             "condition alpha = 1.5. Violated constraint: 0 <= alpha <= 1");
   EXPECT_EQ(ErrorOf([] { Interpolate(ConditionPreset("fog"), ConditionPreset("rain"), -0.1); }),
@@ -112,9 +118,11 @@ TEST(Condition, BadInputErrors) {
   spec.to = "rain";
   spec.alpha = 0.5;
   spec.overrides["fog_density"] = -1;
-  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }), "Condition::fog_density = -1. Violated constraint: fog_density >= 0");
+  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }),
+            "Condition::fog_density = -1. Violated constraint: fog_density >= 0");
   spec.overrides = {{"wetness", 2}};
-  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }), "Condition::wetness = 2. Violated constraint: 0 <= wetness <= 1");
+  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }),
+            "Condition::wetness = 2. Violated constraint: 0 <= wetness <= 1");
   spec.overrides = {{"wetness", 0.25}};
   EXPECT_EQ(spec.Resolve().wetness, 0.25);
   EXPECT_EQ(spec.Resolve().name, "fog_to_rain_0.50_custom");

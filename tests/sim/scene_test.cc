@@ -25,7 +25,8 @@ Scene Handmade() {
   box.class_id = 2;
   box.type = "building \"quoted\"\n";
   box.shape = Shape::kBox;
-  box.world_from_object.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  box.world_from_object.rotation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
   box.world_from_object.translation = {1.5, -2.25, 3};
   box.size = {10, 12, 9.5};
   box.material = "brick";
@@ -67,8 +68,10 @@ TEST(Scene, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(o.type, a.objects[0].type);
   EXPECT_EQ(o.shape, Shape::kBox);
   EXPECT_EQ(o.texture_seed, 1234567890123456789ULL);
-  EXPECT_NEAR((o.world_from_object.translation - a.objects[0].world_from_object.translation).norm(), 0, 1e-9);
-  EXPECT_NEAR(o.world_from_object.rotation.angularDistance(a.objects[0].world_from_object.rotation), 0, 2e-6);
+  EXPECT_NEAR((o.world_from_object.translation - a.objects[0].world_from_object.translation).norm(),
+              0, 1e-9);
+  EXPECT_NEAR(o.world_from_object.rotation.angularDistance(a.objects[0].world_from_object.rotation),
+              0, 2e-6);
   EXPECT_NEAR(o.params.at("floor_height_m"), 3.166667, 1e-9);  // six decimals
   EXPECT_EQ(b.objects[1].polygon.size(), 3u);
   EXPECT_TRUE(b.objects[1].movable);
@@ -124,8 +127,9 @@ TEST(Scene, BadJsonNamesThePlace) {
                     "{\"q\": [1,0,0,0], \"t\": [0,0,0]}}]}"),
             "bad.json: objects[0].shape: unknown shape 'blob' (expected box, cylinder, cone, "
             "ellipsoid or polygon)");
-  EXPECT_EQ(ErrorOf("{\"route\": [{\"xy\": [0], \"distance_m\": 0, \"heading\": 0}], \"objects\": []}"),
-            "bad.json: route[0].xy: expected a list of 2 numbers");
+  EXPECT_EQ(
+      ErrorOf("{\"route\": [{\"xy\": [0], \"distance_m\": 0, \"heading\": 0}], \"objects\": []}"),
+      "bad.json: route[0].xy: expected a list of 2 numbers");
   EXPECT_EQ(ErrorOf("{\"route\": [], \"objects\": [], \"seed\": -3}"),
             "bad.json: seed: expected a non-negative integer");
   EXPECT_EQ(ErrorOf(""), "bad.json:1:1: malformed JSON: unexpected end of input");

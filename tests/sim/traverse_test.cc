@@ -59,7 +59,9 @@ TEST(Traverse, ForwardDrivesTheRightLaneWithTheRoute) {
   }
   // Consecutive frames are the spacing apart (within jitter).
   for (size_t k = 1; k < p.poses.size(); ++k) {
-    const double d = (p.poses[k].world_from_vehicle.translation - p.poses[k - 1].world_from_vehicle.translation).norm();
+    const double d =
+        (p.poses[k].world_from_vehicle.translation - p.poses[k - 1].world_from_vehicle.translation)
+            .norm();
     EXPECT_NEAR(d, 2.5, 0.5);
   }
 }
@@ -71,7 +73,8 @@ TEST(Traverse, BackwardDrivesTheOppositeLaneAgainstTheRoute) {
   for (const FramePose& f : p.poses) {
     EXPECT_NEAR(Lateral(World(), f), +1.75, 0.25 + 1e-3);
     const double route_h = RouteAt(World(), f.distance_m).heading;
-    EXPECT_LE(std::abs(AngleDiff(YawOf(f.world_from_vehicle), route_h + M_PI)), 0.6 * M_PI / 180 + 1e-3);
+    EXPECT_LE(std::abs(AngleDiff(YawOf(f.world_from_vehicle), route_h + M_PI)),
+              0.6 * M_PI / 180 + 1e-3);
   }
   EXPECT_EQ(p.info.direction, "backward");
 }
@@ -97,7 +100,9 @@ TEST(Traverse, JitterIsBoundedSeededAndDiffersBetweenTraverses) {
     max_lat = std::max(max_lat, std::abs(Lateral(World(), f) + 1.75));
     EXPECT_EQ(f.world_from_vehicle.translation, pa2.poses[k].world_from_vehicle.translation);
     EXPECT_EQ(f.gps, pa2.poses[k].gps);
-    max_pose_diff = std::max(max_pose_diff, (f.world_from_vehicle.translation - pb.poses[k].world_from_vehicle.translation).norm());
+    max_pose_diff = std::max(
+        max_pose_diff,
+        (f.world_from_vehicle.translation - pb.poses[k].world_from_vehicle.translation).norm());
   }
   EXPECT_LE(max_yaw, 1.0 * M_PI / 180 + 1e-3);
   EXPECT_LE(max_pitch, 0.5 * M_PI / 180 + 1e-9);
@@ -108,7 +113,8 @@ TEST(Traverse, JitterIsBoundedSeededAndDiffersBetweenTraverses) {
   // Two traverses never share poses.
   EXPECT_GT(max_pose_diff, 0.05);
   for (size_t k = 0; k < pa.poses.size(); ++k)
-    EXPECT_NE(pa.poses[k].world_from_vehicle.translation, pb.poses[k].world_from_vehicle.translation);
+    EXPECT_NE(pa.poses[k].world_from_vehicle.translation,
+              pb.poses[k].world_from_vehicle.translation);
 }
 
 TEST(Traverse, GpsNoiseHasTheConfiguredSpread) {
@@ -141,7 +147,9 @@ TEST(Traverse, RigExtrinsics) {
     EXPECT_NEAR(2 * std::atan(0.5 * 640 / c.camera.fx()) * 180 / M_PI, 65, 1e-9);
   }
   const Eigen::Vector3d z(0, 0, 1), x(1, 0, 0), y(0, 1, 0);
-  auto axis = [&](const std::string& n, const Eigen::Vector3d& a) { return vehicle_from[n].rotation * a; };
+  auto axis = [&](const std::string& n, const Eigen::Vector3d& a) {
+    return vehicle_from[n].rotation * a;
+  };
   // Optical axes: front along vehicle +x, rear along -x; image down is vehicle -z.
   EXPECT_NEAR((axis("front", z) - Eigen::Vector3d(1, 0, 0)).norm(), 0, 1e-12);
   EXPECT_NEAR((axis("rear", z) - Eigen::Vector3d(-1, 0, 0)).norm(), 0, 1e-12);
@@ -152,13 +160,19 @@ TEST(Traverse, RigExtrinsics) {
   EXPECT_NEAR((axis("rear", x) - Eigen::Vector3d(0, 1, 0)).norm(), 0, 1e-12);
   // Positions: 1.6 m up; partners at +baseline along their camera's right axis.
   EXPECT_NEAR((vehicle_from["front"].translation - Eigen::Vector3d(0, 0, 1.6)).norm(), 0, 1e-12);
-  EXPECT_NEAR((vehicle_from["front_right"].translation - Eigen::Vector3d(0, -0.54, 1.6)).norm(), 0, 1e-12);
-  EXPECT_NEAR((vehicle_from["rear_right"].translation - Eigen::Vector3d(0, 0.54, 1.6)).norm(), 0, 1e-12);
+  EXPECT_NEAR((vehicle_from["front_right"].translation - Eigen::Vector3d(0, -0.54, 1.6)).norm(), 0,
+              1e-12);
+  EXPECT_NEAR((vehicle_from["rear_right"].translation - Eigen::Vector3d(0, 0.54, 1.6)).norm(), 0,
+              1e-12);
   // In the base camera's frame the partner sits at (+baseline, 0, 0), same orientation.
   for (const std::string n : {"front", "rear"}) {
-    const Pose base_from_partner = cams[n == "front" ? 0 : 1].camera_from_vehicle * vehicle_from[n + "_right"];
-    EXPECT_NEAR((base_from_partner.translation - Eigen::Vector3d(0.54, 0, 0)).norm(), 0, 1e-12) << n;
-    EXPECT_NEAR(base_from_partner.rotation.angularDistance(Eigen::Quaterniond::Identity()), 0, 1e-12) << n;
+    const Pose base_from_partner =
+        cams[n == "front" ? 0 : 1].camera_from_vehicle * vehicle_from[n + "_right"];
+    EXPECT_NEAR((base_from_partner.translation - Eigen::Vector3d(0.54, 0, 0)).norm(), 0, 1e-12)
+        << n;
+    EXPECT_NEAR(base_from_partner.rotation.angularDistance(Eigen::Quaterniond::Identity()), 0,
+                1e-12)
+        << n;
   }
 }
 
@@ -167,7 +181,8 @@ TEST(Traverse, PitchTiltsEveryCameraDown) {
   rig.pitch_deg = 10;
   rig.cameras = {"front", "rear"};
   for (const auto& c : MakeRig(rig)) {
-    const Eigen::Vector3d axis = c.camera_from_vehicle.Inverse().rotation * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d axis =
+        c.camera_from_vehicle.Inverse().rotation * Eigen::Vector3d::UnitZ();
     EXPECT_NEAR(axis.z(), -std::sin(10 * M_PI / 180), 1e-12) << c.name;
   }
 }
@@ -231,22 +246,31 @@ std::string ErrorOf(const TraverseOptions& t) {
 TEST(Traverse, BadOptionsAreInputErrors) {
   TraverseOptions t = Options("x", "forward");
   t.frame_spacing_m = 0;
-  EXPECT_EQ(ErrorOf(t), "TraverseOptions::frame_spacing_m = 0. Violated constraint: frame_spacing_m > 0");
+  EXPECT_EQ(ErrorOf(t),
+            "TraverseOptions::frame_spacing_m = 0. Violated constraint: frame_spacing_m > 0");
   t = Options("x", "sideways");
-  EXPECT_EQ(ErrorOf(t), "TraverseOptions::direction = sideways. Violated constraint: direction == \"forward\" || direction == \"backward\"");
+  EXPECT_EQ(ErrorOf(t),
+            "TraverseOptions::direction = sideways. Violated constraint: direction == \"forward\" "
+            "|| direction == \"backward\"");
   t = Options("x", "forward");
   t.start_m = 100;
   t.end_m = 101;
-  EXPECT_EQ(ErrorOf(t), "traverse 'x': the traverse covers 1 m of route but needs at least 2 frames at frame_spacing_m = 2.5");
+  EXPECT_EQ(ErrorOf(t),
+            "traverse 'x': the traverse covers 1 m of route but needs at least 2 frames at "
+            "frame_spacing_m = 2.5");
   t = Options("x", "forward");
   t.end_m = 5000;
-  EXPECT_EQ(ErrorOf(t), "traverse 'x': range [60, 5000] m lies beyond the end of the route (520 m)");
+  EXPECT_EQ(ErrorOf(t),
+            "traverse 'x': range [60, 5000] m lies beyond the end of the route (520 m)");
   t = Options("x", "forward");
   t.condition.preset = "nigth_autumn";
-  EXPECT_THAT(ErrorOf(t), HasSubstr("traverse 'x': condition: unknown condition preset 'nigth_autumn' (did you mean 'night_autumn'?)"));
+  EXPECT_THAT(ErrorOf(t), HasSubstr("traverse 'x': condition: unknown condition preset "
+                                    "'nigth_autumn' (did you mean 'night_autumn'?)"));
   t = Options("x", "forward");
   t.lane_offset_m = 3.4;
-  EXPECT_EQ(ErrorOf(t), "traverse 'x': lane_offset_m + jitter lateral_m = 3.65 leaves the lane (lane_width_m = 3.5)");
+  EXPECT_EQ(
+      ErrorOf(t),
+      "traverse 'x': lane_offset_m + jitter lateral_m = 3.65 leaves the lane (lane_width_m = 3.5)");
 }
 
 }  // namespace

@@ -46,7 +46,8 @@ traverses:
     cameras: [front, rear_right]
   - name: custom
     condition: {preset: fog, overrides: {fog_density: 0.05}}
-)", "w.yaml");
+)",
+                                              "w.yaml");
   EXPECT_EQ(s.world.seed, 12u);
   EXPECT_EQ(s.world.route.length_m, 500);
   EXPECT_EQ(s.world.route.lane_width_m, 3.25);
@@ -93,7 +94,8 @@ TEST(WorldOptions, ShippedScenesLoadAndPlan) {
   const WorldSpec def = LoadWorldSpec(testing_util::SourceDir() / "scenes" / "default.yaml");
   std::set<std::string> presets;
   for (const auto& t : def.traverses) presets.insert(t.condition.preset);
-  for (const char* p : {"overcast_autumn", "overcast_summer", "dawn_winter", "night_autumn"}) EXPECT_TRUE(presets.count(p)) << p;
+  for (const char* p : {"overcast_autumn", "overcast_summer", "dawn_winter", "night_autumn"})
+    EXPECT_TRUE(presets.count(p)) << p;
   EXPECT_EQ(def.traverses[0].condition.preset, "overcast_autumn");
   EXPECT_EQ(def.traverses[0].direction, "forward");
 }
@@ -101,43 +103,66 @@ TEST(WorldOptions, ShippedScenesLoadAndPlan) {
 TEST(WorldOptions, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ErrorOf("seed: 1\nroute:\n  lenght_m: 300\n"),
             "w.yaml:3: key 'route.lenght_m': unknown key (did you mean 'length_m'?)");
-  EXPECT_EQ(ErrorOf("seed: 1\ntraverse: []\n"), "w.yaml:2: key 'traverse': unknown key (did you mean 'traverses'?)");
+  EXPECT_EQ(ErrorOf("seed: 1\ntraverse: []\n"),
+            "w.yaml:2: key 'traverse': unknown key (did you mean 'traverses'?)");
   EXPECT_EQ(ErrorOf("route:\n  length_m: 50\n"),
-            "w.yaml:2: key 'route.length_m': RouteOptions::length_m = 50. Violated constraint: length_m >= 100 && length_m <= 10000");
+            "w.yaml:2: key 'route.length_m': RouteOptions::length_m = 50. Violated constraint: "
+            "length_m >= 100 && length_m <= 10000");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    frame_spacing_m: 0\n"),
-            "w.yaml:3: key 'traverses[0].frame_spacing_m': TraverseOptions::frame_spacing_m = 0. Violated constraint: frame_spacing_m > 0");
+            "w.yaml:3: key 'traverses[0].frame_spacing_m': TraverseOptions::frame_spacing_m = 0. "
+            "Violated constraint: frame_spacing_m > 0");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    frame_spacing_m: -2\n"),
-            "w.yaml:3: key 'traverses[0].frame_spacing_m': TraverseOptions::frame_spacing_m = -2. Violated constraint: frame_spacing_m > 0");
+            "w.yaml:3: key 'traverses[0].frame_spacing_m': TraverseOptions::frame_spacing_m = -2. "
+            "Violated constraint: frame_spacing_m > 0");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    frame_spacing_m: 20\n"),
-            "w.yaml:3: key 'traverses[0].frame_spacing_m': TraverseOptions::frame_spacing_m = 20. Violated constraint: frame_spacing_m >= 0.5 && frame_spacing_m <= 10");
+            "w.yaml:3: key 'traverses[0].frame_spacing_m': TraverseOptions::frame_spacing_m = 20. "
+            "Violated constraint: frame_spacing_m >= 0.5 && frame_spacing_m <= 10");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition: nigth_autumn\n"),
-            "w.yaml:3: key 'traverses[0].condition': unknown condition preset 'nigth_autumn' (did you mean 'night_autumn'?); "
-            "known presets: overcast_summer overcast_autumn dawn_winter night_autumn sunny_noon sunset fog rain snow night_rain");
-  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition:\n      from: fog\n      to: rain\n      alpha: 1.2\n"),
-            "w.yaml:6: key 'traverses[0].condition.alpha': alpha = 1.2. Violated constraint: 0 <= alpha <= 1");
-  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition:\n      from: fog\n      to: rian\n      alpha: 0.5\n"),
-            "w.yaml:5: key 'traverses[0].condition.to': unknown condition preset 'rian' (did you mean 'rain'?); "
-            "known presets: overcast_summer overcast_autumn dawn_winter night_autumn sunny_noon sunset fog rain snow night_rain");
+            "w.yaml:3: key 'traverses[0].condition': unknown condition preset 'nigth_autumn' (did "
+            "you mean 'night_autumn'?); "
+            "known presets: overcast_summer overcast_autumn dawn_winter night_autumn sunny_noon "
+            "sunset fog rain snow night_rain");
+  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition:\n      from: fog\n      to: rain\n    "
+                    "  alpha: 1.2\n"),
+            "w.yaml:6: key 'traverses[0].condition.alpha': alpha = 1.2. Violated constraint: 0 <= "
+            "alpha <= 1");
+  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition:\n      from: fog\n      to: rian\n    "
+                    "  alpha: 0.5\n"),
+            "w.yaml:5: key 'traverses[0].condition.to': unknown condition preset 'rian' (did you "
+            "mean 'rain'?); "
+            "known presets: overcast_summer overcast_autumn dawn_winter night_autumn sunny_noon "
+            "sunset fog rain snow night_rain");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition:\n      from: fog\n      alpha: 0.5\n"),
             "w.yaml:4: key 'traverses[0].condition.to': required key is missing");
-  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    condition: {preset: fog, overrides: {fog_dens: 1}}\n"),
-            "w.yaml:3: key 'traverses[0].condition.overrides.fog_dens': unknown condition parameter (did you mean 'fog_density'?)");
+  EXPECT_EQ(
+      ErrorOf("traverses:\n  - name: a\n    condition: {preset: fog, overrides: {fog_dens: 1}}\n"),
+      "w.yaml:3: key 'traverses[0].condition.overrides.fog_dens': unknown condition parameter (did "
+      "you mean 'fog_density'?)");
   // A traverse range shorter than two frames need.
-  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    frame_spacing_m: 5\n    start_m: 100\n    end_m: 103\n"),
-            "w.yaml:5: key 'traverses[0].end_m': the traverse covers 3 m of route but needs at least 2 frames at frame_spacing_m = 5");
+  EXPECT_EQ(
+      ErrorOf(
+          "traverses:\n  - name: a\n    frame_spacing_m: 5\n    start_m: 100\n    end_m: 103\n"),
+      "w.yaml:5: key 'traverses[0].end_m': the traverse covers 3 m of route but needs at least 2 "
+      "frames at frame_spacing_m = 5");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    end_m: 5000\n"),
             "w.yaml:3: key 'traverses[0].end_m': end_m beyond the end of the route (920 m)");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    jitter: {yaw_deg: 20}\n"),
-            "w.yaml:3: key 'traverses[0].jitter.yaw_deg': TraverseOptions::yaw_jitter_deg = 20. Violated constraint: yaw_jitter_deg >= 0 && yaw_jitter_deg <= 10");
-  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n  - name: a\n"), "w.yaml:3: key 'traverses[1].name': duplicate traverse name 'a'");
-  EXPECT_EQ(ErrorOf("traverses:\n  - direction: forward\n"), "w.yaml:2: key 'traverses[0].name': required key is missing");
+            "w.yaml:3: key 'traverses[0].jitter.yaw_deg': TraverseOptions::yaw_jitter_deg = 20. "
+            "Violated constraint: yaw_jitter_deg >= 0 && yaw_jitter_deg <= 10");
+  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n  - name: a\n"),
+            "w.yaml:3: key 'traverses[1].name': duplicate traverse name 'a'");
+  EXPECT_EQ(ErrorOf("traverses:\n  - direction: forward\n"),
+            "w.yaml:2: key 'traverses[0].name': required key is missing");
   EXPECT_EQ(ErrorOf("rig:\n  cameras: [front, raer]\n"),
-            "w.yaml:2: key 'rig.cameras': RigOptions::cameras = raer. Violated constraint: cameras in {front, rear, "
+            "w.yaml:2: key 'rig.cameras': RigOptions::cameras = raer. Violated constraint: cameras "
+            "in {front, rear, "
             "front_right, rear_right}; unknown camera 'raer' (did you mean 'rear'?)");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    direction: up\n"),
-            "w.yaml:3: key 'traverses[0].direction': TraverseOptions::direction = up. Violated constraint: direction == \"forward\" || direction == \"backward\"");
+            "w.yaml:3: key 'traverses[0].direction': TraverseOptions::direction = up. Violated "
+            "constraint: direction == \"forward\" || direction == \"backward\"");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    cameras: [front, front]\n"),
-            "w.yaml:3: key 'traverses[0].cameras': TraverseOptions::cameras = front. Violated constraint: each camera listed once");
+            "w.yaml:3: key 'traverses[0].cameras': TraverseOptions::cameras = front. Violated "
+            "constraint: each camera listed once");
   EXPECT_THAT(ErrorOf("seed: [1\n"), HasSubstr("w.yaml:"));
 }
 

@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "core/dataset.h"
@@ -107,7 +107,8 @@ TEST(World, BuildingsKeepOffTheStreetAndEachOther) {
   o.seed = 8;
   o.route.length_m = 600;
   const Scene s = GenerateWorld(o);
-  const double street_half = o.route.lane_width_m + o.route.parking_lane_width_m + 0.2 + o.route.sidewalk_width_m;
+  const double street_half =
+      o.route.lane_width_m + o.route.parking_lane_width_m + 0.2 + o.route.sidewalk_width_m;
   struct Rect {
     Eigen::Vector2d c, ax, ay;  // centre, half-extent axes
   };
@@ -143,7 +144,8 @@ TEST(World, BuildingsKeepOffTheStreetAndEachOther) {
     for (size_t j = i + 1; j < rects.size(); ++j) {
       bool separated = false;
       for (const Rect* r : {&rects[i], &rects[j]})
-        for (const Eigen::Vector2d& axis : {Eigen::Vector2d(r->ax.normalized()), Eigen::Vector2d(r->ay.normalized())}) {
+        for (const Eigen::Vector2d& axis :
+             {Eigen::Vector2d(r->ax.normalized()), Eigen::Vector2d(r->ay.normalized())}) {
           double a0, a1, b0, b1;
           project(rects[i], axis, &a0, &a1);
           project(rects[j], axis, &b0, &b1);
@@ -157,8 +159,8 @@ TEST(World, BuildingsKeepOffTheStreetAndEachOther) {
 TEST(World, ShippedDefaultWorldHasEveryClass) {
   const WorldSpec spec = LoadWorldSpec(testing_util::SourceDir() / "scenes" / "default.yaml");
   const auto counts = CountObjectsByClass(GenerateWorld(spec.world));
-  for (int cls : {kBuilding, kRoad, kSidewalk, kFence, kVegetation, kPole, kCar, kTrafficSign, kPedestrian,
-                  kBicycle, kLaneMarking, kTrafficLight})
+  for (int cls : {kBuilding, kRoad, kSidewalk, kFence, kVegetation, kPole, kCar, kTrafficSign,
+                  kPedestrian, kBicycle, kLaneMarking, kTrafficLight})
     EXPECT_GT(counts.count(cls) ? counts.at(cls) : 0, 0) << "class " << cls;
 }
 
