@@ -166,3 +166,60 @@ TEST(World, ShippedDefaultWorldHasEveryClass) {
 
 }  // namespace
 }  // namespace janus::sim
+
+namespace janus::sim {
+namespace {
+
+// Every object is drawable from its fields alone: known class, valid shape data.
+TEST(World, EveryObjectIsWellFormed) {
+  const Scene s = GenerateWorld(WorldOptions());
+  std::set<int> classes;
+  for (const auto& [id, name] : LabelTable()) classes.insert(id);
+  for (const auto& o : s.objects) {
+    SCOPED_TRACE(o.type + " " + std::to_string(o.instance_id));
+    EXPECT_TRUE(classes.count(o.class_id));
+    EXPECT_NE(o.class_id, kVoid);
+    EXPECT_NE(o.class_id, kSky);
+    EXPECT_FALSE(o.type.empty());
+    EXPECT_FALSE(o.material.empty());
+    EXPECT_NEAR(o.world_from_object.rotation.norm(), 1, 1e-9);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_GE(o.color[i], 0);
+      EXPECT_LE(o.color[i], 1);
+    }
+    if (o.shape == Shape::kPolygon) {
+      ASSERT_GE(o.polygon.size(), 3u);
+      double area = 0;
+      for (size_t i = 0; i < o.polygon.size(); ++i) {
+        const auto& a = o.polygon[i];
+        const auto& b = o.polygon[(i + 1) % o.polygon.size()];
+        area += a.x() * b.y() - b.x() * a.y();
+      }
+      EXPECT_GT(area, 0) << "polygons are counter-clockwise";
+      if (o.params.count("strip")) EXPECT_EQ(o.polygon.size() % 2, 0u);
+    } else {
+      EXPECT_GT(o.size.minCoeff(), 0);
+    }
+    if (o.movable) {
+      EXPECT_FALSE(o.group.empty());
+      EXPECT_TRUE(o.params.count("default_present"));
+    } else {
+      EXPECT_TRUE(o.group.empty());
+    }
+    if (o.params.count("part_of")) {
+      const int root = static_cast<int>(o.params.at("part_of"));
+      ASSERT_GE(root, 1);
+      ASSERT_LE(root, o.instance_id);
+      EXPECT_EQ(s.objects[root - 1].instance_id, root);
+    }
+  }
+  // Ids are 1..N in order (object i has id i + 1).
+  for (size_t i = 0; i < s.objects.size(); ++i) EXPECT_EQ(s.objects[i].instance_id, static_cast<int>(i) + 1);
+  // Every street lamp head has its light just below it.
+  int heads = 0;
+  for (const auto& o : s.objects) heads += o.type == "lamp_head";
+  EXPECT_EQ(static_cast<size_t>(heads), s.lights.size());
+}
+
+}  // namespace
+}  // namespace janus::sim
