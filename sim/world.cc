@@ -8,7 +8,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <unordered_map>
 
@@ -316,8 +315,6 @@ class WorldBuilder {
     BuildParking();
     BuildLots();
     BuildEnds();
-    if (std::getenv("JANUS_WORLD_STATS"))
-      for (const auto& [k, v] : stats_) std::fprintf(stderr, "%s %d\n", k.c_str(), v);
     return std::move(scene_);
   }
 
@@ -1107,9 +1104,7 @@ class WorldBuilder {
         placed = true;
       }
     }
-    ++stats_[backdrop ? "backdrop_tried" : "building_tried"];
     if (!placed) return false;
-    ++stats_[backdrop ? "backdrop_placed" : "building_placed"];
     // Material and colour.
     std::string mat;
     Vector3d color;
@@ -1377,9 +1372,6 @@ class WorldBuilder {
   std::vector<double> crossing_furniture_;
   std::map<std::string, int> group_counts_;
 
- public:
-  std::map<std::string, int> stats_;  // placement counts (debugging)
- private:
   const int species_street_[2] = {3, 0};
   double urban_phase_[2] = {0, 0};
   double roof_probability_ =
