@@ -18,6 +18,8 @@
 // straight parts of the route. The ground everywhere else is grass (class 6).
 //
 // SceneObject conventions used by the generator (renderers read these):
+//   materials: asphalt, paving (sidewalks), concrete, brick, plaster, glass, roof_tiles,
+//     grass, foliage, bark, wood, metal, paint, car_paint, car_glass, rubber, cloth, skin.
 //   z levels: ground "terrain" polygon at z = -0.02, road polygons at z = 0, lane markings
 //     at z = 0.01, sidewalks at z = kerb_height_m. Boxes stand on their base unless noted
 //     (world_from_object.translation.z = size.z / 2 for a box on the ground).
