@@ -100,7 +100,7 @@ void Night(Condition* c) {
   c->street_lamps = 1;
   c->lit_windows_fraction = 0.45;
   c->headlights = 1;
-  c->exposure = 1.6;
+  c->exposure = 1.2;
   c->sensor_noise_sigma = 0.025;
 }
 void Rain(Condition* c) {
@@ -185,7 +185,7 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
        [] {
          Condition c = Overcast(0.9);
          c.overcast = 1;
-         c.fog_density = 0.035;
+         c.fog_density = 0.05;
          c.wetness = 0.3;
          SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.76, 0.77, 0.79);
          return c;
