@@ -121,6 +121,7 @@ void TraverseOptions::Check() const {
   JANUS_CHECK_OPTION(TraverseOptions, speed_mps, speed_mps > 0);
   JANUS_CHECK_OPTION(TraverseOptions, start_m, start_m == -1 || start_m >= 0);
   JANUS_CHECK_OPTION(TraverseOptions, end_m, end_m == -1 || end_m >= 0);
+  JANUS_CHECK_OPTION(TraverseOptions, end_m, start_m == -1 || end_m == -1 || end_m > start_m);
   CheckCameraNames("TraverseOptions", cameras);
 }
 

@@ -144,6 +144,9 @@ TEST(WorldOptions, ErrorsNameFileLineAndKey) {
           "traverses:\n  - name: a\n    frame_spacing_m: 5\n    start_m: 100\n    end_m: 103\n"),
       "w.yaml:5: key 'traverses[0].end_m': the traverse covers 3 m of route but needs at least 2 "
       "frames at frame_spacing_m = 5");
+  EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    start_m: 300\n    end_m: 200\n"),
+            "w.yaml:4: key 'traverses[0].end_m': TraverseOptions::end_m = 200. Violated constraint: "
+            "start_m == -1 || end_m == -1 || end_m > start_m");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    end_m: 5000\n"),
             "w.yaml:3: key 'traverses[0].end_m': end_m beyond the end of the route (920 m)");
   EXPECT_EQ(ErrorOf("traverses:\n  - name: a\n    jitter: {yaw_deg: 20}\n"),
