@@ -34,6 +34,7 @@ struct EvaluateDepthArgs {
   std::string external_root;
   std::string external_format;
   double png_scale_m = 0;
+  std::string npz_key;
   std::string out;
   std::string frames_out;
   int first = 0;
@@ -80,6 +81,7 @@ void Run(const EvaluateDepthArgs& a) {
   if (!a.external_root.empty()) source.external.root = a.external_root;
   if (!a.external_format.empty()) source.external.format = a.external_format;
   if (a.png_scale_m > 0) source.external.png_scale_m = a.png_scale_m;
+  if (!a.npz_key.empty()) source.external.npz_key = a.npz_key;
   quality.Check();
 
   const std::unique_ptr<DepthSource> depth = DepthSource::Create(source);
@@ -148,14 +150,15 @@ void RegisterEvaluateDepth(CLI::App* app) {
                   "Depth source: gt, noisy, stereo, external (overrides the config's type)");
   cmd->add_option("--config", args->config,
                   "YAML: type, noisy{preset, seed, baseline_m, models}, stereo{...}, "
-                  "external{root, format, png_scale_m, resize}, quality{band_edges_m, ...}");
+                  "external{root, format, png_scale_m, npz_key, resize}, quality{band_edges_m, ...}");
   cmd->add_option("--preset", args->preset, "Noise preset for --source noisy (monocular-like)");
   cmd->add_option("--noise", args->noise,
                   "Noise model TYPE=SEVERITY for --source noisy (repeatable, applied in order)");
   cmd->add_option("--seed", args->seed, "Noise seed");
   cmd->add_option("--external-root", args->external_root,
                   "Folder of external depth maps <root>/<traverse>/<camera>/<frame>.<ext>");
-  cmd->add_option("--external-format", args->external_format, "exr or png16");
+  cmd->add_option("--external-format", args->external_format, "exr, png16 or npz");
+  cmd->add_option("--npz-key", args->npz_key, "Array name inside each external .npz (depth)");
   cmd->add_option("--png-scale", args->png_scale_m, "Metres per 16-bit PNG unit (1/256)");
   cmd->add_option("--out,-o", args->out, "Summary CSV (default: stdout)");
   cmd->add_option("--frames-out", args->frames_out, "Per-frame CSV");

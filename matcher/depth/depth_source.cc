@@ -10,6 +10,7 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/npz.h"
 #include "core/options.h"
 
 namespace janus {
@@ -24,7 +25,7 @@ std::string JoinNames(const std::vector<std::string>& names) {
 }
 
 const std::vector<std::string>& ExternalFormats() {
-  static const std::vector<std::string> kFormats = {"exr", "png16"};
+  static const std::vector<std::string> kFormats = {"exr", "png16", "npz"};
   return kFormats;
 }
 
@@ -233,8 +234,24 @@ cv::Mat ReadDepthFile(const std::string& path, const ExternalDepthOptions& optio
                              << raw.channels() << " channel(s) of "
                              << (raw.depth() == CV_8U ? "8" : "other") << "-bit)");
     raw.convertTo(depth, CV_32FC1, options.png_scale_m);
+  } else if (ext == ".npz") {
+    const NpyArray a = ReadNpzArray(path, options.npz_key);
+    // H x W, or 1 x H x W / H x W x 1 as estimators often save them.
+    std::vector<int64_t> shape;
+    for (int64_t d : a.shape)
+      if (d != 1) shape.push_back(d);
+    if (a.shape.size() < 2 || a.shape.size() > 3 || shape.size() != 2)
+      JANUS_INPUT_ERROR(path << ": array '" << options.npz_key
+                             << "' must be H x W (or 1 x H x W, H x W x 1) depth in metres");
+    if (a.dtype != "f4" && a.dtype != "f8")
+      JANUS_INPUT_ERROR(path << ": array '" << options.npz_key << "' has dtype " << a.dtype
+                             << ", expected float32 or float64 metres");
+    const std::vector<float> v = a.ToFloat();
+    depth = cv::Mat(static_cast<int>(shape[0]), static_cast<int>(shape[1]), CV_32FC1);
+    std::copy(v.begin(), v.end(), depth.ptr<float>(0));
   } else {
-    JANUS_INPUT_ERROR(path << ": unknown depth file type '" << ext << "' (expected .exr or .png)");
+    JANUS_INPUT_ERROR(path << ": unknown depth file type '" << ext
+                           << "' (expected .exr, .png or .npz)");
   }
   for (int r = 0; r < depth.rows; ++r) {
     const float* row = depth.ptr<float>(r);

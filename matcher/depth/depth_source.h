@@ -31,7 +31,7 @@ struct ExternalDepthOptions {
   std::string root;             // Folder of the depth maps (required).
   std::string format = "exr";   // "exr" (float metres), "png16" (uint16 x png_scale_m) or "npz".
   double png_scale_m = 1.0 / 256.0;  // Metres per PNG unit (KITTI's depth PNGs: 1/256).
-  std::string npz_key = "depth";     // Array name inside each .npz (float32/float64, metres).
+  std::string npz_key = "depth";     // Array inside each .npz: H x W float32/float64 metres.
   // When a map's size differs from the camera's: false = InputError, true = resize it
   // (nearest neighbour, so no depth is invented across edges).
   bool resize = false;

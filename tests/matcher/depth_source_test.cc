@@ -10,6 +10,7 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/npz.h"
 #include "core/options.h"
 #include "core/rng.h"
 #include "tests/test_util.h"
@@ -125,6 +126,28 @@ TEST_F(DepthSourceTest, ExternalReadsExrAndScaledPng) {
   src->Validate(ds, "t0", "front");
   // 16-bit PNG at 1/256 m: within half a unit.
   EXPECT_LE(cv::norm(src->Depth(ds, "t0", "front", 3), GtDepth(3), cv::NORM_INF), 0.5 / 256 + 1e-6);
+}
+
+TEST_F(DepthSourceTest, ExternalReadsNpz) {
+  const Dataset ds = Dataset::Open(root());
+  const fs::path npz = tmp_.path() / "npz";
+  for (int i = 0; i < kFrames; ++i) {
+    const cv::Mat d = GtDepth(i) * 2.0;
+    WriteNpz(npz / "t0" / "front" / (FrameName(i) + ".npz"),
+             {{"pred", NpyArray::FromFloat({1, kH, kW}, d.ptr<float>(0))}}, /*compress=*/i % 2);
+  }
+  DepthSourceOptions o;
+  o.type = "external";
+  o.external.root = npz.string();
+  o.external.format = "npz";
+  o.external.npz_key = "pred";
+  auto src = DepthSource::Create(o);
+  src->Validate(ds, "t0", "front");
+  for (int i : {0, 1})
+    EXPECT_EQ(cv::norm(src->Depth(ds, "t0", "front", i), GtDepth(i) * 2.0, cv::NORM_INF), 0.0);
+  o.external.npz_key = "depth";
+  EXPECT_NE(ErrorOf([&] { DepthSource::Create(o)->Depth(ds, "t0", "front", 0); }).find("depth"),
+            std::string::npos);
 }
 
 TEST_F(DepthSourceTest, ExternalMissingFrameNamesTheFile) {
