@@ -7,3 +7,12 @@ janus_add_library(NAME janus_depth
   PUBLIC_LINK_LIBS
     janus_core
 )
+
+# Keypoint depths of a MatchTraverse from a DepthSource (bridges janus_depth and the matcher).
+janus_add_library(NAME janus_depth_keypoints
+  SRCS
+    keypoint_depth_source.cc
+  PUBLIC_LINK_LIBS
+    janus_depth
+    janus_matcher
+)
