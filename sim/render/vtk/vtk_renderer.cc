@@ -277,7 +277,7 @@ struct VtkRenderer::Impl {
         headlight->SetExponent(4);
         headlight->SetAttenuationValues(1.0, 0.0, 0.012);
         headlight->SetColor(1.0, 0.95, 0.85);
-        headlight->SetIntensity(1.0 * a.night * a.headlights);
+        headlight->SetIntensity(0.8 * a.night * a.headlights);
         rgb_renderer->AddLight(headlight);
         ++used;
       }
@@ -308,9 +308,9 @@ struct VtkRenderer::Impl {
       lamps[j]->SetPosition(s.position.data());
       lamps[j]->SetFocalPoint(s.position.x(), s.position.y(), s.position.z() - 1);
       lamps[j]->SetColor(s.color.x(), s.color.y(), s.color.z());
-      lamps[j]->SetIntensity(s.intensity * appearance.night * appearance.street_lamps);
+      lamps[j]->SetIntensity(0.8 * s.intensity * appearance.night * appearance.street_lamps);
       const double r = std::max(1.0, s.range_m);
-      lamps[j]->SetAttenuationValues(1.0, 0.0, 6.0 / (r * r));
+      lamps[j]->SetAttenuationValues(1.0, 0.0, 12.0 / (r * r));
     }
   }
 
