@@ -1,10 +1,4 @@
-# version.h carries the git commit, refreshed at every build (rewritten only when it changes).
-add_custom_target(janus_version
-  COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
-          -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.h.in
-          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/apps/version.h
-          -P ${PROJECT_SOURCE_DIR}/cmake/GitVersion.cmake
-  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/version.h)
+
 
 add_executable(janus
   janus_main.cc
@@ -24,8 +18,6 @@ add_executable(janus
   bench_match.cc
   bench_sweep.cc
 )
-add_dependencies(janus janus_version)
-target_include_directories(janus PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_options(janus PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(janus PRIVATE janus_core CLI11::CLI11)
 # Every layer library that exists is linked (they are added as the layers are built).

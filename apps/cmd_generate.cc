@@ -8,7 +8,7 @@
 #include <filesystem>
 
 #include "apps/commands.h"
-#include "apps/version.h"
+#include "core/version.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/logging.h"

@@ -1,12 +1,31 @@
-// janus paper: Reproduce the paper's figures on the built-in default world.
+// janus paper: the main job. Generates the built-in default world and runs the paper's
+// six presets (and the janus extensions), writing <output>/index.html.
+//
+//   janus paper [--scale tiny|default|full] [-o out/paper] [--preset NAME ...] [--threads N]
+#include <cstdio>
+
 #include "apps/commands.h"
+#include "experiments/paper.h"
 
 namespace janus::apps {
 
 void RegisterPaper(CLI::App* app) {
-  CLI::App* cmd = app->add_subcommand("paper", "Reproduce the paper's figures on the built-in default world");
-  cmd->allow_extras();
-  cmd->callback([] { NotBuilt("paper", "the paper's six presets on the default world (issue 6)"); });
+  auto options = std::make_shared<experiments::PaperOptions>();
+  CLI::App* cmd = app->add_subcommand(
+      "paper", "Reproduce the paper's figures on the built-in default world");
+  cmd->add_option("--scale", options->scale,
+                  "World size: tiny (CI), default (~15 min on 2 cores), full (2.5 km at 2 m)");
+  cmd->add_option("-o,--output", options->output, "Output folder (default out/paper)");
+  cmd->add_option("--preset", options->presets,
+                  "Run only these presets (compare, grid-similar, grid-different, camera-speed, "
+                  "depth-quality, depth-noise, appearance-change)");
+  cmd->add_option("--threads", options->threads, "Worker threads (0 = all cores)");
+  cmd->add_option("--scenes", options->scenes_dir, "Folder of the world YAMLs (default scenes)");
+  cmd->callback([options] {
+    const auto summary = experiments::RunPaper(*options);
+    std::printf("paper: report %s\n", summary.index.string().c_str());
+    for (const auto& [stage, s] : summary.seconds) std::printf("  %-24s %8.1f s\n", stage.c_str(), s);
+  });
 }
 
 }  // namespace janus::apps

@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
-#include "apps/version.h"
+#include "core/version.h"
 #include "core/error.h"
 #include "core/logging.h"
 #include "matcher/baselines/baselines.h"
@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (version) {
-      std::printf("janus %s (commit %s)\n", apps::kVersion, apps::kGitCommit);
+      std::printf("janus %s (commit %s)\n", kVersion, kGitCommit);
       return 0;
     }
     if (app.get_subcommands().empty()) {

@@ -2,6 +2,7 @@ janus_add_library(NAME janus_experiments
   SRCS
     cache.cc
     figures.cc
+    paper.cc
     results_db.cc
     runner.cc
     sweep_spec.cc
@@ -11,6 +12,9 @@ janus_add_library(NAME janus_experiments
     janus_matcher
     janus_depth
     janus_analysis
+    janus_depth_quality
+    janus_sim
+    janus_sim_vtk
     SQLite::SQLite3
 )
 if(TARGET janus_baselines)

@@ -315,6 +315,18 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
             break;
           }
       }
+      // The endpoints: queries in the plain `from` (alpha 0) and `to` (alpha 1) presets.
+      std::string from;
+      for (const auto& r : rows)
+        if (Get(r.params, "condition_to") == to) from = Get(r.params, "condition_from");
+      for (const auto& q : spec.queries)
+        for (const auto& r : rows)
+          if (Get(r.params, "query_traverse") == q.traverse && !r.params.count("alpha")) {
+            const std::string c = Get(r.params, "condition");
+            if (c == from) qs.push_back({0.0, q});
+            if (c == to) qs.push_back({1.0, q});
+            break;
+          }
       std::sort(qs.begin(), qs.end(),
                 [](const auto& a, const auto& b) { return a.first < b.first; });
       for (const auto& src : sources)

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <regex>
 #include <sstream>
 
 #include "analysis/ground_truth.h"
@@ -344,8 +345,16 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       {"sweep", spec.name},          {"ref_traverse", spec.reference.traverse},
       {"ref_camera", spec.reference.camera}, {"query_traverse", qtc.traverse},
       {"query_camera", qtc.camera},  {"condition", qinfo.condition}};
-  if (qinfo.extra.count("alpha")) base["alpha"] = qinfo.extra.at("alpha");
-  if (qinfo.extra.count("condition_to")) base["condition_to"] = qinfo.extra.at("condition_to");
+  // Interpolated conditions are named "<from>_to_<to>_<alpha>" (sim/condition.h).
+  {
+    static const std::regex kInterpolated("^(.+)_to_(.+)_([0-9.]+)$");
+    std::smatch m;
+    if (std::regex_match(qinfo.condition, m, kInterpolated)) {
+      base["condition_from"] = m[1];
+      base["condition_to"] = m[2];
+      base["alpha"] = Num(std::strtod(m[3].str().c_str(), nullptr));
+    }
+  }
   EvaluationOptions eopt;
   eopt.radius_m = spec.radius_m;
   eopt.max_radius_m = std::max(spec.radius_m,

@@ -1,0 +1,52 @@
+// `janus paper`: the main job. Generates the paper world (the scale's world YAML with the
+// paper's traverse set), then runs the six presets of Garg et al. (ICRA 2019) on it and
+// writes <output>/index.html linking every preset's report.
+//
+// Paper settings: reference = rear camera of a forward traverse in overcast_autumn;
+// queries = front cameras of other forward traverses; top-5 from VLAD; d = 50 m for similar
+// and 10 m for different conditions; l = 1 and 12.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "experiments/sweep_spec.h"
+#include "sim/world_options.h"
+
+namespace janus::experiments {
+
+struct PaperOptions {
+  std::string scale = "default";          // tiny | default | full (scenes/<scale>.yaml).
+  std::filesystem::path scenes_dir = "scenes";  // Where the world YAMLs are.
+  std::filesystem::path output = "out/paper";   // Output folder.
+  std::vector<std::string> presets;       // Presets to run (empty = all six).
+  int threads = 0;                        // 0 = all cores.
+  void Check() const;
+};
+
+// The names of the six presets, in report order.
+const std::vector<std::string>& PaperPresetNames();
+
+// The paper's world: the scale's world YAML with its traverses replaced by the paper set
+// (reference, four condition queries, alpha interpolations toward night and winter).
+sim::WorldSpec PaperWorld(const PaperOptions& options);
+
+// One preset as a sweep over `dataset`, writing under `output`/<name>.
+SweepSpec PaperPreset(const std::string& name, const std::filesystem::path& dataset,
+                      const std::filesystem::path& output, int threads);
+
+// Generates a dataset from a world spec (world/scene.json, the layout, every frame
+// rendered with VTK), unless `folder` already holds a complete dataset of exactly this
+// spec (marker file generated.key). Returns true when it generated.
+bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const std::filesystem::path& folder,
+                             const std::string& name);
+
+struct PaperSummary {
+  std::filesystem::path index;            // <output>/index.html
+  std::vector<std::pair<std::string, double>> seconds;  // (stage, wall seconds)
+};
+
+PaperSummary RunPaper(const PaperOptions& options);
+
+}  // namespace janus::experiments
