@@ -148,6 +148,14 @@ TEST_F(DepthSourceTest, ExternalReadsNpz) {
   o.external.npz_key = "depth";
   EXPECT_NE(ErrorOf([&] { DepthSource::Create(o)->Depth(ds, "t0", "front", 0); }).find("depth"),
             std::string::npos);
+  // A NaN depth is bad input naming the file and the pixel.
+  cv::Mat bad = GtDepth(0);
+  bad.at<float>(10, 7) = std::nanf("");
+  const fs::path bad_file = npz / "t0" / "front" / "000000.npz";
+  WriteNpz(bad_file, {{"pred", NpyArray::FromFloat({kH, kW}, bad.ptr<float>(0))}});
+  o.external.npz_key = "pred";
+  EXPECT_EQ(ErrorOf([&] { DepthSource::Create(o)->Depth(ds, "t0", "front", 0); }),
+            bad_file.string() + ": depth at pixel (7, 10) is nan. Violated constraint: finite and >= 0");
 }
 
 TEST_F(DepthSourceTest, ExternalMissingFrameNamesTheFile) {
