@@ -35,6 +35,7 @@ struct EvaluateDepthArgs {
   std::string external_format;
   double png_scale_m = 0;
   std::string npz_key;
+  bool external_resize = false;
   std::string out;
   std::string frames_out;
   int first = 0;
@@ -82,6 +83,7 @@ void Run(const EvaluateDepthArgs& a) {
   if (!a.external_format.empty()) source.external.format = a.external_format;
   if (a.png_scale_m > 0) source.external.png_scale_m = a.png_scale_m;
   if (!a.npz_key.empty()) source.external.npz_key = a.npz_key;
+  if (a.external_resize) source.external.resize = true;
   quality.Check();
 
   const std::unique_ptr<DepthSource> depth = DepthSource::Create(source);
@@ -160,6 +162,8 @@ void RegisterEvaluateDepth(CLI::App* app) {
   cmd->add_option("--external-format", args->external_format, "exr, png16 or npz");
   cmd->add_option("--npz-key", args->npz_key, "Array name inside each external .npz (depth)");
   cmd->add_option("--png-scale", args->png_scale_m, "Metres per 16-bit PNG unit (1/256)");
+  cmd->add_flag("--external-resize", args->external_resize,
+               "Resize external maps of another size to the camera (nearest neighbour)");
   cmd->add_option("--out,-o", args->out, "Summary CSV (default: stdout)");
   cmd->add_option("--frames-out", args->frames_out, "Per-frame CSV");
   cmd->add_option("--first", args->first, "First frame (default 0)");
