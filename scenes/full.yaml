@@ -2,9 +2,9 @@
 # the paper's Oxford subset, 640x480. Same traverses as default.yaml: a reference traverse
 # (forward, overcast_autumn; the experiments use its rear camera) and query traverses
 # (forward; front camera) under overcast_summer, dawn_winter and night_autumn, plus a
-# backward traverse; 1251 frames per traverse. The reference
-# renders all four cameras (rear_right: stereo depth for the depth-quality preset), the
-# queries front and rear only: 15012 images in all.
+# backward traverse; 1251 frames per traverse. The reference renders front, rear and
+# rear_right (stereo depth for the depth-quality preset), the queries their front camera
+# only: 8757 images in all.
 # Schema: docs/sim.md.
 seed: 2019
 route:
@@ -32,29 +32,30 @@ rig:
   cameras: [front, rear, front_right, rear_right]
 traverses:
   - name: reference
+    cameras: [front, rear, rear_right]
     direction: forward
     condition: overcast_autumn
     frame_spacing_m: 2
   - name: query_summer
-    cameras: [front, rear]
+    cameras: [front]
     direction: forward
     condition: overcast_summer
     frame_spacing_m: 2
     scene_change_fraction: 0.3
   - name: query_winter
-    cameras: [front, rear]
+    cameras: [front]
     direction: forward
     condition: dawn_winter
     frame_spacing_m: 2
     scene_change_fraction: 0.3
   - name: query_night
-    cameras: [front, rear]
+    cameras: [front]
     direction: forward
     condition: night_autumn
     frame_spacing_m: 2
     scene_change_fraction: 0.3
   - name: query_backward
-    cameras: [front, rear]
+    cameras: [front]
     direction: backward
     condition: overcast_summer
     frame_spacing_m: 2
