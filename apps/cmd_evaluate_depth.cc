@@ -36,6 +36,7 @@ struct EvaluateDepthArgs {
   double png_scale_m = 0;
   std::string npz_key;
   bool external_resize = false;
+  std::string label;  // The CSV's source column (default: the source type).
   std::string out;
   std::string frames_out;
   int first = 0;
@@ -116,7 +117,8 @@ void Run(const EvaluateDepthArgs& a) {
   DepthQuality result(quality);
   for (const auto& f : per_frame) result.Add(f);  // Frame order: thread-count independent.
 
-  const std::string csv = result.SummaryCsv(a.traverse, a.camera, source.type);
+  const std::string csv =
+      result.SummaryCsv(a.traverse, a.camera, a.label.empty() ? source.type : a.label);
   if (a.out.empty()) {
     std::fputs(csv.c_str(), stdout);
   } else {
@@ -164,6 +166,7 @@ void RegisterEvaluateDepth(CLI::App* app) {
   cmd->add_option("--png-scale", args->png_scale_m, "Metres per 16-bit PNG unit (1/256)");
   cmd->add_flag("--external-resize", args->external_resize,
                "Resize external maps of another size to the camera (nearest neighbour)");
+  cmd->add_option("--label", args->label, "Value of the CSV's source column (default: the source type)");
   cmd->add_option("--out,-o", args->out, "Summary CSV (default: stdout)");
   cmd->add_option("--frames-out", args->frames_out, "Per-frame CSV");
   cmd->add_option("--first", args->first, "First frame (default 0)");
