@@ -295,10 +295,11 @@ void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options) {
     m.Get("resize", &o.resize);
     m.Finish();
     if (options->type == "external") {
-      CheckAt(m, [&] { o.Check(); });
       try {
         o.Check();
-      } catch (const InputError& e) {
+      } catch (const OptionViolation& v) {
+        m.Fail(v.field(), v.what());
+      } catch (const InputError& e) {  // An unknown format.
         m.Fail("format", e.what());
       }
     }

@@ -227,6 +227,13 @@ TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
   ReadDepthSourceOptions(&okmap, &y);
   okmap.Finish();
   EXPECT_EQ(y.type, "noisy");
+  const YAML::Node ext =
+      LoadYamlString("type: external\nexternal:\n  root: /tmp\n  format: tiff\n", "ext.yaml");
+  YamlMap extmap(ext, "ext.yaml");
+  DepthSourceOptions z;
+  EXPECT_EQ(ErrorOf([&] { ReadDepthSourceOptions(&extmap, &z); }),
+            "ext.yaml:4: key 'external.format': ExternalDepthOptions::format = 'tiff': unknown "
+            "format; valid: exr, png16, npz");
   EXPECT_EQ(y.noisy.ResolvedModels().size(), 6u);
   EXPECT_EQ(y.Describe(),
             "type=noisy seed=8 baseline_m=0.54000000000000004 models=[edge_bleeding:2,"
