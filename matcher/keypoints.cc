@@ -30,6 +30,12 @@ FrameKeypoints ComputeKeypoints(const TensorView& t) {
     }
     kp.inv_norm[i] = sq > 0 ? static_cast<float>(1.0 / std::sqrt(sq)) : 0.f;
   }
+  // Counting sort of channels by cell.
+  std::vector<int32_t> start(n + 1, 0);
+  for (int k = 0; k < C; ++k) ++start[kp.cell[k] + 1];
+  for (int i = 0; i < n; ++i) start[i + 1] += start[i];
+  kp.order.assign(C, 0);
+  for (int k = 0; k < C; ++k) kp.order[start[kp.cell[k]]++] = k;
   return kp;
 }
 
@@ -47,12 +53,16 @@ namespace {
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_inv,
-                     const float* b_data, const int32_t* b_cell, const float* b_inv, int C,
-                     float* out) {
-  for (int k = 0; k < C; ++k) {
+                     const int32_t* a_order, const float* b_data, const int32_t* b_cell,
+                     const float* b_inv, int C, float* out) {
+  // Channels are visited grouped by their cell in `a`, so a's row stays in L1; every out[k]
+  // is computed independently, so the order does not change any result.
+  for (int i_k = 0; i_k < C; ++i_k) {
+    const int k = a_order[i_k];
     const float* a = a_data + static_cast<size_t>(a_cell[k]) * C;
     const float* b = b_data + static_cast<size_t>(b_cell[k]) * C;
     float acc[16] = {0};
+    if (i_k + 1 < C) __builtin_prefetch(b_data + static_cast<size_t>(b_cell[a_order[i_k + 1]]) * C);
     int i = 0;
     for (; i + 16 <= C; i += 16)
       for (int j = 0; j < 16; ++j) acc[j] += a[i + j] * b[i + j];
@@ -70,8 +80,9 @@ void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_
 void KeypointDistances(const TensorView& a, const FrameKeypoints& ka, const TensorView& b,
                        const FrameKeypoints& kb, float* out) {
   JANUS_CHECK(a.channels == b.channels && ka.channels == a.channels && kb.channels == b.channels);
-  DistancesKernel(a.data, ka.cell.data(), ka.inv_norm.data(), b.data, kb.cell.data(),
-                  kb.inv_norm.data(), a.channels, out);
+  JANUS_CHECK(static_cast<int>(ka.order.size()) == a.channels);
+  DistancesKernel(a.data, ka.cell.data(), ka.inv_norm.data(), ka.order.data(), b.data,
+                  kb.cell.data(), kb.inv_norm.data(), a.channels, out);
 }
 
 cv::Point KeypointPixel(int row, int col, int rows, int cols, int width, int height,

@@ -23,6 +23,7 @@ struct FrameKeypoints {
   int channels = 0;              // C (= number of keypoints).
   std::vector<int32_t> cell;     // [C] argmax cell (row * cols + col) of channel k.
   std::vector<float> inv_norm;   // [rows * cols] 1 / L2 norm of each cell's C-vector; 0 for a zero vector.
+  std::vector<int32_t> order;    // [C] channels sorted by cell (stable): the cache-friendly visit order.
 
   int Row(int k) const { return cell[k] / cols; }
   int Col(int k) const { return cell[k] % cols; }
