@@ -8,6 +8,7 @@
 // one warm-up frame, and prints frames per second. Nothing is written to disk.
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 
 #include "apps/commands.h"
 #include "core/error.h"
@@ -27,6 +28,7 @@ struct BenchRenderArgs {
   int frames = 60;
   std::string condition = "overcast_summer";
   std::string camera = "front";
+  sim::RenderOptions render;   // Renderer options (far clip, tile size, ...).
 };
 
 void RunBenchRender(const BenchRenderArgs& args) {
@@ -54,7 +56,8 @@ void RunBenchRender(const BenchRenderArgs& args) {
   std::vector<std::pair<int, int>> sizes = {{320, 240}, {640, 480}};
   if (args.width > 0) sizes = {{args.width, args.height}};
 
-  sim::VtkRenderer renderer{sim::RenderOptions{}};
+  args.render.Check();
+  sim::VtkRenderer renderer{args.render};
   const auto t_build = std::chrono::steady_clock::now();
   renderer.SetScene(scene, sim::Appearance::FromParams(plan.info.condition_params), plan.present_groups);
   const double build_s =
@@ -70,11 +73,20 @@ void RunBenchRender(const BenchRenderArgs& args) {
       return WorldFromCamera(p.world_from_vehicle, mounted->camera_from_vehicle);
     };
     renderer.Render(cam, view(0), 0);  // Warm-up: window resize, shader compilation, uploads.
+    const sim::VtkRenderer::StageTimes before = renderer.stage_times();
+    const std::clock_t c0 = std::clock();
     const auto t0 = std::chrono::steady_clock::now();
     for (int i = 0; i < args.frames; ++i) renderer.Render(cam, view(i + 1), i);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%dx%d: %.1f fps (%.1f ms per frame: rgb + depth + labels, one camera)\n", w, h,
-                args.frames / s, 1000.0 * s / args.frames);
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    const sim::VtkRenderer::StageTimes& after = renderer.stage_times();
+    const double k = 1000.0 / args.frames;
+    std::printf("%dx%d: %.1f fps (%.1f ms per frame: rgb + depth + labels, one camera; process CPU %.1f ms per frame)\n",
+                w, h, args.frames / s, 1000.0 * s / args.frames, 1000.0 * cpu / args.frames);
+    std::printf("  stages, ms per frame: rgb render %.1f, rgb read %.1f, label render %.1f, label read %.1f, depth read %.1f, post-process %.1f\n",
+                k * (after.rgb_render - before.rgb_render), k * (after.rgb_read - before.rgb_read),
+                k * (after.label_render - before.label_render), k * (after.label_read - before.label_read),
+                k * (after.depth_read - before.depth_read), k * (after.post - before.post));
   }
 }
 
@@ -89,6 +101,11 @@ void RegisterBenchRender(CLI::App* bench) {
   cmd->add_option("--frames", args->frames, "Frames per resolution (default 60)");
   cmd->add_option("--condition", args->condition, "Condition preset (default overcast_summer)");
   cmd->add_option("--camera", args->camera, "Camera of the rig (default front)");
+  cmd->add_option("--far-clip", args->render.far_clip_m, "Far clipping plane, m (RenderOptions)");
+  cmd->add_option("--tile-size", args->render.tile_size_m, "Batching tile size, m (RenderOptions)");
+  cmd->add_option("--detail-distance", args->render.detail_distance_m, "Level-of-detail distance, m (RenderOptions)");
+  cmd->add_option("--segments", args->render.segments, "Segments of round shapes (RenderOptions)");
+  cmd->add_flag("!--no-textures", args->render.textures, "Flat albedo, no textures");
   cmd->callback([args] { RunBenchRender(*args); });
 }
 

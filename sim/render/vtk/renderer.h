@@ -25,7 +25,11 @@ struct RenderOptions {
   // Near clipping plane, metres (depth resolution is best with the largest usable value).
   double near_clip_m = 0.25;
   // Far clipping plane, metres: anything farther renders as sky (depth 0).
-  double far_clip_m = 600.0;
+  double far_clip_m = 400.0;
+  // Level of detail: objects smaller than 1 m and facade window panes (5 cm proud of
+  // their wall) are not drawn beyond this distance, metres (0 = always drawn). Beyond it
+  // they cover about a pixel; depth changes by at most the 5 cm of a pane.
+  double detail_distance_m = 120.0;
   // Side of the square world tiles that geometry is batched into for frustum culling, m.
   double tile_size_m = 60.0;
   // Street lamps lit at night: the nearest `max_lamp_lights` become point lights.
@@ -33,7 +37,7 @@ struct RenderOptions {
   // Procedural textures on (off: flat albedo, for debugging).
   bool textures = true;
   // Polygon segments of cylinders, cones and ellipsoid rings.
-  int segments = 12;
+  int segments = 10;
 
   void Check() const;
 };

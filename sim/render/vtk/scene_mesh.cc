@@ -64,10 +64,19 @@ struct Emitter {
   }
 };
 
+// True when the object's z axis is (nearly) vertical and its base sits on the ground
+// (z <= 0.2 m): its bottom face is never visible.
+bool RestsOnGround(const Emitter& e, double base_z) {
+  const Eigen::Vector3d z = e.rotation.col(2);
+  return z.z() > 0.999 && (e.rotation * Eigen::Vector3d(0, 0, base_z) + e.translation).z() <= 0.2;
+}
+
 void EmitBox(Emitter& e, const Eigen::Vector3d& size) {
   const Eigen::Vector3d h = 0.5 * size;
+  const bool grounded = RestsOnGround(e, -h.z());
   for (int axis = 0; axis < 3; ++axis) {
     for (int sign = -1; sign <= 1; sign += 2) {
+      if (axis == 2 && sign < 0 && grounded) continue;
       // Tangent axes: horizontal first, vertical (z) second for side faces.
       const int ta = axis == 0 ? 1 : 0;
       const int tb = axis == 2 ? 1 : 2;
@@ -111,8 +120,9 @@ void EmitCylinderOrCone(Emitter& e, const Eigen::Vector3d& size, int segments, b
       e.Quad(bottom_ring[i], bottom_ring[i + 1], top_ring[i + 1], top_ring[i]);
     }
   }
-  // Caps: top (cylinders) and bottom.
-  for (int cap = 0; cap < (cone ? 1 : 2); ++cap) {
+  // Caps: top (cylinders) and bottom (unless on the ground).
+  const bool grounded = RestsOnGround(e, 0.0);
+  for (int cap = grounded ? 1 : 0; cap < (cone ? 1 : 2); ++cap) {
     const double z = cap == 0 ? 0.0 : height;
     const Eigen::Vector3d n(0, 0, cap == 0 ? -1 : 1);
     const int centre = e.Vertex({0, 0, z}, n, 0, 0);
@@ -187,7 +197,7 @@ void EmitWindows(const SceneObject& o, double lit_fraction, const Eigen::Vector3
     const int axis = face < 2 ? 1 : 0;  // Faces 0, 1: +-y (street, back); 2, 3: +-x.
     const double sign = face % 2 == 0 ? 1.0 : -1.0;
     const int ncols = axis == 1 ? cols : cols_side;
-    if (ncols <= 0) continue;
+    if (ncols <= 0 || face == 1) continue;  // Face 1 (-y) backs onto the lot: never seen.
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     n[axis] = sign;
     Eigen::Vector3d t = Eigen::Vector3d::Zero();
@@ -306,9 +316,11 @@ std::vector<int> TriangulatePolygon(const std::vector<Eigen::Vector2d>& poly) {
   return out;
 }
 
-void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int segments,
+void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int max_segments,
                   TriangleMesh* mesh) {
   Emitter e(object, albedo, mesh);
+  const double r = std::max(object.size.x(), object.size.y());
+  const int segments = std::min(max_segments, r < 0.4 ? 6 : (r < 0.8 ? 8 : max_segments));
   switch (object.shape) {
     case Shape::kBox: EmitBox(e, object.size); break;
     case Shape::kCylinder: EmitCylinderOrCone(e, object.size, segments, false); break;
@@ -321,8 +333,8 @@ void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int 
 SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const GroupPresence& present,
                              const RenderOptions& options) {
   options.Check();
-  // (material bucket, emissive, tile x, tile y) -> mesh.
-  std::map<std::tuple<std::string, bool, long, long>, TriangleMesh> batches;
+  // (material bucket, emissive, detail, tile x, tile y) -> mesh.
+  std::map<std::tuple<std::string, bool, bool, long, long>, TriangleMesh> batches;
   std::set<int> classes;
   auto tile_of = [&](const TriangleMesh& m) {
     double x = 0, y = 0;
@@ -334,10 +346,10 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Grou
     return std::make_pair(static_cast<long>(std::floor(x * k / options.tile_size_m)),
                           static_cast<long>(std::floor(y * k / options.tile_size_m)));
   };
-  auto add = [&](const std::string& material, bool emissive, const TriangleMesh& m) {
+  auto add = [&](const std::string& material, bool emissive, bool detail, const TriangleMesh& m) {
     if (m.triangles.empty()) return;
     const auto [tx, ty] = tile_of(m);
-    AppendMesh(m, &batches[{material, emissive, tx, ty}]);
+    AppendMesh(m, &batches[{material, emissive, detail, tx, ty}]);
   };
   const Eigen::Vector3d lit_warm(1.0, 0.82, 0.5);
   for (const SceneObject& o : scene.objects) {
@@ -381,7 +393,8 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Grou
       const double cover = o.type == "road" ? 0.8 : (foliage ? 0.6 : 1.0);
       Weather(a, cover, &m);
     }
-    add(o.material.empty() ? "default" : o.material, emissive && glow > 0, m);
+    const bool small = o.shape == Shape::kPolygon ? false : o.size.maxCoeff() * (o.shape == Shape::kBox ? 1.0 : 2.0) < 1.0;
+    add(o.material.empty() ? "default" : o.material, emissive && glow > 0, small, m);
     if (!m.triangles.empty()) classes.insert(o.class_id);
     if (is_building) {
       const Eigen::Vector3d glass(Param(o, "window_color_r", 0.32), Param(o, "window_color_g", 0.38),
@@ -390,8 +403,8 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Grou
       const Eigen::Vector3d lit_color = glass + (lit_warm - glass) * a.night;
       TriangleMesh dark, lit;
       EmitWindows(o, can_light ? a.lit_windows_fraction : 0.0, glass, lit_color, &dark, &lit);
-      add("glass", false, dark);
-      add("glass", true, lit);
+      add("glass", false, true, dark);
+      add("glass", true, true, lit);
     }
   }
   SceneMeshes out;
@@ -399,6 +412,15 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Grou
     MeshBatch b;
     b.material = std::get<0>(key);
     b.emissive = std::get<1>(key);
+    b.detail = std::get<2>(key);
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      const Eigen::Vector3d p(mesh.points[3 * v], mesh.points[3 * v + 1], mesh.points[3 * v + 2]);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    b.centre = 0.5 * (lo + hi);
+    b.radius = 0.5 * (hi - lo).norm();
     out.num_triangles += mesh.num_triangles();
     b.mesh = std::move(mesh);
     out.batches.push_back(std::move(b));

@@ -35,6 +35,9 @@ struct TriangleMesh {
 struct MeshBatch {
   std::string material;  // Texture/material name ("brick", "glass", ...).
   bool emissive = false; // Lit at night (lamp heads, lit windows).
+  bool detail = false;   // Small objects and window panes: drawn up to RenderOptions::detail_distance_m.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // Bounding-sphere centre, world.
+  double radius = 0;                                 // Bounding-sphere radius, m.
   TriangleMesh mesh;
 };
 
@@ -48,7 +51,9 @@ struct SceneMeshes {
 SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& appearance,
                              const GroupPresence& present, const RenderOptions& options);
 
-// Appends one object (in world coordinates) to `mesh`; exposed for tests.
+// Appends one object (in world coordinates) to `mesh`; exposed for tests. Round shapes
+// use `segments` at most, fewer for thin ones (6 below 0.4 m radius, 8 below 0.8 m);
+// faces that rest on the ground (bottoms of upright boxes and cylinders) are left out.
 void AppendObject(const SceneObject& object, const Eigen::Vector3d& albedo, int segments,
                   TriangleMesh* mesh);
 

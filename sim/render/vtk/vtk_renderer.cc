@@ -1,6 +1,7 @@
 #include "sim/render/vtk/vtk_renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -315,12 +316,14 @@ struct VtkRenderer::Impl {
   }
 
   GroupPresence presence;
+  StageTimes times;
 };
 
 void RenderOptions::Check() const {
   JANUS_CHECK_OPTION(RenderOptions, near_clip_m, near_clip_m > 0);
   JANUS_CHECK_OPTION(RenderOptions, far_clip_m, far_clip_m > near_clip_m);
   JANUS_CHECK_OPTION(RenderOptions, tile_size_m, tile_size_m > 0);
+  JANUS_CHECK_OPTION(RenderOptions, detail_distance_m, detail_distance_m >= 0);
   JANUS_CHECK_OPTION(RenderOptions, max_lamp_lights, max_lamp_lights >= 0);
   JANUS_CHECK_OPTION(RenderOptions, segments, segments >= 3);
 }
@@ -343,6 +346,7 @@ VtkRenderer::~VtkRenderer() {
 }
 
 long VtkRenderer::num_triangles() const { return impl_->meshes.num_triangles; }
+const VtkRenderer::StageTimes& VtkRenderer::stage_times() const { return impl_->times; }
 int VtkRenderer::num_actors() const { return static_cast<int>(impl_->rgb_actors.size()); }
 
 void VtkRenderer::SetScene(const Scene& scene, const Appearance& condition, const GroupPresence& present) {
@@ -392,17 +396,36 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
     m.headlight->SetFocalPoint(hf.data());
   }
   m.PlaceLamps(eye, forward);
+  if (m.options.detail_distance_m > 0) {
+    for (size_t i = 0; i < m.meshes.batches.size(); ++i) {
+      const MeshBatch& b = m.meshes.batches[i];
+      if (!b.detail) continue;
+      const bool near = (b.centre - eye).norm() - b.radius <= m.options.detail_distance_m;
+      m.rgb_actors[i]->SetVisibility(near);
+      m.label_actors[i]->SetVisibility(near);
+    }
+  }
 
   RenderResult out;
+  using Clock = std::chrono::steady_clock;
+  auto t = Clock::now();
+  auto lap = [&](double* acc) {
+    const auto now = Clock::now();
+    *acc += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
   // rgb pass.
   m.rgb_window->Render();
+  lap(&m.times.rgb_render);
   m.rgb_window->GetPixelData(0, 0, w - 1, h - 1, 0, m.pixels, 0);
   cv::Mat rgb_up(h, w, CV_8UC3, m.pixels->GetPointer(0));
   cv::Mat flipped;
   cv::flip(rgb_up, flipped, 0);
   cv::cvtColor(flipped, out.rgb, cv::COLOR_RGB2BGR);
+  lap(&m.times.rgb_read);
   // Label pass; its z-buffer gives the depth.
   m.label_window->Render();
+  lap(&m.times.label_render);
   m.label_window->GetPixelData(0, 0, w - 1, h - 1, 0, m.pixels, 0);
   out.labels.create(h, w, CV_8UC1);
   const unsigned char* px = m.pixels->GetPointer(0);
@@ -410,6 +433,7 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
     unsigned char* row = out.labels.ptr<unsigned char>(h - 1 - y);
     for (int x = 0; x < w; ++x) row[x] = px[3 * (y * w + x)];
   }
+  lap(&m.times.label_read);
   m.zbuffer.resize(static_cast<size_t>(w) * h);
   m.label_window->GetZbufferData(0, 0, w - 1, h - 1, m.zbuffer.data());
   out.depth.create(h, w, CV_32FC1);
@@ -418,7 +442,10 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
     const float* z = m.zbuffer.data() + static_cast<size_t>(y) * w;
     for (int x = 0; x < w; ++x) row[x] = static_cast<float>(LinearDepth(z[x], n, f));
   }
+  lap(&m.times.depth_read);
   PostProcess(m.appearance, cam.K, out.depth, noise_seed, &out.rgb);
+  lap(&m.times.post);
+  ++m.times.frames;
   return out;
 }
 

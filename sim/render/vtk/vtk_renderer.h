@@ -27,6 +27,14 @@ class VtkRenderer : public Renderer {
   RenderResult Render(const Camera& camera, const Pose& world_from_camera, uint64_t noise_seed,
                       const Pose* world_from_vehicle = nullptr) override;
 
+  // Accumulated wall time per stage since construction, seconds (for janus bench render).
+  struct StageTimes {
+    double rgb_render = 0, rgb_read = 0, label_render = 0, label_read = 0, depth_read = 0,
+           post = 0;
+    long frames = 0;
+  };
+  const StageTimes& stage_times() const;
+
   // Triangles in the current scene's meshes and number of actors (for bench output).
   long num_triangles() const;
   int num_actors() const;
