@@ -81,4 +81,67 @@ CovisibilityView DatasetView(const Dataset& dataset, const std::string& traverse
   return view;
 }
 
+void CovisibilityProfileOptions::Check() const {
+  JANUS_CHECK_OPTION(CovisibilityProfileOptions, step_m, step_m > 0);
+  JANUS_CHECK_OPTION(CovisibilityProfileOptions, max_offset_m, max_offset_m >= min_offset_m);
+  JANUS_CHECK_OPTION(CovisibilityProfileOptions, query_stride, query_stride >= 1);
+  covisibility.Check();
+}
+
+CovisibilityProfile ComputeCovisibilityProfile(const Dataset& dataset, const std::string& query_traverse,
+                                               const std::string& query_camera,
+                                               const std::string& reference_traverse,
+                                               const std::string& reference_camera,
+                                               const CovisibilityProfileOptions& options) {
+  options.Check();
+  const std::vector<FramePose> query = dataset.ReadPoses(query_traverse);
+  const std::vector<FramePose> ref = dataset.ReadPoses(reference_traverse);
+  const MountedCamera ref_cam = dataset.ReadCalib(reference_traverse, reference_camera);
+  double spacing = dataset.ReadTraverse(reference_traverse).frame_spacing_m;
+  if (spacing <= 0 && ref.size() > 1) spacing = std::abs(ref[1].distance_m - ref[0].distance_m);
+  std::vector<CovisibilityView> ref_views(ref.size());
+  std::vector<bool> loaded(ref.size(), false);
+  auto ref_view = [&](int f) -> const CovisibilityView& {
+    if (!loaded[f]) {
+      ref_views[f].depth = dataset.ReadDepth(reference_traverse, reference_camera, f);
+      ref_views[f].camera = ref_cam.camera;
+      ref_views[f].world_from_camera = WorldFromCamera(ref[f].world_from_vehicle, ref_cam.camera_from_vehicle);
+      loaded[f] = true;
+    }
+    return ref_views[f];
+  };
+  CovisibilityProfile p;
+  for (double o = options.min_offset_m; o <= options.max_offset_m + 1e-9; o += options.step_m)
+    p.offsets_m.push_back(o);
+  std::vector<double> sum(p.offsets_m.size(), 0.0);
+  p.pairs.assign(p.offsets_m.size(), 0);
+  for (size_t q = 0; q < query.size(); q += options.query_stride) {
+    const CovisibilityView qv = DatasetView(dataset, query_traverse, query_camera, static_cast<int>(q));
+    for (size_t k = 0; k < p.offsets_m.size(); ++k) {
+      const double target = query[q].distance_m + p.offsets_m[k];
+      int best = -1;
+      double best_d = 0.5 * spacing + 1e-6;
+      for (size_t f = 0; f < ref.size(); ++f) {
+        const double d = std::abs(ref[f].distance_m - target);
+        if (d <= best_d) {
+          best_d = d;
+          best = static_cast<int>(f);
+        }
+      }
+      if (best < 0) continue;
+      sum[k] += Covisibility(qv, ref_view(best), options.covisibility).fraction;
+      ++p.pairs[k];
+    }
+  }
+  p.mean.resize(sum.size());
+  for (size_t k = 0; k < sum.size(); ++k) {
+    p.mean[k] = p.pairs[k] > 0 ? sum[k] / p.pairs[k] : 0.0;
+    if (p.mean[k] > p.peak) {
+      p.peak = p.mean[k];
+      p.peak_offset_m = p.offsets_m[k];
+    }
+  }
+  return p;
+}
+
 }  // namespace janus

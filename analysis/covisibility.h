@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -49,5 +50,34 @@ CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityVie
 // The view of (traverse, camera, frame) of a dataset (depth, calib, pose).
 CovisibilityView DatasetView(const Dataset& dataset, const std::string& traverse,
                              const std::string& camera, int frame);
+
+// Mean covisibility of a query camera in a reference camera as a function of where the
+// reference frame is along the route: offset = reference distance_m - query distance_m
+// (positive: the reference frame is farther along the route than the query). For every
+// sampled query frame and offset, the reference frame nearest to distance_m + offset is
+// used if it lies within half a frame spacing of it.
+struct CovisibilityProfileOptions {
+  double min_offset_m = -40;    // Offsets scanned, metres.
+  double max_offset_m = 100;
+  double step_m = 4;            // Offset step, metres (> 0).
+  int query_stride = 1;         // Use every query_stride-th query frame.
+  CovisibilityOptions covisibility;  // Pixel stride and depth tolerance.
+
+  void Check() const;
+};
+
+struct CovisibilityProfile {
+  std::vector<double> offsets_m;  // Scanned offsets.
+  std::vector<double> mean;       // Mean covisibility at each offset (0 if no pair).
+  std::vector<int> pairs;         // Number of (query, reference) pairs averaged.
+  double peak_offset_m = 0;       // Offset of the highest mean.
+  double peak = 0;                // The highest mean.
+};
+
+CovisibilityProfile ComputeCovisibilityProfile(const Dataset& dataset, const std::string& query_traverse,
+                                               const std::string& query_camera,
+                                               const std::string& reference_traverse,
+                                               const std::string& reference_camera,
+                                               const CovisibilityProfileOptions& options = {});
 
 }  // namespace janus

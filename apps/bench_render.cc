@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "analysis/covisibility.h"
 #include "apps/commands.h"
 #include "core/error.h"
 #include "sim/condition.h"
@@ -90,9 +91,50 @@ void RunBenchRender(const BenchRenderArgs& args) {
   }
 }
 
+struct CovisibilityStudyArgs {
+  std::string dataset;
+  std::string query = "query_summer", query_camera = "front";
+  std::string reference = "reference", reference_camera = "rear";
+  CovisibilityProfileOptions options;
+};
+
+// Mean ground-truth covisibility against the reference offset (docs/sim.md).
+void RunCovisibilityStudy(CovisibilityStudyArgs args) {
+  const Dataset dataset = Dataset::Open(args.dataset);
+  for (const auto& t : {args.query, args.reference})
+    if (!dataset.HasTraverse(t)) JANUS_INPUT_ERROR(args.dataset << ": no traverse '" << t << "'");
+  const CovisibilityProfile p = ComputeCovisibilityProfile(dataset, args.query, args.query_camera,
+                                                           args.reference, args.reference_camera, args.options);
+  std::printf("covisibility of %s/%s in %s/%s (offset = reference distance - query distance, m)\n",
+              args.query.c_str(), args.query_camera.c_str(), args.reference.c_str(),
+              args.reference_camera.c_str());
+  std::printf("offset_m,mean_covisibility,pairs\n");
+  for (size_t k = 0; k < p.offsets_m.size(); ++k)
+    std::printf("%.1f,%.4f,%d\n", p.offsets_m[k], p.mean[k], p.pairs[k]);
+  std::printf("peak: %.4f at offset %.1f m\n", p.peak, p.peak_offset_m);
+}
+
 }  // namespace
 
 void RegisterBenchRender(CLI::App* bench) {
+  {
+    CLI::App* cmd = bench->add_subcommand(
+        "covisibility", "Study: mean ground-truth covisibility of a query camera vs the reference offset");
+    auto a = std::make_shared<CovisibilityStudyArgs>();
+    a->options.query_stride = 2;
+    a->options.covisibility.stride = 2;
+    cmd->add_option("dataset", a->dataset, "Dataset folder")->required();
+    cmd->add_option("--query", a->query, "Query traverse (default query_summer)");
+    cmd->add_option("--query-camera", a->query_camera, "Query camera (default front)");
+    cmd->add_option("--reference", a->reference, "Reference traverse (default reference)");
+    cmd->add_option("--reference-camera", a->reference_camera, "Reference camera (default rear)");
+    cmd->add_option("--min-offset", a->options.min_offset_m, "Smallest offset, m (default -40)");
+    cmd->add_option("--max-offset", a->options.max_offset_m, "Largest offset, m (default 100)");
+    cmd->add_option("--step", a->options.step_m, "Offset step, m (default 4)");
+    cmd->add_option("--query-stride", a->options.query_stride, "Every n-th query frame (default 2)");
+    cmd->add_option("--pixel-stride", a->options.covisibility.stride, "Every n-th pixel (default 2)");
+    cmd->callback([a] { RunCovisibilityStudy(*a); });
+  }
   CLI::App* cmd = bench->add_subcommand("render", "Benchmark: rendering frames per second (rgb + depth + labels)");
   auto args = std::make_shared<BenchRenderArgs>();
   cmd->add_option("--world", args->world, "World YAML (default: built-in default world)");

@@ -162,6 +162,21 @@ TEST_F(RenderGenerateTest, OpposingViewsOverlapFarMoreThanUnrelatedFrames) {
   RecordProperty("back_to_back", std::to_string(back_to_back));
 }
 
+TEST_F(RenderGenerateTest, RearReferenceOverlapPeaksAheadOfTheQuery) {
+  // The front camera's view is best matched by a rear camera some way ahead on the route,
+  // never by the rear camera at the same place.
+  const Dataset d = Dataset::Open(A());
+  CovisibilityProfileOptions opt;
+  opt.min_offset_m = -14;
+  opt.max_offset_m = 70;
+  opt.step_m = 7;
+  const CovisibilityProfile p = ComputeCovisibilityProfile(d, "fwd_a", "front", "fwd_b", "rear", opt);
+  EXPECT_GE(p.peak_offset_m, 14.0);
+  EXPECT_GT(p.peak, 0.15);
+  for (size_t k = 0; k < p.offsets_m.size(); ++k)
+    if (p.offsets_m[k] <= 0) EXPECT_LT(p.mean[k], 0.3 * p.peak) << p.offsets_m[k];
+}
+
 struct BadWorld {
   const char* what;
   std::string yaml;
