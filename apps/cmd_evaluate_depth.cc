@@ -1,10 +1,11 @@
 // janus evaluate-depth: depth quality of a depth source against the dataset's gt depth.
 //
-//   janus evaluate-depth DATASET --traverse T --camera C --source noisy --preset monocular-like
-//       --out depth.csv [--frames-out frames.csv] [--config source.yaml]
+//   janus evaluate-depth DATASET [--traverse T]... [--camera C]... --source noisy
+//       --preset monocular-like --out depth.csv [--frames-out frames.csv] [--config source.yaml]
 //
-// The summary CSV has one row per (raw | aligned, band); --frames-out adds one row per frame
-// with its fitted scale and shift. Files are written atomically.
+// The summary CSV has one row per (traverse, camera, raw | aligned, band); --frames-out adds
+// one row per frame with its fitted scale and shift. Everything is validated before
+// anything is computed; files are written atomically.
 #include <cstdio>
 #include <filesystem>
 
@@ -24,8 +25,8 @@ namespace {
 
 struct EvaluateDepthArgs {
   std::string dataset;
-  std::string traverse;
-  std::string camera = "front";
+  std::vector<std::string> traverses;                // Empty: every traverse with the cameras' depth.
+  std::vector<std::string> cameras = {"front"};
   std::string source;  // Overrides the config's type when given.
   std::string config;  // YAML with DepthSourceOptions keys and an optional `quality` map.
   std::string preset;
@@ -88,54 +89,83 @@ void Run(const EvaluateDepthArgs& a) {
   quality.Check();
 
   const std::unique_ptr<DepthSource> depth = DepthSource::Create(source);
-  const TraverseInfo info = dataset.ReadTraverse(a.traverse);
-  if (!dataset.HasDepth(a.traverse, a.camera))
-    JANUS_INPUT_ERROR((dataset.root() / a.traverse / a.camera / "depth").string()
-                      << ": evaluate-depth needs ground-truth depth for the camera");
-  depth->Validate(dataset, a.traverse, a.camera);
-  if (a.first < 0 || a.first >= info.num_frames)
-    JANUS_INPUT_ERROR("--first " << a.first << ": traverse '" << a.traverse << "' has "
-                                 << info.num_frames << " frames");
-  const int last =
-      a.count < 0 ? info.num_frames : std::min(info.num_frames, a.first + a.count);
-  const int n = last - a.first;
+  // Every (traverse, camera) is validated before anything is computed or written.
+  struct Unit {
+    std::string traverse, camera;
+    int first = 0, last = 0;
+  };
+  std::vector<Unit> units;
+  const bool all_traverses = a.traverses.empty();
+  for (const std::string& t : all_traverses ? dataset.info().traverses : a.traverses) {
+    const TraverseInfo info = dataset.ReadTraverse(t);
+    for (const std::string& c : a.cameras) {
+      if (!dataset.HasDepth(t, c)) {
+        if (all_traverses) continue;  // Only the traverses that have this camera's depth.
+        JANUS_INPUT_ERROR((dataset.root() / t / c / "depth").string()
+                          << ": evaluate-depth needs ground-truth depth for the camera");
+      }
+      depth->Validate(dataset, t, c);
+      if (a.first < 0 || a.first >= info.num_frames)
+        JANUS_INPUT_ERROR("--first " << a.first << ": traverse '" << t << "' has "
+                                     << info.num_frames << " frames");
+      const int last = a.count < 0 ? info.num_frames : std::min(info.num_frames, a.first + a.count);
+      units.push_back({t, c, a.first, last});
+    }
+  }
+  if (units.empty())
+    JANUS_INPUT_ERROR(a.dataset << ": no traverse has ground-truth depth for camera(s) "
+                                << a.cameras.front() << (a.cameras.size() > 1 ? ", ..." : ""));
 
-  std::vector<DepthFrameQuality> per_frame(n);
-  Progress progress("evaluate-depth " + a.traverse + "/" + a.camera, n);
-  ParallelFor(n, a.threads, [&](long i) {
-    const int f = a.first + static_cast<int>(i);
-    const cv::Mat gt = dataset.ReadDepth(a.traverse, a.camera, f);
-    const cv::Mat pred = depth->Depth(dataset, a.traverse, a.camera, f);
-    if (pred.size() != gt.size())
-      JANUS_INPUT_ERROR(a.traverse << "/" << a.camera << " frame " << f << ": depth source '"
-                                   << source.type << "' gave " << pred.cols << "x" << pred.rows
-                                   << ", gt is " << gt.cols << "x" << gt.rows);
-    per_frame[i] = EvaluateDepthFrame(quality, f, pred, gt);
-    progress.Tick();
-  });
-  progress.Finish();
-  DepthQuality result(quality);
-  for (const auto& f : per_frame) result.Add(f);  // Frame order: thread-count independent.
-
-  const std::string csv =
-      result.SummaryCsv(a.traverse, a.camera, a.label.empty() ? source.type : a.label);
+  const std::string label = a.label.empty() ? source.type : a.label;
+  std::string csv, frames_csv, summary;
+  for (const Unit& u : units) {
+    const int n = u.last - u.first;
+    std::vector<DepthFrameQuality> per_frame(n);
+    Progress progress("evaluate-depth " + u.traverse + "/" + u.camera, n);
+    ParallelFor(n, a.threads, [&](long i) {
+      const int f = u.first + static_cast<int>(i);
+      const cv::Mat gt = dataset.ReadDepth(u.traverse, u.camera, f);
+      const cv::Mat pred = depth->Depth(dataset, u.traverse, u.camera, f);
+      if (pred.size() != gt.size())
+        JANUS_INPUT_ERROR(u.traverse << "/" << u.camera << " frame " << f << ": depth source '"
+                                     << source.type << "' gave " << pred.cols << "x" << pred.rows
+                                     << ", gt is " << gt.cols << "x" << gt.rows);
+      per_frame[i] = EvaluateDepthFrame(quality, f, pred, gt);
+      progress.Tick();
+    });
+    progress.Finish();
+    DepthQuality result(quality);
+    for (const auto& f : per_frame) result.Add(f);  // Frame order: thread-count independent.
+    std::string rows = result.SummaryCsv(u.traverse, u.camera, label);
+    std::string frows = result.FramesCsv(u.traverse, u.camera);
+    if (!csv.empty()) rows.erase(0, rows.find('\n') + 1);  // One header.
+    if (!frames_csv.empty()) frows.erase(0, frows.find('\n') + 1);
+    csv += rows;
+    frames_csv += frows;
+    const DepthMetrics raw = DepthMetrics::From(result.raw_all);
+    const DepthMetrics al = DepthMetrics::From(result.aligned_all);
+    char line[512];
+    std::snprintf(line, sizeof(line),
+                  "%s %s/%s frames %d: raw abs_rel %.4f rmse %.3f delta1 %.4f | aligned abs_rel "
+                  "%.4f rmse %.3f delta1 %.4f | coverage %.4f\n",
+                  label.c_str(), u.traverse.c_str(), u.camera.c_str(), n, raw.abs_rel, raw.rmse,
+                  raw.delta1, al.abs_rel, al.rmse, al.delta1, raw.coverage);
+    summary += line;
+  }
   if (a.out.empty()) {
     std::fputs(csv.c_str(), stdout);
   } else {
+    std::string config = "dataset=" + dataset.root().string() + "\n";
+    for (const Unit& u : units)
+      config += "unit=" + u.traverse + "/" + u.camera + " frames " + std::to_string(u.first) +
+                ":" + std::to_string(u.last) + "\n";
+    config += "source: " + source.Describe() + "\n";
     WriteFileAtomic(a.out, csv);
-    WriteFileAtomic(a.out + ".config.txt",
-                    "dataset=" + dataset.root().string() + "\ntraverse=" + a.traverse +
-                        "\ncamera=" + a.camera + "\nframes=" + std::to_string(a.first) + ":" +
-                        std::to_string(last) + "\nsource: " + source.Describe() + "\n");
-    const DepthMetrics raw = DepthMetrics::From(result.raw_all);
-    const DepthMetrics al = DepthMetrics::From(result.aligned_all);
-    std::printf("%s %s/%s frames %d: raw abs_rel %.4f rmse %.3f delta1 %.4f | aligned abs_rel "
-                "%.4f rmse %.3f delta1 %.4f | coverage %.4f -> %s\n",
-                source.type.c_str(), a.traverse.c_str(), a.camera.c_str(), n, raw.abs_rel,
-                raw.rmse, raw.delta1, al.abs_rel, al.rmse, al.delta1, raw.coverage,
-                a.out.c_str());
+    WriteFileAtomic(a.out + ".config.txt", config);
+    std::fputs(summary.c_str(), stdout);
+    std::printf("-> %s\n", a.out.c_str());
   }
-  if (!a.frames_out.empty()) WriteFileAtomic(a.frames_out, result.FramesCsv());
+  if (!a.frames_out.empty()) WriteFileAtomic(a.frames_out, frames_csv);
 }
 
 }  // namespace
@@ -148,8 +178,9 @@ void RegisterEvaluateDepth(CLI::App* app) {
       "SqRel, RMSE, RMSE log, delta < 1.25^k, raw and after a robust scale-and-shift "
       "alignment, per depth band (CSV)");
   cmd->add_option("dataset", args->dataset, "Dataset folder")->required();
-  cmd->add_option("--traverse,-t", args->traverse, "Traverse")->required();
-  cmd->add_option("--camera,-c", args->camera, "Camera (default front)");
+  cmd->add_option("--traverse,-t", args->traverses,
+                  "Traverse (repeatable; default: every traverse with the camera's depth)");
+  cmd->add_option("--camera,-c", args->cameras, "Camera (repeatable; default front)");
   cmd->add_option("--source,-s", args->source,
                   "Depth source: gt, noisy, stereo, external (overrides the config's type)");
   cmd->add_option("--config", args->config,

@@ -289,12 +289,13 @@ std::string DepthQuality::SummaryCsv(const std::string& traverse, const std::str
   return s.str();
 }
 
-std::string DepthQuality::FramesCsv() const {
+std::string DepthQuality::FramesCsv(const std::string& traverse,
+                                    const std::string& camera) const {
   std::ostringstream s;
-  s << "frame,scale,shift,fit_points,converged,raw_coverage,raw_abs_rel,raw_rmse,raw_delta1,"
+  s << "traverse,camera,frame,scale,shift,fit_points,converged,raw_coverage,raw_abs_rel,raw_rmse,raw_delta1,"
        "aligned_abs_rel,aligned_rmse,aligned_delta1\n";
   for (const auto& f : frames)
-    s << f.frame << "," << Num(f.alignment.scale) << "," << Num(f.alignment.shift) << ","
+    s << traverse << "," << camera << "," << f.frame << "," << Num(f.alignment.scale) << "," << Num(f.alignment.shift) << ","
       << f.alignment.num_points << "," << (f.alignment.converged ? 1 : 0) << ","
       << Num(f.raw.coverage) << "," << Num(f.raw.abs_rel) << "," << Num(f.raw.rmse) << ","
       << Num(f.raw.delta1) << "," << Num(f.aligned.abs_rel) << "," << Num(f.aligned.rmse) << ","

@@ -111,8 +111,9 @@ struct DepthQuality {
   // The summary table: header and one row per (alignment, band) with "all" first.
   std::string SummaryCsv(const std::string& traverse, const std::string& camera,
                          const std::string& source) const;
-  // One row per frame: frame, scale, shift, raw and aligned abs_rel/rmse/delta1/coverage.
-  std::string FramesCsv() const;
+  // Header and one row per frame: traverse, camera, frame, scale, shift, raw and aligned
+  // abs_rel/rmse/delta1, coverage.
+  std::string FramesCsv(const std::string& traverse, const std::string& camera) const;
 
  private:
   DepthQualityOptions options_;

@@ -250,7 +250,7 @@ TEST_F(DepthSourceTest, EvaluateDepthCli) {
   const std::string csv = ReadFile(out);
   EXPECT_NE(csv.find("\nt0,front,gt,raw,all,4,10240,10240,1,0,0,0,0,1,1,1\n"), std::string::npos)
       << csv;
-  EXPECT_NE(ReadFile(frames).find("\n3,1,0,"), std::string::npos) << ReadFile(frames);
+  EXPECT_NE(ReadFile(frames).find("\nt0,front,3,1,0,"), std::string::npos) << ReadFile(frames);
 
   r = RunJanus("-q evaluate-depth " + root().string() +
                " -t t0 --source noisy --noise multiplicative_gaussian=0.1 --seed 1 -j 1");
@@ -259,11 +259,17 @@ TEST_F(DepthSourceTest, EvaluateDepthCli) {
                            " -t t0 --source noisy --noise multiplicative_gaussian=0.1 --seed 1 -j 2");
   EXPECT_EQ(r.out, r2.out);  // Byte-identical whatever the thread count.
   EXPECT_NE(r.out.find("t0,front,noisy,raw,all,4,10240,"), std::string::npos) << r.out;
+  // Without --traverse: every traverse with the camera's depth (here t0 only).
+  const auto all = RunJanus("-q evaluate-depth " + root().string() +
+                            " --source noisy --noise multiplicative_gaussian=0.1 --seed 1");
+  EXPECT_EQ(all.out, r.out);
 
-  for (const std::string& bad : std::vector<std::string>{"--source laser", "--source noisy --noise multiplicative_gaussian=-0.5",
-        "--source stereo", "--source noisy --preset mono",
+  for (const std::string& bad : std::vector<std::string>{
+           "--source laser", "--source noisy --noise multiplicative_gaussian=-0.5",
+           "--source stereo", "--source noisy --preset mono", "--source gt -t t9",
+        "--source gt -c rear",
         "--source external --external-root " + (tmp_.path() / "nothing").string()}) {
-    r = RunJanus("-q evaluate-depth " + root().string() + " -t t0 " + bad);
+    r = RunJanus("-q evaluate-depth " + root().string() + " " + bad);
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
     EXPECT_EQ(r.err.rfind("janus: error: ", 0), 0u) << r.err;
