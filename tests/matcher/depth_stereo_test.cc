@@ -129,5 +129,19 @@ TEST_F(StereoDepthTest, MirroredPairIsTheMirrorImageOfTheDepth) {
   EXPECT_GT(cv::countNonZero(z), z.total() / 2);
 }
 
+TEST_F(StereoDepthTest, SameDepthWhateverOpenCvsThreadCount) {
+  const Dataset ds = Dataset::Open(Root());
+  StereoDepthOptions o;
+  const StereoRig rig = ResolveStereoRig(ds, "day", "rear", o);
+  const cv::Mat left = ds.ReadRgb("day", "rear", 2), right = ds.ReadRgb("day", "rear_right", 2);
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const cv::Mat one = StereoDepth(left, right, rig, o);
+  cv::setNumThreads(4);
+  const cv::Mat four = StereoDepth(left, right, rig, o);
+  cv::setNumThreads(threads);
+  EXPECT_EQ(cv::norm(one, four, cv::NORM_INF), 0.0);
+}
+
 }  // namespace
 }  // namespace janus
