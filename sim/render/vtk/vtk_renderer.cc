@@ -223,15 +223,21 @@ struct VtkRenderer::Impl {
       const bool glossy = b.material == "glass" || b.material == "car_paint" || b.material == "metal";
       p->SetAmbient(b.emissive ? std::min(1.0, ambient + a.night) : ambient);
       p->SetDiffuse(b.emissive ? 1.0 - 0.8 * a.night : 1.0);
-      p->SetSpecular((glossy ? 0.35 : 0.03) + 0.35 * a.wetness);
+      p->SetSpecular((glossy ? 0.35 : 0.0) + 0.35 * a.wetness);
       p->SetSpecularPower(glossy ? 40 : 15 + 25 * a.wetness);
       p->SetSpecularColor(1, 1, 1);
       if (options.textures) actor->SetTexture(TextureFor(b.material));
       rgb_renderer->AddActor(actor);
       rgb_actors.push_back(actor);
 
+      // The label pass needs positions and class ids only: a polydata sharing the points
+      // and triangles without normals and texture coordinates.
+      auto label_pd = New<vtkPolyData>();
+      label_pd->SetPoints(pd->GetPoints());
+      label_pd->SetPolys(pd->GetPolys());
+      label_pd->GetPointData()->AddArray(pd->GetPointData()->GetArray("label"));
       auto label_actor = New<vtkActor>();
-      label_actor->SetMapper(ColorMapper(pd, "label"));
+      label_actor->SetMapper(ColorMapper(label_pd, "label"));
       vtkProperty* lp = label_actor->GetProperty();
       lp->LightingOff();
       lp->SetAmbient(0.0);
