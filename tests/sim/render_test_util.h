@@ -1,11 +1,15 @@
 // Helpers for renderer tests: an X server for VTK and hand-built scenes.
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <string>
+#include <chrono>
 #include <thread>
 
 #include "core/geometry.h"
@@ -14,21 +18,51 @@
 namespace janus::testing_util {
 
 // VTK on Debian needs an X server: when DISPLAY is unset (ctest run directly rather than
-// under ./janus test or xvfb-run -a), start a private Xvfb for this test process.
+// under ./janus test or xvfb-run -a), start a private Xvfb for this test process; it is
+// killed when the process exits.
+inline pid_t& TestXvfbPid() {
+  static pid_t pid = 0;
+  return pid;
+}
+inline void KillTestXvfb() {
+  if (TestXvfbPid() > 0) {
+    kill(TestXvfbPid(), SIGTERM);
+    waitpid(TestXvfbPid(), nullptr, 0);
+    TestXvfbPid() = 0;
+  }
+}
 inline void EnsureDisplay() {
   const char* d = std::getenv("DISPLAY");
   if (d && *d) return;
   for (int n = 150 + getpid() % 200; n < 400; ++n) {
-    const std::string lock = "/tmp/.X" + std::to_string(n) + "-lock";
     struct stat st;
-    if (stat(lock.c_str(), &st) == 0) continue;
-    const std::string cmd = "Xvfb :" + std::to_string(n) +
-                            " -screen 0 1024x768x24 -nolisten tcp >/dev/null 2>&1 &";
-    if (std::system(cmd.c_str()) != 0) continue;
+    if (stat(("/tmp/.X" + std::to_string(n) + "-lock").c_str(), &st) == 0) continue;
+    const std::string display = ":" + std::to_string(n);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int devnull = open("/dev/null", O_WRONLY);
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+      execlp("Xvfb", "Xvfb", display.c_str(), "-screen", "0", "1024x768x24", "-nolisten", "tcp",
+             static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    if (pid < 0) return;
     const std::string sock = "/tmp/.X11-unix/X" + std::to_string(n);
-    for (int i = 0; i < 100 && stat(sock.c_str(), &st) != 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    setenv("DISPLAY", (":" + std::to_string(n)).c_str(), 1);
+    bool up = false;
+    for (int i = 0; i < 100 && !up; ++i) {
+      if (waitpid(pid, nullptr, WNOHANG) == pid) break;  // Exited: display taken, try the next.
+      up = stat(sock.c_str(), &st) == 0;
+      if (!up) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!up) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+      continue;
+    }
+    TestXvfbPid() = pid;
+    std::atexit(KillTestXvfb);
+    setenv("DISPLAY", display.c_str(), 1);
     return;
   }
 }
