@@ -222,7 +222,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
   report.Table({"query", "method / cell", grid_metric}, best_rows);
 
   // 2. d x l grids per (query, source, skip).
-  if (spec.depth_threshold_m.size() > 1 && spec.seq_len.size() > 1 &&
+  if (spec.depth_threshold_m.size() > 2 && spec.seq_len.size() > 2 &&
       std::find(spec.methods.begin(), spec.methods.end(), "seq2single") != spec.methods.end()) {
     report.Section("Characterisation grids: " + grid_metric + " over d x l");
     std::vector<std::vector<std::string>> table;

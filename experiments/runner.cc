@@ -501,6 +501,7 @@ std::vector<ResultRow> CollectUnitRows(const SweepSpec& spec, bool require_all) 
 }
 
 SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
+  (void)SweepMethods();  // Registers the baseline place matchers.
   spec.Check();
   options.Check();
   SweepSummary summary;

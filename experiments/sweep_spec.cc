@@ -5,13 +5,21 @@
 #include <sstream>
 
 #include "core/options.h"
+#include "matcher/baselines/baselines.h"
 #include "matcher/place_matcher.h"
 
 namespace fs = std::filesystem;
 
 namespace janus::experiments {
 
-std::vector<std::string> SweepMethods() { return PlaceMatcherNames(); }
+std::vector<std::string> SweepMethods() {
+  static const bool registered = [] {
+    RegisterBaselinePlaceMatchers();  // netvlad_top1, lostx, lostx_no_layout, seq2single+layout
+    return true;
+  }();
+  (void)registered;
+  return PlaceMatcherNames();
+}
 
 namespace {
 
@@ -135,7 +143,7 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   map.Get("methods", &spec.methods);
   {
     YAML::Node ds = map.Raw("depth_sources");
-    if (ds) {
+    if (ds && !ds.IsNull()) {
       if (!ds.IsSequence()) map.Fail("depth_sources", "expected a list of depth sources");
       for (size_t i = 0; i < ds.size(); ++i) {
         YamlMap m(ds[i], path.string(), "depth_sources[" + std::to_string(i) + "]");

@@ -1,0 +1,266 @@
+// The sweep runner end to end on a tiny rendered dataset: every cell against a direct
+// computation, resume after a kill, shards, and bad sweep YAML.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "analysis/ground_truth.h"
+#include "analysis/metrics.h"
+#include "core/dataset.h"
+#include "core/io.h"
+#include "experiments/results_db.h"
+#include "experiments/runner.h"
+#include "experiments/sweep_spec.h"
+#include "matcher/feature_store.h"
+#include "matcher/keypoints.h"
+#include "matcher/place_matcher.h"
+#include "matcher/retrieval.h"
+#include "matcher/seq2single.h"
+#include "tests/test_util.h"
+
+namespace janus::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_util::RunJanus;
+using testing_util::TempDir;
+
+// One rendered tiny dataset shared by every test of this file.
+class SweepTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const auto r = RunJanus("-q generate " + (testing_util::SourceDir() / "scenes/tiny.yaml").string() +
+                            " -o " + (dir_->path() / "data").string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path Data() { return dir_->path() / "data"; }
+
+  // The sweep YAML of these tests, written into `folder`.
+  static fs::path WriteSpec(const fs::path& folder, const std::string& output) {
+    fs::create_directories(folder);
+    const fs::path p = folder / "sweep.yaml";
+    std::ofstream(p) << "name: tiny\n"
+                     << "dataset: " << Data().string() << "\n"
+                     << "output: " << output << "\n"
+                     << "reference: {traverse: forward_summer, camera: rear}\n"
+                     << "queries:\n"
+                     << "  - {traverse: forward_summer, camera: front}\n"
+                     << "  - {traverse: backward_night, camera: front}\n"
+                     << "features: {type: builtin, builtin: {channels: 32, working_width: 160}}\n"
+                     << "vlad: {num_clusters: 8}\n"
+                     << "top_n: 3\n"
+                     << "methods: [seq2single, netvlad_top1]\n"
+                     << "depth_sources:\n"
+                     << "  - {name: gt, type: gt}\n"
+                     << "  - {name: noisy, type: noisy, noisy: {models: [{type: multiplicative_gaussian, severity: 0.2}]}}\n"
+                     << "depth_threshold_m: [5, 15, 40]\n"
+                     << "seq_len: [1, 3, 4]\n"
+                     << "frame_skip: [1, 2]\n"
+                     << "radius_m: 10\n"
+                     << "radii_m: [0, 10, 25]\n"
+                     << "threads: 2\n";
+    return p;
+  }
+
+  static TempDir* dir_;
+};
+TempDir* SweepTest::dir_ = nullptr;
+
+std::string DbText(const fs::path& output) {
+  return RowsToText(ReadResultsDb(output / "results.sqlite"));
+}
+
+TEST_F(SweepTest, EveryCellEqualsADirectComputation) {
+  TempDir tmp;
+  const SweepSpec spec = LoadSweepSpec(WriteSpec(tmp.path(), (tmp.path() / "out").string()));
+  RunOptions run;
+  run.report = false;
+  const SweepSummary summary = RunSweep(spec, run);
+  EXPECT_EQ(summary.units_total, 4);
+  EXPECT_EQ(summary.units_run, 4);
+  EXPECT_EQ(summary.cells, 2 * 2 * 3 * 3 * 2);
+  const auto rows = ReadResultsDb(summary.database);
+
+  // Direct path: the PlaceMatcher form of seq2single (Score per candidate), not the grid.
+  const Dataset dataset = Dataset::Open(Data());
+  auto extractor = FeatureExtractor::Create(spec.features);
+  auto load = [&](const TraverseCamera& tc) {
+    auto store = FeatureStore::Open(ExtractTraverse(dataset, tc.traverse, tc.camera, *extractor,
+                                                    DefaultFeatureStoreRoot(dataset)));
+    return store;
+  };
+  auto ref_store = load(spec.reference);
+  MatchTraverse ref;
+  for (int f = 0; f < ref_store->num_frames(); ++f) ref.tensors.push_back(ref_store->Frame(f));
+  ComputeAllKeypoints(&ref, 1);
+  const MountedCamera calib = dataset.ReadCalib("forward_summer", "rear");
+  for (int f = 0; f < ref.num_frames(); ++f)
+    ref.keypoint_depth_m.push_back(KeypointDepths(ref.keypoints[f],
+                                                  dataset.ReadDepth("forward_summer", "rear", f),
+                                                  {}, "ref", {calib.camera.width, calib.camera.height}));
+  const Vlad vlad = Vlad::Train(ref.tensors, spec.vlad);
+  const GlobalDescriptors ref_global = EncodeAll(vlad, ref.tensors);
+  int checked = 0;
+  for (const auto& qtc : spec.queries) {
+    auto qstore = load(qtc);
+    MatchTraverse query;
+    for (int f = 0; f < qstore->num_frames(); ++f) query.tensors.push_back(qstore->Frame(f));
+    ComputeAllKeypoints(&query, 1);
+    RetrievalOptions ro;
+    ro.top_n = 3;
+    const Retrieval retrieval = RetrieveTopN(ref_global, EncodeAll(vlad, query.tensors), ro);
+    const GroundTruth gt = GroundTruthFromDataset(dataset, "forward_summer", qtc.traverse);
+    MatchContext context{&ref, &query, &retrieval};
+    for (double d : spec.depth_threshold_m)
+      for (int l : spec.seq_len)
+        for (int s : spec.frame_skip) {
+          Seq2SingleOptions o;
+          o.depth_threshold_m = d;
+          o.sequence_length = l;
+          o.frame_skip = s;
+          o.threads = 1;
+          Seq2SingleMatcher matcher(o);
+          matcher.Prepare(context);
+          std::vector<QueryMatch> matches;
+          for (const auto& r : MatchAll(matcher, context, 1)) {
+            QueryMatch m;
+            m.query = r.query;
+            m.match = r.match;
+            m.score = r.score;
+            m.candidates = r.candidates;
+            matches.push_back(m);
+          }
+          EvaluationOptions eo;
+          eo.max_radius_m = 25;
+          const Metrics metrics = Evaluate(matches, gt, eo);
+          for (double radius : spec.radii_m) {
+            char dbuf[16];
+            std::snprintf(dbuf, sizeof(dbuf), "%g", d);
+            const std::string metric = "recall@" + std::to_string(static_cast<int>(radius)) + "m";
+            bool found = false;
+            for (const auto& row : rows) {
+              if (row.metric != metric || row.params.at("method") != "seq2single") continue;
+              if (row.params.at("query_traverse") != qtc.traverse) continue;
+              if (row.params.at("depth_source") != "gt") continue;
+              if (row.params.at("d") != dbuf || row.params.at("l") != std::to_string(l) ||
+                  row.params.at("skip") != std::to_string(s))
+                continue;
+              found = true;
+              EXPECT_NEAR(row.value, metrics.recall_at(radius), 1e-12)
+                  << qtc.traverse << " d=" << d << " l=" << l << " s=" << s << " r=" << radius;
+              ++checked;
+            }
+            EXPECT_TRUE(found) << metric << " d=" << d << " l=" << l << " s=" << s;
+          }
+        }
+  }
+  EXPECT_EQ(checked, 2 * 3 * 3 * 2 * 3);
+  // The depth filter matters on this data: some cell differs from another.
+  std::set<double> values;
+  for (const auto& row : rows)
+    if (row.metric == "recall@25m" && row.params.at("method") == "seq2single") values.insert(row.value);
+  EXPECT_GT(values.size(), 1u);
+}
+
+TEST_F(SweepTest, ResumeAfterKillGivesIdenticalResults) {
+  TempDir tmp;
+  const fs::path spec_a = WriteSpec(tmp.path() / "a", (tmp.path() / "a/out").string());
+  const fs::path spec_b = WriteSpec(tmp.path() / "b", (tmp.path() / "b/out").string());
+  ASSERT_EQ(RunJanus("-q sweep --no-report " + spec_a.string()).exit_code, 0);
+
+  // Kill a run (SIGKILL) part-way, then restart it.
+  const std::string cmd = testing_util::JanusBinary() + " -q sweep --no-report " + spec_b.string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  usleep(1500 * 1000);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  // Also simulate a kill between units: drop one finished unit file, leave a stray temp file.
+  if (fs::exists(tmp.path() / "b/out/units")) {
+    for (const auto& e : fs::directory_iterator(tmp.path() / "b/out/units")) {
+      fs::remove(e.path());
+      break;
+    }
+  }
+  fs::create_directories(tmp.path() / "b/out/units");
+  WriteFileAtomic(tmp.path() / "b/out/units/.junk.rows.tmp.1.0.rows", "janus-unit partial");
+  ASSERT_EQ(RunJanus("-q sweep --no-report " + spec_b.string()).exit_code, 0);
+  EXPECT_EQ(DbText(tmp.path() / "a/out"), DbText(tmp.path() / "b/out"));
+  EXPECT_EQ(ReadFile(tmp.path() / "a/out/results.sqlite"), ReadFile(tmp.path() / "b/out/results.sqlite"));
+  EXPECT_EQ(ReadFile(tmp.path() / "a/out/results.csv"), ReadFile(tmp.path() / "b/out/results.csv"));
+}
+
+TEST_F(SweepTest, ShardsMergeToTheResultsOfOneRun) {
+  TempDir tmp;
+  const fs::path one = WriteSpec(tmp.path() / "one", (tmp.path() / "one/out").string());
+  const fs::path sh = WriteSpec(tmp.path() / "sh", (tmp.path() / "sh/out").string());
+  ASSERT_EQ(RunJanus("-q sweep --no-report --threads 1 " + one.string()).exit_code, 0);
+  // Merging before every shard finished fails loudly.
+  ASSERT_EQ(RunJanus("-q sweep --no-report --shard 0/3 " + sh.string()).exit_code, 0);
+  const auto early = RunJanus("-q sweep --merge --no-report " + sh.string());
+  EXPECT_EQ(early.exit_code, 1);
+  EXPECT_THAT(early.err, ::testing::HasSubstr("incomplete"));
+  EXPECT_FALSE(fs::exists(tmp.path() / "sh/out/results.sqlite"));
+  ASSERT_EQ(RunJanus("-q sweep --no-report --shard 2/3 " + sh.string()).exit_code, 0);
+  ASSERT_EQ(RunJanus("-q sweep --no-report --shard 1/3 " + sh.string()).exit_code, 0);
+  ASSERT_EQ(RunJanus("-q sweep --merge --no-report " + sh.string()).exit_code, 0);
+  EXPECT_EQ(ReadFile(tmp.path() / "one/out/results.sqlite"), ReadFile(tmp.path() / "sh/out/results.sqlite"));
+}
+
+TEST_F(SweepTest, ReportHasEveryFigureKind) {
+  TempDir tmp;
+  const fs::path spec = WriteSpec(tmp.path(), (tmp.path() / "out").string());
+  ASSERT_EQ(RunJanus("-q sweep " + spec.string()).exit_code, 0);
+  const std::string html = ReadFile(tmp.path() / "out/index.html");
+  EXPECT_THAT(html, ::testing::HasSubstr("figures/recall_radius_backward_night_front.png"));
+  EXPECT_THAT(html, ::testing::HasSubstr("figures/grid_backward_night_gt_skip2_heat.png"));
+  EXPECT_THAT(html, ::testing::HasSubstr("Resolved configuration"));
+  EXPECT_TRUE(fs::exists(tmp.path() / "out/figures/grid_forward_summer_noisy_skip1_surface.svg"));
+}
+
+TEST(SweepSpecErrors, BadYamlIsOneClearErrorAndExitTwo) {
+  TempDir tmp;
+  auto run = [&](const std::string& yaml) {
+    std::ofstream(tmp.path() / "s.yaml") << yaml;
+    return RunJanus("sweep " + (tmp.path() / "s.yaml").string());
+  };
+  const std::string head = "name: x\ndataset: /nonexistent\nqueries: [{traverse: q, camera: front}]\n";
+  auto typo = run(head + "depth_treshold_m: [5]\n");
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_THAT(typo.err, ::testing::HasSubstr("s.yaml:4: key 'depth_treshold_m': unknown key (did you mean 'depth_threshold_m'?)"));
+  auto type = run(head + "top_n: five\n");
+  EXPECT_EQ(type.exit_code, 2);
+  EXPECT_THAT(type.err, ::testing::HasSubstr("s.yaml:4: key 'top_n': expected an integer, got 'five'"));
+  auto range = run(head + "top_n: 0\n");
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_THAT(range.err, ::testing::HasSubstr("s.yaml:4: key 'top_n': SweepSpec::top_n = 0. Violated constraint: top_n >= 1"));
+  auto malformed = run("name: [x\n");
+  EXPECT_EQ(malformed.exit_code, 2);
+  EXPECT_THAT(malformed.err, ::testing::HasSubstr("malformed YAML"));
+  // One line each, nothing written.
+  for (const auto* r : {&typo, &type, &range, &malformed})
+    EXPECT_EQ(std::count(r->err.begin(), r->err.end(), '\n'), 1) << r->err;
+  EXPECT_FALSE(fs::exists("out/sweeps/x"));
+  auto missing = run(head);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_THAT(missing.err, ::testing::HasSubstr("/nonexistent"));
+}
+
+}  // namespace
+}  // namespace janus::experiments
