@@ -5,11 +5,14 @@
 
 #include <fstream>
 #include <future>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "analysis/covisibility.h"
 #include "core/dataset.h"
 #include "core/io.h"
+#include "sim/scene.h"
 #include "tests/sim/render_test_util.h"
 #include "tests/test_util.h"
 
@@ -92,6 +95,31 @@ TEST_F(RenderGenerateTest, WritesTheDatasetLayout) {
       }
     }
   }
+}
+
+TEST_F(RenderGenerateTest, LabelsAreClassIdsOfTheScene) {
+  // Every label is the class of some object of the world (or sky): no blended ids.
+  const sim::Scene scene = sim::ReadScene(A() / "world" / "scene.json");
+  std::set<int> allowed = {kSky};
+  for (const auto& o : scene.objects) allowed.insert(o.class_id);
+  const Dataset d = Dataset::Open(A());
+  std::map<int, long> seen;
+  for (const std::string& t : d.info().traverses)
+    for (const char* cam : {"front", "rear"})
+      for (int f = 0; f < static_cast<int>(d.ReadPoses(t).size()); f += 3) {
+        const cv::Mat labels = d.ReadLabels(t, cam, f);
+        const cv::Mat depth = d.ReadDepth(t, cam, f);
+        for (int v = 0; v < labels.rows; ++v)
+          for (int u = 0; u < labels.cols; ++u) {
+            const int l = labels.at<uint8_t>(v, u);
+            ASSERT_TRUE(allowed.count(l)) << t << "/" << cam << " frame " << f << ": id " << l;
+            ASSERT_EQ(l == kSky, depth.at<float>(v, u) == 0.0f) << t << "/" << cam << " frame " << f;
+            ++seen[l];
+          }
+      }
+  // The street's main classes all appear.
+  for (int id : {kSky, kBuilding, kRoad, kSidewalk, kVegetation, kPole, kLaneMarking})
+    EXPECT_GT(seen[id], 0) << "class " << id;
 }
 
 TEST_F(RenderGenerateTest, TwoRunsAreByteIdentical) {
