@@ -90,6 +90,8 @@ void RegisterBenchMatch(CLI::App* bench) {
     std::setvbuf(stdout, nullptr, _IOLBF, 0);
     const int C = a->channels, R = a->rows, K = a->cols, nref = a->ref_frames, nq = a->queries;
     if (C < 1 || R < 1 || K < 1 || nref < 1 || nq < 1) JANUS_INPUT_ERROR("bench match: sizes must be >= 1");
+    if (a->top_n < 1 || a->top_n > 7 || nref < 7)
+      JANUS_INPUT_ERROR("bench match: --top-n must be in [1, 7] and --ref-frames >= 7 (candidates are drawn within +-3 frames)");
     std::printf("seq2single bench: C=%d grid %dx%d N=%d l=%d d=%g m, %d reference frames, %d queries\n",
                 C, R, K, a->top_n, a->seq_len, a->depth_threshold, nref, nq);
     // Synthetic conv5-like tensors: ReLU of Gaussian noise (about half zeros).
@@ -115,7 +117,8 @@ void RegisterBenchMatch(CLI::App* bench) {
     Retrieval retrieval;
     retrieval.top_n = a->top_n;
     for (int q = 0; q < nq; ++q) {
-      const int truth = rng.UniformInt(0, nref - 1);
+      // The true place lies at least 3 frames from either end, so 7 frames are available.
+      const int truth = rng.UniformInt(std::min(3, nref - 1), std::max(0, nref - 4));
       std::vector<int> c;
       while (static_cast<int>(c.size()) < a->top_n) {
         const int r = std::clamp(truth + rng.UniformInt(-3, 3), 0, nref - 1);
