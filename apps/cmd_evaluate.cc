@@ -13,6 +13,7 @@ void RegisterEvaluate(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand("evaluate", "Evaluate matches against ground truth (recall@radius, recall@N, PR/AUC)");
   struct Args {
     std::string matches = "matches.csv", dataset, ref_traverse, query_traverse;
+    std::string ref_camera = "front", query_camera = "front";  // for --gt covisibility
     std::string gt = "auto", gt_csv, out;
     bool same_index = false;
     int num_ref = 0;
@@ -41,6 +42,8 @@ void RegisterEvaluate(CLI::App* app) {
       map.Get("dataset", &a->dataset);
       map.Get("ref_traverse", &a->ref_traverse);
       map.Get("query_traverse", &a->query_traverse);
+      map.Get("ref_camera", &a->ref_camera);
+      map.Get("query_camera", &a->query_camera);
     }
     if (a->same_index) a->gt = "same-index";
     if (!a->gt_csv.empty() && a->gt == "auto") a->gt = "csv";
@@ -75,7 +78,9 @@ void RegisterEvaluate(CLI::App* app) {
       for (int q = 0; q < nq; ++q) gt.correct.push_back(q < num_ref ? std::vector<int>{q} : std::vector<int>{});
     } else if (a->gt == "covisibility") {
       // Hook for analysis/covisibility (ground truth from rendered geometry): build a
-      // GroundTruth whose correct[q] lists the covisible reference frames here.
+      // GroundTruth whose correct[q] lists the reference frames (of a->ref_camera) that
+      // query frame q (of a->query_camera) sees, with gt.reference_positions from poses so
+      // the radius still applies. The cameras come from the matches' .yaml.
       NotBuilt("evaluate --gt covisibility", "covisibility ground truth is not wired into evaluate yet");
     } else {
       JANUS_INPUT_ERROR("janus evaluate: --gt '" << a->gt << "' is not one of auto, positions, csv, same-index, covisibility");

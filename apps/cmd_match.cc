@@ -102,6 +102,8 @@ void RegisterMatch(CLI::App* app) {
       e << YAML::Key << "dataset" << YAML::Value << a->dataset;
       e << YAML::Key << "ref_traverse" << YAML::Value << a->ref_traverse;
       e << YAML::Key << "query_traverse" << YAML::Value << a->query_traverse;
+      e << YAML::Key << "ref_camera" << YAML::Value << a->ref_camera;
+      e << YAML::Key << "query_camera" << YAML::Value << a->query_camera;
     }
     e << YAML::Key << "features" << YAML::Value << lo.features.ConfigString();
     e << YAML::Key << "global" << YAML::Value << (res.global_source == "vlad" ? a->vlad.ConfigString() : "imported");
