@@ -7,6 +7,8 @@
 
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/io.h"
+#include "core/options.h"
 #include "core/rng.h"
 #include "matcher/builtin_features.h"
 #include "matcher/dnn_features.h"
@@ -148,6 +150,29 @@ TEST(DnnFeatures, YoloFastestDarknet) {
   EXPECT_EQ(t.cols, 20);
   EXPECT_EQ(t.channels, 136);
   EXPECT_EQ(t.stride, 16);
+}
+
+TEST(FeatureOptions, YamlRelativeModelPathAndTypos) {
+  TempDir tmp;
+  WriteFileAtomic(tmp.path() / "f.yaml", "type: dnn\ndnn:\n  model: models/x.onnx\n  input_width: 320\n");
+  FeatureExtractorOptions o;
+  YamlMap map(LoadYamlFile(tmp.path() / "f.yaml"), (tmp.path() / "f.yaml").string());
+  ReadFeatureExtractorOptions(map, &o);
+  EXPECT_EQ(o.type, "dnn");
+  EXPECT_EQ(o.dnn.model, (tmp.path() / "models/x.onnx").string());
+  EXPECT_EQ(o.dnn.input_width, 320);
+  WriteFileAtomic(tmp.path() / "g.yaml", "type: builtin\nbuiltin:\n  chanels: 64\n");
+  FeatureExtractorOptions p;
+  YamlMap bad(LoadYamlFile(tmp.path() / "g.yaml"), (tmp.path() / "g.yaml").string());
+  try {
+    ReadFeatureExtractorOptions(bad, &p);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("channels"), std::string::npos) << e.what();
+  }
+  WriteFileAtomic(tmp.path() / "h.yaml", "type: builtin\nbuiltin:\n  channels: 0\n");
+  YamlMap zero(LoadYamlFile(tmp.path() / "h.yaml"), (tmp.path() / "h.yaml").string());
+  EXPECT_THROW(ReadFeatureExtractorOptions(zero, &p), InputError);
 }
 
 TEST(DnnFeatures, MissingModelIsInputError) {

@@ -156,6 +156,14 @@ TEST(Pipeline, BadInputsAreInputErrors) {
   TraverseSource bad;
   bad.seq2single_root = s2s;
   EXPECT_THROW(LoadTraverse(bad, SmallFeatures()), InputError);
+  // Reference and query of different C through the CLI: exit 2 with one clear line.
+  WriteSeq2SingleTensor(tmp.path() / "r/kpDesc_C5Tensor/r/0000000.npz", DenseTensor(2, 3, 8).View());
+  WriteSeq2SingleTensor(tmp.path() / "q/kpDesc_C5Tensor/q/0000000.npz", DenseTensor(2, 3, 4).View());
+  const auto r = RunJanus("-q match --ref " + (tmp.path() / "r").string() + " --query " +
+                          (tmp.path() / "q").string() + " -o " + (tmp.path() / "m.csv").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("differs from"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp.path() / "m.csv"));
 }
 
 TEST(Cli, GardensPointEndToEnd) {
