@@ -18,6 +18,7 @@ add_executable(janus
   bench_match.cc
   bench_sweep.cc
 )
+target_compile_definitions(janus PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(janus PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(janus PRIVATE janus_core CLI11::CLI11)
 # Every layer library that exists is linked (they are added as the layers are built).

@@ -3,6 +3,7 @@
 //
 //   janus paper [--scale tiny|default|full] [-o out/paper] [--preset NAME ...] [--threads N]
 #include <cstdio>
+#include <filesystem>
 
 #include "apps/commands.h"
 #include "experiments/paper.h"
@@ -22,6 +23,9 @@ void RegisterPaper(CLI::App* app) {
   cmd->add_option("--threads", options->threads, "Worker threads (0 = all cores)");
   cmd->add_option("--scenes", options->scenes_dir, "Folder of the world YAMLs (default scenes)");
   cmd->callback([options] {
+    // The shipped world YAMLs when run from outside the repository.
+    if (options->scenes_dir == "scenes" && !std::filesystem::exists("scenes/default.yaml"))
+      options->scenes_dir = std::filesystem::path(JANUS_SOURCE_DIR) / "scenes";
     const auto summary = experiments::RunPaper(*options);
     std::printf("paper: report %s\n", summary.index.string().c_str());
     for (const auto& [stage, s] : summary.seconds) std::printf("  %-24s %8.1f s\n", stage.c_str(), s);

@@ -3,6 +3,7 @@ janus_add_library(NAME janus_experiments
     cache.cc
     figures.cc
     paper.cc
+    qualitative.cc
     results_db.cc
     runner.cc
     sweep_spec.cc
@@ -20,3 +21,6 @@ janus_add_library(NAME janus_experiments
 if(TARGET janus_baselines)
   target_link_libraries(janus_experiments PUBLIC janus_baselines)
 endif()
+# qualitative.cc renders the topo-metric figure offscreen with VTK.
+target_link_libraries(janus_experiments PRIVATE VTK::CommonCore VTK::CommonDataModel
+  VTK::RenderingCore VTK::RenderingOpenGL2)

@@ -369,6 +369,21 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     report.Table({"query", "recall@1", "recall@5", "recall@10", "recall@20"}, t);
   }
 
+  if (fs::exists(out / "qualitative")) {
+    std::vector<fs::path> pngs;
+    for (const auto& e : fs::directory_iterator(out / "qualitative"))
+      if (e.path().extension() == ".png") pngs.push_back(e.path());
+    std::sort(pngs.begin(), pngs.end());
+    if (!pngs.empty()) {
+      report.Section("Qualitative: the depth-filtered reference sequence of one query");
+      report.Paragraph("Top: the query (keypoints yellow) and the reference sequence around its "
+                       "seq2single match (kept keypoints, 0 < depth < d, green; filtered red; "
+                       "the match boxed), with each frame's depth mask below. Then the local "
+                       "topo-metric representation: the kept keypoints placed in 3-D from "
+                       "depth and pose, coloured by frame, with the camera path (VTK).");
+      for (const auto& p : pngs) report.Figure(out, "qualitative/" + p.stem().string(), p.stem().string());
+    }
+  }
   report.Section("Results");
   report.Paragraph("Every cell and metric: results.sqlite (table results, one row per cell and "
                    "metric, every parameter a column) and results.csv (tidy).");

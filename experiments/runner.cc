@@ -18,6 +18,7 @@
 #include "core/progress.h"
 #include "experiments/cache.h"
 #include "experiments/figures.h"
+#include "experiments/qualitative.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/feature_store.h"
 #include "matcher/keypoints.h"
@@ -418,6 +419,31 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
           ++*cells;
         }
     timer.Add("grid", t0, static_cast<long>(result.cells.size()));
+    if (unit.source_index == 0 && spec.qualitative && query.num_frames() > 0) {
+      // The paper's qualitative figures for the middle query at the cell with the longest
+      // sequence and the depth threshold nearest 50 m.
+      t0 = Clock::now();
+      size_t i_d = 0, i_l = 0;
+      for (size_t i = 0; i < grid.depth_thresholds_m.size(); ++i)
+        if (std::abs(grid.depth_thresholds_m[i] - 50) < std::abs(grid.depth_thresholds_m[i_d] - 50))
+          i_d = i;
+      for (size_t i = 0; i < grid.sequence_lengths.size(); ++i)
+        if (grid.sequence_lengths[i] > grid.sequence_lengths[i_l]) i_l = i;
+      const int q = query.num_frames() / 2;
+      const MatchResult& r = result.At(static_cast<int>(i_d), static_cast<int>(i_l), 0)[q];
+      if (r.match >= 0 && std::getenv("DISPLAY")) {
+        QualitativeOptions qo;
+        qo.depth_threshold_m = grid.depth_thresholds_m[i_d];
+        qo.sequence_length = grid.sequence_lengths[i_l];
+        qo.frame_skip = grid.frame_skips[0];
+        fs::create_directories(spec.output / "qualitative");
+        WriteQualitativeFigures(sh.ref, query, q, r.match, qo,
+                                spec.output / "qualitative" / (qtc.traverse + "_" + qtc.camera));
+      } else if (r.match >= 0) {
+        JANUS_LOG_WARN("qualitative figures skipped: no X server (DISPLAY unset); ./janus starts one");
+      }
+      timer.Add("qualitative", t0, 1);
+    }
   }
 
   if (want_layout) {

@@ -196,6 +196,7 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   map.Get("radii_m", &spec.radii_m);
   map.Get("sample_cell_centre", &spec.sample_cell_centre);
   map.Get("threads", &spec.threads);
+  map.Get("qualitative", &spec.qualitative);
   map.Finish();
   CheckAt(map, [&] { spec.Check(); });
   return spec;

@@ -66,6 +66,7 @@ struct SweepSpec {
   std::vector<double> radii_m = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60};
   bool sample_cell_centre = false;                    // Keypoint depth sampling.
   int threads = 0;                                    // 0 = all cores.
+  bool qualitative = true;  // Qualitative figures (keypoints, depth masks, 3-D) per query traverse.
 
   void Check() const;
   // Canonical text of everything that changes results (hashed into cache keys).
