@@ -145,3 +145,58 @@ CovisibilityProfile ComputeCovisibilityProfile(const Dataset& dataset, const std
 }
 
 }  // namespace janus
+
+// ---------------------------------------------------------------- ground truth
+
+#include "analysis/ground_truth.h"
+#include "core/progress.h"
+
+namespace janus {
+
+void CovisibilityGroundTruthOptions::Check() const {
+  JANUS_CHECK_OPTION(CovisibilityGroundTruthOptions, search_radius_m, search_radius_m > 0);
+  JANUS_CHECK_OPTION(CovisibilityGroundTruthOptions, min_fraction,
+                     min_fraction >= 0 && min_fraction <= 1);
+  covisibility.Check();
+}
+
+GroundTruth GroundTruthFromCovisibility(const Dataset& dataset, const std::string& ref_traverse,
+                                        const std::string& ref_camera,
+                                        const std::string& query_traverse,
+                                        const std::string& query_camera,
+                                        const CovisibilityGroundTruthOptions& options) {
+  options.Check();
+  if (!dataset.HasDepth(query_traverse, query_camera))
+    JANUS_INPUT_ERROR((dataset.root() / query_traverse / query_camera / "depth").string()
+                      << ": covisibility ground truth needs the query camera's depth");
+  if (!dataset.HasDepth(ref_traverse, ref_camera))
+    JANUS_INPUT_ERROR((dataset.root() / ref_traverse / ref_camera / "depth").string()
+                      << ": covisibility ground truth needs the reference camera's depth");
+  GroundTruth gt = GroundTruthFromDataset(dataset, ref_traverse, query_traverse);
+  gt.source = "covisibility";
+  const int nq = gt.num_queries();
+  const int nr = static_cast<int>(gt.reference_positions.size());
+  std::vector<CovisibilityView> refs(nr);
+  for (int r = 0; r < nr; ++r) refs[r] = DatasetView(dataset, ref_traverse, ref_camera, r);
+  Progress progress("covisibility ground truth", nq);
+  for (int q = 0; q < nq; ++q) {
+    const CovisibilityView view = DatasetView(dataset, query_traverse, query_camera, q);
+    int best = -1;
+    double best_fraction = -1;
+    for (int r = 0; r < nr; ++r) {
+      if ((gt.reference_positions[r] - gt.query_positions[q]).norm() > options.search_radius_m)
+        continue;
+      const double f = Covisibility(view, refs[r], options.covisibility).fraction;
+      if (f > best_fraction) {
+        best_fraction = f;
+        best = r;
+      }
+    }
+    gt.correct[q] = (best >= 0 && best_fraction >= options.min_fraction) ? std::vector<int>{best}
+                                                                          : std::vector<int>{};
+    progress.Tick();
+  }
+  return gt;
+}
+
+}  // namespace janus

@@ -81,3 +81,27 @@ CovisibilityProfile ComputeCovisibilityProfile(const Dataset& dataset, const std
                                                const CovisibilityProfileOptions& options = {});
 
 }  // namespace janus
+
+namespace janus {
+
+struct GroundTruth;
+
+struct CovisibilityGroundTruthOptions {
+  double search_radius_m = 80;   // Reference frames considered: within this of the query.
+  double min_fraction = 0.05;    // Below this best overlap, a query has no correct frame.
+  CovisibilityOptions covisibility{0.05, 4};  // Pixel stride 4 keeps it cheap.
+  void Check() const;
+};
+
+// Ground truth from rendered geometry: the correct reference frame of query frame q is the
+// reference frame (within search_radius_m of q's position) in which the largest fraction
+// of q's pixels is visible (Covisibility(query view, reference view)); none when that
+// fraction is below min_fraction. Positions are kept, so recall at radius r counts
+// matches within r metres of that frame. Needs depth for the query camera.
+GroundTruth GroundTruthFromCovisibility(const Dataset& dataset, const std::string& ref_traverse,
+                                        const std::string& ref_camera,
+                                        const std::string& query_traverse,
+                                        const std::string& query_camera,
+                                        const CovisibilityGroundTruthOptions& options = {});
+
+}  // namespace janus

@@ -1,6 +1,7 @@
 // janus evaluate: Evaluate matches against ground truth (recall@radius, recall@N, PR/AUC).
 #include <iostream>
 
+#include "analysis/covisibility.h"
 #include "analysis/ground_truth.h"
 #include "analysis/metrics.h"
 #include "apps/commands.h"
@@ -24,6 +25,8 @@ void RegisterEvaluate(CLI::App* app) {
   cmd->add_option("--dataset", a->dataset, "Dataset (default: from the matches' .yaml)");
   cmd->add_option("--ref-traverse", a->ref_traverse, "Reference traverse (default: from the matches' .yaml)");
   cmd->add_option("--query-traverse", a->query_traverse, "Query traverse (default: from the matches' .yaml)");
+  cmd->add_option("--ref-camera", a->ref_camera, "Reference camera (for --gt covisibility; default: from the matches' .yaml)");
+  cmd->add_option("--query-camera", a->query_camera, "Query camera (for --gt covisibility; default: from the matches' .yaml)");
   cmd->add_option("--gt", a->gt,
                   "Ground truth: auto (the dataset's CSV if present, else positions), positions, csv, "
                   "same-index, covisibility");
@@ -77,11 +80,11 @@ void RegisterEvaluate(CLI::App* app) {
       gt.source = "same-index";
       for (int q = 0; q < nq; ++q) gt.correct.push_back(q < num_ref ? std::vector<int>{q} : std::vector<int>{});
     } else if (a->gt == "covisibility") {
-      // Hook for analysis/covisibility (ground truth from rendered geometry): build a
-      // GroundTruth whose correct[q] lists the reference frames (of a->ref_camera) that
-      // query frame q (of a->query_camera) sees, with gt.reference_positions from poses so
-      // the radius still applies. The cameras come from the matches' .yaml.
-      NotBuilt("evaluate --gt covisibility", "covisibility ground truth is not wired into evaluate yet");
+      // Ground truth from rendered geometry: the reference frame that sees most of the
+      // query frame (analysis/covisibility.h); cameras from the matches' .yaml or flags.
+      if (!ds) JANUS_INPUT_ERROR("janus evaluate --gt covisibility needs a dataset");
+      gt = GroundTruthFromCovisibility(*ds, a->ref_traverse, a->ref_camera, a->query_traverse,
+                                       a->query_camera);
     } else {
       JANUS_INPUT_ERROR("janus evaluate: --gt '" << a->gt << "' is not one of auto, positions, csv, same-index, covisibility");
     }

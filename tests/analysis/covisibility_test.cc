@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include "analysis/covisibility.h"
+#include "analysis/ground_truth.h"
+#include "tests/test_util.h"
 #include "core/error.h"
 
 namespace janus {
@@ -96,6 +98,62 @@ TEST_F(CovisibilityTest, BadDepthIsInputError) {
   EXPECT_THROW(Covisibility(bad, a), InputError);
   CovisibilityView small{cv::Mat(10, 10, CV_32FC1, cv::Scalar(1.0f)), cam_, p};
   EXPECT_THROW(Covisibility(a, small), InputError);
+}
+
+}  // namespace
+}  // namespace janus
+
+// Ground truth from covisibility: three reference cameras side by side (y = -6, 0, +6 m)
+// facing a wall 20 m ahead; a query at y = 0 sees its whole view only from the middle one.
+namespace janus {
+namespace {
+
+TEST(CovisibilityGroundTruth, PicksTheFrameThatSeesMostOfTheQuery) {
+  testing_util::TempDir tmp;
+  DatasetWriter w(tmp.path());
+  DatasetInfo info;
+  info.traverses = {"ref", "query"};
+  w.WriteInfo(info);
+  MountedCamera cam;
+  cam.name = "front";
+  cam.camera = Camera::FromHorizontalFov(64, 48, 60);
+  Eigen::Matrix3d camera_from_vehicle;  // camera z = vehicle x, camera x = -vehicle y.
+  camera_from_vehicle << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  cam.camera_from_vehicle.rotation = Eigen::Quaterniond(camera_from_vehicle);
+  const cv::Mat wall(48, 64, CV_32FC1, cv::Scalar(20.0f));
+  auto write = [&](const std::string& name, const std::vector<double>& ys) {
+    TraverseInfo t;
+    t.name = name;
+    t.num_frames = static_cast<int>(ys.size());
+    t.cameras = {"front"};
+    w.WriteTraverse(t);
+    std::vector<FramePose> poses;
+    for (size_t i = 0; i < ys.size(); ++i) {
+      FramePose p;
+      p.frame = static_cast<int>(i);
+      p.world_from_vehicle = VehiclePose({0, ys[i], 0}, 0);
+      poses.push_back(p);
+      w.WriteDepth(name, "front", static_cast<int>(i), wall);
+    }
+    w.WritePoses(name, poses);
+    w.WriteCalib(name, cam);
+  };
+  write("ref", {-6, 0, 6});
+  write("query", {0, 500});
+  const Dataset d = Dataset::Open(tmp.path());
+  CovisibilityGroundTruthOptions o;
+  o.covisibility.stride = 1;
+  const GroundTruth gt = GroundTruthFromCovisibility(d, "ref", "front", "query", "front", o);
+  EXPECT_EQ(gt.source, "covisibility");
+  ASSERT_EQ(gt.num_queries(), 2);
+  EXPECT_EQ(gt.correct[0], std::vector<int>{1});
+  EXPECT_TRUE(gt.correct[1].empty());  // No reference within the search radius.
+  EXPECT_TRUE(gt.IsCorrect(0, 1, 0));
+  EXPECT_FALSE(gt.IsCorrect(0, 0, 5));   // 6 m away.
+  EXPECT_TRUE(gt.IsCorrect(0, 0, 6));
+  EXPECT_FALSE(gt.IsCorrect(1, 1, 60));  // A query without a correct frame is always wrong.
+  o.min_fraction = 1.01;
+  EXPECT_THROW(GroundTruthFromCovisibility(d, "ref", "front", "query", "front", o), InputError);
 }
 
 }  // namespace
