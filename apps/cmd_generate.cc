@@ -56,35 +56,15 @@ void RunGenerate(const GenerateArgs& args) {
   std::unique_ptr<sim::Renderer> renderer;
   if (!args.no_render) renderer = sim::Renderer::Create(args.renderer);  // Checks the X server.
 
-  // 2. Write the world and the traverses.
-  sim::WriteScene(out / "world" / "scene.json", scene);
-  DatasetWriter writer(out);
+  // 2. Write the world and the traverses, then render from what was written.
   DatasetInfo info;
   info.name = fs::path(args.world_yaml).stem().string();
   info.generator = "janus generate";
   info.generator_version = kVersion;
   info.seed = spec.world.seed;
-  for (const auto& p : plans) info.traverses.push_back(p.info.name);
-  for (const auto& p : plans) {
-    writer.WriteTraverse(p.info);
-    writer.WritePoses(p.info.name, p.poses);
-    for (const MountedCamera& cam : p.cameras) writer.WriteCalib(p.info.name, cam);
-  }
-  writer.WriteInfo(info);
   JANUS_LOG_INFO("generate: world of {} objects, {} lights; {} traverses, {} frames to render",
                  scene.objects.size(), scene.lights.size(), plans.size(), total_frames);
-  if (!renderer) return;
-
-  // 3. Render from what was written (scene.json, poses.csv, calib.yaml), exactly as
-  // `janus render` does, so that re-rendering reproduces the dataset byte for byte.
-  const Dataset dataset = Dataset::Open(out);
-  const sim::Scene written = sim::ReadScene(out / "world" / "scene.json");
-  Progress progress("render", total_frames);
-  for (const sim::TraversePlan& p : plans) {
-    const sim::TraverseRenderJob job = sim::ReadRenderJob(dataset, written, p.info.name, {});
-    sim::RenderTraverse(*renderer, written, job, writer, &progress);
-  }
-  progress.Finish();
+  sim::WriteGeneratedDataset(scene, plans, info, out, renderer.get());
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   JANUS_LOG_INFO("generate: wrote {} in {:.1f} s", out.string(), s);
 }

@@ -2,6 +2,7 @@ janus_add_library(NAME janus_core
   SRCS
     dataset.cc
     error.cc
+    format.cc
     geometry.cc
     io.cc
     logging.cc

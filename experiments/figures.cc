@@ -12,6 +12,7 @@
 
 #include "analysis/report/html_report.h"
 #include "analysis/report/plot.h"
+#include "core/format.h"
 #include "core/io.h"
 
 namespace fs = std::filesystem;
@@ -25,18 +26,6 @@ using analysis::LinePlot;
 using analysis::Series;
 using Params = std::map<std::string, std::string>;
 
-std::string Num(double v) {
-  char buf[40];
-  if (std::isfinite(v) && v == std::floor(v) && std::abs(v) < 1e15) {
-    std::snprintf(buf, sizeof(buf), "%.0f", v);
-    return buf;
-  }
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 std::string Fixed(double v, int digits = 3) {
   if (std::isnan(v)) return "-";
@@ -95,7 +84,7 @@ std::string Slug(std::string s) {
   return s;
 }
 
-std::string RecallMetric(double r) { return "recall@" + Num(r) + "m"; }
+std::string RecallMetric(double r) { return "recall@" + ShortestDouble(r) + "m"; }
 
 }  // namespace
 
@@ -180,10 +169,10 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           for (double d : spec.depth_threshold_m)
             for (int l : spec.seq_len)
               for (int sk : spec.frame_skip) {
-                std::string title = m + " l=" + std::to_string(l) + " d=" + Num(d);
+                std::string title = m + " l=" + std::to_string(l) + " d=" + ShortestDouble(d);
                 if (spec.frame_skip.size() > 1) title += " skip=" + std::to_string(sk);
                 if (sources.size() > 1) title += " (" + src.name + ")";
-                add(title, {{"method", m}, {"depth_source", src.name}, {"d", Num(d)},
+                add(title, {{"method", m}, {"depth_source", src.name}, {"d", ShortestDouble(d)},
                             {"l", std::to_string(l)}, {"skip", std::to_string(sk)}});
               }
         } else {
@@ -193,7 +182,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           for (double d : spec.depth_threshold_m)
             for (int l : spec.seq_len)
               for (int sk : spec.frame_skip) {
-                Params mm = {{"method", m}, {"depth_source", src.name}, {"d", Num(d)},
+                Params mm = {{"method", m}, {"depth_source", src.name}, {"d", ShortestDouble(d)},
                              {"l", std::to_string(l)}, {"skip", std::to_string(sk)},
                              {"query_traverse", q.traverse}, {"query_camera", q.camera}};
                 const double v = index.Value(mm, grid_metric);
@@ -237,12 +226,12 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           g.zlabel = "recall";
           for (int l : spec.seq_len) g.xtics.push_back(std::to_string(l));
           for (double d : spec.depth_threshold_m) {
-            g.ytics.push_back(Num(d));
+            g.ytics.push_back(ShortestDouble(d));
             std::vector<double> row;
             for (int l : spec.seq_len)
               row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
                                          {"query_camera", q.camera}, {"depth_source", src.name},
-                                         {"d", Num(d)}, {"l", std::to_string(l)},
+                                         {"d", ShortestDouble(d)}, {"l", std::to_string(l)},
                                          {"skip", std::to_string(sk)}},
                                         grid_metric));
             g.values.push_back(row);
@@ -261,7 +250,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
                              Fixed(g.values[0][0])});
         }
     report.Table({"query", "depth source", "skip", "best d (m)", "best l", "best " + grid_metric,
-                  "d=" + Num(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0])},
+                  "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0])},
                  table);
   }
 
@@ -280,13 +269,13 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           g.xlabel = "noise severity (" + noisy[0]->noise_model + ")";
           g.ylabel = "depth threshold d (m)";
           g.zlabel = "recall";
-          for (const auto* s : noisy) g.xtics.push_back(Num(s->noise_severity));
+          for (const auto* s : noisy) g.xtics.push_back(ShortestDouble(s->noise_severity));
           for (double d : spec.depth_threshold_m) {
-            g.ytics.push_back(Num(d));
+            g.ytics.push_back(ShortestDouble(d));
             std::vector<double> row;
             for (const auto* s : noisy)
               row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
-                                         {"depth_source", s->name}, {"d", Num(d)},
+                                         {"depth_source", s->name}, {"d", ShortestDouble(d)},
                                          {"l", std::to_string(l)}, {"skip", std::to_string(sk)}},
                                         grid_metric));
             g.values.push_back(row);
@@ -336,13 +325,13 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           g.xlabel = "appearance change alpha";
           g.ylabel = "depth threshold d (m)";
           g.zlabel = "recall";
-          for (const auto& [a, q] : qs) g.xtics.push_back(Num(a));
+          for (const auto& [a, q] : qs) g.xtics.push_back(ShortestDouble(a));
           for (double d : spec.depth_threshold_m) {
-            g.ytics.push_back(Num(d));
+            g.ytics.push_back(ShortestDouble(d));
             std::vector<double> row;
             for (const auto& [a, q] : qs)
               row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
-                                         {"depth_source", src.name}, {"d", Num(d)},
+                                         {"depth_source", src.name}, {"d", ShortestDouble(d)},
                                          {"l", std::to_string(l)},
                                          {"skip", std::to_string(spec.frame_skip[0])}},
                                         grid_metric));
@@ -365,7 +354,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
                                         "recall@" + std::to_string(n))));
       t.push_back(row);
     }
-    report.Section("Retrieval (VLAD) recall@N at " + Num(spec.radius_m) + " m");
+    report.Section("Retrieval (VLAD) recall@N at " + ShortestDouble(spec.radius_m) + " m");
     report.Table({"query", "recall@1", "recall@5", "recall@10", "recall@20"}, t);
   }
 

@@ -252,28 +252,13 @@ bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const fs::path& folder,
     fs::remove_all(folder);  // A stale or partial dataset of ours: regenerate.
   }
   auto renderer = sim::Renderer::Create("vtk");
-  sim::WriteScene((folder / "world" / "scene.json").string(), scene);
-  DatasetWriter writer(folder);
   DatasetInfo info;
   info.name = name;
   info.generator = "janus paper";
   info.generator_version = kVersion;
   info.seed = spec.world.seed;
-  for (const auto& p : plans) info.traverses.push_back(p.info.name);
-  for (const auto& p : plans) {
-    writer.WriteTraverse(p.info);
-    writer.WritePoses(p.info.name, p.poses);
-    for (const MountedCamera& cam : p.cameras) writer.WriteCalib(p.info.name, cam);
-  }
-  writer.WriteInfo(info);
-  const Dataset dataset = Dataset::Open(folder);
-  const sim::Scene written = sim::ReadScene((folder / "world" / "scene.json").string());
-  Progress progress("render", total_frames);
-  for (const auto& p : plans) {
-    const sim::TraverseRenderJob job = sim::ReadRenderJob(dataset, written, p.info.name, {});
-    sim::RenderTraverse(*renderer, written, job, writer, &progress);
-  }
-  progress.Finish();
+  JANUS_LOG_INFO("paper: generating {} ({} frames to render)", folder.string(), total_frames);
+  sim::WriteGeneratedDataset(scene, plans, info, folder, renderer.get());
   WriteFileAtomic(marker, key);
   return true;
 }

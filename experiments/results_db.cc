@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
 
 namespace fs = std::filesystem;
@@ -30,19 +31,6 @@ std::string NumText(double v) {
   return buf;
 }
 
-// Shortest text that reads back as exactly v; integers without an exponent.
-std::string ShortestText(double v) {
-  char buf[40];
-  if (std::abs(v) < 1e15 && v == std::floor(v)) {
-    std::snprintf(buf, sizeof(buf), "%.0f", v);
-    return buf;
-  }
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 std::string QuoteIdent(const std::string& s) {
   std::string out = "\"";
@@ -166,7 +154,7 @@ std::vector<ResultRow> ReadResultsDb(const fs::path& path) {
       } else if (name == "value") {
         r.value = type == SQLITE_NULL ? std::nan("") : sqlite3_column_double(st, i);
       } else if (type == SQLITE_FLOAT || type == SQLITE_INTEGER) {
-        r.params[name] = ShortestText(sqlite3_column_double(st, i));
+        r.params[name] = ShortestDouble(sqlite3_column_double(st, i));
       } else if (type == SQLITE_TEXT) {
         r.params[name] = reinterpret_cast<const char*>(sqlite3_column_text(st, i));
       }

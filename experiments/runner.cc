@@ -12,6 +12,7 @@
 #include "analysis/metrics.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
 #include "core/logging.h"
 #include "core/options.h"
@@ -55,18 +56,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string Num(double v) {
-  char buf[40];
-  if (std::isfinite(v) && std::abs(v) < 1e15 && v == std::floor(v)) {
-    std::snprintf(buf, sizeof(buf), "%.0f", v);
-    return buf;
-  }
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 class Timer {
  public:
@@ -299,9 +288,9 @@ std::vector<QueryMatch> ToQueryMatches(const std::vector<MatchResult>& results,
 
 void AddMetricRows(const std::map<std::string, std::string>& params, const Metrics& m,
                    const SweepSpec& spec, bool with_recall_at_n, std::vector<ResultRow>* rows) {
-  for (double r : spec.radii_m) rows->push_back({params, "recall@" + Num(r) + "m", m.recall_at(r)});
+  for (double r : spec.radii_m) rows->push_back({params, "recall@" + ShortestDouble(r) + "m", m.recall_at(r)});
   if (std::find(spec.radii_m.begin(), spec.radii_m.end(), spec.radius_m) == spec.radii_m.end())
-    rows->push_back({params, "recall@" + Num(spec.radius_m) + "m", m.recall_at(spec.radius_m)});
+    rows->push_back({params, "recall@" + ShortestDouble(spec.radius_m) + "m", m.recall_at(spec.radius_m)});
   rows->push_back({params, "pr_auc", m.pr_auc});
   rows->push_back({params, "misses", static_cast<double>(m.num_misses)});
   rows->push_back({params, "queries", static_cast<double>(m.num_queries)});
@@ -353,7 +342,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     if (std::regex_match(qinfo.condition, m, kInterpolated)) {
       base["condition_from"] = m[1];
       base["condition_to"] = m[2];
-      base["alpha"] = Num(std::strtod(m[3].str().c_str(), nullptr));
+      base["alpha"] = ShortestDouble(std::strtod(m[3].str().c_str(), nullptr));
     }
   }
   EvaluationOptions eopt;
@@ -394,7 +383,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   src_params["depth_source"] = src.name;
   if (!src.noise_model.empty()) {
     src_params["noise_model"] = src.noise_model;
-    src_params["noise_severity"] = Num(src.noise_severity);
+    src_params["noise_severity"] = ShortestDouble(src.noise_severity);
   }
 
   if (want_s2s) {
@@ -412,9 +401,9 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
           const Metrics m = Evaluate(ToQueryMatches(result.At(i_d, i_l, i_s), wide), gt, eopt);
           auto params = src_params;
           params["method"] = "seq2single";
-          params["d"] = Num(grid.depth_thresholds_m[i_d]);
-          params["l"] = Num(grid.sequence_lengths[i_l]);
-          params["skip"] = Num(grid.frame_skips[i_s]);
+          params["d"] = ShortestDouble(grid.depth_thresholds_m[i_d]);
+          params["l"] = ShortestDouble(grid.sequence_lengths[i_l]);
+          params["skip"] = ShortestDouble(grid.frame_skips[i_s]);
           AddMetricRows(params, m, spec, false, &rows);
           ++*cells;
         }
@@ -463,9 +452,9 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
           const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
           auto params = src_params;
           params["method"] = "seq2single+layout";
-          params["d"] = Num(d);
-          params["l"] = Num(l);
-          params["skip"] = Num(s);
+          params["d"] = ShortestDouble(d);
+          params["l"] = ShortestDouble(l);
+          params["skip"] = ShortestDouble(s);
           AddMetricRows(params, m, spec, false, &rows);
           ++*cells;
         }
@@ -489,13 +478,13 @@ std::vector<WorkUnit> PlanUnits(const SweepSpec& spec) {
       key << ";query=" << spec.queries[q].traverse << "/" << spec.queries[q].camera
           << ";source=" << spec.depth_sources[s].name << ":"
           << spec.depth_sources[s].options.Describe() << ";d=";
-      for (double d : spec.depth_threshold_m) key << Num(d) << ",";
+      for (double d : spec.depth_threshold_m) key << ShortestDouble(d) << ",";
       key << ";l=";
       for (int l : spec.seq_len) key << l << ",";
       key << ";skip=";
       for (int x : spec.frame_skip) key << x << ",";
-      key << ";radius=" << Num(spec.radius_m) << ";radii=";
-      for (double r : spec.radii_m) key << Num(r) << ",";
+      key << ";radius=" << ShortestDouble(spec.radius_m) << ";radii=";
+      for (double r : spec.radii_m) key << ShortestDouble(r) << ",";
       key << ";sweep=" << spec.name << ";dataset=" << fs::absolute(spec.dataset).string();
       u.key = key.str();
       units.push_back(std::move(u));

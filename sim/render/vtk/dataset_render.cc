@@ -79,4 +79,30 @@ void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRender
   }
 }
 
+void WriteGeneratedDataset(const Scene& scene, const std::vector<TraversePlan>& plans,
+                           DatasetInfo info, const std::filesystem::path& folder,
+                           Renderer* renderer) {
+  WriteScene((folder / "world" / "scene.json").string(), scene);
+  DatasetWriter writer(folder);
+  info.traverses.clear();
+  long total_frames = 0;
+  for (const auto& p : plans) {
+    info.traverses.push_back(p.info.name);
+    writer.WriteTraverse(p.info);
+    writer.WritePoses(p.info.name, p.poses);
+    for (const MountedCamera& cam : p.cameras) writer.WriteCalib(p.info.name, cam);
+    total_frames += static_cast<long>(p.poses.size() * p.cameras.size());
+  }
+  writer.WriteInfo(info);
+  if (!renderer) return;
+  const Dataset dataset = Dataset::Open(folder);
+  const Scene written = ReadScene((folder / "world" / "scene.json").string());
+  Progress progress("render", total_frames);
+  for (const auto& p : plans) {
+    const TraverseRenderJob job = ReadRenderJob(dataset, written, p.info.name, {});
+    RenderTraverse(*renderer, written, job, writer, &progress);
+  }
+  progress.Finish();
+}
+
 }  // namespace janus::sim

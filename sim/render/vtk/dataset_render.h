@@ -10,6 +10,7 @@
 #include "core/progress.h"
 #include "sim/render/vtk/renderer.h"
 #include "sim/scene.h"
+#include "sim/traverse.h"
 
 namespace janus::sim {
 
@@ -41,5 +42,14 @@ TraverseRenderJob ReadRenderJob(const Dataset& dataset, const Scene& scene,
 // atomically through `writer`. Ticks `progress` once per frame and camera.
 void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRenderJob& job,
                     const DatasetWriter& writer, Progress* progress);
+
+// Writes a generated dataset into `folder`: world/scene.json, every traverse's
+// traverse.yaml, poses.csv and calib.yaml, dataset.yaml (`info` with its traverse list
+// filled from `plans`), then, when `renderer` is not null, renders every frame of every
+// camera from what was written (as `janus render` does, so re-rendering reproduces it
+// byte for byte), with a progress line. Used by `janus generate` and `janus paper`.
+void WriteGeneratedDataset(const Scene& scene, const std::vector<TraversePlan>& plans,
+                           DatasetInfo info, const std::filesystem::path& folder,
+                           Renderer* renderer);
 
 }  // namespace janus::sim
