@@ -6,6 +6,7 @@ janus_add_library(NAME janus_experiments
     qualitative.cc
     results_db.cc
     runner.cc
+    slurm.cc
     sweep_spec.cc
   PUBLIC_LINK_LIBS
     janus_core
