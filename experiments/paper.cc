@@ -68,9 +68,9 @@ const std::vector<PresetInfo>& Presets() {
        "The d x l grid with ground-truth depth vs estimated depth (stereo SGBM on the rendered "
        "pair; the monocular-like noise preset), beside the depth-quality metrics of each "
        "source on the reference traverse."},
-      {"depth-noise", "(janus)",
+      {"depth-noise", "janus extension",
        "Recall over multiplicative depth noise severity (relative sigma 0-0.5) x d, l = 1 and 12."},
-      {"appearance-change", "(janus)",
+      {"appearance-change", "janus extension",
        "Recall over the appearance-change degree alpha (overcast_autumn toward night_autumn, "
        "and toward dawn_winter) x d, l = 1 and 12."},
   };
