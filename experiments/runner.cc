@@ -593,8 +593,14 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
   const std::vector<ResultRow> rows = CollectUnitRows(spec, /*require_all=*/true);
   summary.database = spec.output / "results.sqlite";
   summary.csv = spec.output / "results.csv";
+  // Provenance that does not depend on where the dataset or the output lives, so the same
+  // sweep of the same data gives the same bytes anywhere.
+  const Dataset dataset = Dataset::Open(spec.dataset);
   WriteResultsDb(summary.database, rows,
-                 {{"sweep", spec.name}, {"dataset", fs::absolute(spec.dataset).string()},
+                 {{"sweep", spec.name},
+                  {"dataset_name", dataset.info().name},
+                  {"dataset_generator", dataset.info().generator + " " + dataset.info().generator_version},
+                  {"dataset_seed", std::to_string(dataset.info().seed)},
                   {"describe", spec.Describe()}});
   WriteResultsCsv(summary.csv, rows);
   timer.Add("merge", t0, static_cast<long>(rows.size()));
