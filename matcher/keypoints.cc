@@ -54,11 +54,16 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_inv,
                      const int32_t* a_order, const float* b_data, const int32_t* b_cell,
-                     const float* b_inv, int C, float* out) {
+                     const float* b_inv, int C, float* out, const float* b_depth,
+                     double max_depth_m) {
   // Channels are visited grouped by their cell in `a`, so a's row stays in L1; every out[k]
   // is computed independently, so the order does not change any result.
   for (int i_k = 0; i_k < C; ++i_k) {
     const int k = a_order[i_k];
+    if (b_depth && !(b_depth[k] > 0 && static_cast<double>(b_depth[k]) < max_depth_m)) {
+      out[k] = 1.f;  // Filtered out by the depth threshold: never read.
+      continue;
+    }
     const float* a = a_data + static_cast<size_t>(a_cell[k]) * C;
     const float* b = b_data + static_cast<size_t>(b_cell[k]) * C;
     float acc[16] = {0};
@@ -78,11 +83,12 @@ void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_
 }  // namespace
 
 void KeypointDistances(const TensorView& a, const FrameKeypoints& ka, const TensorView& b,
-                       const FrameKeypoints& kb, float* out) {
+                       const FrameKeypoints& kb, float* out, const float* b_depth,
+                       double max_depth_m) {
   JANUS_CHECK(a.channels == b.channels && ka.channels == a.channels && kb.channels == b.channels);
   JANUS_CHECK(static_cast<int>(ka.order.size()) == a.channels);
   DistancesKernel(a.data, ka.cell.data(), ka.inv_norm.data(), ka.order.data(), b.data,
-                  kb.cell.data(), kb.inv_norm.data(), a.channels, out);
+                  kb.cell.data(), kb.inv_norm.data(), a.channels, out, b_depth, max_depth_m);
 }
 
 cv::Point KeypointPixel(int row, int col, int rows, int cols, int width, int height,

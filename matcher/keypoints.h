@@ -36,8 +36,12 @@ FrameKeypoints ComputeKeypoints(const TensorView& tensor);
 // Cosine distance 1 - <a, b> between keypoint k of frame a and keypoint k of frame b, for
 // every channel k: out[k]. A zero descriptor has cosine 0 with anything (distance 1).
 // Both tensors must have the same channel count (checked by the caller).
+// With `b_depth` (frame b's keypoint depths), channels whose b keypoint fails the depth
+// filter (!(0 < depth < max_depth_m)) are not computed (out[k] = 1): seq2single never reads
+// them for that threshold.
 void KeypointDistances(const TensorView& a, const FrameKeypoints& ka, const TensorView& b,
-                       const FrameKeypoints& kb, float* out);
+                       const FrameKeypoints& kb, float* out, const float* b_depth = nullptr,
+                       double max_depth_m = 0);
 
 struct KeypointDepthOptions {
   // false: pixel (floor(row * H / rows), floor(col * W / cols)) as the reference code does;

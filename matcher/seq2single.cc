@@ -51,7 +51,8 @@ int QueryDistances::RowOf(int frame) const {
 }
 
 QueryDistances ComputeDistances(const MatchTraverse& ref, const MatchTraverse& query, int q,
-                                const std::vector<int>& candidates, const WindowSpec& windows) {
+                                const std::vector<int>& candidates, const WindowSpec& windows,
+                                double only_below_depth_m) {
   JANUS_CHECK(q >= 0 && q < query.num_frames());
   QueryDistances qd;
   qd.query = q;
@@ -76,8 +77,10 @@ QueryDistances ComputeDistances(const MatchTraverse& ref, const MatchTraverse& q
   qd.dist.resize(qd.frames.size() * static_cast<size_t>(qd.channels));
   for (size_t i = 0; i < qd.frames.size(); ++i) {
     const int f = qd.frames[i];
+    const bool skip = std::isfinite(only_below_depth_m) && ref.has_depth();
     KeypointDistances(qt, query.keypoints[q], ref.tensors[f], ref.keypoints[f],
-                      qd.dist.data() + i * qd.channels);
+                      qd.dist.data() + i * qd.channels,
+                      skip ? ref.keypoint_depth_m[f].data() : nullptr, only_below_depth_m);
   }
   return qd;
 }
@@ -203,7 +206,8 @@ std::vector<double> Seq2SingleMatcher::Score(int query, const std::vector<int>& 
   WindowSpec w;
   w.max_sequence_length = options_.sequence_length;
   w.frame_skips = {options_.frame_skip};
-  const QueryDistances qd = ComputeDistances(*context_.reference, *context_.query, query, candidates, w);
+  const QueryDistances qd = ComputeDistances(*context_.reference, *context_.query, query,
+                                             candidates, w, options_.depth_threshold_m);
   std::vector<double> scores(candidates.size());
   for (size_t n = 0; n < candidates.size(); ++n)
     scores[n] = ScoreCandidate(qd, candidates[n], depth_, context_.reference->num_frames(),

@@ -53,9 +53,13 @@ struct WindowSpec {
 };
 
 // dist of query q against every frame in the union of its candidates' windows.
+// With a finite `only_below_depth_m` and reference depths, distances of reference keypoints
+// that fail 0 < depth < only_below_depth_m are skipped (set to 1, never read by a cell with
+// that threshold): the single-cell fast path. The sweep form passes nothing (every d).
 QueryDistances ComputeDistances(const MatchTraverse& reference, const MatchTraverse& query,
                                 int q, const std::vector<int>& candidates,
-                                const WindowSpec& windows);
+                                const WindowSpec& windows,
+                                double only_below_depth_m = std::numeric_limits<double>::infinity());
 
 // Per-frame per-channel keypoint depths of the reference for one depth source:
 // depth[f * channels + k] (metres, 0 = no return). Empty = no depth filter.
