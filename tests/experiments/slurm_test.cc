@@ -22,6 +22,7 @@
 #include "core/io.h"
 #include "experiments/runner.h"
 #include "experiments/slurm.h"
+#include "tests/experiments/tiny_sweep.h"
 #include "tests/test_util.h"
 
 namespace janus::experiments {
@@ -218,30 +219,10 @@ class SlurmTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    const auto r = RunJanus("-q generate " + (testing_util::SourceDir() / "scenes/tiny.yaml").string() +
-                            " -o " + (dir_->path() / "data").string());
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    testing_util::GenerateTinyDataset(dir_->path() / "data");
     spec_ = dir_->path() / "sweep.yaml";
-    std::ofstream(spec_) << "name: tiny\n"
-                         << "dataset: " << (dir_->path() / "data").string() << "\n"
-                         << "output: " << (dir_->path() / "unused").string() << "\n"
-                         << "reference: {traverse: forward_summer, camera: rear}\n"
-                         << "queries:\n"
-                         << "  - {traverse: forward_summer, camera: front}\n"
-                         << "  - {traverse: backward_night, camera: front}\n"
-                         << "features: {type: builtin, builtin: {channels: 32, working_width: 160}}\n"
-                         << "vlad: {num_clusters: 8}\n"
-                         << "top_n: 3\n"
-                         << "methods: [seq2single, netvlad_top1]\n"
-                         << "depth_sources:\n"
-                         << "  - {name: gt, type: gt}\n"
-                         << "  - {name: noisy, type: noisy, noisy: {models: [{type: multiplicative_gaussian, severity: 0.2}]}}\n"
-                         << "depth_threshold_m: [5, 15, 40]\n"
-                         << "seq_len: [1, 3, 4]\n"
-                         << "frame_skip: [1, 2]\n"
-                         << "radius_m: 10\n"
-                         << "radii_m: [0, 10, 25]\n"
-                         << "qualitative: false\n";
+    testing_util::WriteTinySweep(spec_, dir_->path() / "data", (dir_->path() / "unused").string(),
+                                 "qualitative: false\n");
   }
   static void TearDownTestSuite() {
     delete dir_;

@@ -23,6 +23,7 @@
 #include "matcher/place_matcher.h"
 #include "matcher/retrieval.h"
 #include "matcher/seq2single.h"
+#include "tests/experiments/tiny_sweep.h"
 #include "tests/test_util.h"
 
 namespace janus::experiments {
@@ -37,9 +38,7 @@ class SweepTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir();
-    const auto r = RunJanus("-q generate " + (testing_util::SourceDir() / "scenes/tiny.yaml").string() +
-                            " -o " + (dir_->path() / "data").string());
-    ASSERT_EQ(r.exit_code, 0) << r.err;
+    testing_util::GenerateTinyDataset(dir_->path() / "data");
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -49,28 +48,8 @@ class SweepTest : public ::testing::Test {
 
   // The sweep YAML of these tests, written into `folder`.
   static fs::path WriteSpec(const fs::path& folder, const std::string& output) {
-    fs::create_directories(folder);
     const fs::path p = folder / "sweep.yaml";
-    std::ofstream(p) << "name: tiny\n"
-                     << "dataset: " << Data().string() << "\n"
-                     << "output: " << output << "\n"
-                     << "reference: {traverse: forward_summer, camera: rear}\n"
-                     << "queries:\n"
-                     << "  - {traverse: forward_summer, camera: front}\n"
-                     << "  - {traverse: backward_night, camera: front}\n"
-                     << "features: {type: builtin, builtin: {channels: 32, working_width: 160}}\n"
-                     << "vlad: {num_clusters: 8}\n"
-                     << "top_n: 3\n"
-                     << "methods: [seq2single, netvlad_top1]\n"
-                     << "depth_sources:\n"
-                     << "  - {name: gt, type: gt}\n"
-                     << "  - {name: noisy, type: noisy, noisy: {models: [{type: multiplicative_gaussian, severity: 0.2}]}}\n"
-                     << "depth_threshold_m: [5, 15, 40]\n"
-                     << "seq_len: [1, 3, 4]\n"
-                     << "frame_skip: [1, 2]\n"
-                     << "radius_m: 10\n"
-                     << "radii_m: [0, 10, 25]\n"
-                     << "threads: 2\n";
+    testing_util::WriteTinySweep(p, Data(), output, "threads: 2\n");
     return p;
   }
 

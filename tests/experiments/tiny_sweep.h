@@ -1,0 +1,49 @@
+// The tiny sweep shared by the experiments tests: scenes/tiny.yaml rendered once, and a
+// sweep over it (2 query traverses, 2 depth sources, a 3 x 3 x 2 grid).
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/test_util.h"
+
+namespace janus::testing_util {
+
+// Renders scenes/tiny.yaml into `folder` with the janus binary (ASSERTs success).
+inline void GenerateTinyDataset(const std::filesystem::path& folder) {
+  const auto r = RunJanus("-q generate " + (SourceDir() / "scenes/tiny.yaml").string() + " -o " +
+                          folder.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
+// Writes the tiny sweep YAML over `dataset` to `path`; `extra` is appended verbatim
+// (e.g. "threads: 2\n").
+inline void WriteTinySweep(const std::filesystem::path& path, const std::filesystem::path& dataset,
+                           const std::string& output, const std::string& extra) {
+  std::filesystem::create_directories(path.parent_path());
+  std::ofstream(path) << "name: tiny\n"
+                      << "dataset: " << dataset.string() << "\n"
+                      << "output: " << output << "\n"
+                      << "reference: {traverse: forward_summer, camera: rear}\n"
+                      << "queries:\n"
+                      << "  - {traverse: forward_summer, camera: front}\n"
+                      << "  - {traverse: backward_night, camera: front}\n"
+                      << "features: {type: builtin, builtin: {channels: 32, working_width: 160}}\n"
+                      << "vlad: {num_clusters: 8}\n"
+                      << "top_n: 3\n"
+                      << "methods: [seq2single, netvlad_top1]\n"
+                      << "depth_sources:\n"
+                      << "  - {name: gt, type: gt}\n"
+                      << "  - {name: noisy, type: noisy, noisy: {models: [{type: multiplicative_gaussian, severity: 0.2}]}}\n"
+                      << "depth_threshold_m: [5, 15, 40]\n"
+                      << "seq_len: [1, 3, 4]\n"
+                      << "frame_skip: [1, 2]\n"
+                      << "radius_m: 10\n"
+                      << "radii_m: [0, 10, 25]\n"
+                      << extra;
+}
+
+}  // namespace janus::testing_util
