@@ -31,7 +31,7 @@ struct RenderOptions {
   // they cover about a pixel; depth changes by at most the 5 cm of a pane.
   double detail_distance_m = 120.0;
   // Side of the square world tiles that geometry is batched into for frustum culling, m.
-  double tile_size_m = 60.0;
+  double tile_size_m = 120.0;
   // Street lamps lit at night: the nearest `max_lamp_lights` become point lights.
   int max_lamp_lights = 6;
   // Procedural textures on (off: flat albedo, for debugging).

@@ -413,6 +413,8 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Grou
     b.material = std::get<0>(key);
     b.emissive = std::get<1>(key);
     b.detail = std::get<2>(key);
+    b.tile_x = std::get<3>(key);
+    b.tile_y = std::get<4>(key);
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
     for (int v = 0; v < mesh.num_vertices(); ++v) {
       const Eigen::Vector3d p(mesh.points[3 * v], mesh.points[3 * v + 1], mesh.points[3 * v + 2]);

@@ -36,6 +36,7 @@ struct MeshBatch {
   std::string material;  // Texture/material name ("brick", "glass", ...).
   bool emissive = false; // Lit at night (lamp heads, lit windows).
   bool detail = false;   // Small objects and window panes: drawn up to RenderOptions::detail_distance_m.
+  long tile_x = 0, tile_y = 0;  // World tile (floor(x / tile_size_m), floor(y / tile_size_m)).
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // Bounding-sphere centre, world.
   double radius = 0;                                 // Bounding-sphere radius, m.
   TriangleMesh mesh;

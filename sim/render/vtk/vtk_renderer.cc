@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <tuple>
 
 #include <vtkActor.h>
 #include <vtkAutoInit.h>
@@ -163,6 +164,13 @@ struct VtkRenderer::Impl {
   Ptr<vtkCamera> camera;
   std::map<std::string, Ptr<vtkTexture>> textures;
   std::vector<Ptr<vtkActor>> rgb_actors, label_actors;
+  // Bounds of the label actors (merged per tile), for the level-of-detail test.
+  struct LabelBatch {
+    bool detail = false;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double radius = 0;
+  };
+  std::vector<LabelBatch> label_batches;
   Ptr<vtkLight> sun, sky, headlight;
   std::vector<Ptr<vtkLight>> lamps;
   int width = 0, height = 0;
@@ -196,6 +204,7 @@ struct VtkRenderer::Impl {
     for (auto& a : label_actors) label_renderer->RemoveActor(a);
     rgb_actors.clear();
     label_actors.clear();
+    label_batches.clear();
     rgb_renderer->RemoveAllLights();
     lamps.clear();
     sun = sky = headlight = nullptr;
@@ -229,24 +238,8 @@ struct VtkRenderer::Impl {
       if (options.textures) actor->SetTexture(TextureFor(b.material));
       rgb_renderer->AddActor(actor);
       rgb_actors.push_back(actor);
-
-      // The label pass needs positions and class ids only: a polydata sharing the points
-      // and triangles without normals and texture coordinates.
-      auto label_pd = New<vtkPolyData>();
-      label_pd->SetPoints(pd->GetPoints());
-      label_pd->SetPolys(pd->GetPolys());
-      label_pd->GetPointData()->AddArray(pd->GetPointData()->GetArray("label"));
-      auto label_actor = New<vtkActor>();
-      label_actor->SetMapper(ColorMapper(label_pd, "label"));
-      vtkProperty* lp = label_actor->GetProperty();
-      lp->LightingOff();
-      lp->SetAmbient(0.0);
-      lp->SetDiffuse(1.0);
-      lp->SetSpecular(0.0);
-      lp->SetInterpolationToFlat();
-      label_renderer->AddActor(label_actor);
-      label_actors.push_back(label_actor);
     }
+    BuildLabelActors();
     // Sky: gradient from the horizon (bottom of the image) to the zenith (top).
     const Eigen::Vector3d horizon = a.HorizonColor(), zenith = a.ZenithColor();
     rgb_renderer->GradientBackgroundOn();
@@ -298,6 +291,67 @@ struct VtkRenderer::Impl {
         rgb_renderer->AddLight(l);
         lamps.push_back(l);
       }
+    }
+  }
+
+  // The label pass needs positions and class ids only, so its geometry is merged per
+  // (tile, detail) instead of per (material, tile): the same triangles in the same order
+  // within a tile, in a tenth of the actors (each actor costs ~15 us per frame on llvmpipe).
+  void BuildLabelActors() {
+    std::map<std::tuple<bool, long, long>, TriangleMesh> merged;
+    for (const MeshBatch& b : meshes.batches) {
+      TriangleMesh& dst = merged[{b.detail, b.tile_x, b.tile_y}];
+      const int base = dst.num_vertices();
+      dst.points.insert(dst.points.end(), b.mesh.points.begin(), b.mesh.points.end());
+      dst.labels.insert(dst.labels.end(), b.mesh.labels.begin(), b.mesh.labels.end());
+      for (int i : b.mesh.triangles) dst.triangles.push_back(base + i);
+    }
+    for (auto& [key, mesh] : merged) {
+      auto pd = New<vtkPolyData>();
+      const vtkIdType nv = mesh.num_vertices(), nt = mesh.num_triangles();
+      auto pts = New<vtkFloatArray>();
+      pts->SetNumberOfComponents(3);
+      pts->SetNumberOfTuples(nv);
+      std::copy(mesh.points.begin(), mesh.points.end(), pts->GetPointer(0));
+      auto points = New<vtkPoints>();
+      points->SetData(pts);
+      pd->SetPoints(points);
+      auto offsets = New<vtkIdTypeArray>();
+      offsets->SetNumberOfValues(nt + 1);
+      for (vtkIdType t = 0; t <= nt; ++t) offsets->SetValue(t, 3 * t);
+      auto conn = New<vtkIdTypeArray>();
+      conn->SetNumberOfValues(3 * nt);
+      for (vtkIdType i = 0; i < 3 * nt; ++i) conn->SetValue(i, mesh.triangles[i]);
+      auto cells = New<vtkCellArray>();
+      cells->SetData(offsets, conn);
+      pd->SetPolys(cells);
+      auto labels = New<vtkUnsignedCharArray>();
+      labels->SetName("label");
+      labels->SetNumberOfComponents(3);
+      labels->SetNumberOfTuples(nv);
+      std::copy(mesh.labels.begin(), mesh.labels.end(), labels->GetPointer(0));
+      pd->GetPointData()->AddArray(labels);
+      auto actor = New<vtkActor>();
+      actor->SetMapper(ColorMapper(pd, "label"));
+      vtkProperty* lp = actor->GetProperty();
+      lp->LightingOff();
+      lp->SetAmbient(0.0);
+      lp->SetDiffuse(1.0);
+      lp->SetSpecular(0.0);
+      lp->SetInterpolationToFlat();
+      label_renderer->AddActor(actor);
+      label_actors.push_back(actor);
+      LabelBatch lb;
+      lb.detail = std::get<0>(key);
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
+      for (int v = 0; v < mesh.num_vertices(); ++v) {
+        const Eigen::Vector3d p(mesh.points[3 * v], mesh.points[3 * v + 1], mesh.points[3 * v + 2]);
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      lb.centre = 0.5 * (lo + hi);
+      lb.radius = 0.5 * (hi - lo).norm();
+      label_batches.push_back(lb);
     }
   }
 
@@ -408,7 +462,10 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
       if (!b.detail) continue;
       const bool near = (b.centre - eye).norm() - b.radius <= m.options.detail_distance_m;
       m.rgb_actors[i]->SetVisibility(near);
-      m.label_actors[i]->SetVisibility(near);
+    }
+    for (size_t i = 0; i < m.label_batches.size(); ++i) {
+      const Impl::LabelBatch& b = m.label_batches[i];
+      if (b.detail) m.label_actors[i]->SetVisibility((b.centre - eye).norm() - b.radius <= m.options.detail_distance_m);
     }
   }
 
