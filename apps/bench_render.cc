@@ -84,10 +84,9 @@ void RunBenchRender(const BenchRenderArgs& args) {
     const double k = 1000.0 / args.frames;
     std::printf("%dx%d: %.1f fps (%.1f ms per frame: rgb + depth + labels, one camera; process CPU %.1f ms per frame)\n",
                 w, h, args.frames / s, 1000.0 * s / args.frames, 1000.0 * cpu / args.frames);
-    std::printf("  stages, ms per frame: rgb render %.1f, rgb read %.1f, label render %.1f, label read %.1f, depth read %.1f, post-process %.1f\n",
-                k * (after.rgb_render - before.rgb_render), k * (after.rgb_read - before.rgb_read),
-                k * (after.label_render - before.label_render), k * (after.label_read - before.label_read),
-                k * (after.depth_read - before.depth_read), k * (after.post - before.post));
+    std::printf("  stages, ms per frame: render %.1f, read rgba + z %.1f, unpack rgb/labels/depth %.1f, post-process %.1f\n",
+                k * (after.render - before.render), k * (after.read - before.read),
+                k * (after.unpack - before.unpack), k * (after.post - before.post));
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include <vtkActor.h>
 #include <vtkAutoInit.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
@@ -17,6 +18,9 @@
 #include <vtkLight.h>
 #include <vtkLightCollection.h>
 #include <vtkMatrix4x4.h>
+#include <vtkOpenGLRenderWindow.h>
+#include <vtkOpenGLShaderProperty.h>
+#include <vtkOpenGLState.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -27,6 +31,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkTexture.h>
 #include <vtkUnsignedCharArray.h>
+#include <vtk_glew.h>
 #include <opencv2/imgproc.hpp>
 
 #include "core/dataset.h"
@@ -87,13 +92,38 @@ Ptr<vtkPolyData> ToPolyData(const TriangleMesh& m) {
   albedo->SetNumberOfTuples(nv);
   std::copy(m.albedo.begin(), m.albedo.end(), albedo->GetPointer(0));
   pd->GetPointData()->AddArray(albedo);
-  auto labels = New<vtkUnsignedCharArray>();
-  labels->SetName("label");
-  labels->SetNumberOfComponents(3);
-  labels->SetNumberOfTuples(nv);
-  std::copy(m.labels.begin(), m.labels.end(), labels->GetPointer(0));
-  pd->GetPointData()->AddArray(labels);
+  auto label_f = New<vtkFloatArray>();  // The class id as a vertex attribute (janusLabel).
+  label_f->SetName("label_f");
+  label_f->SetNumberOfComponents(1);
+  label_f->SetNumberOfTuples(nv);
+  for (vtkIdType v = 0; v < nv; ++v) label_f->SetValue(v, m.labels[3 * v]);
+  pd->GetPointData()->AddArray(label_f);
   return pd;
+}
+
+// The rgb pass also writes the class id of every fragment, as (id + 1) / 255, into the
+// alpha channel (flat: no interpolation, no blending), so labels and depth come from the
+// same rasterisation as the colours in one pass. Texturing multiplies alpha by the
+// texture's (opaque) alpha, so the id is written after it.
+void AddLabelToAlpha(vtkActor* actor, vtkPolyDataMapper* mapper) {
+  mapper->MapDataArrayToVertexAttribute("janusLabel", "label_f", vtkDataObject::FIELD_ASSOCIATION_POINTS, -1);
+  auto* sp = vtkOpenGLShaderProperty::SafeDownCast(actor->GetShaderProperty());
+  JANUS_CHECK(sp != nullptr);
+  sp->AddVertexShaderReplacement("//VTK::Color::Dec", true,
+                                 "//VTK::Color::Dec\nin float janusLabel;\nflat out float janusLabelVSOutput;", false);
+  sp->AddVertexShaderReplacement("//VTK::Light::Impl", true,
+                                 "//VTK::Light::Impl\n  janusLabelVSOutput = janusLabel;", false);
+  sp->AddFragmentShaderReplacement("//VTK::Output::Dec", true,
+                                   "//VTK::Output::Dec\nflat in float janusLabelVSOutput;", false);
+  sp->AddFragmentShaderReplacement("//VTK::TCoord::Impl", true,
+                                   "//VTK::TCoord::Impl\n  gl_FragData[0].a = (janusLabelVSOutput + 1.0) / 255.0;", false);
+}
+
+// Opaque geometry must not blend: the alpha channel carries class ids, not coverage.
+void DisableBlending(vtkObject* caller, unsigned long, void*, void*) {
+  auto* renderer = vtkRenderer::SafeDownCast(caller);
+  auto* window = vtkOpenGLRenderWindow::SafeDownCast(renderer->GetRenderWindow());
+  if (window) window->GetState()->vtkglDisable(GL_BLEND);
 }
 
 Ptr<vtkPolyDataMapper> ColorMapper(vtkPolyData* pd, const char* array) {
@@ -159,18 +189,11 @@ struct VtkRenderer::Impl {
   Appearance appearance;
   const Scene* scene = nullptr;
   SceneMeshes meshes;
-  Ptr<vtkRenderWindow> rgb_window, label_window;
-  Ptr<vtkRenderer> rgb_renderer, label_renderer;
+  Ptr<vtkRenderWindow> rgb_window;
+  Ptr<vtkRenderer> rgb_renderer;
   Ptr<vtkCamera> camera;
   std::map<std::string, Ptr<vtkTexture>> textures;
-  std::vector<Ptr<vtkActor>> rgb_actors, label_actors;
-  // Bounds of the label actors (merged per tile), for the level-of-detail test.
-  struct LabelBatch {
-    bool detail = false;
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-    double radius = 0;
-  };
-  std::vector<LabelBatch> label_batches;
+  std::vector<Ptr<vtkActor>> rgb_actors;
   Ptr<vtkLight> sun, sky, headlight;
   std::vector<Ptr<vtkLight>> lamps;
   int width = 0, height = 0;
@@ -194,17 +217,15 @@ struct VtkRenderer::Impl {
       (*window)->AddRenderer(*renderer);
     };
     make(&rgb_window, &rgb_renderer);
-    make(&label_window, &label_renderer);
-    label_renderer->SetBackground(kSky / 255.0, 0, 0);
-    label_renderer->GradientBackgroundOff();
+    rgb_window->SetAlphaBitPlanes(1);
+    auto no_blend = New<vtkCallbackCommand>();
+    no_blend->SetCallback(DisableBlending);
+    rgb_renderer->AddObserver(vtkCommand::StartEvent, no_blend);
   }
 
   void Clear() {
     for (auto& a : rgb_actors) rgb_renderer->RemoveActor(a);
-    for (auto& a : label_actors) label_renderer->RemoveActor(a);
     rgb_actors.clear();
-    label_actors.clear();
-    label_batches.clear();
     rgb_renderer->RemoveAllLights();
     lamps.clear();
     sun = sky = headlight = nullptr;
@@ -227,7 +248,9 @@ struct VtkRenderer::Impl {
     for (const MeshBatch& b : meshes.batches) {
       auto pd = ToPolyData(b.mesh);
       auto actor = New<vtkActor>();
-      actor->SetMapper(ColorMapper(pd, "albedo"));
+      auto mapper = ColorMapper(pd, "albedo");
+      actor->SetMapper(mapper);
+      AddLabelToAlpha(actor, mapper);
       vtkProperty* p = actor->GetProperty();
       const bool glossy = b.material == "glass" || b.material == "car_paint" || b.material == "metal";
       p->SetAmbient(b.emissive ? std::min(1.0, ambient + a.night) : ambient);
@@ -239,7 +262,6 @@ struct VtkRenderer::Impl {
       rgb_renderer->AddActor(actor);
       rgb_actors.push_back(actor);
     }
-    BuildLabelActors();
     // Sky: gradient from the horizon (bottom of the image) to the zenith (top).
     const Eigen::Vector3d horizon = a.HorizonColor(), zenith = a.ZenithColor();
     rgb_renderer->GradientBackgroundOn();
@@ -294,67 +316,6 @@ struct VtkRenderer::Impl {
     }
   }
 
-  // The label pass needs positions and class ids only, so its geometry is merged per
-  // (tile, detail) instead of per (material, tile): the same triangles in the same order
-  // within a tile, in a tenth of the actors (each actor costs ~15 us per frame on llvmpipe).
-  void BuildLabelActors() {
-    std::map<std::tuple<bool, long, long>, TriangleMesh> merged;
-    for (const MeshBatch& b : meshes.batches) {
-      TriangleMesh& dst = merged[{b.detail, b.tile_x, b.tile_y}];
-      const int base = dst.num_vertices();
-      dst.points.insert(dst.points.end(), b.mesh.points.begin(), b.mesh.points.end());
-      dst.labels.insert(dst.labels.end(), b.mesh.labels.begin(), b.mesh.labels.end());
-      for (int i : b.mesh.triangles) dst.triangles.push_back(base + i);
-    }
-    for (auto& [key, mesh] : merged) {
-      auto pd = New<vtkPolyData>();
-      const vtkIdType nv = mesh.num_vertices(), nt = mesh.num_triangles();
-      auto pts = New<vtkFloatArray>();
-      pts->SetNumberOfComponents(3);
-      pts->SetNumberOfTuples(nv);
-      std::copy(mesh.points.begin(), mesh.points.end(), pts->GetPointer(0));
-      auto points = New<vtkPoints>();
-      points->SetData(pts);
-      pd->SetPoints(points);
-      auto offsets = New<vtkIdTypeArray>();
-      offsets->SetNumberOfValues(nt + 1);
-      for (vtkIdType t = 0; t <= nt; ++t) offsets->SetValue(t, 3 * t);
-      auto conn = New<vtkIdTypeArray>();
-      conn->SetNumberOfValues(3 * nt);
-      for (vtkIdType i = 0; i < 3 * nt; ++i) conn->SetValue(i, mesh.triangles[i]);
-      auto cells = New<vtkCellArray>();
-      cells->SetData(offsets, conn);
-      pd->SetPolys(cells);
-      auto labels = New<vtkUnsignedCharArray>();
-      labels->SetName("label");
-      labels->SetNumberOfComponents(3);
-      labels->SetNumberOfTuples(nv);
-      std::copy(mesh.labels.begin(), mesh.labels.end(), labels->GetPointer(0));
-      pd->GetPointData()->AddArray(labels);
-      auto actor = New<vtkActor>();
-      actor->SetMapper(ColorMapper(pd, "label"));
-      vtkProperty* lp = actor->GetProperty();
-      lp->LightingOff();
-      lp->SetAmbient(0.0);
-      lp->SetDiffuse(1.0);
-      lp->SetSpecular(0.0);
-      lp->SetInterpolationToFlat();
-      label_renderer->AddActor(actor);
-      label_actors.push_back(actor);
-      LabelBatch lb;
-      lb.detail = std::get<0>(key);
-      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e30), hi = -lo;
-      for (int v = 0; v < mesh.num_vertices(); ++v) {
-        const Eigen::Vector3d p(mesh.points[3 * v], mesh.points[3 * v + 1], mesh.points[3 * v + 2]);
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-      lb.centre = 0.5 * (lo + hi);
-      lb.radius = 0.5 * (hi - lo).norm();
-      label_batches.push_back(lb);
-    }
-  }
-
   void PlaceLamps(const Eigen::Vector3d& eye, const Eigen::Vector3d& forward) {
     if (lamps.empty()) return;
     // The nearest lamps to a point 15 m ahead of the camera.
@@ -401,7 +362,6 @@ VtkRenderer::~VtkRenderer() {
   if (impl_->rgb_window) {
     impl_->Clear();
     impl_->rgb_window->Finalize();
-    impl_->label_window->Finalize();
   }
 }
 
@@ -426,7 +386,6 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
   const int w = cam.width, h = cam.height;
   if (w != m.width || h != m.height) {
     m.rgb_window->SetSize(w, h);
-    m.label_window->SetSize(w, h);
     m.width = w;
     m.height = h;
   }
@@ -463,10 +422,6 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
       const bool near = (b.centre - eye).norm() - b.radius <= m.options.detail_distance_m;
       m.rgb_actors[i]->SetVisibility(near);
     }
-    for (size_t i = 0; i < m.label_batches.size(); ++i) {
-      const Impl::LabelBatch& b = m.label_batches[i];
-      if (b.detail) m.label_actors[i]->SetVisibility((b.centre - eye).norm() - b.radius <= m.options.detail_distance_m);
-    }
   }
 
   RenderResult out;
@@ -477,35 +432,34 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
     *acc += std::chrono::duration<double>(now - t).count();
     t = now;
   };
-  // rgb pass.
+  // One pass: colours in rgb, class id + 1 in alpha, depth in the z-buffer.
   m.rgb_window->Render();
-  lap(&m.times.rgb_render);
-  m.rgb_window->GetPixelData(0, 0, w - 1, h - 1, 0, m.pixels, 0);
-  cv::Mat rgb_up(h, w, CV_8UC3, m.pixels->GetPointer(0));
-  cv::Mat flipped;
-  cv::flip(rgb_up, flipped, 0);
-  cv::cvtColor(flipped, out.rgb, cv::COLOR_RGB2BGR);
-  lap(&m.times.rgb_read);
-  // Label pass; its z-buffer gives the depth.
-  m.label_window->Render();
-  lap(&m.times.label_render);
-  m.label_window->GetPixelData(0, 0, w - 1, h - 1, 0, m.pixels, 0);
+  lap(&m.times.render);
+  m.rgb_window->GetRGBACharPixelData(0, 0, w - 1, h - 1, 0, m.pixels, 0);
+  m.zbuffer.resize(static_cast<size_t>(w) * h);
+  m.rgb_window->GetZbufferData(0, 0, w - 1, h - 1, m.zbuffer.data());
+  lap(&m.times.read);
+  // Rows come bottom-up; the sky (no fragment: z = 1) is labelled sky.
+  out.rgb.create(h, w, CV_8UC3);
   out.labels.create(h, w, CV_8UC1);
+  out.depth.create(h, w, CV_32FC1);
   const unsigned char* px = m.pixels->GetPointer(0);
   for (int y = 0; y < h; ++y) {
-    unsigned char* row = out.labels.ptr<unsigned char>(h - 1 - y);
-    for (int x = 0; x < w; ++x) row[x] = px[3 * (y * w + x)];
-  }
-  lap(&m.times.label_read);
-  m.zbuffer.resize(static_cast<size_t>(w) * h);
-  m.label_window->GetZbufferData(0, 0, w - 1, h - 1, m.zbuffer.data());
-  out.depth.create(h, w, CV_32FC1);
-  for (int y = 0; y < h; ++y) {
-    float* row = out.depth.ptr<float>(h - 1 - y);
+    unsigned char* bgr = out.rgb.ptr<unsigned char>(h - 1 - y);
+    unsigned char* label = out.labels.ptr<unsigned char>(h - 1 - y);
+    float* depth = out.depth.ptr<float>(h - 1 - y);
     const float* z = m.zbuffer.data() + static_cast<size_t>(y) * w;
-    for (int x = 0; x < w; ++x) row[x] = static_cast<float>(LinearDepth(z[x], n, f));
+    for (int x = 0; x < w; ++x) {
+      const unsigned char* p = px + 4 * (static_cast<size_t>(y) * w + x);
+      bgr[3 * x] = p[2];
+      bgr[3 * x + 1] = p[1];
+      bgr[3 * x + 2] = p[0];
+      const bool sky = z[x] >= 1.0f;
+      label[x] = sky ? static_cast<unsigned char>(kSky) : static_cast<unsigned char>(p[3] - 1);
+      depth[x] = sky ? 0.0f : static_cast<float>(LinearDepth(z[x], n, f));
+    }
   }
-  lap(&m.times.depth_read);
+  lap(&m.times.unpack);
   PostProcess(m.appearance, cam.K, out.depth, noise_seed, &out.rgb);
   lap(&m.times.post);
   ++m.times.frames;

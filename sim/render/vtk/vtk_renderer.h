@@ -1,11 +1,13 @@
 // The offscreen VTK 9.1 renderer (backend "vtk").
 //
-// Two offscreen render windows share one camera: the rgb window (textured, lit, sky
-// gradient) and the label window (flat colour = class id, no lighting, no textures, no
-// multisampling) whose z-buffer also gives the depth. Keeping the label pass in its own
-// window avoids switching passes per frame (~100 ms on llvmpipe). The projection matrix
-// is built from K exactly (principal point and fx != fy included); depth is linearised
-// from the z-buffer with the near/far planes of that matrix.
+// One offscreen render window, one pass per frame: colours (textured, lit, sky gradient)
+// in rgb; the class id of every fragment in alpha (a flat vertex attribute written by a
+// shader replacement, blending off, no multisampling, so ids are exact and never
+// blended); depth from the same z-buffer. Labels and depth therefore come from the very
+// rasterisation that produced the colours. (An earlier design drew a second, flat-shaded
+// label pass: twice the geometry work.) The projection matrix is built from K exactly
+// (principal point and fx != fy included); depth is linearised from the z-buffer with the
+// near/far planes of that matrix.
 //
 // Debian's VTK 9.1 has neither EGL nor OSMesa: an X server is needed (DISPLAY; ./janus
 // starts an Xvfb when it is unset).
@@ -29,8 +31,7 @@ class VtkRenderer : public Renderer {
 
   // Accumulated wall time per stage since construction, seconds (for janus bench render).
   struct StageTimes {
-    double rgb_render = 0, rgb_read = 0, label_render = 0, label_read = 0, depth_read = 0,
-           post = 0;
+    double render = 0, read = 0, unpack = 0, post = 0;
     long frames = 0;
   };
   const StageTimes& stage_times() const;
