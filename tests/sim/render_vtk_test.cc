@@ -63,6 +63,37 @@ TEST_F(RenderVtkTest, WallDepthIsExact) {
   EXPECT_EQ(n, 160 * 120);
 }
 
+// Labels travel in the alpha channel of the one render pass (blending off): the class id
+// must not change a single colour. Same wall, two class ids (0 = void, the edge case of
+// the id + 1 encoding, and 22), identical rgb; every label exact.
+TEST_F(RenderVtkTest, ClassIdDoesNotChangeColours) {
+  cv::Mat rgb[2];
+  const int ids[2] = {0, 22};
+  for (int k = 0; k < 2; ++k) {
+    Scene scene;
+    scene.seed = 3;
+    scene.objects.push_back(Box(1, ids[k], {20.5, 0, 10}, {1, 40, 40}, "brick"));
+    scene.objects.push_back(Ground(2, kRoad, 200, "asphalt"));
+    auto r = Renderer::Create("vtk");
+    r->SetScene(scene, Overcast());
+    const RenderResult out = r->Render(camera_, LookAlongX({0, 0, 1.6}), 1);
+    rgb[k] = out.rgb;
+    int wall = 0;
+    for (int v = 0; v < out.labels.rows; ++v)
+      for (int u = 0; u < out.labels.cols; ++u) {
+        const int l = out.labels.at<uint8_t>(v, u);
+        ASSERT_TRUE(l == ids[k] || l == kRoad || l == kSky) << "id " << l << " at " << u << "," << v;
+        wall += l == ids[k];
+      }
+    EXPECT_GT(wall, 160 * 40);
+  }
+  EXPECT_EQ(cv::norm(rgb[0], rgb[1], cv::NORM_INF), 0);
+  // Not black or washed out (blending against the background would change it).
+  const cv::Scalar mean = cv::mean(rgb[0]);
+  EXPECT_GT(mean[0] + mean[1] + mean[2], 3 * 30.0);
+  EXPECT_LT(mean[0] + mean[1] + mean[2], 3 * 240.0);
+}
+
 TEST_F(RenderVtkTest, GroundPlaneDepthIsExact) {
   Scene scene;
   scene.objects.push_back(Ground(1, kRoad, 300, "asphalt"));
