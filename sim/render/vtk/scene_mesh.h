@@ -3,7 +3,7 @@
 // Rendering thousands of objects as thousands of actors is slow on llvmpipe, so the
 // renderer draws one merged triangle mesh per material and tile. Each vertex carries
 // its albedo (after the condition's season, snow and rain) and its class id, so one mesh
-// serves both the rgb pass and the label pass. Backend-independent (no VTK here).
+// gives colours and labels in one pass. Backend-independent (no VTK here).
 #pragma once
 
 #include <cstdint>
