@@ -2,8 +2,11 @@
 // world/scene.json, traverse.yaml, poses.csv and calib.yaml.
 //
 //   janus render DIR [--traverse T]... [--camera C]... [--frames a:b]
+//                    [--renderer vtk|blender] [--samples N]
 //
 // --frames a:b renders frames a <= f < b (either end may be omitted: "10:", ":5").
+// --renderer blender renders with Blender's Cycles (sim/render/blender; one Blender
+// process per traverse, --samples path-tracing samples per pixel).
 #include <filesystem>
 
 #include "apps/commands.h"
@@ -26,6 +29,7 @@ struct RenderArgs {
   std::vector<std::string> cameras;    // Empty: all of each traverse.
   std::string frames;                  // "a:b", "" = all.
   std::string renderer = "vtk";
+  int samples = 16;                    // Path-tracing samples per pixel (blender).
 };
 
 // Parses "a:b" into [first, end) for a traverse of n frames.
@@ -66,7 +70,9 @@ void RunRender(const RenderArgs& args) {
     total += static_cast<long>(job.cameras.size()) * (job.end_frame - job.first_frame);
     jobs.push_back(std::move(job));
   }
-  auto renderer = sim::Renderer::Create(args.renderer);
+  sim::RenderOptions options;
+  options.samples = args.samples;
+  auto renderer = sim::Renderer::Create(args.renderer, options);
   DatasetWriter writer(dataset.root());
   Progress progress("render", total);
   for (const auto& job : jobs) sim::RenderTraverse(*renderer, scene, job, writer, &progress);
@@ -83,7 +89,8 @@ void RegisterRender(CLI::App* app) {
   cmd->add_option("--traverse", args->traverses, "Traverse to render (repeatable; default all)");
   cmd->add_option("--camera", args->cameras, "Camera to render (repeatable; default all)");
   cmd->add_option("--frames", args->frames, "Frame range a:b (a <= frame < b; default all)");
-  cmd->add_option("--renderer", args->renderer, "Rendering backend (vtk)");
+  cmd->add_option("--renderer", args->renderer, "Rendering backend (vtk, blender)");
+  cmd->add_option("--samples", args->samples, "Path-tracing samples per pixel (blender; default 16)");
   cmd->callback([args] { RunRender(*args); });
 }
 

@@ -64,19 +64,29 @@ void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRender
   renderer.SetScene(scene, appearance, job.present);
   const int end = job.end_frame < 0 ? static_cast<int>(job.poses.size()) : job.end_frame;
   JANUS_CHECK(job.first_frame >= 0 && end <= static_cast<int>(job.poses.size()));
+  // One batch per traverse (a backend may render it in one go), camera by camera.
+  std::vector<FrameRequest> requests;
+  std::vector<std::pair<const MountedCamera*, int>> targets;  // (camera, frame number).
   for (const MountedCamera& cam : job.cameras) {
     for (int f = job.first_frame; f < end; ++f) {
       const FramePose& pose = job.poses[f];
-      const Pose world_from_camera = WorldFromCamera(pose.world_from_vehicle, cam.camera_from_vehicle);
-      const RenderResult r = renderer.Render(cam.camera, world_from_camera,
-                                             FrameNoiseSeed(job.info, cam.name, pose.frame),
-                                             &pose.world_from_vehicle);
-      writer.WriteRgb(job.info.name, cam.name, pose.frame, r.rgb);
-      writer.WriteDepth(job.info.name, cam.name, pose.frame, r.depth);
-      writer.WriteLabels(job.info.name, cam.name, pose.frame, r.labels);
-      if (progress) progress->Tick();
+      FrameRequest request;
+      request.camera = cam.camera;
+      request.world_from_camera = WorldFromCamera(pose.world_from_vehicle, cam.camera_from_vehicle);
+      request.noise_seed = FrameNoiseSeed(job.info, cam.name, pose.frame);
+      request.world_from_vehicle = pose.world_from_vehicle;
+      requests.push_back(request);
+      targets.push_back({&cam, pose.frame});
     }
   }
+  renderer.RenderBatch(requests, [&](size_t i, RenderResult&& r) {
+    const std::string& camera = targets[i].first->name;
+    const int frame = targets[i].second;
+    writer.WriteRgb(job.info.name, camera, frame, r.rgb);
+    writer.WriteDepth(job.info.name, camera, frame, r.depth);
+    writer.WriteLabels(job.info.name, camera, frame, r.labels);
+    if (progress) progress->Tick();
+  });
 }
 
 void WriteGeneratedDataset(const Scene& scene, const std::vector<TraversePlan>& plans,

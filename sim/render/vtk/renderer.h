@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <set>
@@ -38,6 +39,8 @@ struct RenderOptions {
   bool textures = true;
   // Polygon segments of cylinders, cones and ellipsoid rings.
   int segments = 10;
+  // Path-tracing samples per pixel of the rgb pass (blender backend; vtk ignores it).
+  int samples = 16;
 
   void Check() const;
 };
@@ -47,6 +50,17 @@ struct RenderResult {
   cv::Mat depth;   // CV_32FC1, planar z in metres, 0 = no return (sky / beyond far clip).
   cv::Mat labels;  // CV_8UC1, SYNTHIA class ids (1 = sky).
 };
+
+// One view to render (Renderer::RenderBatch).
+struct FrameRequest {
+  Camera camera;
+  Pose world_from_camera;                   // OpenCV camera frame.
+  uint64_t noise_seed = 0;                  // Sensor noise seed of this frame.
+  std::optional<Pose> world_from_vehicle;   // Places the headlights (night).
+};
+
+// Receives frame `index` of a batch as soon as it is rendered.
+using FrameSink = std::function<void(size_t index, RenderResult&& result)>;
 
 // Which movable groups are present; std::nullopt = every object.
 using GroupPresence = std::optional<std::set<std::string>>;
@@ -68,7 +82,18 @@ class Renderer {
   virtual RenderResult Render(const Camera& camera, const Pose& world_from_camera,
                               uint64_t noise_seed, const Pose* world_from_vehicle = nullptr) = 0;
 
-  // A backend by name ("vtk"); InputError naming the known backends otherwise.
+  // Renders `frames` in order, handing each to `sink` as soon as it is done. Backends with
+  // a high cost per call (blender: one process per batch) override it; by default it
+  // calls Render per frame.
+  virtual void RenderBatch(const std::vector<FrameRequest>& frames, const FrameSink& sink) {
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const FrameRequest& f = frames[i];
+      sink(i, Render(f.camera, f.world_from_camera, f.noise_seed,
+                     f.world_from_vehicle ? &*f.world_from_vehicle : nullptr));
+    }
+  }
+
+  // A backend by name ("vtk", "blender"); InputError naming the known backends otherwise.
   static std::unique_ptr<Renderer> Create(const std::string& name, const RenderOptions& options = {});
   static std::vector<std::string> Backends();
 };

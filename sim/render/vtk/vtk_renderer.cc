@@ -466,11 +466,15 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
   return out;
 }
 
-std::vector<std::string> Renderer::Backends() { return {"vtk"}; }
+// The Blender backend (sim/render/blender/blender_renderer.h, library janus_sim_blender).
+std::unique_ptr<Renderer> CreateBlenderRenderer(const RenderOptions& options);
+
+std::vector<std::string> Renderer::Backends() { return {"vtk", "blender"}; }
 
 std::unique_ptr<Renderer> Renderer::Create(const std::string& name, const RenderOptions& options) {
   if (name == "vtk") return std::make_unique<VtkRenderer>(options);
-  JANUS_INPUT_ERROR("unknown renderer '" << name << "' (known: vtk)");
+  if (name == "blender") return CreateBlenderRenderer(options);  // sim/render/blender.
+  JANUS_INPUT_ERROR("unknown renderer '" << name << "' (known: vtk, blender)");
 }
 
 }  // namespace janus::sim
