@@ -226,6 +226,11 @@ TEST(BlenderRendererTest, IntrinsicsMatchVtk) {
   // Above the wall is sky: depth 0, label sky.
   EXPECT_EQ(rb.labels.at<unsigned char>(0, 32), kSky);
   EXPECT_EQ(rb.depth.at<float>(0, 32), 0.0f);
+  // Deterministic: the same job renders the same pixels.
+  const sim::RenderResult again = blender->Render(cam, world_from_camera, 1);
+  EXPECT_EQ(cv::norm(rb.rgb, again.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(rb.depth, again.depth, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(rb.labels, again.labels, cv::NORM_INF), 0.0);
 }
 
 // janus render --renderer blender re-renders a frame range with --samples; --samples 0 is

@@ -355,7 +355,7 @@ void BlenderRenderer::RenderBatch(const std::vector<FrameRequest>& frames, const
   job << ",\n\"options\":{\"samples\":" << options_.samples << ",\"segments\":" << options_.segments
       << ",\"near_clip_m\":" << JsonNumber(options_.near_clip_m)
       << ",\"far_clip_m\":" << JsonNumber(options_.far_clip_m) << ",\"max_bounces\":" << blender_.max_bounces
-      << ",\"threads\":" << blender_.threads
+      << ",\"max_lamp_lights\":" << std::max(1, 2 * options_.max_lamp_lights) << ",\"threads\":" << blender_.threads
       << ",\"seed\":" << blender_.seed << "},\n\"frames\":[";
   std::vector<std::pair<fs::path, fs::path>> outputs;
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -367,7 +367,8 @@ void BlenderRenderer::RenderBatch(const std::vector<FrameRequest>& frames, const
     job << (i ? ",\n" : "\n") << "{\"width\":" << f.camera.width << ",\"height\":" << f.camera.height
         << ",\"fx\":" << JsonNumber(f.camera.fx()) << ",\"fy\":" << JsonNumber(f.camera.fy())
         << ",\"cx\":" << JsonNumber(f.camera.cx()) << ",\"cy\":" << JsonNumber(f.camera.cy())
-        << ",\"world_from_camera\":" << JsonPose(f.world_from_camera)
+        << ",\"world_from_camera\":" << JsonPose(f.world_from_camera) << ",\"world_from_vehicle\":"
+        << (f.world_from_vehicle ? JsonPose(*f.world_from_vehicle) : std::string("null"))
         << ",\"rgb_exr\":" << JsonString(rgb.string()) << ",\"data_exr\":" << JsonString(data.string()) << "}";
   }
   job << "]}\n";
@@ -388,7 +389,9 @@ void BlenderRenderer::RenderBatch(const std::vector<FrameRequest>& frames, const
   while (child.ReadLine(&line)) {
     if (line.rfind(tag, 0) == 0) {
       const size_t i = std::strtoul(line.c_str() + tag.size(), nullptr, 10);
-      JANUS_CHECK_MSG(i == done && i < frames.size(), "blender renderer: unexpected progress line: " << line);
+      if (i != done || i >= frames.size())
+        JANUS_FAILURE("blender renderer: unexpected progress line '" << line << "' after " << done << " of "
+                                                                      << frames.size() << " frames");
       const FrameRequest& f = frames[i];
       RenderResult r = ConvertBlenderFrame(outputs[i].first, outputs[i].second, appearance_, f.camera,
                                            options_.far_clip_m, f.noise_seed);

@@ -631,7 +631,7 @@ def setup_world(a, fog):
     sky.air_density = 1.0
     sky.dust_density = 1.0 + 4.0 * a["overcast"]
     bg_sky = nt.nodes.new("ShaderNodeBackground")
-    bg_sky.inputs["Strength"].default_value = 0.25 * a["sky_intensity"] * day
+    bg_sky.inputs["Strength"].default_value = 0.18 * a["sky_intensity"] * day
     link(nt, sky.outputs["Color"], bg_sky.inputs["Color"])
     grey = nt.nodes.new("ShaderNodeBackground")
     h = a["horizon_color"]
@@ -639,7 +639,7 @@ def setup_world(a, fog):
     night_col = (0.004, 0.005, 0.012)
     col = [day * g[i] + a["night"] * night_col[i] for i in range(3)]
     grey.inputs["Color"].default_value = tuple(col) + (1,)
-    grey.inputs["Strength"].default_value = (0.8 * a["sky_intensity"]) * day + 1.0 * a["night"]
+    grey.inputs["Strength"].default_value = (0.6 * a["sky_intensity"]) * day + 1.0 * a["night"]
     mix = nt.nodes.new("ShaderNodeMixShader")
     mix.inputs["Fac"].default_value = min(1.0, a["overcast"] + a["night"])
     link(nt, bg_sky.outputs["Background"], mix.inputs[1])
@@ -667,7 +667,7 @@ def setup_world(a, fog):
     sun_i = a["sun_intensity"] * (1 - a["overcast"]) * day * sun_up
     if sun_i > 0:
         light = bpy.data.lights.new("sun", "SUN")
-        light.energy = 3.5 * sun_i
+        light.energy = 2.4 * sun_i
         light.color = tuple(a["sun_color"])
         light.angle = math.radians(0.8)
         ob = bpy.data.objects.new("sun", light)
@@ -680,8 +680,10 @@ def setup_world(a, fog):
 
 
 def setup_lights(scene_data, a):
+    """Street lamps as point lights; place_lamps switches on the nearest per frame."""
+    lamps = []
     if a["night"] <= 0 or a["street_lamps"] <= 0:
-        return
+        return lamps
     for i, l in enumerate(scene_data.get("lights", [])):
         light = bpy.data.lights.new("lamp_%d" % i, "POINT")
         light.energy = 25.0 * l["intensity"] * a["night"] * a["street_lamps"]
@@ -692,6 +694,22 @@ def setup_lights(scene_data, a):
         ob = bpy.data.objects.new("lamp_%d" % i, light)
         ob.location = tuple(l["position"])
         bpy.context.scene.collection.objects.link(ob)
+        lamps.append(ob)
+    return lamps
+
+
+def place_lamps(lamps, fr, count):
+    """Renders only the `count` lamps nearest to a point 15 m ahead of the camera (as VTK
+    does): Cycles 3.4 samples one light at random, so far lamps would only add noise."""
+    if not lamps:
+        return
+    r = quat_to_matrix(fr["world_from_camera"]["q"])
+    t = fr["world_from_camera"]["t"]
+    probe = [t[i] + 15.0 * r[i][2] for i in range(3)]
+    order = sorted(range(len(lamps)), key=lambda i: sum((lamps[i].location[k] - probe[k]) ** 2 for k in range(3)))
+    on = set(order[:count])
+    for i, ob in enumerate(lamps):
+        ob.hide_render = i not in on
 
 
 def set_camera(cam_ob, fr, near, far):
@@ -730,6 +748,28 @@ def set_camera(cam_ob, fr, near, far):
     cam_ob.matrix_world = m
 
 
+def place_headlight(ob, fr):
+    """At the vehicle's (2, 0, 0.7) aimed at (14, 0, 0) (vehicle frame: x forward, z up);
+    without a vehicle pose, 0.9 m below and 0.5 m ahead of the camera, aimed 12 m ahead."""
+    from mathutils import Vector
+    if fr.get("world_from_vehicle") is not None:
+        r = quat_to_matrix(fr["world_from_vehicle"]["q"])
+        t = fr["world_from_vehicle"]["t"]
+        pos = Vector(mat_vec(r, (2.0, 0.0, 0.7))) + Vector(t)
+        target = Vector(mat_vec(r, (14.0, 0.0, 0.0))) + Vector(t)
+    else:
+        r = quat_to_matrix(fr["world_from_camera"]["q"])
+        eye = Vector(fr["world_from_camera"]["t"])
+        fwd = Vector((r[0][2], r[1][2], r[2][2]))
+        up = -Vector((r[0][1], r[1][1], r[2][1]))
+        pos = eye - 0.9 * up + 0.5 * fwd
+        target = pos + 12.0 * fwd - 0.7 * up
+    ob.location = pos
+    ob.rotation_mode = "QUATERNION"
+    # A spot shines along its local -z.
+    ob.rotation_quaternion = (pos - target).to_track_quat("Z", "Y")
+
+
 def render_to(path):
     scene = bpy.context.scene
     scene.render.filepath = path
@@ -765,7 +805,20 @@ def main():
             materials[mkey] = make_material("m_%s_%s_%g" % mkey, material, kind, snow, a, fog)
         make_mesh_object("o_%s_%d_%s_%g" % key, buckets[key], class_id + 1, materials[mkey])
     setup_world(a, fog)
-    setup_lights(scene_data, a)
+    lamps = setup_lights(scene_data, a)
+
+    # The vehicle's headlights at night: a spot at the vehicle front, 0.7 m up, aimed at
+    # the road 14 m ahead (as VTK), moved with each frame's world_from_vehicle.
+    headlight = None
+    if a["night"] > 0 and a["headlights"] > 0:
+        spot = bpy.data.lights.new("headlight", "SPOT")
+        spot.energy = 250.0 * a["night"] * a["headlights"]
+        spot.color = (1.0, 0.95, 0.85)
+        spot.spot_size = math.radians(56.0)
+        spot.spot_blend = 0.6
+        spot.shadow_soft_size = 0.1
+        headlight = bpy.data.objects.new("headlight", spot)
+        scene.collection.objects.link(headlight)
 
     cam_ob = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
     scene.collection.objects.link(cam_ob)
@@ -799,6 +852,9 @@ def main():
 
     for i, fr in enumerate(job["frames"]):
         set_camera(cam_ob, fr, near, far)
+        if headlight is not None:
+            place_headlight(headlight, fr)
+        place_lamps(lamps, fr, int(opts["max_lamp_lights"]))
         # rgb: `samples` samples, the normal pixel filter, full light paths.
         scene.cycles.samples = int(opts["samples"])
         scene.cycles.filter_width = 1.5
