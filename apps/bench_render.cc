@@ -6,6 +6,12 @@
 // Renders N consecutive frames of the first traverse's camera (default: the front camera
 // of a forward traverse of the default world) at 320x240 and 640x480 (or only W x H), after
 // one warm-up frame, and prints frames per second. Nothing is written to disk.
+//
+//   janus bench render --renderer blender [--samples 16] [--frames 6] [--width W --height H]
+//
+// Blender (Cycles, CPU): renders one frame in one Blender process and N frames in another
+// (default 6, 320x240, 16 samples) and prints seconds per frame (from the difference) and
+// the start + scene build cost per process.
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -14,6 +20,7 @@
 #include "apps/commands.h"
 #include "core/error.h"
 #include "sim/condition.h"
+#include "sim/render/blender/blender_renderer.h"
 #include "sim/render/vtk/renderer.h"
 #include "sim/render/vtk/vtk_renderer.h"
 #include "sim/traverse.h"
@@ -30,7 +37,43 @@ struct BenchRenderArgs {
   std::string condition = "overcast_summer";
   std::string camera = "front";
   sim::RenderOptions render;   // Renderer options (far clip, tile size, ...).
+  std::string renderer = "vtk";
+  bool frames_given = false;   // --frames on the command line (blender defaults to 6).
 };
+
+// Seconds per frame of the Blender backend: a batch of one frame and a batch of N frames
+// (one Blender process each); the difference gives the cost per frame without Blender's
+// start and scene build.
+void RunBenchBlender(const BenchRenderArgs& args, const sim::Scene& scene, const sim::TraversePlan& plan,
+                     const MountedCamera& mounted, const sim::RigOptions& rig) {
+  const int n = args.frames_given ? args.frames : 6;
+  if (n < 2) JANUS_INPUT_ERROR("--frames = " << n << ": violated constraint frames >= 2 (blender)");
+  const int w = args.width > 0 ? args.width : 320, h = args.height > 0 ? args.height : 240;
+  sim::BlenderRenderer renderer(args.render);
+  renderer.SetScene(scene, sim::Appearance::FromParams(plan.info.condition_params), plan.present_groups);
+  const Camera cam = Camera::FromHorizontalFov(w, h, rig.hfov_deg);
+  auto batch = [&](int count) {
+    std::vector<sim::FrameRequest> frames;
+    for (int i = 0; i < count; ++i) {
+      const FramePose& p = plan.poses[(i + 1) % plan.poses.size()];
+      sim::FrameRequest f;
+      f.camera = cam;
+      f.world_from_camera = WorldFromCamera(p.world_from_vehicle, mounted.camera_from_vehicle);
+      f.noise_seed = static_cast<uint64_t>(i);
+      frames.push_back(f);
+    }
+    renderer.RenderBatch(frames, [](size_t, sim::RenderResult&&) {});
+    return renderer.last_batch().total_s;
+  };
+  std::printf("bench render (blender, Cycles CPU): world %zu objects; condition %s, camera %s, %dx%d, %d samples\n",
+              scene.objects.size(), args.condition.c_str(), args.camera.c_str(), w, h, args.render.samples);
+  const double one = batch(1);
+  const double many = batch(n);
+  const double per_frame = (many - one) / (n - 1);
+  std::printf("%dx%d: %.2f s per frame (%d samples; rgb + depth + labels, one camera); "
+              "Blender start + scene build %.2f s per process; a batch of %d frames took %.1f s (%.2f s per frame)\n",
+              w, h, per_frame, args.render.samples, one - per_frame, n, many, many / n);
+}
 
 void RunBenchRender(const BenchRenderArgs& args) {
   if (args.frames < 1) JANUS_INPUT_ERROR("--frames = " << args.frames << ": violated constraint frames >= 1");
@@ -54,6 +97,8 @@ void RunBenchRender(const BenchRenderArgs& args) {
   for (const auto& c : plan.cameras)
     if (c.name == args.camera) mounted = &c;
   if (!mounted) JANUS_INPUT_ERROR("--camera '" << args.camera << "': not in the rig");
+  if (args.renderer == "blender") return RunBenchBlender(args, scene, plan, *mounted, rig);
+  if (args.renderer != "vtk") JANUS_INPUT_ERROR("--renderer '" << args.renderer << "': expected vtk or blender");
   std::vector<std::pair<int, int>> sizes = {{320, 240}, {640, 480}};
   if (args.width > 0) sizes = {{args.width, args.height}};
 
@@ -147,7 +192,12 @@ void RegisterBenchRender(CLI::App* bench) {
   cmd->add_option("--detail-distance", args->render.detail_distance_m, "Level-of-detail distance, m (RenderOptions)");
   cmd->add_option("--segments", args->render.segments, "Segments of round shapes (RenderOptions)");
   cmd->add_flag("!--no-textures", args->render.textures, "Flat albedo, no textures");
-  cmd->callback([args] { RunBenchRender(*args); });
+  cmd->add_option("--renderer", args->renderer, "Backend: vtk (default) or blender (seconds per frame)");
+  cmd->add_option("--samples", args->render.samples, "Path-tracing samples per pixel (blender; default 16)");
+  cmd->callback([args, cmd] {
+    args->frames_given = cmd->count("--frames") > 0;
+    RunBenchRender(*args);
+  });
 }
 
 }  // namespace janus::apps
