@@ -64,13 +64,17 @@ std::string JsonNumber(double v) {
 }
 
 std::string JsonVec(const Eigen::Vector3d& v) {
-  return "[" + JsonNumber(v.x()) + "," + JsonNumber(v.y()) + "," + JsonNumber(v.z()) + "]";
+  std::ostringstream s;
+  s << "[" << JsonNumber(v.x()) << "," << JsonNumber(v.y()) << "," << JsonNumber(v.z()) << "]";
+  return s.str();
 }
 
 std::string JsonPose(const Pose& p) {
   const Eigen::Quaterniond q = p.rotation.normalized();
-  return "{\"q\":[" + JsonNumber(q.w()) + "," + JsonNumber(q.x()) + "," + JsonNumber(q.y()) + "," +
-         JsonNumber(q.z()) + "],\"t\":" + JsonVec(p.translation) + "}";
+  std::ostringstream s;
+  s << "{\"q\":[" << JsonNumber(q.w()) << "," << JsonNumber(q.x()) << "," << JsonNumber(q.y()) << ","
+    << JsonNumber(q.z()) << "],\"t\":" << JsonVec(p.translation) << "}";
+  return s.str();
 }
 
 std::string AppearanceJson(const Appearance& a) {
