@@ -38,8 +38,11 @@ void RunGenerate(const GenerateArgs& args) {
   sim::WorldSpec spec = sim::LoadWorldSpec(args.world_yaml);
   if (args.seed >= 0) spec.world.seed = static_cast<uint64_t>(args.seed);
   const auto backends = sim::Renderer::Backends();
-  if (std::find(backends.begin(), backends.end(), args.renderer) == backends.end())
-    JANUS_INPUT_ERROR("--renderer '" << args.renderer << "': unknown renderer (known: vtk)");
+  if (std::find(backends.begin(), backends.end(), args.renderer) == backends.end()) {
+    std::string known;
+    for (const std::string& b : backends) known += (known.empty() ? "" : ", ") + b;
+    JANUS_INPUT_ERROR("--renderer '" << args.renderer << "': unknown renderer (known: " << known << ")");
+  }
   const fs::path out(args.output);
   if (fs::exists(out) && !fs::is_directory(out))
     JANUS_INPUT_ERROR(out.string() << ": exists and is not a folder");
