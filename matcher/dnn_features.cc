@@ -59,7 +59,10 @@ DenseTensor DnnFeatureExtractor::Extract(const cv::Mat& image) const {
     std::lock_guard<std::mutex> lock(mutex_);
     net_.setInput(blob);
     try {
-      out = options_.output_layer.empty() ? net_.forward() : net_.forward(options_.output_layer);
+      // forward() returns a view of the network's own output buffer, which the next
+      // forward pass (another thread's, once the lock is released) overwrites: copy it
+      // while the lock is held.
+      out = (options_.output_layer.empty() ? net_.forward() : net_.forward(options_.output_layer)).clone();
     } catch (const cv::Exception& e) {
       JANUS_INPUT_ERROR("dnn features: forward pass of '" << options_.model << "' failed: " << e.err);
     }

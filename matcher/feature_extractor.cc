@@ -38,7 +38,10 @@ void DnnFeatureOptions::Check() const {
 
 std::string DnnFeatureOptions::ConfigString() const {
   std::ostringstream s;
-  s << "dnn;model=" << model << ";config=" << config << ";layer=" << output_layer
+  // v2: tensors extracted before the fix of the shared-output-buffer race in
+  // DnnFeatureExtractor::Extract (multi-threaded extraction could mix frames) must not be
+  // reused from feature stores and stage caches.
+  s << "dnn;v2;model=" << model << ";config=" << config << ";layer=" << output_layer
     << ";in=" << input_width << "x" << input_height << ";scale=" << scale << ";mean=" << mean_r
     << "," << mean_g << "," << mean_b << ";swap_rb=" << swap_rb << ";stride=" << stride;
   return s.str();

@@ -1,6 +1,8 @@
 // Dense feature backends: builtin (shape, determinism, greyscale, discrimination), dnn (real
 // models in ../shared/models, skipped when absent), npz (seq2single tensors), feature store.
+#include <atomic>
 #include <cmath>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -150,6 +152,41 @@ TEST(DnnFeatures, YoloFastestDarknet) {
   EXPECT_EQ(t.cols, 20);
   EXPECT_EQ(t.channels, 136);
   EXPECT_EQ(t.stride, 16);
+}
+
+// One extractor shared by two threads (as janus extract and the feature store use it) must
+// give every frame exactly the tensor a sequential pass gives. It did not while the output
+// blob (a view of the network's buffer) was copied after the lock was released.
+TEST(DnnFeatures, ConcurrentExtractionEqualsSequential) {
+  const auto shared = SharedDir();
+  const auto dir = shared / "models/yolo-fastest-1.1";
+  if (shared.empty() || !std::filesystem::exists(dir / "yolo-fastest-1.1.weights"))
+    GTEST_SKIP() << "../shared/models/yolo-fastest-1.1 is absent: concurrent dnn extraction is not tested";
+  DnnFeatureOptions o;
+  o.model = (dir / "yolo-fastest-1.1.weights").string();
+  o.config = (dir / "yolo-fastest-1.1.cfg").string();
+  o.output_layer = "leaky_82";
+  o.input_width = 320;
+  o.input_height = 320;
+  const DnnFeatureExtractor ex(o);
+  constexpr int kFrames = 24;
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < kFrames; ++i) images.push_back(RandomScene(100 + i, 320, 240));
+  std::vector<DenseTensor> sequential, concurrent(kFrames);
+  for (const cv::Mat& im : images) sequential.push_back(ex.Extract(im));
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int i = next++; i < kFrames; i = next++) concurrent[i] = ex.Extract(images[i]);
+  };
+  std::thread a(worker), b(worker);
+  a.join();
+  b.join();
+  for (int i = 0; i < kFrames; ++i) {
+    ASSERT_EQ(concurrent[i].data.size(), sequential[i].data.size()) << "frame " << i;
+    EXPECT_TRUE(concurrent[i].data == sequential[i].data) << "frame " << i << " differs from the sequential pass";
+  }
+  // The frames differ from each other (a mix-up would otherwise go unseen).
+  EXPECT_FALSE(sequential[0].data == sequential[1].data);
 }
 
 TEST(FeatureOptions, YamlRelativeModelPathAndTypos) {
