@@ -125,7 +125,7 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   }
   {
     YamlMap f = map.Child("features");
-    ReadFeatureExtractorOptions(f, &spec.features);
+    ReadFeatureExtractorOptions(f, &spec.features, /*paths_relative_to_file=*/false);
     f.Finish();
   }
   {

@@ -77,7 +77,8 @@ struct SweepSpec {
 // netvlad_top1, lostx, lostx_no_layout, seq2single+layout).
 std::vector<std::string> SweepMethods();
 
-// Loads and checks a sweep YAML; relative paths resolve against the current directory.
+// Loads and checks a sweep YAML; every relative path in it (dataset, output, model files of
+// dnn features, external depth folders) resolves against the current directory.
 // Every error names file:line, the key and the constraint.
 SweepSpec LoadSweepSpec(const std::filesystem::path& path);
 

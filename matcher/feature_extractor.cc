@@ -71,7 +71,7 @@ std::string FeatureExtractorOptions::ConfigString() const {
   return builtin.ConfigString();
 }
 
-void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* o) {
+void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* o, bool paths_relative_to_file) {
   map.Get("type", &o->type);
   {
     YamlMap b = map.Child("builtin");
@@ -101,8 +101,10 @@ void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* o) {
     d.Get("swap_rb", &o->dnn.swap_rb);
     d.Get("stride", &o->dnn.stride);
     d.Finish();
-    // Relative model paths are relative to the YAML file.
-    const std::filesystem::path base = std::filesystem::path(map.file()).parent_path();
+    // Relative model paths are relative to the YAML file (or stay relative to the current
+    // directory).
+    const std::filesystem::path base =
+        paths_relative_to_file ? std::filesystem::path(map.file()).parent_path() : std::filesystem::path();
     for (std::string* p : {&o->dnn.model, &o->dnn.config})
       if (!p->empty() && std::filesystem::path(*p).is_relative() && !base.empty())
         *p = (base / *p).lexically_normal().string();

@@ -68,7 +68,12 @@ struct FeatureExtractorOptions {
 // Reads FeatureExtractorOptions from a YAML map:
 //   type: dnn
 //   dnn: {model: x.onnx, output_layer: ..., input_width: 640, ...}
-void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* options);
+// Relative model paths resolve against the folder of the YAML file when
+// `paths_relative_to_file` (a features file given with --features-config), else against
+// the current directory (the features block of a sweep YAML, whose dataset and output
+// paths are relative to the current directory too).
+void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* options,
+                                 bool paths_relative_to_file = true);
 
 class FeatureExtractor {
  public:

@@ -4,10 +4,9 @@
 #
 # The model is NOT part of janus: Yolo-Fastest 1.1 (COCO-trained detector, Darknet cfg +
 # weights, YOLO licence v2), expected at ../shared/models/ from the repository root (see
-# ../shared/models/README.md). dataset and output are relative to the current directory,
-# but model paths are relative to this YAML file (matcher/feature_extractor.cc), hence
-# ../../../shared/models = <repository root>/../shared/models. Run from the repository
-# root after `./janus paper` (which writes out/paper/dataset):
+# ../shared/models/README.md). Every relative path of a sweep YAML (dataset, output, model
+# files) resolves against the current directory. Run from the repository root after
+# `./janus paper` (which writes out/paper/dataset):
 #   ./janus paper && ./janus sweep scenes/sweeps/opposing-dnn.yaml
 #
 # leaky_82 is OpenCV's name for the output of Darknet layer 81 after its batch norm and
@@ -15,9 +14,6 @@
 # 320 x 320 input. conv_81 is the raw convolution before batch norm; leaky_106 the
 # 224 x 10 x 10 map. Baseline with the builtin features: replace `features` by
 #   features: {type: builtin, builtin: {channels: 256}}
-# Known issue (2026-12-12): the dnn extractor corrupts frames when it runs on more than one
-# thread (matcher/dnn_features.cc copies the forward output after releasing its lock); the
-# figures in docs/experiments.md were measured with a one-thread re-extraction.
 name: opposing-dnn
 dataset: out/paper/dataset
 output: out/sweeps/opposing-dnn
@@ -30,8 +26,8 @@ queries:
 features:
   type: dnn
   dnn:
-    model: ../../../shared/models/yolo-fastest-1.1/yolo-fastest-1.1.weights
-    config: ../../../shared/models/yolo-fastest-1.1/yolo-fastest-1.1.cfg
+    model: ../shared/models/yolo-fastest-1.1/yolo-fastest-1.1.weights
+    config: ../shared/models/yolo-fastest-1.1/yolo-fastest-1.1.cfg
     output_layer: leaky_82
     input_width: 320
     input_height: 320

@@ -241,5 +241,22 @@ TEST(SweepSpecErrors, BadYamlIsOneClearErrorAndExitTwo) {
   EXPECT_THAT(missing.err, ::testing::HasSubstr("/nonexistent"));
 }
 
+// One rule for every relative path of a sweep YAML: the current directory, for the dnn
+// model files as for dataset and output (a standalone --features-config file keeps
+// resolving against its own folder: tests/matcher/features_test.cc).
+TEST(SweepSpecPaths, RelativePathsResolveAgainstTheCurrentDirectory) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "sweeps");
+  const fs::path yaml = tmp.path() / "sweeps/s.yaml";
+  std::ofstream(yaml) << "name: x\ndataset: out/paper/dataset\noutput: out/sweeps/x\n"
+                      << "queries: [{traverse: q, camera: front}]\n"
+                      << "features: {type: dnn, dnn: {model: ../shared/models/m.cfg, config: m2.cfg, input_width: 320, input_height: 320}}\n";
+  const SweepSpec spec = LoadSweepSpec(yaml);
+  EXPECT_EQ(spec.dataset, fs::path("out/paper/dataset"));
+  EXPECT_EQ(spec.output, fs::path("out/sweeps/x"));
+  EXPECT_EQ(spec.features.dnn.model, "../shared/models/m.cfg");
+  EXPECT_EQ(spec.features.dnn.config, "m2.cfg");
+}
+
 }  // namespace
 }  // namespace janus::experiments
