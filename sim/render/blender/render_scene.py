@@ -372,7 +372,7 @@ def snow_cover_of(o):
 
 
 def tessellate(scene, a, present, segments):
-    """Buckets of triangles: (material, class id, kind, snow) -> Mesh.
+    """Buckets of triangles: (material, class id, kind, snow, texture scale m) -> Mesh.
 
     kind: "surface", "lamp" (lamp heads and traffic-light lamps: emissive at night),
     "glass" (dark window panes), "lit" (lit window panes)."""
@@ -413,7 +413,7 @@ def tessellate(scene, a, present, segments):
         kind = "lamp" if emissive else "surface"
         snow = 0.0 if (emissive or material == "glass") else snow_cover_of(o)
         if m.triangles:
-            dst = bucket((material, int(o["class_id"]), kind, snow))
+            dst = bucket((material, int(o["class_id"]), kind, snow, float(o["texture_scale_m"])))
             base = len(dst.points)
             dst.points += m.points
             dst.colors += m.colors
@@ -428,7 +428,7 @@ def tessellate(scene, a, present, segments):
             for kind_w, mw in (("glass", dark), ("lit", lit)):
                 if not mw.triangles:
                     continue
-                dst = bucket(("glass", int(o["class_id"]), kind_w, 0.0))
+                dst = bucket(("glass", int(o["class_id"]), kind_w, 0.0, 1.0))  # Panes: 1 m tiles, as VTK.
                 base = len(dst.points)
                 dst.points += mw.points
                 dst.colors += mw.colors
@@ -505,7 +505,7 @@ def texture_factor(nt, material, scale_m):
     return ramp.outputs["Result"]
 
 
-def make_material(name, material, kind, snow, a, fog):
+def make_material(name, material, kind, snow, scale_m, a, fog):
     """Principled BSDF on the vertex albedo x a procedural factor; snow on upward faces,
     wet darkening and gloss, emission at night, in-shader exponential fog."""
     mat = bpy.data.materials.new(name)
@@ -516,7 +516,7 @@ def make_material(name, material, kind, snow, a, fog):
     bsdf = nt.nodes.new("ShaderNodeBsdfPrincipled")
     attr = nt.nodes.new("ShaderNodeAttribute")
     attr.attribute_name = "albedo"
-    factor = texture_factor(nt, material, 1.0)
+    factor = texture_factor(nt, material, scale_m)  # The object's metres per texture tile.
     mul = nt.nodes.new("ShaderNodeMixRGB")
     mul.blend_type = "MULTIPLY"
     mul.inputs["Fac"].default_value = 1.0
@@ -799,11 +799,11 @@ def main():
     buckets = tessellate(scene_data, a, present, int(opts["segments"]))
     materials = {}
     for key in sorted(buckets):
-        material, class_id, kind, snow = key
-        mkey = (material, kind, snow)
+        material, class_id, kind, snow, scale_m = key
+        mkey = (material, kind, snow, scale_m)
         if mkey not in materials:
-            materials[mkey] = make_material("m_%s_%s_%g" % mkey, material, kind, snow, a, fog)
-        make_mesh_object("o_%s_%d_%s_%g" % key, buckets[key], class_id + 1, materials[mkey])
+            materials[mkey] = make_material("m_%s_%s_%g_%g" % mkey, material, kind, snow, scale_m, a, fog)
+        make_mesh_object("o_%s_%d_%s_%g_%g" % key, buckets[key], class_id + 1, materials[mkey])
     setup_world(a, fog)
     lamps = setup_lights(scene_data, a)
 
