@@ -1,5 +1,8 @@
 #include "experiments/qualitative.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/imgproc.hpp>
 #include <vtkActor.h>
 #include <vtkAutoInit.h>
@@ -185,10 +188,27 @@ void WriteQualitativeFigures(const MatchTraverse& ref, const MatchTraverse& quer
   window->SetSize(800, 600);
   window->AddRenderer(renderer);
   // An oblique view from above and behind the first frame.
-  renderer->ResetCamera();
+  // (Placed explicitly: a view-up along the default view direction makes VTK warn.)
+  double bounds[6];
+  renderer->ComputeVisiblePropBounds(bounds);
+  const double cx = 0.5 * (bounds[0] + bounds[1]), cy = 0.5 * (bounds[2] + bounds[3]),
+               cz = 0.5 * (bounds[4] + bounds[5]);
+  const double extent = std::max({bounds[1] - bounds[0], bounds[3] - bounds[2], 1.0});
+  // From the right of the camera path (first to last frame), 40 degrees above the horizon.
+  Eigen::Vector2d along(1, 0);
+  const vtkIdType np = trajectory->GetNumberOfPoints();
+  if (np >= 2) {
+    double a[3], z[3];
+    trajectory->GetPoint(0, a);
+    trajectory->GetPoint(np - 1, z);
+    if (std::hypot(z[0] - a[0], z[1] - a[1]) > 1e-6) along = Eigen::Vector2d(z[0] - a[0], z[1] - a[1]).normalized();
+  }
+  const Eigen::Vector2d side(along.y(), -along.x());  // Right of the direction of travel.
+  const double up = std::sin(40 * M_PI / 180), out = std::cos(40 * M_PI / 180);
   vtkCamera* cam = renderer->GetActiveCamera();
+  cam->SetFocalPoint(cx, cy, cz);
+  cam->SetPosition(cx + extent * out * side.x(), cy + extent * out * side.y(), cz + extent * up);
   cam->SetViewUp(0, 0, 1);
-  cam->Elevation(-50);
   renderer->ResetCamera();
   cam->Zoom(1.3);
   window->Render();
