@@ -9,4 +9,7 @@ namespace janus {
 // without exponent or decimal point ("50", not "5e+01"); "nan", "inf", "-inf".
 std::string ShortestDouble(double v);
 
+// `s` as a JSON string literal: quoted, with ", \ and control characters escaped.
+std::string JsonQuote(const std::string& s);
+
 }  // namespace janus

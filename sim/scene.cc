@@ -13,6 +13,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
 
 namespace janus::sim {
@@ -50,37 +51,7 @@ std::string Num(double v) {
   return s;
 }
 
-std::string Str(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
+std::string Str(const std::string& s) { return JsonQuote(s); }
 
 std::string Vec(const Eigen::Vector3d& v) {
   return "[" + Num(v.x()) + "," + Num(v.y()) + "," + Num(v.z()) + "]";
@@ -484,7 +455,8 @@ Scene SceneFromJson(const std::string& json, const std::string& source_name) {
     o.instance_id =
         static_cast<int>(r.Integer(*r.Field(item, "instance_id", p, true), p + "instance_id"));
     o.class_id = static_cast<int>(r.Integer(*r.Field(item, "class_id", p, true), p + "class_id"));
-    if (o.class_id < 0 || o.class_id > 255) r.Fail(p + "class_id", "expected 0..255");
+    if (o.class_id < 0 || o.class_id > 254)
+      r.Fail(p + "class_id", "expected 0..254 (labels are 8-bit; renderers encode id + 1)");
     o.type = r.String(*r.Field(item, "type", p, true), p + "type");
     const std::string shape = r.String(*r.Field(item, "shape", p, true), p + "shape");
     try {

@@ -136,18 +136,23 @@ TEST(DnnFeatures, XFeatOnnx) {
   EXPECT_THROW({ DnnFeatureExtractor bad(o); }, InputError);
 }
 
+// Yolo-Fastest 1.1 (Darknet) from `dir` at 320 x 320, output `layer`.
+DnnFeatureOptions YoloOptions(const std::filesystem::path& dir, const std::string& layer) {
+  DnnFeatureOptions o;
+  o.model = (dir / "yolo-fastest-1.1.weights").string();
+  o.config = (dir / "yolo-fastest-1.1.cfg").string();
+  o.output_layer = layer;
+  o.input_width = 320;
+  o.input_height = 320;
+  return o;
+}
+
 TEST(DnnFeatures, YoloFastestDarknet) {
   const auto shared = SharedDir();
   const auto dir = shared / "models/yolo-fastest-1.1";
   if (shared.empty() || !std::filesystem::exists(dir / "yolo-fastest-1.1.weights"))
     GTEST_SKIP() << "../shared/models/yolo-fastest-1.1 is absent: the dnn backend is not tested on Darknet";
-  DnnFeatureOptions o;
-  o.model = (dir / "yolo-fastest-1.1.weights").string();
-  o.config = (dir / "yolo-fastest-1.1.cfg").string();
-  o.output_layer = "conv_81";
-  o.input_width = 320;
-  o.input_height = 320;
-  const DenseTensor t = DnnFeatureExtractor(o).Extract(RandomScene(4));
+  const DenseTensor t = DnnFeatureExtractor(YoloOptions(dir, "conv_81")).Extract(RandomScene(4));
   EXPECT_EQ(t.rows, 20);
   EXPECT_EQ(t.cols, 20);
   EXPECT_EQ(t.channels, 136);
@@ -162,13 +167,7 @@ TEST(DnnFeatures, ConcurrentExtractionEqualsSequential) {
   const auto dir = shared / "models/yolo-fastest-1.1";
   if (shared.empty() || !std::filesystem::exists(dir / "yolo-fastest-1.1.weights"))
     GTEST_SKIP() << "../shared/models/yolo-fastest-1.1 is absent: concurrent dnn extraction is not tested";
-  DnnFeatureOptions o;
-  o.model = (dir / "yolo-fastest-1.1.weights").string();
-  o.config = (dir / "yolo-fastest-1.1.cfg").string();
-  o.output_layer = "leaky_82";
-  o.input_width = 320;
-  o.input_height = 320;
-  const DnnFeatureExtractor ex(o);
+  const DnnFeatureExtractor ex(YoloOptions(dir, "leaky_82"));
   constexpr int kFrames = 24;
   std::vector<cv::Mat> images;
   for (int i = 0; i < kFrames; ++i) images.push_back(RandomScene(100 + i, 320, 240));

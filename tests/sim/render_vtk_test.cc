@@ -64,11 +64,11 @@ TEST_F(RenderVtkTest, WallDepthIsExact) {
 }
 
 // Labels travel in the alpha channel of the one render pass (blending off): the class id
-// must not change a single colour. Same wall, two class ids (0 = void, the edge case of
-// the id + 1 encoding, and 22), identical rgb; every label exact.
+// must not change a single colour. Same wall, the two ends of the id + 1 encoding (0 and
+// 254), identical rgb; every label exact.
 TEST_F(RenderVtkTest, ClassIdDoesNotChangeColours) {
   cv::Mat rgb[2];
-  const int ids[2] = {0, 22};
+  const int ids[2] = {0, 254};
   for (int k = 0; k < 2; ++k) {
     Scene scene;
     scene.seed = 3;

@@ -134,6 +134,11 @@ TEST(Scene, BadJsonNamesThePlace) {
             "bad.json: seed: expected a non-negative integer");
   EXPECT_EQ(ErrorOf(""), "bad.json:1:1: malformed JSON: unexpected end of input");
   EXPECT_THAT(ErrorOf("{\"route\": \"x\", \"objects\": []}"), HasSubstr("route: expected a list"));
+  // 255 does not fit the renderers' id + 1 label encoding.
+  EXPECT_THAT(ErrorOf("{\"route\": [], \"objects\": [{\"instance_id\": 1, \"class_id\": 255, "
+                      "\"type\": \"x\", \"shape\": \"box\", \"world_from_object\": "
+                      "{\"q\": [1,0,0,0], \"t\": [0,0,0]}}]}"),
+              HasSubstr("objects[0].class_id: expected 0..254"));
 }
 
 TEST(Scene, MissingFileIsInputError) {

@@ -24,6 +24,7 @@
 
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
 #include "core/logging.h"
 
@@ -34,33 +35,11 @@ namespace fs = std::filesystem;
 namespace janus::sim {
 namespace {
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
+std::string JsonString(const std::string& s) { return JsonQuote(s); }
 
 std::string JsonNumber(double v) {
   JANUS_CHECK_MSG(std::isfinite(v), "non-finite number in a Blender job");
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
+  return ShortestDouble(v);  // Reads back exactly.
 }
 
 std::string JsonVec(const Eigen::Vector3d& v) {

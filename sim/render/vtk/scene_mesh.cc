@@ -48,6 +48,8 @@ struct Emitter {
       const double c = std::pow(std::clamp(albedo[i], 0.0, 1.0), 1.0 / 2.2);
       mesh->albedo.push_back(static_cast<unsigned char>(std::lround(c * 255.0)));
     }
+    JANUS_CHECK_MSG(object.class_id >= 0 && object.class_id <= 254,
+                    "class id " << object.class_id << " of instance " << object.instance_id << " outside 0..254");
     mesh->labels.push_back(static_cast<unsigned char>(object.class_id));
     mesh->labels.push_back(0);
     mesh->labels.push_back(0);
