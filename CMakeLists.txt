@@ -27,6 +27,8 @@ find_package(VTK REQUIRED COMPONENTS
   RenderingCore RenderingOpenGL2 RenderingFreeType InteractionStyle IOImage)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+# libtorch (Debian's libtorch-dev, CPU): the learned feature backend and `janus train`.
+find_package(Torch REQUIRED)
 
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 enable_testing()

@@ -2,4 +2,4 @@
 add_subdirectory(report)
 add_subdirectory(depth_quality)
 janus_add_library(NAME janus_analysis SRCS ground_truth.cc metrics.cc PUBLIC_LINK_LIBS janus_core)
-janus_add_library(NAME janus_covisibility SRCS covisibility.cc PUBLIC_LINK_LIBS janus_core janus_analysis)
+janus_add_library(NAME janus_covisibility SRCS covisibility.cc correspondence.cc PUBLIC_LINK_LIBS janus_core janus_analysis)

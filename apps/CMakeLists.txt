@@ -14,6 +14,7 @@ add_executable(janus
   cmd_import.cc
   cmd_export.cc
   cmd_bench.cc
+  cmd_train.cc
   bench_render.cc
   bench_match.cc
   bench_sweep.cc
@@ -23,7 +24,7 @@ target_compile_options(janus PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(janus PRIVATE janus_core CLI11::CLI11)
 # Every layer library that exists is linked (they are added as the layers are built).
 foreach(lib janus_sim janus_sim_vtk janus_matcher janus_analysis janus_experiments
-        janus_depth janus_depth_quality janus_baselines janus_covisibility)
+        janus_depth janus_depth_quality janus_baselines janus_covisibility janus_train)
   if(TARGET ${lib})
     target_link_libraries(janus PRIVATE ${lib})
   endif()

@@ -16,7 +16,7 @@ void RegisterMatch(CLI::App* app) {
   struct Args {
     std::string dataset, ref_traverse, query_traverse, ref_camera = "front", query_camera = "front";
     std::string ref, query, ref_name, query_name;
-    std::string matcher = "seq2single", out = "matches.csv";
+    std::string matcher = "seq2single", out = "matches.csv", retrieval = "auto";
     int top_n = 5, threads = 0;
     Seq2SingleOptions s2s;
     bool centre = false, no_depth = false;
@@ -35,6 +35,10 @@ void RegisterMatch(CLI::App* app) {
   cmd->add_option("--query-name", a->query_name, "<name> inside --query");
   cmd->add_option("--matcher", a->matcher, "Place matcher (default seq2single)");
   cmd->add_option("--top-n", a->top_n, "Candidates per query (default 5)");
+  cmd->add_option("--retrieval", a->retrieval,
+                  "Global descriptor for top-N: vlad, learned (the learned model's head; needs "
+                  "--features learned) or auto (learned with learned features, else vlad)")
+      ->check(CLI::IsMember({"auto", "vlad", "learned"}));
   cmd->add_option("--seq-len", a->s2s.sequence_length, "Sequence length l (default 12; 1 = single image)");
   cmd->add_option("--frame-skip", a->s2s.frame_skip, "Frame skip s (default 1)");
   cmd->add_option("--depth-threshold", a->s2s.depth_threshold_m, "Depth threshold d, metres (default 20)");
@@ -84,6 +88,13 @@ void RegisterMatch(CLI::App* app) {
     po.retrieval.top_n = a->top_n;
     po.vlad = a->vlad;
     po.threads = a->threads;
+    std::unique_ptr<LearnedModel> learned;
+    if (a->retrieval == "learned" && lo.features.type != "learned")
+      JANUS_INPUT_ERROR("--retrieval learned needs --features learned (got --features " << lo.features.type << ")");
+    if (lo.features.type == "learned" && a->retrieval != "vlad") {
+      learned = LearnedModel::Load(lo.features.learned.ResolvedModel());
+      po.learned = learned.get();
+    }
     const PipelineResult res = RunPipeline(*r, *q, *matcher, po);
     std::vector<QueryMatch> rows;
     int misses = 0;
@@ -106,7 +117,7 @@ void RegisterMatch(CLI::App* app) {
       e << YAML::Key << "query_camera" << YAML::Value << a->query_camera;
     }
     e << YAML::Key << "features" << YAML::Value << lo.features.ConfigString();
-    e << YAML::Key << "global" << YAML::Value << (res.global_source == "vlad" ? a->vlad.ConfigString() : "imported");
+    e << YAML::Key << "global" << YAML::Value << (res.global_source == "vlad" ? a->vlad.ConfigString() : res.global_source);
     e << YAML::Key << "matcher" << YAML::Value << matcher->ConfigString();
     e << YAML::Key << "top_n" << YAML::Value << a->top_n;
     e << YAML::Key << "reference_depth" << YAML::Value << (r->match.has_depth() ? "yes" : "no");

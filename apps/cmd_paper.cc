@@ -22,6 +22,11 @@ void RegisterPaper(CLI::App* app) {
                   "depth-quality, depth-noise, appearance-change)");
   cmd->add_option("--threads", options->threads, "Worker threads (0 = all cores)");
   cmd->add_option("--scenes", options->scenes_dir, "Folder of the world YAMLs (default scenes)");
+  cmd->add_option("--features", options->features,
+                  "learned (the committed model trained in simulation, its global head for top-N; "
+                  "default) or builtin (weight-free filter bank, VLAD top-N)")
+      ->check(CLI::IsMember({"learned", "builtin"}));
+  cmd->add_option("--model", options->model, "Learned model YAML (default models/janus-features-v1.yaml)");
   cmd->callback([options] {
     // The shipped world YAMLs when run from outside the repository.
     if (options->scenes_dir == "scenes" && !std::filesystem::exists("scenes/default.yaml"))

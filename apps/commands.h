@@ -24,6 +24,7 @@ void RegisterPaper(CLI::App* app);
 void RegisterImport(CLI::App* app);
 void RegisterExport(CLI::App* app);
 void RegisterBench(CLI::App* app);
+void RegisterTrain(CLI::App* app);  // apps/cmd_train.cc
 // `janus bench <what>` targets, registered on the bench subcommand.
 void RegisterBenchRender(CLI::App* bench);
 void RegisterBenchMatch(CLI::App* bench);

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   apps::RegisterImport(&app);
   apps::RegisterExport(&app);
   apps::RegisterBench(&app);
+  apps::RegisterTrain(&app);
 
   try {
     app.parse(argc, argv);

@@ -16,9 +16,11 @@ struct FeatureFlags {
   std::string config;             // --features-config (YAML with FeatureExtractorOptions)
   int channels = 0;               // --channels (builtin; 0 = default)
   std::string store;              // --store
+  std::string model;              // --model (learned; default the committed model)
 
   void Add(CLI::App* cmd) {
-    cmd->add_option("--features", type, "Feature backend: builtin, dnn or npz (default builtin)");
+    cmd->add_option("--features", type, "Feature backend: builtin, learned, dnn or npz (default builtin)");
+    cmd->add_option("--model", model, "Learned features: model YAML (default models/janus-features-v1.yaml)");
     cmd->add_option("--features-config", config, "YAML file of feature options (type, builtin:, dnn:, npz:)");
     cmd->add_option("--channels", channels, "Builtin features: channels C (default 256)");
     cmd->add_option("--store", store, "Feature store root (default <dataset>/cache/features)");
@@ -33,6 +35,7 @@ struct FeatureFlags {
       JANUS_INPUT_ERROR("--features " << type << " contradicts type '" << o.type << "' in " << config);
     if (config.empty()) o.type = type;
     if (channels > 0) o.builtin.channels = channels;
+    if (!model.empty()) o.learned.model = model;
     o.Check();
     return o;
   }

@@ -25,3 +25,13 @@ endif()
 # qualitative.cc renders the topo-metric figure offscreen with VTK.
 target_link_libraries(janus_experiments PRIVATE VTK::CommonCore VTK::CommonDataModel
   VTK::RenderingCore VTK::RenderingOpenGL2)
+# `janus train features`: the training loop over libtorch (docs/learning.md).
+janus_add_library(NAME janus_train
+  SRCS
+    train_features.cc
+  PUBLIC_LINK_LIBS
+    janus_core
+    janus_matcher
+    janus_covisibility
+    ${TORCH_LIBRARIES}
+)

@@ -98,6 +98,7 @@ std::string DatasetKey(const sim::Scene& scene, const std::vector<sim::TraverseP
 void PaperOptions::Check() const {
   JANUS_CHECK_OPTION(PaperOptions, scale, scale == "tiny" || scale == "default" || scale == "full");
   JANUS_CHECK_OPTION(PaperOptions, threads, threads >= 0);
+  JANUS_CHECK_OPTION(PaperOptions, features, features == "learned" || features == "builtin");
   for (const auto& p : presets) {
     const auto& names = PaperPresetNames();
     if (std::find(names.begin(), names.end(), p) == names.end()) {
@@ -158,10 +159,19 @@ sim::WorldSpec PaperWorld(const PaperOptions& options) {
   return spec;
 }
 
+FeatureExtractorOptions PaperFeatures(const PaperOptions& options) {
+  FeatureExtractorOptions f;
+  f.type = options.features;
+  f.learned.model = options.model;
+  if (f.type == "learned") f.learned.model = f.learned.ResolvedModel();
+  return f;
+}
+
 SweepSpec PaperPreset(const std::string& name, const fs::path& dataset, const fs::path& output,
-                      int threads) {
+                      int threads, const FeatureExtractorOptions& features) {
   SweepSpec s;
   s.name = name;
+  s.features = features;
   s.dataset = dataset;
   s.output = output / name;
   s.reference = {"reference", "rear"};
@@ -340,7 +350,7 @@ PaperSummary RunPaper(const PaperOptions& options) {
     const PresetInfo* info = nullptr;
     for (const auto& p : Presets())
       if (p.name == name) info = &p;
-    const SweepSpec spec = PaperPreset(name, dataset, options.output, options.threads);
+    const SweepSpec spec = PaperPreset(name, dataset, options.output, options.threads, PaperFeatures(options));
     t0 = Clock::now();
     RunOptions run;
     run.threads = options.threads;

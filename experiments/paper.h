@@ -22,6 +22,11 @@ struct PaperOptions {
   std::filesystem::path output = "out/paper";   // Output folder.
   std::vector<std::string> presets;       // Presets to run (empty = all six).
   int threads = 0;                        // 0 = all cores.
+  // Dense features and retrieval of every preset: "learned" (the committed model trained in
+  // simulation, models/janus-features-v1.yaml, with its global head for top-N) or
+  // "builtin" (weight-free filter bank, VLAD top-N).
+  std::string features = "builtin";
+  std::string model = "models/janus-features-v1.yaml";  // The learned model (features learned).
   void Check() const;
 };
 
@@ -34,7 +39,10 @@ sim::WorldSpec PaperWorld(const PaperOptions& options);
 
 // One preset as a sweep over `dataset`, writing under `output`/<name>.
 SweepSpec PaperPreset(const std::string& name, const std::filesystem::path& dataset,
-                      const std::filesystem::path& output, int threads);
+                      const std::filesystem::path& output, int threads,
+                      const FeatureExtractorOptions& features = {});
+// The features of the presets for options.features (see PaperOptions).
+FeatureExtractorOptions PaperFeatures(const PaperOptions& options);
 
 // Generates a dataset from a world spec (world/scene.json, the layout, every frame
 // rendered with VTK), unless `folder` already holds a complete dataset of exactly this

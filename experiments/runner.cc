@@ -25,6 +25,7 @@
 #include "matcher/keypoints.h"
 #include "matcher/parallel.h"
 #include "matcher/place_matcher.h"
+#include "matcher/learned_features.h"
 #include "matcher/retrieval.h"
 #include "matcher/seq2single.h"
 
@@ -153,10 +154,17 @@ struct Shared {
   MatchTraverse ref;
   GlobalDescriptors ref_global;
   std::string vlad_key;
-  std::unique_ptr<Vlad> vlad;
+  std::unique_ptr<Vlad> vlad;                // Retrieval vlad.
+  const LearnedModel* learned = nullptr;     // Retrieval learned (owned by the extractor).
   MountedCamera ref_calib;
   int threads = 0;
 };
+
+// Global descriptors of tensors with the sweep's retrieval (VLAD or the learned head).
+GlobalDescriptors EncodeShared(const Shared& sh, const std::vector<TensorView>& tensors) {
+  if (sh.learned) return LearnedGlobalDescriptors(*sh.learned, tensors, sh.threads);
+  return EncodeAll(*sh.vlad, tensors);
+}
 
 MatchTraverse TraverseFromStore(const FeatureStore& store, const Dataset& dataset,
                                 const TraverseCamera& tc, int threads) {
@@ -317,7 +325,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   t0 = Clock::now();
   const std::string gkey = "global;store=" + qfolder.string() + ";vlad=" + sh.vlad_key;
   const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
-    SaveGlobalDescriptors(tmp / "global.npz", EncodeAll(*sh.vlad, query.tensors));
+    SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, query.tensors));
   });
   const GlobalDescriptors qglobal = LoadGlobalDescriptors(gentry / "global.npz");
   RetrievalOptions ropt;
@@ -563,14 +571,20 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
       timer.Add("features", t0, sh.ref.num_frames());
 
       t0 = Clock::now();
-      sh.vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
-      const fs::path ventry = sh.cache.GetOrBuild("vlad", sh.vlad_key, [&](const fs::path& tmp) {
-        Vlad::Train(sh.ref.tensors, spec.vlad).Save(tmp / "vlad.npz");
-      });
-      sh.vlad = std::make_unique<Vlad>(Vlad::Load(ventry / "vlad.npz", spec.vlad));
+      if (spec.ResolvedRetrieval() == "learned") {
+        // The learned model's global head: nothing to fit on the reference.
+        sh.learned = &dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).model();
+        sh.vlad_key = "learned-global;" + sh.extractor->ConfigString();
+      } else {
+        sh.vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
+        const fs::path ventry = sh.cache.GetOrBuild("vlad", sh.vlad_key, [&](const fs::path& tmp) {
+          Vlad::Train(sh.ref.tensors, spec.vlad).Save(tmp / "vlad.npz");
+        });
+        sh.vlad = std::make_unique<Vlad>(Vlad::Load(ventry / "vlad.npz", spec.vlad));
+      }
       const std::string gkey = "global;store=" + ref_folder.string() + ";vlad=" + sh.vlad_key;
       const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
-        SaveGlobalDescriptors(tmp / "global.npz", EncodeAll(*sh.vlad, sh.ref.tensors));
+        SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, sh.ref.tensors));
       });
       sh.ref_global = LoadGlobalDescriptors(gentry / "global.npz");
       timer.Add("vlad", t0, sh.ref.num_frames());

@@ -97,6 +97,8 @@ void PlanningStep(const SweepSpec& spec) {
   std::vector<fs::path> query_folders;
   for (const auto& q : spec.queries)
     query_folders.push_back(ExtractTraverse(dataset, q.traverse, q.camera, *extractor, store_root));
+  // The learned global head has no codebook to fit; each shard encodes its own traverses.
+  if (spec.ResolvedRetrieval() == "learned") return;
 
   StageCache cache(dataset.root() / "cache" / "stages");
   auto ref_store = FeatureStore::Open(ref_folder);

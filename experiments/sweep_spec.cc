@@ -90,12 +90,21 @@ void SweepSpec::Check() const {
   }
   features.Check();
   vlad.Check();
+  JANUS_CHECK_OPTION(SweepSpec, retrieval, retrieval == "auto" || retrieval == "vlad" || retrieval == "learned");
+  if (retrieval == "learned" && features.type != "learned")
+    throw OptionViolation("SweepSpec", "retrieval", retrieval, "retrieval learned needs features of type learned");
+}
+
+std::string SweepSpec::ResolvedRetrieval() const {
+  if (retrieval == "auto") return features.type == "learned" ? "learned" : "vlad";
+  return retrieval;
 }
 
 std::string SweepSpec::Describe() const {
   std::ostringstream s;
   s << "reference=" << reference.traverse << "/" << reference.camera << ";features="
     << features.ConfigString() << ";vlad=" << vlad.ConfigString() << ";top_n=" << top_n
+    << (ResolvedRetrieval() == "learned" ? ";retrieval=learned" : "")
     << ";cell_centre=" << sample_cell_centre;
   return s.str();
 }
@@ -139,6 +148,7 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
     v.Finish();
     CheckAt(v, [&] { spec.vlad.Check(); });
   }
+  map.Get("retrieval", &spec.retrieval);
   map.Get("top_n", &spec.top_n);
   map.Get("methods", &spec.methods);
   {

@@ -8,6 +8,7 @@
 //   queries: [{traverse: q_autumn, camera: front}, {traverse: q_night, camera: front}]
 //   features: {type: builtin, builtin: {channels: 256}}
 //   vlad: {num_clusters: 64}
+//   retrieval: auto                   # vlad | learned | auto
 //   top_n: 5
 //   methods: [seq2single, netvlad_top1, lostx, lostx_no_layout, seq2single+layout]
 //   depth_sources:                    # each a named DepthSource (matcher/depth)
@@ -55,7 +56,12 @@ struct SweepSpec {
   TraverseCamera reference{"ref", "rear"};  // Reference traverse and camera.
   std::vector<TraverseCamera> queries;      // Query traverses and cameras (>= 1).
   FeatureExtractorOptions features;    // Dense features.
-  VladOptions vlad;                    // Global descriptor for top-N.
+  VladOptions vlad;                    // VLAD global descriptor for top-N (retrieval vlad).
+  // Global descriptor for top-N: "vlad" (VLAD over the tensor, codebook from the
+  // reference), "learned" (the learned model's head; needs features of type learned) or
+  // "auto" (learned with learned features, else vlad).
+  std::string retrieval = "auto";
+  std::string ResolvedRetrieval() const;
   int top_n = 5;                       // Candidates per query, >= 1.
   std::vector<std::string> methods = {"seq2single"};  // Place matchers, by name.
   std::vector<NamedDepthSource> depth_sources;        // >= 1 (default: gt).

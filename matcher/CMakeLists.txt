@@ -8,6 +8,8 @@ janus_add_library(NAME janus_matcher
     feature_store.cc
     global_descriptor.cc
     keypoints.cc
+    learned_features.cc
+    learned_model.cc
     npz_features.cc
     pipeline.cc
     place_matcher.cc
@@ -15,7 +17,11 @@ janus_add_library(NAME janus_matcher
     seq2single.cc
   PUBLIC_LINK_LIBS
     janus_core
+  PRIVATE_LINK_LIBS
+    ${TORCH_LIBRARIES}
 )
+# The learned backend's sources find the janus source tree for the committed models/.
+target_compile_definitions(janus_matcher PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Depth sources and baselines (issue 5; owned by the depth/baselines developer).
 add_subdirectory(depth)
 add_subdirectory(baselines)

@@ -6,6 +6,7 @@
 #include "core/options.h"
 #include "matcher/builtin_features.h"
 #include "matcher/dnn_features.h"
+#include "matcher/learned_features.h"
 #include "matcher/npz_features.h"
 
 namespace janus {
@@ -58,16 +59,30 @@ std::string NpzFeatureOptions::ConfigString() const {
   return s.str();
 }
 
+void LearnedFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(LearnedFeatureOptions, model, !model.empty());
+}
+
+std::string LearnedFeatureOptions::ResolvedModel() const {
+  const std::filesystem::path p(model);
+  if (p.is_absolute() || std::filesystem::exists(p)) return model;
+  const std::filesystem::path shipped = std::filesystem::path(JANUS_SOURCE_DIR) / p;
+  return std::filesystem::exists(shipped) ? shipped.string() : model;
+}
+
 void FeatureExtractorOptions::Check() const {
-  JANUS_CHECK_OPTION(FeatureExtractorOptions, type, type == "builtin" || type == "dnn" || type == "npz");
+  JANUS_CHECK_OPTION(FeatureExtractorOptions, type,
+                     type == "builtin" || type == "dnn" || type == "npz" || type == "learned");
   if (type == "builtin") builtin.Check();
   if (type == "dnn") dnn.Check();
   if (type == "npz") npz.Check();
+  if (type == "learned") learned.Check();
 }
 
 std::string FeatureExtractorOptions::ConfigString() const {
   if (type == "dnn") return dnn.ConfigString();
   if (type == "npz") return npz.ConfigString();
+  if (type == "learned") return "learned;model=" + learned.model;
   return builtin.ConfigString();
 }
 
@@ -117,6 +132,16 @@ void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* o, bool 
     n.Finish();
     CheckAt(n, [&] { if (o->type == "npz") o->npz.Check(); });
   }
+  {
+    YamlMap l = map.Child("learned");
+    l.Get("model", &o->learned.model);
+    l.Finish();
+    const std::filesystem::path base =
+        paths_relative_to_file ? std::filesystem::path(map.file()).parent_path() : std::filesystem::path();
+    if (std::filesystem::path(o->learned.model).is_relative() && !base.empty() && l.Has("model"))
+      o->learned.model = (base / o->learned.model).lexically_normal().string();
+    CheckAt(l, [&] { if (o->type == "learned") o->learned.Check(); });
+  }
   map.Finish();
   CheckAt(map, [&] { o->Check(); });
 }
@@ -129,6 +154,7 @@ std::unique_ptr<FeatureExtractor> FeatureExtractor::Create(const FeatureExtracto
   o.Check();
   if (o.type == "dnn") return std::make_unique<DnnFeatureExtractor>(o.dnn);
   if (o.type == "npz") return std::make_unique<NpzFeatureExtractor>(o.npz);
+  if (o.type == "learned") return std::make_unique<LearnedFeatureExtractor>(o.learned);
   return std::make_unique<BuiltinFeatureExtractor>(o.builtin);
 }
 

@@ -6,6 +6,7 @@
 //              (docs/method.md; ../shared/guides/FEATURES.md).
 //   "dnn"      any OpenCV DNN model (ONNX, Caffe, TensorFlow, Darknet) and an output layer.
 //   "npz"      precomputed tensors in seq2single's layout (kpDesc_C5Tensor/<name>/NNNNNNN.npz).
+//   "learned"  a network trained in simulation by `janus train features` (matcher/learned_model.h).
 #pragma once
 
 #include <filesystem>
@@ -55,11 +56,21 @@ struct NpzFeatureOptions {
   std::string ConfigString() const;
 };
 
+struct LearnedFeatureOptions {
+  // Model description (<name>.yaml beside <name>.pt). A relative path resolves against the
+  // current directory, then against the janus source tree (the committed models/).
+  std::string model = "models/janus-features-v1.yaml";
+  void Check() const;
+  // The model file as it will be opened (see above).
+  std::string ResolvedModel() const;
+};
+
 struct FeatureExtractorOptions {
-  std::string type = "builtin";   // "builtin", "dnn" or "npz".
+  std::string type = "builtin";   // "builtin", "dnn", "npz" or "learned".
   BuiltinFeatureOptions builtin;
   DnnFeatureOptions dnn;
   NpzFeatureOptions npz;
+  LearnedFeatureOptions learned;
   void Check() const;
   // Canonical description of the selected backend: hashed into the feature-store key.
   std::string ConfigString() const;

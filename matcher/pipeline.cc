@@ -1,5 +1,7 @@
 #include "matcher/pipeline.h"
 
+#include "matcher/learned_features.h"
+
 #include <algorithm>
 
 #include "core/error.h"
@@ -123,6 +125,10 @@ PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& quer
     gr = *ref.global;
     gq = *query.global;
     out.global_source = "imported";
+  } else if (o.learned) {
+    gr = LearnedGlobalDescriptors(*o.learned, ref.match.tensors, o.threads);
+    gq = LearnedGlobalDescriptors(*o.learned, query.match.tensors, o.threads);
+    out.global_source = "learned";
   } else {
     const Vlad vlad = Vlad::Train(ref.match.tensors, o.vlad);
     gr = EncodeAll(vlad, ref.match.tensors);

@@ -15,6 +15,7 @@
 #include "matcher/feature_store.h"
 #include "matcher/global_descriptor.h"
 #include "matcher/keypoints.h"
+#include "matcher/learned_model.h"
 #include "matcher/place_matcher.h"
 #include "matcher/retrieval.h"
 
@@ -60,6 +61,7 @@ std::vector<std::string> Seq2SingleNames(const std::filesystem::path& root);
 struct PipelineOptions {
   RetrievalOptions retrieval;             // top_n.
   VladOptions vlad;                       // Used when a side has no imported descriptors.
+  const LearnedModel* learned = nullptr;  // When set: its global head instead of VLAD.
   int retrieved_list = 20;                // Length of the ranked list kept for recall@N.
   int threads = 0;
   void Check() const;

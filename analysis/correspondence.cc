@@ -1,0 +1,87 @@
+#include "analysis/correspondence.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace janus {
+namespace {
+
+void CheckView(const CovisibilityView& v, const char* which) {
+  if (v.depth.type() != CV_32FC1)
+    JANUS_INPUT_ERROR("correspondences: depth of frame " << which << " is not single-channel float32");
+  if (v.depth.cols != v.camera.width || v.depth.rows != v.camera.height)
+    JANUS_INPUT_ERROR("correspondences: depth of frame " << which << " is " << v.depth.cols << "x"
+                      << v.depth.rows << " but its camera is " << v.camera.width << "x"
+                      << v.camera.height);
+}
+
+float DepthAt(const cv::Mat& depth, int u, int v, const char* which) {
+  const float z = depth.at<float>(v, u);
+  if (!std::isfinite(z) || z < 0)
+    JANUS_INPUT_ERROR("correspondences: depth of frame " << which << " at (" << u << ", " << v
+                      << ") is " << z << " (must be finite and >= 0)");
+  return z;
+}
+
+}  // namespace
+
+void CorrespondenceOptions::Check() const {
+  JANUS_CHECK_OPTION(CorrespondenceOptions, stride, stride >= 1);
+  JANUS_CHECK_OPTION(CorrespondenceOptions, depth_rel_tolerance, depth_rel_tolerance > 0);
+  JANUS_CHECK_OPTION(CorrespondenceOptions, max_depth_m, max_depth_m >= 0);
+}
+
+CorrespondenceResult CellCorrespondences(const CovisibilityView& a, const CovisibilityView& b,
+                                         const CorrespondenceOptions& options) {
+  options.Check();
+  CheckView(a, "A");
+  CheckView(b, "B");
+  const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
+  const Eigen::Matrix3d R = b_from_a.rotation.toRotationMatrix();
+  const Eigen::Vector3d t = b_from_a.translation;
+  const int s = options.stride;
+  CorrespondenceResult r;
+  r.cols_a = a.camera.width / s;
+  r.rows_a = a.camera.height / s;
+  r.cols_b = b.camera.width / s;
+  r.rows_b = b.camera.height / s;
+  for (int row = 0; row < r.rows_a; ++row) {
+    for (int col = 0; col < r.cols_a; ++col) {
+      // The pixel at the cell centre: pixel (u, v) covers [u, u+1) x [v, v+1).
+      const int u = col * s + s / 2, v = row * s + s / 2;
+      const float z = DepthAt(a.depth, u, v, "A");
+      if (z == 0 || (options.max_depth_m > 0 && z > options.max_depth_m)) continue;
+      ++r.sampled;
+      const Eigen::Vector2d pa(u + 0.5, v + 0.5);
+      const Eigen::Vector3d p_b = R * a.camera.Backproject(pa, z) + t;
+      if (p_b.z() <= 1e-6) {
+        ++r.outside;
+        continue;
+      }
+      const Eigen::Vector2d pb = b.camera.Project(p_b);
+      const int ub = static_cast<int>(std::floor(pb.x())), vb = static_cast<int>(std::floor(pb.y()));
+      if (ub < 0 || vb < 0 || ub >= b.camera.width || vb >= b.camera.height ||
+          ub / s >= r.cols_b || vb / s >= r.rows_b) {
+        ++r.outside;
+        continue;
+      }
+      const float zb = DepthAt(b.depth, ub, vb, "B");
+      if (zb == 0 || std::abs(p_b.z() - zb) > options.depth_rel_tolerance * zb) {
+        ++r.occluded;
+        continue;
+      }
+      Correspondence c;
+      c.pixel_a = pa;
+      c.pixel_b = pb;
+      c.depth_a = z;
+      c.depth_b = p_b.z();
+      c.cell_a = row * r.cols_a + col;
+      c.cell_b = (vb / s) * r.cols_b + ub / s;
+      r.matches.push_back(c);
+    }
+  }
+  return r;
+}
+
+}  // namespace janus

@@ -1,0 +1,71 @@
+// janus train features: learns the dense tensor and global head of the `learned` feature
+// backend from rendered training datasets (docs/learning.md).
+//
+//   janus train features DATASET... -o models/janus-features-v1.yaml [--validation DIR]
+//                        [--steps N] [--max-minutes M] [--resume] [--seed S] ...
+#include <cstdio>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "core/version.h"
+#include "experiments/train_features.h"
+
+namespace janus::apps {
+
+void RegisterTrain(CLI::App* app) {
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features)");
+  train->require_subcommand(1);
+  auto o = std::make_shared<experiments::TrainFeaturesOptions>();
+  auto worlds = std::make_shared<std::vector<std::string>>();
+  auto datasets = std::make_shared<std::vector<std::string>>();
+  CLI::App* cmd = train->add_subcommand(
+      "features", "Train the learned feature tensor and global head on rendered datasets");
+  cmd->add_option("datasets", *datasets, "Training datasets (janus generate of scenes/train/*.yaml)")
+      ->required();
+  cmd->add_option("-o,--output", o->output, "Model YAML to write; the weights (.pt) go beside it")
+      ->required();
+  cmd->add_option("--validation", o->validation,
+                  "Held-out training-side dataset for the validation recall (never an evaluation world)");
+  cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
+  cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
+  cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
+  cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
+  cmd->add_option("--pairs", o->pairs_per_step, "Frame pairs per step (default 8)");
+  cmd->add_option("--correspondences", o->correspondences_per_pair, "Cells sampled per pair (default 64)");
+  cmd->add_option("--lr", o->learning_rate, "Adam learning rate (default 1e-3)");
+  cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
+  cmd->add_option("--global-weight", o->global_weight, "Weight of the place loss (default 1)");
+  cmd->add_flag("!--no-augment", o->augment, "No photometric augmentation");
+  cmd->add_flag("--mirror", o->mirror, "Mirror B left-right in half of the pairs");
+  cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
+  cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
+  cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");
+  cmd->add_option("--input-width", o->model.input_width, "Network input width (default 320)");
+  cmd->add_option("--input-height", o->model.input_height, "Network input height (default 240)");
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "libtorch threads (0 = all cores)");
+  cmd->add_option("--seed", o->seed, "Seed (default 1)");
+  cmd->callback([o, worlds, datasets] {
+    for (const auto& d : *datasets) o->datasets.emplace_back(d);
+    o->model.training_worlds = *worlds;
+    o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
+    std::ostringstream cmdline;
+    cmdline << "janus train features";
+    for (const auto& d : *datasets) cmdline << " " << d;
+    cmdline << " -o " << o->output.string() << " --steps " << o->steps << " --seed " << o->seed
+            << " --pairs " << o->pairs_per_step << " --lr " << o->learning_rate;
+    if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
+    if (o->mirror) cmdline << " --mirror";
+    if (!o->augment) cmdline << " --no-augment";
+    o->model.command = cmdline.str();
+    const auto s = experiments::TrainFeatures(*o);
+    std::printf("train features: %s after step %ld (%s), %.1f s; loss %.4f -> %.4f\n",
+                s.model.string().c_str(), s.steps, s.interrupted ? "stopped early" : "done", s.seconds,
+                s.first_loss, s.last_loss);
+    for (const auto& v : s.validation)
+      std::printf("  step %6ld: global top-1 within 30 m %.3f, within 60 m %.3f (chance %.3f), %d queries\n",
+                  v.step, v.recall_at_30m, v.recall_at_60m, v.chance_at_60m, v.queries);
+  });
+}
+
+}  // namespace janus::apps

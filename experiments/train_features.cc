@@ -1,0 +1,529 @@
+#include "experiments/train_features.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "analysis/correspondence.h"
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/logging.h"
+#include "core/options.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "matcher/learned_net.h"
+#include "matcher/parallel.h"
+
+namespace fs = std::filesystem;
+namespace F = torch::nn::functional;
+
+namespace janus::experiments {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+#define TRAIN_LOG(msg)                  \
+  do {                                  \
+    std::ostringstream train_log_s_;    \
+    train_log_s_ << msg;                \
+    JANUS_LOG_INFO("{}", train_log_s_.str()); \
+  } while (0)
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+// One camera of one traverse, every frame in memory.
+struct View {
+  int dataset = 0;
+  std::string traverse, camera;
+  Camera cam;
+  std::vector<Pose> world_from_camera;
+  std::vector<Eigen::Vector3d> centre;  // Camera centre in the world.
+  std::vector<Eigen::Vector3d> axis;    // Optical axis in the world.
+  std::vector<cv::Mat> rgb;             // CV_8UC3 BGR.
+  std::vector<cv::Mat> depth;           // CV_32FC1.
+};
+
+std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedModelInfo& info,
+                            int threads) {
+  std::vector<View> views;
+  long total = 0;
+  for (size_t d = 0; d < roots.size(); ++d) {
+    const Dataset ds = Dataset::Open(roots[d]);
+    for (const std::string& t : ds.info().traverses) {
+      const TraverseInfo ti = ds.ReadTraverse(t);
+      const std::vector<FramePose> poses = ds.ReadPoses(t);
+      for (const std::string& c : ti.cameras) {
+        if (!ds.HasDepth(t, c)) continue;
+        View v;
+        v.dataset = static_cast<int>(d);
+        v.traverse = t;
+        v.camera = c;
+        const MountedCamera mc = ds.ReadCalib(t, c);
+        // Frames are resized to the model's input; the intrinsics scale with them.
+        v.cam = mc.camera;
+        const double sx = static_cast<double>(info.input_width) / mc.camera.width;
+        const double sy = static_cast<double>(info.input_height) / mc.camera.height;
+        v.cam.K.row(0) *= sx;
+        v.cam.K.row(1) *= sy;
+        v.cam.width = info.input_width;
+        v.cam.height = info.input_height;
+        for (const FramePose& p : poses) {
+          const Pose wfc = WorldFromCamera(p.world_from_vehicle, mc.camera_from_vehicle);
+          v.world_from_camera.push_back(wfc);
+          v.centre.push_back(wfc.translation);
+          v.axis.push_back(wfc.rotation * Eigen::Vector3d::UnitZ());
+        }
+        v.rgb.resize(poses.size());
+        v.depth.resize(poses.size());
+        total += static_cast<long>(poses.size());
+        views.push_back(std::move(v));
+      }
+    }
+  }
+  if (views.empty()) JANUS_INPUT_ERROR("train features: no traverse camera with depth in the training datasets");
+  Progress progress("train: loading frames", total);
+  for (View& v : views) {
+    const Dataset ds = Dataset::Open(roots[v.dataset]);
+    ParallelFor(static_cast<long>(v.rgb.size()), threads, [&](long i) {
+      const cv::Size size(v.cam.width, v.cam.height);
+      cv::Mat rgb = ds.ReadRgb(v.traverse, v.camera, static_cast<int>(i));
+      cv::Mat depth = ds.ReadDepth(v.traverse, v.camera, static_cast<int>(i));
+      if (rgb.size() != size) cv::resize(rgb, rgb, size, 0, 0, cv::INTER_AREA);
+      if (depth.size() != size) cv::resize(depth, depth, size, 0, 0, cv::INTER_NEAREST);
+      v.rgb[i] = rgb;
+      v.depth[i] = depth;
+      progress.Tick();
+    });
+  }
+  progress.Finish();
+  return views;
+}
+
+struct Pair {
+  int view_a = 0, frame_a = 0, view_b = 0, frame_b = 0;
+  bool mirror_b = false;
+  std::vector<int64_t> cells_a, cells_b;
+};
+
+CovisibilityView ViewOf(const View& v, int frame) {
+  return CovisibilityView{v.depth[frame], v.cam, v.world_from_camera[frame]};
+}
+
+// Samples the pairs of one step (deterministic for (seed, step)).
+std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeaturesOptions& o, Rng& rng,
+                              int grid_cols) {
+  std::vector<long> cumulative;
+  long total = 0;
+  for (const View& v : views) cumulative.push_back(total += static_cast<long>(v.rgb.size()));
+  CorrespondenceOptions co;
+  co.stride = o.model.stride;
+  std::vector<Pair> pairs;
+  int attempts = 0;
+  while (static_cast<int>(pairs.size()) < o.pairs_per_step) {
+    if (++attempts > 2000 * o.pairs_per_step)
+      JANUS_INPUT_ERROR("train features: cannot find " << o.pairs_per_step << " frame pairs with >= "
+                        << o.min_correspondences << " correspondences within "
+                        << o.max_pair_distance_m << " m in the training datasets (too few or too short traverses?)");
+    const long pick = static_cast<long>(rng.Uniform() * total);
+    const int va = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin());
+    const View& A = views[va];
+    const int fa = static_cast<int>(pick - (va > 0 ? cumulative[va - 1] : 0));
+    // Far from the other pairs of the batch (they are each other's negatives).
+    bool close = false;
+    for (const Pair& p : pairs)
+      if (views[p.view_a].dataset == A.dataset &&
+          (views[p.view_a].centre[p.frame_a] - A.centre[fa]).norm() < o.min_place_separation_m)
+        close = true;
+    if (close) continue;
+    const bool opposing = rng.Bernoulli(o.opposing_fraction);
+    std::vector<int> candidates;
+    for (size_t vb = 0; vb < views.size(); ++vb)
+      if (views[vb].dataset == A.dataset && static_cast<int>(vb) != va) candidates.push_back(static_cast<int>(vb));
+    if (candidates.empty()) continue;
+    const int vb = candidates[rng.UniformInt(0, static_cast<int>(candidates.size()) - 1)];
+    const View& B = views[vb];
+    std::vector<int> frames;
+    for (size_t j = 0; j < B.centre.size(); ++j) {
+      if ((B.centre[j] - A.centre[fa]).norm() > o.max_pair_distance_m) continue;
+      const double dot = B.axis[j].dot(A.axis[fa]);
+      if (opposing ? dot < -0.5 : dot > 0.5) frames.push_back(static_cast<int>(j));
+    }
+    if (frames.empty()) continue;
+    const int fb = frames[rng.UniformInt(0, static_cast<int>(frames.size()) - 1)];
+    const CorrespondenceResult c = CellCorrespondences(ViewOf(A, fa), ViewOf(B, fb), co);
+    if (static_cast<int>(c.matches.size()) < o.min_correspondences) continue;
+    Pair p;
+    p.view_a = va;
+    p.frame_a = fa;
+    p.view_b = vb;
+    p.frame_b = fb;
+    p.mirror_b = o.mirror && rng.Bernoulli(0.5);
+    // A seeded partial shuffle picks the sampled correspondences.
+    std::vector<int> idx(c.matches.size());
+    for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+    const int m = std::min<int>(o.correspondences_per_pair, static_cast<int>(idx.size()));
+    for (int i = 0; i < m; ++i) std::swap(idx[i], idx[rng.UniformInt(i, static_cast<int>(idx.size()) - 1)]);
+    for (int i = 0; i < m; ++i) {
+      const Correspondence& k = c.matches[idx[i]];
+      int cb = k.cell_b;
+      if (p.mirror_b) cb = (cb / grid_cols) * grid_cols + (grid_cols - 1 - cb % grid_cols);
+      p.cells_a.push_back(k.cell_a);
+      p.cells_b.push_back(cb);
+    }
+    pairs.push_back(std::move(p));
+  }
+  return pairs;
+}
+
+// Photometric augmentation of a BGR image (seeded).
+cv::Mat Augment(const cv::Mat& bgr, Rng& rng) {
+  cv::Mat f;
+  bgr.convertTo(f, CV_32FC3, 1.0 / 255.0);
+  if (rng.Bernoulli(0.25)) {
+    const double sigma = rng.Uniform(0.5, 1.5);
+    cv::GaussianBlur(f, f, cv::Size(0, 0), sigma);
+  }
+  const float brightness = static_cast<float>(rng.Uniform(0.6, 1.5));
+  const float contrast = static_cast<float>(rng.Uniform(0.7, 1.3));
+  const float saturation = static_cast<float>(rng.Uniform(0.5, 1.5));
+  const float gamma = static_cast<float>(rng.Uniform(0.7, 1.5));
+  const float noise = static_cast<float>(rng.Uniform(0.0, 0.03));
+  const float tint[3] = {static_cast<float>(rng.Uniform(0.9, 1.1)), static_cast<float>(rng.Uniform(0.9, 1.1)),
+                         static_cast<float>(rng.Uniform(0.9, 1.1))};
+  const cv::Scalar mean = cv::mean(f);
+  const float m = static_cast<float>((mean[0] + mean[1] + mean[2]) / 3);
+  for (int y = 0; y < f.rows; ++y) {
+    float* row = f.ptr<float>(y);
+    for (int x = 0; x < f.cols; ++x) {
+      float* px = row + 3 * x;
+      const float grey = 0.114f * px[0] + 0.587f * px[1] + 0.299f * px[2];
+      for (int c = 0; c < 3; ++c) {
+        float v = grey + saturation * (px[c] - grey);
+        v = m + contrast * (v - m);
+        v *= brightness * tint[c];
+        v = std::pow(std::clamp(v, 0.f, 1.f), gamma);
+        v += noise * static_cast<float>(rng.Normal());
+        px[c] = std::clamp(v, 0.f, 1.f);
+      }
+    }
+  }
+  cv::Mat out;
+  f.convertTo(out, CV_8UC3, 255.0);
+  return out;
+}
+
+struct StepLoss {
+  torch::Tensor total;
+  double dense = 0, global = 0;
+};
+
+StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector<cv::Mat>& images,
+              const TrainFeaturesOptions& o) {
+  const long P = static_cast<long>(pairs.size());
+  const torch::Tensor input = ImagesToInput(images, o.model);  // A's then B's.
+  const torch::Tensor dense = net->Dense(input);               // [2P, C, h, w]
+  const long C = dense.size(1), cells = dense.size(2) * dense.size(3);
+  const torch::Tensor desc =
+      F::normalize(dense, F::NormalizeFuncOptions().dim(1)).flatten(2).transpose(1, 2);  // [2P, cells, C]
+  const torch::Tensor bank_a = desc.slice(0, 0, P).reshape({P * cells, C});
+  const torch::Tensor bank_b = desc.slice(0, P, 2 * P).reshape({P * cells, C});
+  std::vector<torch::Tensor> logits, targets;
+  const double inv_t = 1.0 / o.temperature;
+  for (long p = 0; p < P; ++p) {
+    const torch::Tensor ia = torch::tensor(pairs[p].cells_a, torch::kLong);
+    const torch::Tensor ib = torch::tensor(pairs[p].cells_b, torch::kLong);
+    const torch::Tensor qa = desc[p].index_select(0, ia);
+    const torch::Tensor qb = desc[P + p].index_select(0, ib);
+    logits.push_back(qa.mm(bank_b.t()) * inv_t);
+    targets.push_back(ib + p * cells);
+    logits.push_back(qb.mm(bank_a.t()) * inv_t);
+    targets.push_back(ia + p * cells);
+  }
+  const torch::Tensor dense_loss = F::cross_entropy(torch::cat(logits), torch::cat(targets));
+  const torch::Tensor g = net->Global(dense);
+  const torch::Tensor ga = g.slice(0, 0, P), gb = g.slice(0, P, 2 * P);
+  const torch::Tensor gl = ga.mm(gb.t()) / o.global_temperature;
+  const torch::Tensor diag = torch::arange(P, torch::kLong);
+  const torch::Tensor global_loss = 0.5 * (F::cross_entropy(gl, diag) + F::cross_entropy(gl.t(), diag));
+  StepLoss out;
+  out.total = dense_loss + o.global_weight * global_loss;
+  out.dense = dense_loss.item<double>();
+  out.global = global_loss.item<double>();
+  return out;
+}
+
+double LearningRate(const TrainFeaturesOptions& o, long step) {
+  const double warm = std::max(1.0, 0.05 * o.steps);
+  if (step < warm) return o.learning_rate * (step + 1) / warm;
+  const double t = std::min(1.0, (step - warm) / std::max(1.0, o.steps - warm));
+  return o.learning_rate * (0.01 + 0.99 * 0.5 * (1 + std::cos(M_PI * t)));
+}
+
+struct Checkpoint {
+  long step = 0;
+  double seconds = 0;  // Training wall time before this run.
+};
+
+fs::path CheckpointDir(const TrainFeaturesOptions& o) {
+  if (!o.checkpoint_dir.empty()) return o.checkpoint_dir;
+  return fs::path(o.output).replace_extension(".ckpt");
+}
+
+void SaveCheckpoint(const fs::path& dir, const LearnedModel& model, torch::optim::Adam& adam,
+                    const Checkpoint& c) {
+  fs::create_directories(dir);
+  model.Save(dir / "model.yaml");
+  std::ostringstream s;
+  torch::serialize::OutputArchive archive;
+  adam.save(archive);
+  archive.save_to(s);
+  WriteFileAtomic(dir / "optimizer.pt", s.str());
+  std::ostringstream y;
+  y << "step: " << c.step << "\nseconds: " << c.seconds << "\nmodel_weights_id: " << model.weights_id() << "\n";
+  WriteFileAtomic(dir / "state.yaml", y.str());  // Last: the checkpoint is whole once this lands.
+}
+
+void AppendLine(const fs::path& path, const std::string& header, const std::string& line) {
+  const bool fresh = !fs::exists(path);
+  std::ofstream f(path, std::ios::app);
+  if (fresh) f << header << "\n";
+  f << line << "\n";
+}
+
+}  // namespace
+
+void TrainFeaturesOptions::Check() const {
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, datasets, !datasets.empty());
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, output, !output.empty() && output.extension() == ".yaml");
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, steps, steps >= 1 && steps <= 10000000);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, max_minutes, max_minutes >= 0);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, pairs_per_step, pairs_per_step >= 2 && pairs_per_step <= 256);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, correspondences_per_pair, correspondences_per_pair >= 1 && correspondences_per_pair <= 100000);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, min_correspondences, min_correspondences >= 1);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, max_pair_distance_m, max_pair_distance_m > 0 && std::isfinite(max_pair_distance_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, min_place_separation_m, min_place_separation_m >= 0 && std::isfinite(min_place_separation_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, opposing_fraction, opposing_fraction >= 0 && opposing_fraction <= 1);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, learning_rate, learning_rate > 0 && learning_rate < 1);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, temperature, temperature > 0 && temperature <= 10);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, global_temperature, global_temperature > 0 && global_temperature <= 10);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight >= 0 && std::isfinite(global_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, validate_every, validate_every >= 0);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, threads, threads >= 0 && threads <= 256);
+  model.Check();
+}
+
+ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, int threads) {
+  const Dataset ds = Dataset::Open(root);
+  std::string ref;
+  std::string ref_direction;
+  for (const std::string& t : ds.info().traverses) {
+    const TraverseInfo ti = ds.ReadTraverse(t);
+    if (std::find(ti.cameras.begin(), ti.cameras.end(), "rear") != ti.cameras.end()) {
+      ref = t;
+      ref_direction = ti.direction;
+      break;
+    }
+  }
+  if (ref.empty()) JANUS_INPUT_ERROR(root.string() << ": validation needs a traverse with a rear camera");
+  auto globals = [&](const std::string& t, const std::string& cam) {
+    const int n = ds.ReadTraverse(t).num_frames;
+    std::vector<std::vector<float>> g(n);
+    ParallelFor(n, threads, [&](long i) {
+      const DenseTensor d = model.Extract(ds.ReadRgb(t, cam, static_cast<int>(i)));
+      g[i] = model.Global(d.View());
+    });
+    return g;
+  };
+  const auto ref_g = globals(ref, "rear");
+  const auto ref_poses = ds.ReadPoses(ref);
+  ValidationPoint v;
+  double hit30 = 0, hit60 = 0, chance = 0;
+  for (const std::string& t : ds.info().traverses) {
+    if (t == ref) continue;
+    const TraverseInfo ti = ds.ReadTraverse(t);
+    if (ti.direction != ref_direction ||
+        std::find(ti.cameras.begin(), ti.cameras.end(), "front") == ti.cameras.end())
+      continue;
+    const auto q_g = globals(t, "front");
+    const auto q_poses = ds.ReadPoses(t);
+    for (size_t q = 0; q < q_g.size(); ++q) {
+      int best = 0;
+      double best_dot = -2;
+      int within = 0;
+      const Eigen::Vector3d qp = q_poses[q].world_from_vehicle.translation;
+      for (size_t r = 0; r < ref_g.size(); ++r) {
+        double dot = 0;
+        for (size_t k = 0; k < ref_g[r].size(); ++k) dot += ref_g[r][k] * q_g[q][k];
+        if (dot > best_dot) best_dot = dot, best = static_cast<int>(r);
+        if ((ref_poses[r].world_from_vehicle.translation - qp).head<2>().norm() <= 60) ++within;
+      }
+      const double d = (ref_poses[best].world_from_vehicle.translation - qp).head<2>().norm();
+      hit30 += d <= 30;
+      hit60 += d <= 60;
+      chance += static_cast<double>(within) / ref_g.size();
+      ++v.queries;
+    }
+  }
+  if (v.queries > 0) {
+    v.recall_at_30m = hit30 / v.queries;
+    v.recall_at_60m = hit60 / v.queries;
+    v.chance_at_60m = chance / v.queries;
+  }
+  return v;
+}
+
+TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
+  options.Check();
+  TrainFeaturesOptions o = options;
+  const int threads = ResolveThreads(o.threads);
+  torch::set_num_threads(threads);
+  const fs::path ckpt = CheckpointDir(o);
+
+  std::unique_ptr<LearnedModel> model;
+  Checkpoint start;
+  if (o.resume && fs::exists(ckpt / "state.yaml")) {
+    YamlMap state(LoadYamlFile(ckpt / "state.yaml"), (ckpt / "state.yaml").string());
+    std::string id;
+    state.Require("step", &start.step);
+    state.Require("seconds", &start.seconds);
+    state.Require("model_weights_id", &id);
+    state.Finish();
+    model = LearnedModel::Load(ckpt / "model.yaml");
+    if (model->weights_id() != id)
+      JANUS_INPUT_ERROR((ckpt / "state.yaml").string() << ": key 'model_weights_id' does not match "
+                        << (ckpt / "model.yaml").string() << " (checkpoint written halfway?)");
+    TRAIN_LOG("train: resuming from " << ckpt.string() << " at step " << start.step);
+  } else {
+    if (o.resume) TRAIN_LOG("train: no checkpoint in " << ckpt.string() << ", starting afresh");
+    model = LearnedModel::Create(o.model, o.seed);
+  }
+  model->mutable_info().seed = o.seed;
+  model->mutable_info().command = o.model.command;
+  model->mutable_info().training_worlds = o.model.training_worlds;
+  model->mutable_info().janus_version = o.model.janus_version;
+  LearnedNet net = model->holder().net;
+  net->train();
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  if (start.step > 0 && fs::exists(ckpt / "optimizer.pt")) {
+    try {
+      torch::serialize::InputArchive a;
+      a.load_from((ckpt / "optimizer.pt").string());
+      adam.load(a);
+    } catch (const c10::Error& e) {
+      JANUS_INPUT_ERROR((ckpt / "optimizer.pt").string() << ": unreadable optimizer state");
+    }
+  }
+
+  const std::vector<View> views = LoadViews(o.datasets, o.model, threads);
+  const int grid_cols = o.model.input_width / o.model.stride;
+
+  g_stop = false;
+  auto old_int = std::signal(SIGINT, OnSignal);
+  auto old_term = std::signal(SIGTERM, OnSignal);
+  struct Restore {
+    decltype(old_int) i, t;
+    ~Restore() { std::signal(SIGINT, i); std::signal(SIGTERM, t); }
+  } restore{old_int, old_term};
+
+  TrainSummary summary;
+  summary.first_step = start.step;
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  const fs::path log_csv = ckpt / "train_log.csv";
+  const fs::path val_csv = ckpt / "validation.csv";
+  fs::create_directories(ckpt);
+  std::vector<double> losses;
+  auto validate = [&](long step) {
+    if (o.validation.empty()) return;
+    net->eval();
+    const ValidationPoint v = ValidateGlobal(*model, o.validation, threads);
+    net->train();
+    ValidationPoint p = v;
+    p.step = step;
+    summary.validation.push_back(p);
+    TRAIN_LOG("train: step " << step << " validation (" << v.queries << " opposing-view queries): "
+                   << "global top-1 within 30 m " << v.recall_at_30m << ", within 60 m " << v.recall_at_60m
+                   << " (chance " << v.chance_at_60m << ")");
+    std::ostringstream l;
+    l << step << "," << v.recall_at_30m << "," << v.recall_at_60m << "," << v.chance_at_60m << "," << v.queries;
+    AppendLine(val_csv, "step,global_top1_within_30m,global_top1_within_60m,chance_within_60m,queries", l.str());
+  };
+  auto save = [&](long step) {
+    model->mutable_info().steps = step;
+    model->mutable_info().training_seconds = start.seconds + elapsed();
+    SaveCheckpoint(ckpt, *model, adam, Checkpoint{step, start.seconds + elapsed()});
+  };
+
+  Progress progress("train features (steps)", o.steps - start.step, 10.0);
+  long step = start.step;
+  double window_dense = 0, window_global = 0;
+  int window = 0;
+  for (; step < o.steps; ++step) {
+    if (g_stop || (o.max_minutes > 0 && elapsed() > 60 * o.max_minutes)) {
+      summary.interrupted = true;
+      break;
+    }
+    Rng rng(DeriveSeed(o.seed, "train-step-" + std::to_string(step)));
+    const std::vector<Pair> pairs = SamplePairs(views, o, rng, grid_cols);
+    std::vector<cv::Mat> images(2 * pairs.size());
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      const cv::Mat& a = views[pairs[p].view_a].rgb[pairs[p].frame_a];
+      cv::Mat b = views[pairs[p].view_b].rgb[pairs[p].frame_b];
+      if (pairs[p].mirror_b) cv::flip(b, b, 1);
+      images[p] = o.augment ? Augment(a, rng) : a;
+      images[pairs.size() + p] = o.augment ? Augment(b, rng) : b;
+    }
+    for (auto& g : adam.param_groups())
+      static_cast<torch::optim::AdamOptions&>(g.options()).lr(LearningRate(o, step));
+    adam.zero_grad();
+    StepLoss loss = Loss(net, pairs, images, o);
+    loss.total.backward();
+    adam.step();
+    const double total = loss.dense + o.global_weight * loss.global;
+    if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
+    losses.push_back(total);
+    window_dense += loss.dense;
+    window_global += loss.global;
+    ++window;
+    progress.Tick();
+    if ((step + 1) % 25 == 0) {
+      std::ostringstream l;
+      l << step + 1 << "," << window_dense / window << "," << window_global / window << ","
+        << LearningRate(o, step) << "," << start.seconds + elapsed();
+      AppendLine(log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
+      TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
+                     << " place " << window_global / window << " lr " << LearningRate(o, step));
+      window_dense = window_global = 0;
+      window = 0;
+    }
+    if ((step + 1) % o.checkpoint_every == 0) save(step + 1);
+    if (o.validate_every > 0 && (step + 1) % o.validate_every == 0 && step + 1 < o.steps) validate(step + 1);
+  }
+  progress.Finish();
+  save(step);
+  validate(step);
+  net->eval();
+  model->Save(o.output);
+  summary.steps = step;
+  summary.seconds = elapsed();
+  summary.model = o.output;
+  const size_t k = std::min<size_t>(10, losses.size());
+  for (size_t i = 0; i < k; ++i) {
+    summary.first_loss += losses[i] / k;
+    summary.last_loss += losses[losses.size() - k + i] / k;
+  }
+  return summary;
+}
+
+}  // namespace janus::experiments

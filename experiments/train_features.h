@@ -1,0 +1,84 @@
+// `janus train features`: learns the dense tensor and the global head of a LearnedModel
+// (matcher/learned_model.h) from rendered datasets, with exact supervision across opposing
+// viewpoints (docs/learning.md).
+//
+// Each step samples pairs of frames (A, B) of one training dataset, mostly a front view and
+// a rear view of another traverse (other condition) whose cameras look in opposite
+// directions, within max_pair_distance_m of each other, with at least min_correspondences
+// ground-truth cell correspondences (analysis/correspondence.h: depth, poses, calibration,
+// occlusion check). Losses:
+//  - dense InfoNCE: every sampled cell of A must pick its corresponding cell of B among all
+//    cells of every B in the batch (and B -> A), on L2-normalised cell vectors;
+//  - place InfoNCE: A's global descriptor must pick B's among the batch's B (and B -> A);
+//    the other pairs of a batch lie far apart, so they are the negatives.
+// Augmentation: brightness, contrast, saturation, gamma, noise, blur; optionally B mirrored.
+// Determinism: pair sampling and augmentation come from janus's own Rng seeded by (seed,
+// step), so a run and its resumed continuation see the same batches; libtorch's CPU
+// reductions (backward of convolutions) may differ in the last bits between thread counts,
+// so weights are reproducible for a seed at a fixed thread count only.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "matcher/learned_model.h"
+
+namespace janus::experiments {
+
+struct TrainFeaturesOptions {
+  std::vector<std::filesystem::path> datasets;  // Training datasets (rendered from scenes/train).
+  std::filesystem::path validation;   // Held-out training-side dataset for validation recall ("" = none).
+  std::filesystem::path output;       // Model YAML to write (the .pt goes beside it).
+  std::filesystem::path checkpoint_dir;  // "" = <output without extension>.ckpt
+  bool resume = false;                // Continue from the checkpoint in checkpoint_dir.
+  long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
+  double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
+  int pairs_per_step = 8;             // Frame pairs per batch (2 images each).
+  int correspondences_per_pair = 64;  // Cells of A sampled per pair for the dense loss.
+  int min_correspondences = 16;       // A pair needs at least this many correspondences.
+  double max_pair_distance_m = 60;    // Camera centres of a pair at most this far apart.
+  double min_place_separation_m = 50;   // Pairs of one batch from the same world this far apart.
+  double opposing_fraction = 0.75;    // Share of pairs whose cameras look in opposite directions.
+  double learning_rate = 1e-3;        // Adam, cosine decay to 1 % after 5 % warm-up.
+  double temperature = 0.07;          // Dense InfoNCE temperature.
+  double global_temperature = 0.05;   // Place InfoNCE temperature.
+  double global_weight = 1.0;         // Weight of the place loss.
+  bool augment = true;                // Photometric augmentation.
+  bool mirror = false;                // Mirror B left-right in half of the pairs.
+  int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
+  int checkpoint_every = 100;         // Steps between checkpoints.
+  int threads = 0;                    // libtorch threads (0 = all cores).
+  unsigned long long seed = 1;        // Seed of initialisation, sampling and augmentation.
+  LearnedModelInfo model;             // Architecture; provenance is filled in here.
+  void Check() const;
+};
+
+struct ValidationPoint {
+  long step = 0;
+  double recall_at_30m = 0;   // Global top-1 within 30 m of the query's position.
+  double recall_at_60m = 0;   // ... within 60 m.
+  double chance_at_60m = 0;   // Share of reference frames within 60 m, averaged over queries.
+  int queries = 0;
+};
+
+struct TrainSummary {
+  long first_step = 0;        // 0, or where a resumed run started.
+  long steps = 0;             // Step reached.
+  double first_loss = 0;      // Mean loss of the first 10 steps of this run.
+  double last_loss = 0;       // Mean loss of the last 10 steps of this run.
+  double seconds = 0;         // Wall time of this run.
+  bool interrupted = false;   // Stopped by SIGINT/SIGTERM or max_minutes.
+  std::vector<ValidationPoint> validation;
+  std::filesystem::path model;  // The written model YAML.
+};
+
+TrainSummary TrainFeatures(const TrainFeaturesOptions& options);
+
+// Validation recall of a model on a dataset: the first traverse with a rear camera is the
+// reference (rear), every other traverse of the same direction with a front camera a query
+// (front): opposing viewpoints, as in the paper job.
+ValidationPoint ValidateGlobal(const LearnedModel& model, const std::filesystem::path& dataset,
+                               int threads);
+
+}  // namespace janus::experiments

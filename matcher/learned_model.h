@@ -1,0 +1,78 @@
+// A network trained in simulation (`janus train features`, docs/learning.md): a fully
+// convolutional feature tensor (rows x cols x C at stride 16, the paper's conv5 role) and a
+// global descriptor head (GeM pooling + linear + L2, the NetVLAD role) on the same tensor.
+//
+// A model is two files side by side: <name>.yaml describes it (architecture, input size and
+// normalisation, stride, channels, heads, how it was trained, the weights' size and hash) and
+// <name>.pt holds the weights (libtorch archive). Loading checks the description, the size
+// and hash of the weights and every parameter's shape: a truncated, stale or mismatched file
+// is an InputError naming the file, never a silent misuse.
+//
+// This header is free of libtorch; matcher/learned_net.h has the torch module.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "matcher/dense_tensor.h"
+
+namespace janus {
+
+struct LearnedModelInfo {
+  std::string architecture = "janus-fcn-v1";    // The only architecture so far.
+  int input_width = 320;                        // Images are resized to this before the net.
+  int input_height = 240;
+  std::vector<double> mean = {0.485, 0.456, 0.406};  // RGB mean of [0, 1] pixels.
+  std::vector<double> std = {0.229, 0.224, 0.225};   // RGB standard deviation.
+  std::vector<int> widths = {16, 32, 96, 192};       // Channels of the four stride-2 stages.
+  int channels = 256;                           // Output tensor channels C.
+  int stride = 16;                              // Input pixels per output cell (fixed by 4 stages).
+  int global_dims = 256;                        // Global descriptor length.
+  // Provenance (written by janus train features; free text).
+  std::string janus_version;
+  std::string command;                          // The exact training command.
+  std::vector<std::string> training_worlds;     // World YAMLs of the training datasets.
+  long steps = 0;                               // Optimiser steps done.
+  double training_seconds = 0;                  // Wall time of training.
+  unsigned long long seed = 0;                  // Training seed.
+  std::string created;                          // UTC time the file was written.
+  void Check() const;
+};
+
+class LearnedNetHolder;  // Owns the torch module (learned_net.h).
+
+class LearnedModel {
+ public:
+  ~LearnedModel();
+  // A freshly initialised model (seeded).
+  static std::unique_ptr<LearnedModel> Create(const LearnedModelInfo& info, uint64_t seed);
+  // Loads <name>.yaml and the weights it names. InputError naming the file on any problem.
+  static std::unique_ptr<LearnedModel> Load(const std::filesystem::path& yaml_path);
+  // Writes <yaml_path> and <stem>.pt beside it, each atomically (weights first).
+  void Save(const std::filesystem::path& yaml_path) const;
+  // The size + hash of the weights as recorded in the YAML ("" before Save/Load).
+  const std::string& weights_id() const { return weights_id_; }
+
+  const LearnedModelInfo& info() const { return info_; }
+  LearnedModelInfo& mutable_info() { return info_; }
+  // Dense tensor of an image (CV_8UC3 BGR or CV_8UC1). Thread-safe (inference only);
+  // deterministic: libtorch runs it on one intra-op thread per call, callers parallelise
+  // over frames.
+  DenseTensor Extract(const cv::Mat& image) const;
+  // Global descriptor (L2-normalised, global_dims long) of a tensor from Extract.
+  std::vector<float> Global(const TensorView& tensor) const;
+  LearnedNetHolder& holder() const { return *holder_; }
+
+ private:
+  LearnedModel() = default;
+  LearnedModelInfo info_;
+  std::unique_ptr<LearnedNetHolder> holder_;
+  std::string weights_id_;
+};
+
+}  // namespace janus

@@ -1,0 +1,42 @@
+// The libtorch module of a LearnedModel (matcher/learned_model.h). Included only by the
+// files that run or train it, so the rest of janus compiles without torch headers.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <torch/torch.h>
+
+#include "matcher/learned_model.h"
+
+namespace janus {
+
+// janus-fcn-v1: four stride-2 stages of 3x3 convolutions with ReLU (stages 1-2 one
+// convolution, stage 3 two, stage 4 a strided and a dilated one for context), then a 1x1
+// projection to C channels (no ReLU: the dense tensor). Global head: GeM pooling (learned p) of the
+// rectified tensor, a linear layer, L2.
+struct LearnedNetImpl : torch::nn::Module {
+  explicit LearnedNetImpl(const LearnedModelInfo& info);
+  // [B, 3, H, W] normalised RGB -> [B, C, H/16, W/16].
+  torch::Tensor Dense(torch::Tensor x);
+  // [B, C, h, w] -> [B, D], rows L2-normalised.
+  torch::Tensor Global(const torch::Tensor& dense);
+
+  torch::nn::Sequential body{nullptr};
+  torch::nn::Conv2d head{nullptr};
+  torch::nn::Linear proj{nullptr};
+  torch::Tensor gem_p;
+};
+TORCH_MODULE(LearnedNet);
+
+class LearnedNetHolder {
+ public:
+  explicit LearnedNetHolder(const LearnedModelInfo& info) : net(info) {}
+  LearnedNet net;
+};
+
+// Images (CV_8UC3 BGR or CV_8UC1, any size) -> [B, 3, input_height, input_width] float,
+// resized (INTER_AREA), RGB, (x / 255 - mean) / std.
+torch::Tensor ImagesToInput(const std::vector<cv::Mat>& images, const LearnedModelInfo& info);
+
+}  // namespace janus

@@ -1,0 +1,171 @@
+// janus train features on the tiny scene for a few seconds: the loss falls, the model and
+// checkpoint load, a resumed run continues where it stopped, the learned backend is
+// thread-count independent, and a truncated or mismatched model is a clear InputError.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "experiments/train_features.h"
+#include "matcher/feature_extractor.h"
+#include "matcher/parallel.h"
+#include "tests/experiments/tiny_sweep.h"
+#include "tests/test_util.h"
+
+namespace janus::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_util::RunJanus;
+using testing_util::TempDir;
+
+LearnedModelInfo TinyModel() {
+  LearnedModelInfo m;
+  m.input_width = 160;   // The tiny scene is 160x120: resized to 160x128 (multiples of 16).
+  m.input_height = 128;
+  m.widths = {8, 16, 16, 32};
+  m.channels = 32;
+  m.global_dims = 16;
+  return m;
+}
+
+TrainFeaturesOptions TinyTraining(const fs::path& dataset, const fs::path& out) {
+  TrainFeaturesOptions o;
+  o.datasets = {dataset};
+  o.output = out / "tiny-model.yaml";
+  o.model = TinyModel();
+  o.pairs_per_step = 4;
+  o.correspondences_per_pair = 32;
+  o.min_correspondences = 8;
+  o.min_place_separation_m = 0;  // The tiny route is 100 m long.
+  o.augment = false;
+  o.learning_rate = 3e-3;
+  o.steps = 60;
+  o.checkpoint_every = 20;
+  o.validate_every = 0;
+  o.threads = 2;
+  o.seed = 11;
+  return o;
+}
+
+class TrainFeaturesTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tmp_ = new TempDir();
+    testing_util::GenerateTinyDataset(Dataset());
+    summary_ = new TrainSummary(TrainFeatures(TinyTraining(Dataset(), tmp_->path() / "run")));
+  }
+  static void TearDownTestSuite() {
+    delete summary_;
+    delete tmp_;
+  }
+  static fs::path Dataset() { return tmp_->path() / "tiny"; }
+  static TempDir* tmp_;
+  static TrainSummary* summary_;
+};
+TempDir* TrainFeaturesTest::tmp_ = nullptr;
+TrainSummary* TrainFeaturesTest::summary_ = nullptr;
+
+TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
+  EXPECT_EQ(summary_->steps, 60);
+  EXPECT_FALSE(summary_->interrupted);
+  // Mean of the last 10 steps against the first 10: the dense InfoNCE starts near
+  // log(4 * 80 cells) = 5.8; a few dozen steps on one tiny world must bring it clearly down.
+  EXPECT_GT(summary_->first_loss, 5.0);
+  EXPECT_LT(summary_->last_loss, summary_->first_loss - 0.5)
+      << "first " << summary_->first_loss << " last " << summary_->last_loss;
+  const auto model = LearnedModel::Load(summary_->model);
+  EXPECT_EQ(model->info().steps, 60);
+  EXPECT_EQ(model->info().channels, 32);
+  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
+  const DenseTensor t = model->Extract(img);
+  EXPECT_EQ(t.rows, 8);
+  EXPECT_EQ(t.cols, 10);
+  EXPECT_EQ(t.channels, 32);
+  const std::vector<float> g = model->Global(t.View());
+  ASSERT_EQ(g.size(), 16u);
+  double n = 0;
+  for (float x : g) n += x * x;
+  EXPECT_NEAR(n, 1.0, 1e-5);
+  // The checkpoint holds a loadable model of the same step.
+  EXPECT_EQ(LearnedModel::Load(tmp_->path() / "run" / "tiny-model.ckpt" / "model.yaml")->info().steps, 60);
+  std::ifstream log(tmp_->path() / "run" / "tiny-model.ckpt" / "train_log.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds");
+}
+
+TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "resume");
+  o.steps = 20;
+  const TrainSummary first = TrainFeatures(o);
+  EXPECT_EQ(first.steps, 20);
+  o.steps = 30;
+  o.resume = true;
+  const TrainSummary second = TrainFeatures(o);
+  EXPECT_EQ(second.first_step, 20);
+  EXPECT_EQ(second.steps, 30);
+  EXPECT_EQ(LearnedModel::Load(o.output)->info().steps, 30);
+}
+
+TEST_F(TrainFeaturesTest, LearnedBackendIsThreadCountIndependent) {
+  FeatureExtractorOptions fo;
+  fo.type = "learned";
+  fo.learned.model = summary_->model.string();
+  const auto extractor = FeatureExtractor::Create(fo);
+  const janus::Dataset ds = janus::Dataset::Open(Dataset());
+  const int n = 12;
+  auto run = [&](int threads) {
+    std::vector<DenseTensor> out(n);
+    ParallelFor(n, threads, [&](long i) { out[i] = extractor->Extract(ds.ReadRgb("forward_summer", "rear", static_cast<int>(i))); });
+    return out;
+  };
+  const auto one = run(1), two = run(2);
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(one[i].data.size(), two[i].data.size());
+    EXPECT_EQ(0, std::memcmp(one[i].data.data(), two[i].data.data(), one[i].data.size() * sizeof(float))) << "frame " << i;
+  }
+}
+
+TEST_F(TrainFeaturesTest, TruncatedOrMismatchedModelIsInputErrorNamingTheFile) {
+  const fs::path dir = tmp_->path() / "bad";
+  fs::create_directories(dir);
+  const fs::path src_yaml = summary_->model;
+  const fs::path src_pt = fs::path(src_yaml).replace_extension(".pt");
+  // Truncated weights.
+  fs::copy_file(src_yaml, dir / "tiny-model.yaml");
+  const std::string bytes = ReadFile(src_pt);
+  WriteFileAtomic(dir / "tiny-model.pt", bytes.substr(0, bytes.size() / 2));
+  try {
+    LearnedModel::Load(dir / "tiny-model.yaml");
+    FAIL() << "truncated weights loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "tiny-model.pt").string()), std::string::npos) << e.what();
+  }
+  // The CLI: exit 2 and one line naming the file.
+  const auto r = RunJanus("-q extract " + Dataset().string() + " --traverse forward_summer --camera rear "
+                          "--features learned --model " + (dir / "tiny-model.yaml").string() +
+                          " --store " + (dir / "store").string());
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("tiny-model.pt"), std::string::npos) << r.err;
+  // Whole weights but a description that does not fit them (other channel count).
+  fs::copy_file(src_pt, dir / "tiny-model.pt", fs::copy_options::overwrite_existing);
+  std::string yaml = ReadFile(src_yaml);
+  const size_t at = yaml.find("channels: 32");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 12, "channels: 48");
+  WriteFileAtomic(dir / "tiny-model.yaml", yaml);
+  try {
+    LearnedModel::Load(dir / "tiny-model.yaml");
+    FAIL() << "mismatched model loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("do not fit"), std::string::npos) << e.what();
+  }
+  // A missing model.
+  EXPECT_THROW(LearnedModel::Load(dir / "nothing.yaml"), InputError);
+}
+
+}  // namespace
+}  // namespace janus::experiments
