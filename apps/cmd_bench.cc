@@ -9,6 +9,7 @@ void RegisterBench(CLI::App* app) {
   RegisterBenchRender(bench);
   RegisterBenchMatch(bench);
   RegisterBenchSweep(bench);
+  RegisterBenchFeatures(bench);
 }
 
 }  // namespace janus::apps

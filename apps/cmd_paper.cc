@@ -1,7 +1,7 @@
 // janus paper: the main job. Generates the built-in default world and runs the paper's
 // six presets (and the janus extensions), writing <output>/index.html.
 //
-//   janus paper [--scale tiny|default|full] [-o out/paper] [--preset NAME ...] [--threads N]
+//   janus paper [--scale tiny|default|full|heldout] [-o out/paper] [--preset NAME ...] [--threads N]
 #include <cstdio>
 #include <filesystem>
 
@@ -15,7 +15,7 @@ void RegisterPaper(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand(
       "paper", "Reproduce the paper's figures on the built-in default world");
   cmd->add_option("--scale", options->scale,
-                  "World size: tiny (CI), default (~15 min on 2 cores), full (2.5 km at 2 m)");
+                  "World: tiny (CI), default (the paper world, ~5 min on 2 cores), full (2.5 km at 2 m), heldout (default size, another seed)");
   cmd->add_option("-o,--output", options->output, "Output folder (default out/paper)");
   cmd->add_option("--preset", options->presets,
                   "Run only these presets (compare, grid-similar, grid-different, camera-speed, "

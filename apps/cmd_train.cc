@@ -28,6 +28,8 @@ void RegisterTrain(CLI::App* app) {
                   "Held-out training-side dataset for the validation recall (never an evaluation world)");
   cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
   cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
+  cmd->add_option("--init-from", o->init_from,
+                  "Start from this model's parameters where names and shapes agree");
   cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
   cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
   cmd->add_option("--pairs", o->pairs_per_step, "Frame pairs per step (default 8)");
@@ -36,6 +38,8 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
   cmd->add_option("--global-weight", o->global_weight, "Weight of the place loss (default 1)");
   cmd->add_flag("!--no-augment", o->augment, "No photometric augmentation");
+  cmd->add_flag("--global-through-trunk", o->global_through_trunk,
+                "The place loss trains the trunk too (default: the global head only)");
   cmd->add_flag("--mirror", o->mirror, "Mirror B left-right in half of the pairs");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
@@ -56,6 +60,8 @@ void RegisterTrain(CLI::App* app) {
             << " --pairs " << o->pairs_per_step << " --lr " << o->learning_rate;
     if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
     if (o->mirror) cmdline << " --mirror";
+    if (o->global_through_trunk) cmdline << " --global-through-trunk";
+    if (!o->init_from.empty()) cmdline << " --init-from " << o->init_from.string();
     if (!o->augment) cmdline << " --no-augment";
     o->model.command = cmdline.str();
     const auto s = experiments::TrainFeatures(*o);

@@ -29,5 +29,6 @@ void RegisterTrain(CLI::App* app);  // apps/cmd_train.cc
 void RegisterBenchRender(CLI::App* bench);
 void RegisterBenchMatch(CLI::App* bench);
 void RegisterBenchSweep(CLI::App* bench);
+void RegisterBenchFeatures(CLI::App* bench);  // apps/bench_features.cc
 
 }  // namespace janus::apps

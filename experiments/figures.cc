@@ -121,6 +121,12 @@ std::string ResolvedSweepYaml(const SweepSpec& spec) {
   return std::string(e.c_str()) + "\n";
 }
 
+// " (chance 0.073)": the chance level of a query's recall metric, "" when not in the results.
+std::string ChanceNote(const RowIndex& index, const TraverseCamera& q, const std::string& metric) {
+  const double c = index.Value({{"method", "chance"}, {"query_traverse", q.traverse}, {"query_camera", q.camera}}, metric);
+  return std::isnan(c) ? "" : " (chance " + Fixed(c) + ")";
+}
+
 fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                           const std::vector<StageTiming>& timings) {
   const fs::path out = spec.output;
@@ -131,7 +137,10 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
   HtmlReport report("janus sweep: " + spec.name);
   report.Paragraph("Reference " + spec.reference.traverse + "/" + spec.reference.camera +
                    "; " + std::to_string(spec.queries.size()) + " query traverse(s); top-" +
-                   std::to_string(spec.top_n) + " from VLAD; recall is the fraction of all "
+                   std::to_string(spec.top_n) + " from " +
+                   (spec.ResolvedRetrieval() == "learned" ? std::string("the learned global descriptor")
+                                                          : std::string("VLAD")) +
+                   " (features " + spec.features.type + "); recall is the fraction of all "
                    "queries (misses count as failures) whose match lies within the radius of "
                    "the ground-truth reference frame (nearest by position).");
   const std::string grid_metric = RecallMetric(spec.radius_m);
@@ -162,6 +171,10 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
       if (m == "seq2single" || m == "seq2single+layout") continue;
       add(m, {{"method", m}});
     }
+    // The chance level (a reference frame drawn at random), whenever the results have it.
+    if (!std::isnan(index.Value({{"method", "chance"}, {"query_traverse", q.traverse},
+                                 {"query_camera", q.camera}}, grid_metric)))
+      add("chance (random reference frame)", {{"method", "chance"}});
     for (const std::string m : {"seq2single", "seq2single+layout"}) {
       if (std::find(spec.methods.begin(), spec.methods.end(), m) == spec.methods.end()) continue;
       for (const auto& src : sources) {
@@ -208,7 +221,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
       best_rows.push_back({q.traverse, s.title, Fixed(at)});
     }
   }
-  report.Table({"query", "method / cell", grid_metric}, best_rows);
+  report.Table({"query", "method / cell (chance: a random reference frame)", grid_metric}, best_rows);
 
   // 2. d x l grids per (query, source, skip).
   if (spec.depth_threshold_m.size() > 2 && spec.seq_len.size() > 2 &&
@@ -220,7 +233,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
         for (int sk : spec.frame_skip) {
           GridPlot g;
           g.title = grid_metric + ": " + q.traverse + " vs " + spec.reference.traverse + ", " +
-                    src.name + ", skip " + std::to_string(sk) + "x";
+                    src.name + ", skip " + std::to_string(sk) + "x" + ChanceNote(index, q, grid_metric);
           g.xlabel = "sequence length l (frames)";
           g.ylabel = "depth threshold d (m)";
           g.zlabel = "recall";
@@ -247,10 +260,13 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
             table.push_back({q.traverse, src.name, std::to_string(sk) + "x",
                              g.ytics[best.first], g.xtics[best.second],
                              Fixed(g.values[best.first][best.second]),
-                             Fixed(g.values[0][0])});
+                             Fixed(g.values[0][0]),
+                             Fixed(index.Value({{"method", "chance"}, {"query_traverse", q.traverse},
+                                                {"query_camera", q.camera}}, grid_metric))});
         }
     report.Table({"query", "depth source", "skip", "best d (m)", "best l", "best " + grid_metric,
-                  "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0])},
+                  "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0]),
+                  "chance"},
                  table);
   }
 
@@ -265,7 +281,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
         for (int sk : spec.frame_skip) {
           GridPlot g;
           g.title = grid_metric + ": " + q.traverse + ", " + noisy[0]->noise_model + ", l=" +
-                    std::to_string(l) + ", skip " + std::to_string(sk) + "x";
+                    std::to_string(l) + ", skip " + std::to_string(sk) + "x" + ChanceNote(index, q, grid_metric);
           g.xlabel = "noise severity (" + noisy[0]->noise_model + ")";
           g.ylabel = "depth threshold d (m)";
           g.zlabel = "recall";
@@ -354,7 +370,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
                                         "recall@" + std::to_string(n))));
       t.push_back(row);
     }
-    report.Section("Retrieval (VLAD) recall@N at " + ShortestDouble(spec.radius_m) + " m");
+    report.Section("Retrieval (" + spec.ResolvedRetrieval() + ") recall@N at " + ShortestDouble(spec.radius_m) + " m");
     report.Table({"query", "recall@1", "recall@5", "recall@10", "recall@20"}, t);
   }
 

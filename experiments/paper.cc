@@ -96,7 +96,7 @@ std::string DatasetKey(const sim::Scene& scene, const std::vector<sim::TraverseP
 }  // namespace
 
 void PaperOptions::Check() const {
-  JANUS_CHECK_OPTION(PaperOptions, scale, scale == "tiny" || scale == "default" || scale == "full");
+  JANUS_CHECK_OPTION(PaperOptions, scale, scale == "tiny" || scale == "default" || scale == "full" || scale == "heldout");
   JANUS_CHECK_OPTION(PaperOptions, threads, threads >= 0);
   JANUS_CHECK_OPTION(PaperOptions, features, features == "learned" || features == "builtin");
   for (const auto& p : presets) {

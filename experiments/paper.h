@@ -25,7 +25,7 @@ struct PaperOptions {
   // Dense features and retrieval of every preset: "learned" (the committed model trained in
   // simulation, models/janus-features-v1.yaml, with its global head for top-N) or
   // "builtin" (weight-free filter bank, VLAD top-N).
-  std::string features = "builtin";
+  std::string features = "learned";
   std::string model = "models/janus-features-v1.yaml";  // The learned model (features learned).
   void Check() const;
 };

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "analysis/ground_truth.h"
+#include "analysis/chance.h"
 #include "analysis/metrics.h"
 #include "core/dataset.h"
 #include "core/error.h"
@@ -294,6 +295,17 @@ std::vector<QueryMatch> ToQueryMatches(const std::vector<MatchResult>& results,
   return out;
 }
 
+// Where the matches land relative to the query (analysis/chance.h), when there are positions.
+void AddOffsetRows(const std::map<std::string, std::string>& params,
+                   const std::vector<QueryMatch>& matches, const GroundTruth& gt,
+                   std::vector<ResultRow>* rows) {
+  if (!gt.has_positions()) return;
+  const MatchOffsetSummary o = MatchOffsets(matches, gt);
+  rows->push_back({params, "match_offset_median_m", o.median_m});
+  rows->push_back({params, "match_offset_mean_abs_m", o.mean_abs_m});
+  rows->push_back({params, "match_ahead_0_56m", o.within_ahead_0_56m});
+}
+
 void AddMetricRows(const std::map<std::string, std::string>& params, const Metrics& m,
                    const SweepSpec& spec, bool with_recall_at_n, std::vector<ResultRow>* rows) {
   for (double r : spec.radii_m) rows->push_back({params, "recall@" + ShortestDouble(r) + "m", m.recall_at(r)});
@@ -371,11 +383,21 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       auto matcher = CreatePlaceMatcher(method);
       matcher->Prepare(context);
       const auto results = MatchAll(*matcher, context, sh.threads);
-      const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
+      const auto matches = ToQueryMatches(results, wide);
+      const Metrics m = Evaluate(matches, gt, eopt);
       auto params = base;
       params["method"] = method;
       AddMetricRows(params, m, spec, method == "netvlad_top1", &rows);
+      AddOffsetRows(params, matches, gt, &rows);
     }
+    // The chance level of every recall: a reference frame drawn at random.
+    auto params = base;
+    params["method"] = "chance";
+    std::vector<double> radii = spec.radii_m;
+    if (std::find(radii.begin(), radii.end(), spec.radius_m) == radii.end()) radii.push_back(spec.radius_m);
+    for (double r : radii)
+      rows.push_back({params, "recall@" + ShortestDouble(r) + "m",
+                      ChanceRecallAtRadius(gt, sh.ref.num_frames(), r)});
     timer.Add("baselines", t0, query.num_frames());
   }
 
@@ -406,13 +428,15 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     for (size_t i_d = 0; i_d < grid.depth_thresholds_m.size(); ++i_d)
       for (size_t i_l = 0; i_l < grid.sequence_lengths.size(); ++i_l)
         for (size_t i_s = 0; i_s < grid.frame_skips.size(); ++i_s) {
-          const Metrics m = Evaluate(ToQueryMatches(result.At(i_d, i_l, i_s), wide), gt, eopt);
+          const auto matches = ToQueryMatches(result.At(i_d, i_l, i_s), wide);
+          const Metrics m = Evaluate(matches, gt, eopt);
           auto params = src_params;
           params["method"] = "seq2single";
           params["d"] = ShortestDouble(grid.depth_thresholds_m[i_d]);
           params["l"] = ShortestDouble(grid.sequence_lengths[i_l]);
           params["skip"] = ShortestDouble(grid.frame_skips[i_s]);
           AddMetricRows(params, m, spec, false, &rows);
+          AddOffsetRows(params, matches, gt, &rows);
           ++*cells;
         }
     timer.Add("grid", t0, static_cast<long>(result.cells.size()));

@@ -112,6 +112,7 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
 struct Pair {
   int view_a = 0, frame_a = 0, view_b = 0, frame_b = 0;
   bool mirror_b = false;
+  bool opposing = true;  // The cameras look in opposite directions.
   std::vector<int64_t> cells_a, cells_b;
 };
 
@@ -134,10 +135,19 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
       JANUS_INPUT_ERROR("train features: cannot find " << o.pairs_per_step << " frame pairs with >= "
                         << o.min_correspondences << " correspondences within "
                         << o.max_pair_distance_m << " m in the training datasets (too few or too short traverses?)");
-    const long pick = static_cast<long>(rng.Uniform() * total);
-    const int va = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin());
+    // All pairs of a batch share the first pair's two views (traverse + camera, hence
+    // conditions and directions), so only the place tells a pair's B from the others'.
+    const bool fixed = !pairs.empty() && attempts < 500 * o.pairs_per_step;
+    int va, fa;
+    if (fixed) {
+      va = pairs.front().view_a;
+      fa = rng.UniformInt(0, static_cast<int>(views[va].rgb.size()) - 1);
+    } else {
+      const long pick = static_cast<long>(rng.Uniform() * total);
+      va = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin());
+      fa = static_cast<int>(pick - (va > 0 ? cumulative[va - 1] : 0));
+    }
     const View& A = views[va];
-    const int fa = static_cast<int>(pick - (va > 0 ? cumulative[va - 1] : 0));
     // Far from the other pairs of the batch (they are each other's negatives).
     bool close = false;
     for (const Pair& p : pairs)
@@ -145,12 +155,19 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
           (views[p.view_a].centre[p.frame_a] - A.centre[fa]).norm() < o.min_place_separation_m)
         close = true;
     if (close) continue;
-    const bool opposing = rng.Bernoulli(o.opposing_fraction);
-    std::vector<int> candidates;
-    for (size_t vb = 0; vb < views.size(); ++vb)
-      if (views[vb].dataset == A.dataset && static_cast<int>(vb) != va) candidates.push_back(static_cast<int>(vb));
-    if (candidates.empty()) continue;
-    const int vb = candidates[rng.UniformInt(0, static_cast<int>(candidates.size()) - 1)];
+    int vb;
+    bool opposing;
+    if (fixed) {
+      vb = pairs.front().view_b;
+      opposing = pairs.front().opposing;
+    } else {
+      opposing = rng.Bernoulli(o.opposing_fraction);
+      std::vector<int> candidates;
+      for (size_t v = 0; v < views.size(); ++v)
+        if (views[v].dataset == A.dataset && static_cast<int>(v) != va) candidates.push_back(static_cast<int>(v));
+      if (candidates.empty()) continue;
+      vb = candidates[rng.UniformInt(0, static_cast<int>(candidates.size()) - 1)];
+    }
     const View& B = views[vb];
     std::vector<int> frames;
     for (size_t j = 0; j < B.centre.size(); ++j) {
@@ -167,6 +184,7 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
     p.frame_a = fa;
     p.view_b = vb;
     p.frame_b = fb;
+    p.opposing = opposing;
     p.mirror_b = o.mirror && rng.Bernoulli(0.5);
     // A seeded partial shuffle picks the sampled correspondences.
     std::vector<int> idx(c.matches.size());
@@ -250,7 +268,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
     targets.push_back(ia + p * cells);
   }
   const torch::Tensor dense_loss = F::cross_entropy(torch::cat(logits), torch::cat(targets));
-  const torch::Tensor g = net->Global(dense);
+  const torch::Tensor g = net->Global(o.global_through_trunk ? dense : dense.detach());
   const torch::Tensor ga = g.slice(0, 0, P), gb = g.slice(0, P, 2 * P);
   const torch::Tensor gl = ga.mm(gb.t()) / o.global_temperature;
   const torch::Tensor diag = torch::arange(P, torch::kLong);
@@ -291,6 +309,26 @@ void SaveCheckpoint(const fs::path& dir, const LearnedModel& model, torch::optim
   std::ostringstream y;
   y << "step: " << c.step << "\nseconds: " << c.seconds << "\nmodel_weights_id: " << model.weights_id() << "\n";
   WriteFileAtomic(dir / "state.yaml", y.str());  // Last: the checkpoint is whole once this lands.
+}
+
+// Copies every parameter and buffer of `archive` whose name and shape match into `module`;
+// returns how many tensors were copied.
+int CopyMatching(torch::nn::Module& module, torch::serialize::InputArchive& archive) {
+  torch::NoGradGuard guard;
+  int n = 0;
+  for (auto& p : module.named_parameters(/*recurse=*/false)) {
+    torch::Tensor stored;
+    if (archive.try_read(p.key(), stored) && stored.sizes() == p.value().sizes()) p.value().copy_(stored), ++n;
+  }
+  for (auto& b : module.named_buffers(/*recurse=*/false)) {
+    torch::Tensor stored;
+    if (archive.try_read(b.key(), stored, true) && stored.sizes() == b.value().sizes()) b.value().copy_(stored), ++n;
+  }
+  for (auto& c : module.named_children()) {
+    torch::serialize::InputArchive sub;
+    if (archive.try_read(c.key(), sub)) n += CopyMatching(*c.value(), sub);
+  }
+  return n;
 }
 
 void AppendLine(const fs::path& path, const std::string& header, const std::string& line) {
@@ -407,6 +445,18 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   } else {
     if (o.resume) TRAIN_LOG("train: no checkpoint in " << ckpt.string() << ", starting afresh");
     model = LearnedModel::Create(o.model, o.seed);
+    if (!o.init_from.empty()) {
+      const fs::path weights = fs::path(o.init_from).replace_extension(".pt");
+      if (!fs::is_regular_file(weights)) JANUS_INPUT_ERROR(weights.string() << ": --init-from weights missing");
+      torch::serialize::InputArchive archive;
+      try {
+        archive.load_from(weights.string());
+      } catch (const c10::Error&) {
+        JANUS_INPUT_ERROR(weights.string() << ": --init-from weights are not a libtorch archive");
+      }
+      const int n = CopyMatching(*model->holder().net, archive);
+      TRAIN_LOG("train: initialised " << n << " tensors from " << o.init_from.string());
+    }
   }
   model->mutable_info().seed = o.seed;
   model->mutable_info().command = o.model.command;
@@ -512,7 +562,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   }
   progress.Finish();
   save(step);
-  validate(step);
+  if (summary.validation.empty() || summary.validation.back().step != step) validate(step);
   net->eval();
   model->Save(o.output);
   summary.steps = step;

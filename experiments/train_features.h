@@ -32,6 +32,9 @@ struct TrainFeaturesOptions {
   std::filesystem::path output;       // Model YAML to write (the .pt goes beside it).
   std::filesystem::path checkpoint_dir;  // "" = <output without extension>.ckpt
   bool resume = false;                // Continue from the checkpoint in checkpoint_dir.
+  // Start from the parameters of this model YAML where names and shapes agree (the rest
+  // freshly initialised); "" = none. Ignored when resuming.
+  std::filesystem::path init_from;
   long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
   double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
   int pairs_per_step = 8;             // Frame pairs per batch (2 images each).
@@ -42,8 +45,11 @@ struct TrainFeaturesOptions {
   double opposing_fraction = 0.75;    // Share of pairs whose cameras look in opposite directions.
   double learning_rate = 1e-3;        // Adam, cosine decay to 1 % after 5 % warm-up.
   double temperature = 0.07;          // Dense InfoNCE temperature.
-  double global_temperature = 0.05;   // Place InfoNCE temperature.
+  double global_temperature = 0.1;    // Place InfoNCE temperature.
   double global_weight = 1.0;         // Weight of the place loss.
+  // Let the place loss train the trunk too (else it trains the global head only, on the
+  // tensor the dense loss shapes: measured to be the stable choice, docs/learning.md).
+  bool global_through_trunk = false;
   bool augment = true;                // Photometric augmentation.
   bool mirror = false;                // Mirror B left-right in half of the pairs.
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).

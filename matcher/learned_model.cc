@@ -48,6 +48,13 @@ std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::Inp
       return prefix + p.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
              ShapeText(p.value().sizes());
   }
+  for (const auto& b : module.named_buffers(/*recurse=*/false)) {
+    torch::Tensor stored;
+    if (!archive.try_read(b.key(), stored, /*is_buffer=*/true)) return prefix + b.key() + ": missing";
+    if (stored.sizes() != b.value().sizes())
+      return prefix + b.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
+             ShapeText(b.value().sizes());
+  }
   for (const auto& c : module.named_children()) {
     torch::serialize::InputArchive sub;
     if (!archive.try_read(c.key(), sub)) return prefix + c.key() + ": missing";
@@ -95,18 +102,20 @@ LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
       Conv(w[2], w[3], 2), torch::nn::ReLU(), Conv(w[3], w[3], 1, 2), torch::nn::ReLU());
   register_module("body", body);
   head = register_module("head", torch::nn::Conv2d(torch::nn::Conv2dOptions(w[3], info.channels, 1)));
+  norm = register_module(
+      "norm", torch::nn::BatchNorm1d(torch::nn::BatchNorm1dOptions(info.channels).affine(false)));
   proj = register_module("proj", torch::nn::Linear(info.channels, info.global_dims));
-  gem_p = register_parameter("gem_p", torch::full({1}, 3.0));
 }
 
 torch::Tensor LearnedNetImpl::Dense(torch::Tensor x) { return head->forward(body->forward(x)); }
 
 torch::Tensor LearnedNetImpl::Global(const torch::Tensor& dense) {
-  const torch::Tensor p = gem_p.clamp(1.0, 8.0);
-  const torch::Tensor pooled =
-      torch::relu(dense).clamp_min(1e-6).pow(p).mean({2, 3}).pow(1.0 / p);
-  return torch::nn::functional::normalize(
-      proj->forward(pooled), torch::nn::functional::NormalizeFuncOptions().dim(1).eps(1e-12));
+  namespace F = torch::nn::functional;
+  // The mean of the L2-normalised cell descriptors (what the dense loss makes invariant to
+  // viewpoint and condition; raw magnitudes mostly carry the lighting), standardised per
+  // channel, projected, L2.
+  const torch::Tensor pooled = F::normalize(dense, F::NormalizeFuncOptions().dim(1)).mean({2, 3});
+  return F::normalize(proj->forward(norm->forward(pooled)), F::NormalizeFuncOptions().dim(1).eps(1e-12));
 }
 
 torch::Tensor ImagesToInput(const std::vector<cv::Mat>& images, const LearnedModelInfo& info) {

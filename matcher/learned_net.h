@@ -13,8 +13,9 @@ namespace janus {
 
 // janus-fcn-v1: four stride-2 stages of 3x3 convolutions with ReLU (stages 1-2 one
 // convolution, stage 3 two, stage 4 a strided and a dilated one for context), then a 1x1
-// projection to C channels (no ReLU: the dense tensor). Global head: GeM pooling (learned p) of the
-// rectified tensor, a linear layer, L2.
+// projection to C channels (no ReLU: the dense tensor). Global head: the mean of the
+// L2-normalised cell descriptors, per-channel standardisation (BatchNorm without affine:
+// batch statistics in training, running ones at inference), a linear layer, L2.
 struct LearnedNetImpl : torch::nn::Module {
   explicit LearnedNetImpl(const LearnedModelInfo& info);
   // [B, 3, H, W] normalised RGB -> [B, C, H/16, W/16].
@@ -24,8 +25,8 @@ struct LearnedNetImpl : torch::nn::Module {
 
   torch::nn::Sequential body{nullptr};
   torch::nn::Conv2d head{nullptr};
+  torch::nn::BatchNorm1d norm{nullptr};  // Standardises the pooled vector (no affine).
   torch::nn::Linear proj{nullptr};
-  torch::Tensor gem_p;
 };
 TORCH_MODULE(LearnedNet);
 

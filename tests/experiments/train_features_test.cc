@@ -42,8 +42,8 @@ TrainFeaturesOptions TinyTraining(const fs::path& dataset, const fs::path& out) 
   o.min_place_separation_m = 0;  // The tiny route is 100 m long.
   o.augment = false;
   o.learning_rate = 3e-3;
-  o.steps = 60;
-  o.checkpoint_every = 20;
+  o.steps = 40;
+  o.checkpoint_every = 10;
   o.validate_every = 0;
   o.threads = 2;
   o.seed = 11;
@@ -69,15 +69,15 @@ TempDir* TrainFeaturesTest::tmp_ = nullptr;
 TrainSummary* TrainFeaturesTest::summary_ = nullptr;
 
 TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
-  EXPECT_EQ(summary_->steps, 60);
+  EXPECT_EQ(summary_->steps, 40);
   EXPECT_FALSE(summary_->interrupted);
   // Mean of the last 10 steps against the first 10: the dense InfoNCE starts near
-  // log(4 * 80 cells) = 5.8; a few dozen steps on one tiny world must bring it clearly down.
+  // log(4 * 80 cells) = 5.8; 40 steps on one tiny world must bring it clearly down.
   EXPECT_GT(summary_->first_loss, 5.0);
   EXPECT_LT(summary_->last_loss, summary_->first_loss - 0.5)
       << "first " << summary_->first_loss << " last " << summary_->last_loss;
   const auto model = LearnedModel::Load(summary_->model);
-  EXPECT_EQ(model->info().steps, 60);
+  EXPECT_EQ(model->info().steps, 40);
   EXPECT_EQ(model->info().channels, 32);
   const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
   const DenseTensor t = model->Extract(img);
@@ -90,7 +90,7 @@ TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
   for (float x : g) n += x * x;
   EXPECT_NEAR(n, 1.0, 1e-5);
   // The checkpoint holds a loadable model of the same step.
-  EXPECT_EQ(LearnedModel::Load(tmp_->path() / "run" / "tiny-model.ckpt" / "model.yaml")->info().steps, 60);
+  EXPECT_EQ(LearnedModel::Load(tmp_->path() / "run" / "tiny-model.ckpt" / "model.yaml")->info().steps, 40);
   std::ifstream log(tmp_->path() / "run" / "tiny-model.ckpt" / "train_log.csv");
   std::string header;
   std::getline(log, header);
@@ -99,15 +99,15 @@ TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
 
 TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "resume");
-  o.steps = 20;
+  o.steps = 10;
   const TrainSummary first = TrainFeatures(o);
-  EXPECT_EQ(first.steps, 20);
-  o.steps = 30;
+  EXPECT_EQ(first.steps, 10);
+  o.steps = 15;
   o.resume = true;
   const TrainSummary second = TrainFeatures(o);
-  EXPECT_EQ(second.first_step, 20);
-  EXPECT_EQ(second.steps, 30);
-  EXPECT_EQ(LearnedModel::Load(o.output)->info().steps, 30);
+  EXPECT_EQ(second.first_step, 10);
+  EXPECT_EQ(second.steps, 15);
+  EXPECT_EQ(LearnedModel::Load(o.output)->info().steps, 15);
 }
 
 TEST_F(TrainFeaturesTest, LearnedBackendIsThreadCountIndependent) {
