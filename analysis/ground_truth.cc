@@ -1,7 +1,9 @@
 #include "analysis/ground_truth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -56,52 +58,112 @@ GroundTruth GroundTruthFromDataset(const Dataset& ds, const std::string& ref_tra
 }
 
 namespace {
-int ParseFrame(const std::string& field, const std::string& where, int limit, const char* what) {
-  char* end = nullptr;
-  const long v = std::strtol(field.c_str(), &end, 10);
-  if (field.empty() || *end != '\0')
-    JANUS_INPUT_ERROR(where << ": '" << field << "' is not a " << what << " frame index");
-  if (v < 0 || v >= limit)
-    JANUS_INPUT_ERROR(where << ": " << what << " frame " << v << " does not exist (the " << what
-                            << " traverse has " << limit << " frames)");
-  return static_cast<int>(v);
+
+bool AllDigits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
 }
+
+std::string Trim(std::string v) {
+  while (!v.empty() && (v.front() == ' ' || v.front() == '"' || v.front() == '\t')) v.erase(v.begin());
+  while (!v.empty() && (v.back() == ' ' || v.back() == '"' || v.back() == '\t' || v.back() == '\r'))
+    v.pop_back();
+  return v;
+}
+
+// Resolves CSV fields to frames of one traverse by the rule of ReadGroundTruthCsv.
+class FrameResolver {
+ public:
+  FrameResolver(const FrameNames& names, const char* what) : names_(names), what_(what) {
+    for (int f = 0; f < static_cast<int>(names.files.size()); ++f) {
+      const fs::path p(names.files[f]);
+      by_name_.emplace(p.filename().string(), f);
+      by_stem_.emplace(p.stem().string(), f);
+      const std::string stem = p.stem().string();
+      if (AllDigits(stem) && stem.size() < 10) by_number_.emplace(std::stol(stem), f);
+    }
+  }
+  // The frame a field names, or -1 when it names none (InputError for an ambiguous or
+  // out-of-range index when `strict`).
+  int Resolve(const std::string& raw, const std::string& where, bool strict) const {
+    const std::string field = Trim(raw);
+    if (AllDigits(field)) {
+      const long v = field.size() < 10 ? std::stol(field) : -1;
+      if (v < 0 || v >= names_.num_frames) {
+        if (!strict) return -1;
+        JANUS_INPUT_ERROR(where << ": " << what_ << " frame " << field << " does not exist (the "
+                                << what_ << " traverse has " << names_.num_frames
+                                << " frames, indices 0.." << names_.num_frames - 1 << ")");
+      }
+      auto it = by_number_.find(v);
+      if (it != by_number_.end() && it->second != v) {
+        if (!strict) return -1;
+        JANUS_INPUT_ERROR(where << ": " << what_ << " '" << field << "' is ambiguous: frame index " << v
+                                << " is " << names_.files[v] << " but " << names_.files[it->second]
+                                << " is frame " << it->second
+                                << " (digits are 0-based frame indices; write the file name to mean a file)");
+      }
+      return static_cast<int>(v);
+    }
+    const std::string base = fs::path(field).filename().string();
+    if (auto it = by_name_.find(base); it != by_name_.end()) return it->second;
+    if (auto it = by_stem_.find(base); it != by_stem_.end()) return it->second;
+    if (!strict) return -1;
+    if (names_.files.empty())
+      JANUS_INPUT_ERROR(where << ": " << what_ << " frame '" << field
+                              << "' is not a frame index (file names resolve only against an imported "
+                                 "dataset, which records them in source_files.txt)");
+    JANUS_INPUT_ERROR(where << ": " << what_ << " frame '" << field << "' is neither a frame index nor "
+                            << "the file name or stem of one of the " << names_.num_frames << " "
+                            << what_ << " images");
+  }
+
+ private:
+  const FrameNames& names_;
+  const char* what_;
+  std::map<std::string, int> by_name_, by_stem_;
+  std::map<long, int> by_number_;
+};
+
 }  // namespace
 
-GroundTruth ReadGroundTruthCsv(const fs::path& path, int num_query, int num_ref) {
+GroundTruth ReadGroundTruthCsv(const fs::path& path, const FrameNames& query_names,
+                               const FrameNames& ref_names) {
   const std::string text = ReadFile(path);
+  const FrameResolver query(query_names, "query"), ref(ref_names, "reference");
   GroundTruth gt;
   gt.source = path.string();
-  gt.correct.assign(num_query, {});
-  std::vector<bool> seen(num_query, false);
+  gt.correct.assign(query_names.num_frames, {});
+  std::vector<bool> seen(query_names.num_frames, false);
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
+    if (Trim(line).empty()) continue;
     std::vector<std::string> f;
     std::string cur;
     std::istringstream ls(line);
-    while (std::getline(ls, cur, ',')) {
-      while (!cur.empty() && cur.front() == ' ') cur.erase(cur.begin());
-      while (!cur.empty() && cur.back() == ' ') cur.pop_back();
-      f.push_back(cur);
-    }
+    while (std::getline(ls, cur, ',')) f.push_back(Trim(cur));
     const std::string where = path.string() + ":" + std::to_string(lineno);
-    if (lineno == 1 && !f.empty() && !f[0].empty() && !std::isdigit(static_cast<unsigned char>(f[0][0])))
-      continue;  // header
+    if (lineno == 1 && !AllDigits(f[0]) && query.Resolve(f[0], where, false) < 0) continue;  // header
     if (f.size() < 2) JANUS_INPUT_ERROR(where << ": expected query,ref[,ref...]");
-    const int q = ParseFrame(f[0], where, num_query, "query");
-    if (seen[q]) JANUS_INPUT_ERROR(where << ": query " << q << " appears twice");
+    const int q = query.Resolve(f[0], where, true);
+    if (seen[q]) JANUS_INPUT_ERROR(where << ": query " << f[0] << " (frame " << q << ") appears twice");
     seen[q] = true;
     for (size_t i = 1; i < f.size(); ++i) {
       if (f[i].empty()) continue;
-      gt.correct[q].push_back(ParseFrame(f[i], where, num_ref, "reference"));
+      gt.correct[q].push_back(ref.Resolve(f[i], where, true));
     }
   }
   return gt;
+}
+
+GroundTruth ReadGroundTruthCsv(const fs::path& path, int num_query, int num_ref) {
+  FrameNames q, r;
+  q.num_frames = num_query;
+  r.num_frames = num_ref;
+  return ReadGroundTruthCsv(path, q, r);
 }
 
 void WriteGroundTruthCsv(const fs::path& path, const GroundTruth& gt) {
@@ -118,6 +180,27 @@ void WriteGroundTruthCsv(const fs::path& path, const GroundTruth& gt) {
 
 fs::path GroundTruthCsvPath(const Dataset& ds, const std::string& ref, const std::string& query) {
   return ds.root() / query / ("ground_truth_" + ref + ".csv");
+}
+
+fs::path SourceFilesPath(const fs::path& root, const std::string& traverse) {
+  return root / traverse / "source_files.txt";
+}
+
+FrameNames DatasetFrameNames(const Dataset& ds, const std::string& traverse) {
+  FrameNames n;
+  n.num_frames = ds.ReadTraverse(traverse).num_frames;
+  const fs::path p = SourceFilesPath(ds.root(), traverse);
+  if (!fs::exists(p)) return n;
+  std::istringstream in(ReadFile(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty()) n.files.push_back(line);
+  }
+  if (static_cast<int>(n.files.size()) != n.num_frames)
+    JANUS_INPUT_ERROR(p.string() << ": " << n.files.size() << " file names for " << n.num_frames
+                                 << " frames of traverse '" << traverse << "'");
+  return n;
 }
 
 }  // namespace janus

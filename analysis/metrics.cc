@@ -21,6 +21,7 @@ void EvaluationOptions::Check() const {
 }
 
 double Metrics::recall_at(double r) const {
+  JANUS_CHECK_MSG(has_positions, "recall at a radius needs ground truth from positions");
   for (const auto& [radius, recall] : recall_at_radius)
     if (std::abs(radius - r) < 1e-9) return recall;
   JANUS_CHECK_MSG(false, "radius " << r << " not in the sweep");
@@ -29,12 +30,22 @@ double Metrics::recall_at(double r) const {
 
 std::string Metrics::BriefReport() const {
   std::ostringstream s;
-  s << num_queries << " queries, " << num_misses << " misses";
-  for (double r : {10.0, 30.0})
-    for (const auto& [radius, recall] : recall_at_radius)
-      if (std::abs(radius - r) < 1e-9) s << ", recall@" << r << "m " << recall;
-  for (const auto& [n, recall] : recall_at_n) s << ", recall@" << n << " " << recall;
-  s << ", PR AUC " << pr_auc;
+  s << num_queries << " queries, " << num_misses << " misses\n";
+  if (has_positions) {
+    s << "matcher recall@1 within " << radius_m << " m: " << matcher_recall;
+    for (double r : {10.0, 30.0})
+      for (const auto& [radius, recall] : recall_at_radius)
+        if (std::abs(radius - r) < 1e-9) s << "; within " << r << " m: " << recall;
+  } else {
+    s << "matcher recall@1 (a listed reference): " << matcher_recall;
+  }
+  s << "\nretrieval";
+  if (has_positions) s << " (within " << radius_m << " m)";
+  if (retrieval_recall_at_n.empty()) s << ": no ranked lists in the matches";
+  for (size_t i = 0; i < retrieval_recall_at_n.size(); ++i)
+    s << (i ? "," : "") << " recall@" << retrieval_recall_at_n[i].first << " "
+      << retrieval_recall_at_n[i].second;
+  s << "\nPR AUC of the matcher's scores: " << pr_auc;
   return s.str();
 }
 
@@ -54,16 +65,21 @@ Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,
   }
   Metrics out;
   out.num_queries = nq;
+  out.has_positions = gt.has_positions();
+  out.radius_m = out.has_positions ? options.radius_m : 0;
   for (const auto* m : by_query) out.num_misses += m->match < 0;
   auto recall = [&](double r) {
     int ok = 0;
     for (int q = 0; q < nq; ++q) ok += gt.IsCorrect(q, by_query[q]->match, r);
     return nq ? static_cast<double>(ok) / nq : 0.0;
   };
-  const int steps = static_cast<int>(std::floor(options.max_radius_m / options.radius_step_m + 1e-9));
-  for (int i = 0; i <= steps; ++i) {
-    const double r = i * options.radius_step_m;
-    out.recall_at_radius.push_back({r, recall(r)});
+  out.matcher_recall = recall(options.radius_m);
+  if (out.has_positions) {
+    const int steps = static_cast<int>(std::floor(options.max_radius_m / options.radius_step_m + 1e-9));
+    for (int i = 0; i <= steps; ++i) {
+      const double r = i * options.radius_step_m;
+      out.recall_at_radius.push_back({r, recall(r)});
+    }
   }
   for (int n : options.recall_at_n) {
     // Needs the ranked retrieval list of every query (lists shorter than n hold the whole
@@ -79,7 +95,7 @@ Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,
           break;
         }
     }
-    if (available) out.recall_at_n.push_back({n, nq ? static_cast<double>(ok) / nq : 0.0});
+    if (available) out.retrieval_recall_at_n.push_back({n, nq ? static_cast<double>(ok) / nq : 0.0});
   }
   // PR over match scores: accept matches with score <= t; recall over all queries.
   std::vector<std::pair<double, bool>> scored;
@@ -185,8 +201,11 @@ void WriteMetricsCsv(const fs::path& path, const Metrics& m) {
   s << "metric,parameter,value\n";
   s << "num_queries,," << m.num_queries << "\n";
   s << "num_misses,," << m.num_misses << "\n";
+  const std::string radius = m.has_positions ? Num(m.radius_m) : "";
+  s << "matcher_recall_at_1," << radius << ',' << Num(m.matcher_recall) << '\n';
   for (const auto& [r, v] : m.recall_at_radius) s << "recall_at_radius_m," << Num(r) << ',' << Num(v) << '\n';
-  for (const auto& [n, v] : m.recall_at_n) s << "recall_at_n," << n << ',' << Num(v) << '\n';
+  for (const auto& [n, v] : m.retrieval_recall_at_n)
+    s << "retrieval_recall_at_n," << n << ',' << Num(v) << '\n';
   s << "pr_auc,," << Num(m.pr_auc) << "\n";
   WriteFileAtomic(path, s.str());
 }

@@ -20,7 +20,7 @@ struct QueryMatch {
 };
 
 struct EvaluationOptions {
-  double radius_m = 10;                          // Localisation radius for recall@N and PR.
+  double radius_m = 10;                          // Localisation radius (positions only) for recall@1, recall@N and PR.
   double max_radius_m = 60;                      // Recall-vs-radius swept 0..max in steps.
   double radius_step_m = 1;                      // Step of the sweep.
   std::vector<int> recall_at_n = {1, 5, 10, 20}; // N values of recall@N.
@@ -33,14 +33,22 @@ struct PrPoint {
   double recall = 0;
 };
 
+// What is measured, named for what it is. The matcher's decision is one reference frame per
+// query: `matcher_recall` is its recall@1. The retrieval ranks every reference:
+// `retrieval_recall_at_n` is the retrieval's recall@N (the same for every matcher over one
+// retrieval). Radii exist only with positions: without them (CSV ground truth) a decision is
+// correct when it is one of the listed references and `recall_at_radius` is empty.
 struct Metrics {
   int num_queries = 0;
   int num_misses = 0;                            // Queries the matcher did not match.
-  std::vector<std::pair<double, double>> recall_at_radius;  // (r metres, recall)
-  std::vector<std::pair<int, double>> recall_at_n;          // (N, recall); N beyond the list is omitted
+  bool has_positions = false;                    // Ground truth from positions (radius metrics exist).
+  double radius_m = 0;                           // Radius of matcher_recall, retrieval recall@N and PR (positions only).
+  double matcher_recall = 0;                     // Matcher recall@1: correct decisions / queries (misses count as wrong).
+  std::vector<std::pair<double, double>> recall_at_radius;  // (r metres, matcher recall); positions only.
+  std::vector<std::pair<int, double>> retrieval_recall_at_n;  // (N, retrieval recall@N); N beyond the list is omitted.
   std::vector<PrPoint> pr_curve;                 // One point per distinct score, ascending threshold.
   double pr_auc = 0;                             // Area under the PR curve (step integration).
-  double recall_at(double r) const;              // Recall at radius r (from the sweep).
+  double recall_at(double r) const;              // Matcher recall at radius r (from the sweep; positions only).
   std::string BriefReport() const;
 };
 
@@ -52,7 +60,10 @@ Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,
 // for a miss). Written atomically.
 void WriteMatchesCsv(const std::filesystem::path& path, const std::vector<QueryMatch>& matches);
 std::vector<QueryMatch> ReadMatchesCsv(const std::filesystem::path& path);
-// metrics.csv: metric,parameter,value rows; pr.csv: threshold,precision,recall. Atomic.
+// metrics.csv: metric,parameter,value rows: num_queries, num_misses, matcher_recall_at_1
+// (parameter: the radius in metres with positions, empty without), recall_at_radius_m (one
+// row per radius; positions only), retrieval_recall_at_n (parameter N; the radius as above),
+// pr_auc. pr.csv: threshold,precision,recall. Atomic.
 void WriteMetricsCsv(const std::filesystem::path& path, const Metrics& metrics);
 void WritePrCsv(const std::filesystem::path& path, const Metrics& metrics);
 

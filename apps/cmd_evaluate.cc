@@ -30,11 +30,15 @@ void RegisterEvaluate(CLI::App* app) {
   cmd->add_option("--gt", a->gt,
                   "Ground truth: auto (the dataset's CSV if present, else positions), positions, csv, "
                   "same-index, covisibility");
-  cmd->add_option("--gt-csv", a->gt_csv, "Ground-truth CSV (query,ref[,ref...] frame indices)");
+  cmd->add_option("--gt-csv", a->gt_csv,
+                  "Ground-truth CSV: query,ref[,ref...] rows of 0-based frame indices, or file names / stems "
+                  "of an imported dataset's images (docs/dataset_format.md)");
   cmd->add_flag("--gt-same-index", a->same_index, "Query i matches reference i");
   cmd->add_option("--num-ref", a->num_ref, "Reference frames (for --gt-csv / --gt-same-index without a dataset)");
-  cmd->add_option("--radius", a->eval.radius_m, "Localisation radius for recall@N and PR, metres (default 10)");
-  cmd->add_option("--max-radius", a->eval.max_radius_m, "Recall-vs-radius sweep up to this, metres (default 60)");
+  cmd->add_option("--radius", a->eval.radius_m,
+                  "Localisation radius for recall@1, recall@N and PR, metres (default 10; positions only)");
+  cmd->add_option("--max-radius", a->eval.max_radius_m,
+                  "Recall-vs-radius sweep up to this, metres (default 60; positions only)");
   cmd->add_option("-o,--output", a->out, "Output folder for metrics.csv and pr.csv (default: next to matches)");
   cmd->callback([a] {
     const std::vector<QueryMatch> matches = ReadMatchesCsv(a->matches);
@@ -70,11 +74,24 @@ void RegisterEvaluate(CLI::App* app) {
     }
     if (a->gt == "positions") {
       if (!ds) JANUS_INPUT_ERROR("janus evaluate --gt positions needs a dataset");
+      for (const auto& t : {a->ref_traverse, a->query_traverse})
+        if (!std::filesystem::exists(ds->root() / t / "poses.csv"))
+          JANUS_INPUT_ERROR((ds->root() / t / "poses.csv").string()
+                            << ": --gt positions needs poses, and this dataset has none for traverse '" << t
+                            << "' (" << (ds->info().generator.empty() ? "no generator" : ds->info().generator)
+                            << "): use --gt csv (the imported ground_truth_" << a->ref_traverse
+                            << ".csv, or --gt-csv FILE) or --gt same-index");
       gt = GroundTruthFromDataset(*ds, a->ref_traverse, a->query_traverse);
     } else if (a->gt == "csv") {
       if (a->gt_csv.empty()) JANUS_INPUT_ERROR("janus evaluate --gt csv needs --gt-csv FILE");
-      if (num_ref <= 0) JANUS_INPUT_ERROR("janus evaluate --gt-csv needs --dataset or --num-ref");
-      gt = ReadGroundTruthCsv(a->gt_csv, nq, num_ref);
+      if (ds) {
+        // Frame indices, file names or stems of the imported images (one parser with import).
+        gt = ReadGroundTruthCsv(a->gt_csv, DatasetFrameNames(*ds, a->query_traverse),
+                                DatasetFrameNames(*ds, a->ref_traverse));
+      } else {
+        if (num_ref <= 0) JANUS_INPUT_ERROR("janus evaluate --gt-csv needs --dataset or --num-ref");
+        gt = ReadGroundTruthCsv(a->gt_csv, nq, num_ref);
+      }
     } else if (a->gt == "same-index") {
       if (num_ref <= 0) JANUS_INPUT_ERROR("janus evaluate --gt-same-index needs --dataset or --num-ref");
       gt.source = "same-index";
@@ -92,7 +109,9 @@ void RegisterEvaluate(CLI::App* app) {
     const std::filesystem::path out = a->out.empty() ? std::filesystem::path(a->matches).parent_path() : std::filesystem::path(a->out);
     WriteMetricsCsv(out / "metrics.csv", m);
     WritePrCsv(out / "pr.csv", m);
-    std::cout << "ground truth: " << gt.source << "\n" << m.BriefReport() << "\n"
+    std::cout << "ground truth: " << gt.source
+              << (gt.has_positions() ? " (positions: radius metrics)" : " (listed references: no radius)") << "\n"
+              << m.BriefReport() << "\n"
               << "-> " << (out / "metrics.csv").string() << "\n";
   });
 }

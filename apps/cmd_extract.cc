@@ -6,6 +6,7 @@
 #include "core/dataset.h"
 #include "core/logging.h"
 #include "matcher/feature_store.h"
+#include "matcher/pipeline.h"
 
 namespace janus::apps {
 
@@ -36,6 +37,10 @@ void RegisterExtract(CLI::App* app) {
         const auto& h = store->header();
         std::cout << t << "/" << c << ": " << h.num_frames << " frames, " << h.rows << "x" << h.cols
                   << "x" << h.channels << " (stride " << h.stride << ") -> " << folder.string() << "\n";
+        if (h.num_frames > 0) {
+          const std::string w = TinyGridWarning(store->Frame(0), t + "/" + c);
+          if (!w.empty()) JANUS_LOG_WARN("{}", w);
+        }
       }
     }
   });

@@ -1,8 +1,10 @@
 // janus import: Import a real dataset (SYNTHIA-SEQS, image folders) into the dataset layout
 // (docs/dataset_format.md, "Importing").
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -15,6 +17,7 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "core/logging.h"
 #include "core/progress.h"
 
 namespace fs = std::filesystem;
@@ -59,87 +62,114 @@ MountedCamera DefaultCamera(const std::string& name, int w, int h, double hfov_d
   return mc;
 }
 
+// Builds a dataset folder atomically: `build(tmp)` writes into a temporary folder next to
+// `out`, which is renamed to `out` at the end; on any error the temporary folder is removed
+// and `out` is untouched. `out` must not exist or be an empty folder (checked first).
+void BuildAtomically(const fs::path& out, const std::function<void(const fs::path&)>& build) {
+  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
+    JANUS_INPUT_ERROR(out.string() << ": output exists and is not an empty folder (remove it or choose another -o)");
+  const fs::path parent = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  fs::create_directories(parent);
+  const fs::path tmp = parent / ("." + out.filename().string() + ".tmp." + std::to_string(::getpid()));
+  fs::remove_all(tmp);
+  try {
+    fs::create_directories(tmp);
+    build(tmp);
+    if (fs::exists(out)) fs::remove(out);  // the empty folder
+    fs::rename(tmp, out);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+// Smallest width `janus import images` gives images by default (aspect kept): the builtin
+// features' working width, so small images (Nordland's 64x32) get a useful stride-16 grid
+// (20 columns instead of 4) rather than being upsampled inside the extractor with a tiny grid.
+constexpr int kMinDefaultImportWidth = 320;
+
+cv::Size DefaultImportSize(cv::Size first) {
+  if (first.width >= kMinDefaultImportWidth) return first;
+  const double s = static_cast<double>(kMinDefaultImportWidth) / first.width;
+  return {kMinDefaultImportWidth, std::max(1, static_cast<int>(std::lround(first.height * s)))};
+}
+
+FrameNames NamesOf(const std::vector<fs::path>& files) {
+  FrameNames n;
+  n.num_frames = static_cast<int>(files.size());
+  for (const auto& f : files) n.files.push_back(f.filename().string());
+  return n;
+}
+
 void ImportImages(const fs::path& src, const fs::path& out, const std::string& gt_csv,
                   bool same_index, const std::string& size) {
-  const auto ref = ListImages(src / "ref"), query = ListImages(src / "query");
+  // Everything that can be wrong with the arguments and the ground truth is checked before
+  // a single image is copied.
+  if (same_index && !gt_csv.empty())
+    JANUS_INPUT_ERROR("janus import images: give one of --gt FILE and --gt-same-index, not both");
+  if (!same_index && gt_csv.empty())
+    JANUS_INPUT_ERROR("janus import images: give --gt FILE (query,ref[,ref...] rows) or --gt-same-index");
   cv::Size target;
   if (!size.empty()) {
     int w = 0, h = 0;
-    if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0)
-      JANUS_INPUT_ERROR("--size '" << size << "': expected WxH, e.g. 640x480");
+    char extra = 0;
+    if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0)
+      JANUS_INPUT_ERROR("--size '" << size << "': expected WxH with positive integers, e.g. 640x480");
     target = {w, h};
-  } else {
-    target = ReadImage(ref[0], cv::IMREAD_COLOR).size();
   }
-  DatasetWriter w(out);
-  DatasetInfo info;
-  info.name = src.filename().string().empty() ? src.parent_path().filename().string() : src.filename().string();
-  info.generator = "janus import images";
-  info.traverses = {"ref", "query"};
-  const std::map<std::string, std::vector<fs::path>> sides = {{"ref", ref}, {"query", query}};
-  std::map<std::string, std::map<std::string, int>> index_of;  // side -> file name/stem -> frame
-  for (const auto& [name, files] : sides) {
-    TraverseInfo t;
-    t.name = name;
-    t.condition = "unknown";
-    t.direction = "unknown";
-    t.num_frames = static_cast<int>(files.size());
-    t.cameras = {"front"};
-    t.extra["source"] = (src / name).string();
-    w.WriteTraverse(t);
-    w.WriteCalib(name, DefaultCamera("front", target.width, target.height, 60, false));
-    Progress progress("import " + name, static_cast<long>(files.size()));
-    for (size_t f = 0; f < files.size(); ++f) {
-      cv::Mat img = ReadImage(files[f], cv::IMREAD_COLOR);
-      if (img.size() != target) cv::resize(img, img, target, 0, 0, cv::INTER_AREA);
-      w.WriteRgb(name, "front", static_cast<int>(f), img);
-      index_of[name][files[f].filename().string()] = static_cast<int>(f);
-      index_of[name][files[f].stem().string()] = static_cast<int>(f);
-      progress.Tick();
-    }
-  }
-  w.WriteInfo(info);
-  const Dataset ds = Dataset::Open(out);
+  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
+    JANUS_INPUT_ERROR(out.string() << ": output exists and is not an empty folder (remove it or choose another -o)");
+  const auto ref = ListImages(src / "ref"), query = ListImages(src / "query");
   GroundTruth gt;
   gt.correct.assign(query.size(), {});
   if (same_index) {
-    for (size_t q = 0; q < query.size(); ++q)
-      if (q < ref.size()) gt.correct[q] = {static_cast<int>(q)};
-  } else if (!gt_csv.empty()) {
-    // Rows query,ref[,ref...]: file names, stems or 0-based indices in the sorted order.
-    std::ifstream in(gt_csv);
-    if (!in) JANUS_INPUT_ERROR(gt_csv << ": cannot open");
-    std::string line;
-    int lineno = 0;
-    auto resolve = [&](const std::string& side, std::string v, const std::string& where) {
-      while (!v.empty() && (v.front() == ' ' || v.front() == '"')) v.erase(v.begin());
-      while (!v.empty() && (v.back() == ' ' || v.back() == '"' || v.back() == '\r')) v.pop_back();
-      const std::string base = fs::path(v).filename().string();
-      auto& m = index_of[side];
-      if (m.count(base)) return m[base];
-      if (m.count(fs::path(base).stem().string())) return m[fs::path(base).stem().string()];
-      JANUS_INPUT_ERROR(where << ": " << side << " frame '" << v << "' is not an image of "
-                              << (src / side).string());
-    };
-    while (std::getline(in, line)) {
-      ++lineno;
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      if (line.empty()) continue;
-      std::vector<std::string> f;
-      std::string cur;
-      std::istringstream ls(line);
-      while (std::getline(ls, cur, ',')) f.push_back(cur);
-      const std::string where = gt_csv + ":" + std::to_string(lineno);
-      if (lineno == 1 && !f.empty() && (f[0] == "query" || f[0] == "Query")) continue;
-      if (f.size() < 2) JANUS_INPUT_ERROR(where << ": expected query,ref[,ref...]");
-      const int q = resolve("query", f[0], where);
-      for (size_t i = 1; i < f.size(); ++i)
-        if (!f[i].empty()) gt.correct[q].push_back(resolve("ref", f[i], where));
-    }
+    if (query.size() > ref.size())
+      JANUS_INPUT_ERROR((src / "query").string() << ": --gt-same-index with " << query.size()
+                                                 << " queries but only " << ref.size() << " references in "
+                                                 << (src / "ref").string());
+    for (size_t q = 0; q < query.size(); ++q) gt.correct[q] = {static_cast<int>(q)};
   } else {
-    JANUS_INPUT_ERROR("janus import images: give --gt FILE (query,ref[,ref...] rows) or --gt-same-index");
+    if (!fs::is_regular_file(gt_csv)) JANUS_INPUT_ERROR(gt_csv << ": cannot open (--gt)");
+    gt = ReadGroundTruthCsv(gt_csv, NamesOf(query), NamesOf(ref));
   }
-  WriteGroundTruthCsv(GroundTruthCsvPath(ds, "ref", "query"), gt);
+  const cv::Size first = ReadImage(ref[0], cv::IMREAD_COLOR).size();
+  if (size.empty()) target = DefaultImportSize(first);
+  if (target != first && size.empty())
+    JANUS_LOG_INFO("import: {}x{} images resized to {}x{} (default: at least {} px wide; --size WxH to choose)",
+                   first.width, first.height, target.width, target.height, kMinDefaultImportWidth);
+  BuildAtomically(out, [&](const fs::path& tmp) {
+    DatasetWriter w(tmp);
+    DatasetInfo info;
+    info.name = src.filename().string().empty() ? src.parent_path().filename().string() : src.filename().string();
+    info.generator = "janus import images";
+    info.traverses = {"ref", "query"};
+    const std::map<std::string, std::vector<fs::path>> sides = {{"ref", ref}, {"query", query}};
+    for (const auto& [name, files] : sides) {
+      TraverseInfo t;
+      t.name = name;
+      t.condition = "unknown";
+      t.direction = "unknown";
+      t.num_frames = static_cast<int>(files.size());
+      t.cameras = {"front"};
+      t.extra["source"] = (src / name).string();
+      w.WriteTraverse(t);
+      w.WriteCalib(name, DefaultCamera("front", target.width, target.height, 60, false));
+      Progress progress("import " + name, static_cast<long>(files.size()));
+      std::string names;
+      for (size_t f = 0; f < files.size(); ++f) {
+        cv::Mat img = ReadImage(files[f], cv::IMREAD_COLOR);
+        if (img.size() != target)
+          cv::resize(img, img, target, 0, 0, img.cols > target.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+        w.WriteRgb(name, "front", static_cast<int>(f), img);
+        names += files[f].filename().string() + "\n";
+        progress.Tick();
+      }
+      WriteFileAtomic(SourceFilesPath(tmp, name), names);
+    }
+    w.WriteInfo(info);
+    WriteGroundTruthCsv(GroundTruthCsvPath(Dataset::Open(tmp), "ref", "query"), gt);
+  });
   std::cout << "imported " << ref.size() << " reference and " << query.size() << " query images ("
             << target.width << "x" << target.height << ") -> " << out.string() << "\n";
 }
@@ -166,7 +196,8 @@ cv::Mat FirstChannel(const cv::Mat& m) {
   return c;
 }
 
-void ImportSynthia(const fs::path& src, const fs::path& out, const std::string& side) {
+// Writes the dataset of a SYNTHIA-SEQS folder into `out`; returns a one-line summary.
+std::string WriteSynthia(const fs::path& src, const fs::path& out, const std::string& side) {
   const std::map<std::string, std::string> cams = {{"front", "Omni_F"}, {"rear", "Omni_B"}};
   const fs::path rgb_f = src / "RGB" / side / "Omni_F";
   const auto frames = ListImages(rgb_f);
@@ -240,8 +271,16 @@ void ImportSynthia(const fs::path& src, const fs::path& out, const std::string& 
   info.generator = "janus import synthia";
   info.traverses = {tname};
   w.WriteInfo(info);
-  std::cout << "imported SYNTHIA " << frames.size() << " frames (" << t.cameras.size()
-            << " cameras) -> " << out.string() << "\n";
+  return "imported SYNTHIA " + std::to_string(frames.size()) + " frames (" +
+         std::to_string(t.cameras.size()) + " cameras)";
+}
+
+void ImportSynthia(const fs::path& src, const fs::path& out, const std::string& side) {
+  if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
+    JANUS_INPUT_ERROR(out.string() << ": output exists and is not an empty folder (remove it or choose another -o)");
+  std::string summary;
+  BuildAtomically(out, [&](const fs::path& tmp) { summary = WriteSynthia(src, tmp, side); });
+  std::cout << summary << " -> " << out.string() << "\n";
 }
 
 }  // namespace
@@ -256,9 +295,13 @@ void RegisterImport(CLI::App* app) {
     auto same = std::make_shared<bool>(false);
     c->add_option("source", *src, "Folder with ref/ and query/")->required();
     c->add_option("-o,--output", *out, "Dataset folder to write")->required();
-    c->add_option("--gt", *gt, "Ground-truth CSV: query,ref[,ref...] rows (file names or indices)");
+    c->add_option("--gt", *gt,
+                  "Ground-truth CSV: query,ref[,ref...] rows; a field of digits is a 0-based frame index "
+                  "in the sorted order (0, 12), anything else a file name or stem (0000012.jpg, img12)");
     c->add_flag("--gt-same-index", *same, "Query i is the place of reference i");
-    c->add_option("--size", *size, "Resize every image to WxH (default: the first reference image's size)");
+    c->add_option("--size", *size,
+                  "Resize every image to WxH (default: the first reference image's size, enlarged to at "
+                  "least 320 px wide, aspect kept; the stride-16 feature grid is H/16 x W/16 of this)");
     c->callback([=] { ImportImages(*src, *out, *gt, *same, *size); });
   }
   {

@@ -1,5 +1,8 @@
 // janus match: Retrieve top-N candidates and match queries against references.
+#include <algorithm>
 #include <iostream>
+#include <limits>
+#include <optional>
 
 #include <yaml-cpp/yaml.h>
 
@@ -7,9 +10,56 @@
 #include "apps/commands.h"
 #include "apps/matcher_flags.h"
 #include "core/io.h"
+#include "core/logging.h"
+#include "experiments/cache.h"
+#include "matcher/baselines/lostx.h"
 #include "matcher/seq2single.h"
 
 namespace janus::apps {
+
+namespace {
+
+// The matcher named `name`; seq2single and seq2single+layout take --seq-len, --frame-skip and
+// --depth-threshold.
+std::unique_ptr<PlaceMatcher> MakeMatcher(const std::string& name, const Seq2SingleOptions& s2s) {
+  const std::string canonical = CanonicalPlaceMatcherName(name);
+  if (canonical == "seq2single") return std::make_unique<Seq2SingleMatcher>(s2s);
+  if (canonical == "seq2single+layout") {
+    Seq2SingleLayoutOptions o;
+    o.seq2single = s2s;
+    return std::make_unique<Seq2SingleLayoutMatcher>(o);
+  }
+  return CreatePlaceMatcher(name);
+}
+
+struct CachedCodebook {
+  Vlad vlad;
+  std::filesystem::path entry;  // The stage-cache folder holding vlad.npz.
+  bool hit = false;             // Loaded from the cache (false: learnt now and cached).
+};
+
+// The VLAD codebook of a dataset reference traverse from the stage cache
+// (<dataset>/cache/stages/vlad/<hash>/, experiments/cache.h), learnt and cached on a miss. The
+// key is the feature-store entry (its folder and the write time of its tensors, so
+// `janus extract --overwrite` invalidates it) and the VLAD options.
+CachedCodebook CodebookFromCache(const LoadedTraverse& ref, const VladOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path tensors = ref.store->folder() / "tensors.f32";
+  const long long mtime = static_cast<long long>(fs::last_write_time(tensors).time_since_epoch().count());
+  const std::string key = "vlad;store=" + fs::weakly_canonical(ref.store->folder()).string() +
+                          ";tensors_mtime=" + std::to_string(mtime) + ";" + options.ConfigString();
+  experiments::StageCache cache(ref.dataset->root() / "cache" / "stages");
+  CachedCodebook out;
+  out.hit = cache.Has("vlad", key);
+  out.entry = cache.GetOrBuild("vlad", key, [&](const fs::path& tmp) {
+    Vlad::Train(ref.match.tensors, options).Save(tmp / "vlad.npz");
+  });
+  out.vlad = Vlad::Load(out.entry / "vlad.npz", options);
+  JANUS_LOG_INFO("VLAD codebook {} {}", out.hit ? "from the cache:" : "learnt and cached:", out.entry.string());
+  return out;
+}
+
+}  // namespace
 
 void RegisterMatch(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand("match", "Retrieve top-N candidates and match queries against references");
@@ -33,13 +83,13 @@ void RegisterMatch(CLI::App* app) {
   cmd->add_option("--ref-name", a->ref_name, "<name> inside --ref (default: the only one)");
   cmd->add_option("--query", a->query, "Query seq2single folder");
   cmd->add_option("--query-name", a->query_name, "<name> inside --query");
-  cmd->add_option("--matcher", a->matcher, "Place matcher (default seq2single)");
+  cmd->add_option("--matcher", a->matcher, "Place matcher (default seq2single), one of:\n" + PlaceMatcherHelp());
   cmd->add_option("--top-n", a->top_n, "Candidates per query (default 5)");
   cmd->add_option("--seq-len", a->s2s.sequence_length, "Sequence length l (default 12; 1 = single image)");
   cmd->add_option("--frame-skip", a->s2s.frame_skip, "Frame skip s (default 1)");
   cmd->add_option("--depth-threshold", a->s2s.depth_threshold_m, "Depth threshold d, metres (default 20)");
   cmd->add_flag("--cell-centre-depth", a->centre, "Sample keypoint depth at the cell centre");
-  cmd->add_flag("--no-depth", a->no_depth, "Ignore depth (no depth filter)");
+  cmd->add_flag("--no-depth", a->no_depth, "Ignore depth (no depth filter: d is recorded as inf)");
   cmd->add_option("--vlad-clusters", a->vlad.num_clusters, "VLAD codebook size K (default 64)");
   cmd->add_option("--vlad-pca", a->vlad.pca_dims, "PCA-whitening dims (default 0 = off)");
   cmd->add_option("--threads", a->threads, "Threads (default all)");
@@ -63,7 +113,23 @@ void RegisterMatch(CLI::App* app) {
       query.camera = a->query_camera;
     }
     a->s2s.threads = a->threads;
+    if (a->no_depth) a->s2s.depth_threshold_m = std::numeric_limits<double>::infinity();
     a->s2s.Check();
+    // What the matcher needs, checked before any feature is extracted.
+    {
+      const auto probe = MakeMatcher(a->matcher, a->s2s);
+      std::unique_ptr<Dataset> ds;
+      if (!ref.is_seq2single()) {
+        ds = std::make_unique<Dataset>(Dataset::Open(a->dataset));
+        for (const auto& [t, c] : {std::pair(ref.traverse, ref.camera), std::pair(query.traverse, query.camera)}) {
+          const TraverseInfo info = ds->ReadTraverse(t);
+          if (std::find(info.cameras.begin(), info.cameras.end(), c) == info.cameras.end())
+            JANUS_INPUT_ERROR((ds->root() / t / "traverse.yaml").string()
+                              << ": traverse '" << t << "' has no camera '" << c << "'");
+        }
+      }
+      CheckCapabilities(*probe, ds.get(), ref.traverse, ref.camera, query.traverse, query.camera);
+    }
     LoadOptions lo;
     lo.features = a->features.Resolve();
     lo.store_root = a->features.store;
@@ -74,17 +140,19 @@ void RegisterMatch(CLI::App* app) {
     LoadOptions qlo = lo;
     qlo.load_depth = false;  // seq2single filters reference keypoints only
     const auto q = LoadTraverse(query, qlo);
-    std::unique_ptr<PlaceMatcher> matcher;
-    if (a->matcher == "seq2single") {
-      matcher = std::make_unique<Seq2SingleMatcher>(a->s2s);
-    } else {
-      matcher = CreatePlaceMatcher(a->matcher);
-    }
+    // Without reference depth there is no depth filter: record d as what it is (inf).
+    if (!r->match.has_depth()) a->s2s.depth_threshold_m = std::numeric_limits<double>::infinity();
+    std::unique_ptr<PlaceMatcher> matcher = MakeMatcher(a->matcher, a->s2s);
     PipelineOptions po;
     po.retrieval.top_n = a->top_n;
     po.vlad = a->vlad;
     po.threads = a->threads;
-    const PipelineResult res = RunPipeline(*r, *q, *matcher, po);
+    std::optional<CachedCodebook> codebook;
+    if (!(r->global && q->global) && r->dataset && r->store) {
+      po.Check();
+      codebook = CodebookFromCache(*r, a->vlad);
+    }
+    const PipelineResult res = RunPipeline(*r, *q, *matcher, po, codebook ? &codebook->vlad : nullptr);
     std::vector<QueryMatch> rows;
     int misses = 0;
     for (size_t i = 0; i < res.matches.size(); ++i) {
@@ -107,9 +175,20 @@ void RegisterMatch(CLI::App* app) {
     }
     e << YAML::Key << "features" << YAML::Value << lo.features.ConfigString();
     e << YAML::Key << "global" << YAML::Value << (res.global_source == "vlad" ? a->vlad.ConfigString() : "imported");
+    if (res.global_source == "vlad") {
+      e << YAML::Key << "vlad_codebook" << YAML::Value << (codebook ? codebook->entry.string() : "learnt (not cached)");
+      e << YAML::Key << "vlad_codebook_cache" << YAML::Value << (!codebook ? "none" : codebook->hit ? "hit" : "built");
+    }
     e << YAML::Key << "matcher" << YAML::Value << matcher->ConfigString();
     e << YAML::Key << "top_n" << YAML::Value << a->top_n;
-    e << YAML::Key << "reference_depth" << YAML::Value << (r->match.has_depth() ? "yes" : "no");
+    e << YAML::Key << "reference_depth" << YAML::Value
+      << (r->match.has_depth() ? "yes" : a->no_depth ? "no (--no-depth: no depth filter)" : "no (none in the reference: no depth filter)");
+    if (!r->warnings.empty() || !q->warnings.empty()) {
+      e << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;
+      for (const auto* t : {r.get(), q.get()})
+        for (const auto& w : t->warnings) e << w;
+      e << YAML::EndSeq;
+    }
     e << YAML::EndMap;
     std::filesystem::path cfg = std::filesystem::path(a->out);
     cfg.replace_extension(".yaml");

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     InitLogging(quiet ? Verbosity::kQuiet : verbose ? Verbosity::kVerbose : Verbosity::kNormal);
   });
 
-  RegisterBaselinePlaceMatchers();  // netvlad_top1, lostx, lostx_no_layout, seq2single+layout
+  RegisterBaselinePlaceMatchers();  // vlad_top1 (alias netvlad_top1), lostx, lostx_no_layout, seq2single+layout
   apps::RegisterGenerate(&app);
   apps::RegisterRender(&app);
   apps::RegisterExtract(&app);

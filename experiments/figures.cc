@@ -14,6 +14,7 @@
 #include "analysis/report/plot.h"
 #include "core/format.h"
 #include "core/io.h"
+#include "matcher/baselines/baselines.h"
 
 namespace fs = std::filesystem;
 
@@ -26,6 +27,12 @@ using analysis::LinePlot;
 using analysis::Series;
 using Params = std::map<std::string, std::string>;
 
+// The name a method's results are stored under (the runner stores matcher->Name():
+// netvlad_top1 is an alias of vlad_top1).
+std::string MethodName(const std::string& method) {
+  RegisterBaselinePlaceMatchers();
+  return CanonicalPlaceMatcherName(method);
+}
 
 std::string Fixed(double v, int digits = 3) {
   if (std::isnan(v)) return "-";
@@ -160,7 +167,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     };
     for (const auto& m : spec.methods) {
       if (m == "seq2single" || m == "seq2single+layout") continue;
-      add(m, {{"method", m}});
+      add(MethodName(m), {{"method", MethodName(m)}});
     }
     for (const std::string m : {"seq2single", "seq2single+layout"}) {
       if (std::find(spec.methods.begin(), spec.methods.end(), m) == spec.methods.end()) continue;
@@ -350,7 +357,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     for (const auto& q : spec.queries) {
       std::vector<std::string> row = {q.traverse};
       for (int n : {1, 5, 10, 20})
-        row.push_back(Fixed(index.Value({{"method", "netvlad_top1"}, {"query_traverse", q.traverse}},
+        row.push_back(Fixed(index.Value({{"method", "vlad_top1"}, {"query_traverse", q.traverse}},
                                         "recall@" + std::to_string(n))));
       t.push_back(row);
     }

@@ -295,7 +295,7 @@ void AddMetricRows(const std::map<std::string, std::string>& params, const Metri
   rows->push_back({params, "misses", static_cast<double>(m.num_misses)});
   rows->push_back({params, "queries", static_cast<double>(m.num_queries)});
   if (with_recall_at_n)
-    for (const auto& [n, v] : m.recall_at_n)
+    for (const auto& [n, v] : m.retrieval_recall_at_n)
       rows->push_back({params, "recall@" + std::to_string(n), v});
 }
 
@@ -365,8 +365,8 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       const auto results = MatchAll(*matcher, context, sh.threads);
       const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
       auto params = base;
-      params["method"] = method;
-      AddMetricRows(params, m, spec, method == "netvlad_top1", &rows);
+      params["method"] = matcher->Name();  // The canonical name (netvlad_top1 -> vlad_top1).
+      AddMetricRows(params, m, spec, matcher->Name() == "vlad_top1", &rows);
     }
     timer.Add("baselines", t0, query.num_frames());
   }

@@ -14,7 +14,7 @@ namespace janus::experiments {
 
 std::vector<std::string> SweepMethods() {
   static const bool registered = [] {
-    RegisterBaselinePlaceMatchers();  // netvlad_top1, lostx, lostx_no_layout, seq2single+layout
+    RegisterBaselinePlaceMatchers();  // vlad_top1 (alias netvlad_top1), lostx, lostx_no_layout, seq2single+layout
     return true;
   }();
   (void)registered;
@@ -38,8 +38,8 @@ bool Unique(const std::vector<T>& v) {
 
 bool KnownMethods(const std::vector<std::string>& methods) {
   const auto known = SweepMethods();
-  for (const auto& m : methods)
-    if (std::find(known.begin(), known.end(), m) == known.end()) return false;
+  for (const auto& m : methods)  // Aliases (netvlad_top1) count as their matcher.
+    if (std::find(known.begin(), known.end(), CanonicalPlaceMatcherName(m)) == known.end()) return false;
   return true;
 }
 

@@ -9,7 +9,7 @@
 //   features: {type: builtin, builtin: {channels: 256}}
 //   vlad: {num_clusters: 64}
 //   top_n: 5
-//   methods: [seq2single, netvlad_top1, lostx, lostx_no_layout, seq2single+layout]
+//   methods: [seq2single, vlad_top1, lostx, lostx_no_layout, seq2single+layout]
 //   depth_sources:                    # each a named DepthSource (matcher/depth)
 //     - {name: gt, type: gt}
 //     - {name: mono, type: noisy, noisy: {preset: monocular-like}}
@@ -74,7 +74,7 @@ struct SweepSpec {
 };
 
 // The place matchers a sweep may name (the PlaceMatcher registry: seq2single,
-// netvlad_top1, lostx, lostx_no_layout, seq2single+layout).
+// vlad_top1 (alias netvlad_top1), lostx, lostx_no_layout, seq2single+layout).
 std::vector<std::string> SweepMethods();
 
 // Loads and checks a sweep YAML; every relative path in it (dataset, output, model files of

@@ -1,6 +1,7 @@
 #include "matcher/pipeline.h"
 
 #include <algorithm>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/logging.h"
@@ -43,6 +44,16 @@ void LoadDepthFromMaps(LoadedTraverse* t, const std::function<cv::Mat(int)>& dep
 
 }  // namespace
 
+std::string TinyGridWarning(const TensorView& t, const std::string& what) {
+  if (t.rows * t.cols >= kMinGridCells) return "";
+  std::ostringstream s;
+  s << what << ": the feature grid is only " << t.rows << "x" << t.cols << " cells (" << t.rows * t.cols
+    << " < " << kMinGridCells << "), so the " << t.channels << " keypoints of a frame share at most "
+    << t.rows * t.cols << " locations; the grid is (H / " << t.stride << ") x (W / " << t.stride
+    << ") of the dataset's images: import them larger (janus import images --size WxH)";
+  return s.str();
+}
+
 std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const LoadOptions& o) {
   auto t = std::make_unique<LoadedTraverse>();
   t->source = src;
@@ -67,6 +78,13 @@ std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const Lo
     for (size_t f = 0; f < t->owned.size(); ++f)
       CheckSameShape(t->match.tensors[0], t->match.tensors[f], no.folder + "/" + Seq2SingleTensorName(f));
     ComputeAllKeypoints(&t->match, o.threads);
+    if (!t->match.tensors.empty()) {
+      const std::string w = TinyGridWarning(t->match.tensors[0], t->match.name);
+      if (!w.empty()) {
+        JANUS_LOG_WARN("{}", w);
+        t->warnings.push_back(w);
+      }
+    }
     const fs::path gpath = src.seq2single_root / "imgGlobalDesc" / (name + ".npz");
     if (fs::exists(gpath)) {
       t->global = LoadGlobalDescriptors(gpath);
@@ -99,6 +117,13 @@ std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const Lo
   t->match.traverse = src.traverse;
   t->match.camera = src.camera;
   ComputeAllKeypoints(&t->match, o.threads);
+  if (!t->match.tensors.empty()) {
+    const std::string w = TinyGridWarning(t->match.tensors[0], t->match.name);
+    if (!w.empty()) {
+      JANUS_LOG_WARN("{}", w);
+      t->warnings.push_back(w);
+    }
+  }
   if (o.load_depth && t->dataset->HasDepth(src.traverse, src.camera)) {
     const MountedCamera cam = t->dataset->ReadCalib(src.traverse, src.camera);
     LoadDepthFromMaps(t.get(), [&](int f) { return t->dataset->ReadDepth(src.traverse, src.camera, f); },
@@ -114,7 +139,7 @@ void PipelineOptions::Check() const {
 }
 
 PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& query,
-                           PlaceMatcher& matcher, const PipelineOptions& o) {
+                           PlaceMatcher& matcher, const PipelineOptions& o, const Vlad* codebook) {
   o.Check();
   CheckCompatible(ref.match, query.match);
   PipelineResult out;
@@ -124,7 +149,7 @@ PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& quer
     gq = *query.global;
     out.global_source = "imported";
   } else {
-    const Vlad vlad = Vlad::Train(ref.match.tensors, o.vlad);
+    const Vlad vlad = codebook ? *codebook : Vlad::Train(ref.match.tensors, o.vlad);
     gr = EncodeAll(vlad, ref.match.tensors);
     gq = EncodeAll(vlad, query.match.tensors);
     gr.source = ref.match.name + " (VLAD)";

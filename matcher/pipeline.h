@@ -48,7 +48,16 @@ struct LoadedTraverse {
   std::unique_ptr<FeatureStore> store;          // Dataset mode (memory-mapped tensors).
   std::vector<DenseTensor> owned;               // seq2single mode (tensors in memory).
   std::optional<GlobalDescriptors> global;      // Imported global descriptors (seq2single).
+  std::vector<std::string> warnings;            // E.g. TinyGridWarning (also logged).
 };
+
+// Cells below which a feature grid is "tiny": with rows x cols < 64 the C keypoints of a
+// frame share at most rows x cols locations and VLAD pools as few local descriptors.
+constexpr int kMinGridCells = 64;
+// A warning naming `what`, the grid and the fix (import the images larger) when `tensor`'s
+// grid has fewer than kMinGridCells cells; "" otherwise. The grid of a stride-s extractor is
+// (H / s) x (W / s) of the dataset's images whatever the extractor's working size.
+std::string TinyGridWarning(const TensorView& tensor, const std::string& what);
 
 // Loads a traverse; InputError for a missing folder/frame, tensors of different shapes or a
 // depth map of the wrong size.
@@ -71,10 +80,12 @@ struct PipelineResult {
   std::string global_source;              // "imported" or "vlad"
 };
 
-// Global descriptors of both sides (imported when both have them, else VLAD learnt on the
-// reference), top-N retrieval, then `matcher` over every query.
+// Global descriptors of both sides (imported when both have them, else VLAD: `codebook` when
+// given, e.g. from a cache, else learnt on the reference), top-N retrieval, then `matcher`
+// over every query.
 PipelineResult RunPipeline(const LoadedTraverse& reference, const LoadedTraverse& query,
-                           PlaceMatcher& matcher, const PipelineOptions& options);
+                           PlaceMatcher& matcher, const PipelineOptions& options,
+                           const Vlad* codebook = nullptr);
 
 // Writes a traverse in seq2single's layout under `root`: kpDesc_C5Tensor/<name>/NNNNNNN.npz,
 // depthData/<name>.npz (N x H x W float32, when the traverse has depth) and

@@ -4,6 +4,7 @@
 #include <map>
 #include <mutex>
 
+#include "core/dataset.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "matcher/parallel.h"
@@ -46,6 +47,10 @@ std::map<std::string, PlaceMatcherFactory>& Registry() {
   static std::map<std::string, PlaceMatcherFactory> registry;
   return registry;
 }
+std::map<std::string, std::string>& Aliases() {
+  static std::map<std::string, std::string> aliases;
+  return aliases;
+}
 std::mutex& RegistryMutex() {
   static std::mutex m;
   return m;
@@ -63,8 +68,6 @@ void RegisterBuiltinPlaceMatchers() {
       }
       return std::make_unique<Seq2SingleMatcher>(o);
     };
-    // Further backends: one line each here, e.g.
-    // Registry()["netvlad_top1"] = ...;
   });
 }
 
@@ -84,8 +87,72 @@ std::vector<std::string> PlaceMatcherNames() {
   return names;
 }
 
-std::unique_ptr<PlaceMatcher> CreatePlaceMatcher(const std::string& name, YamlMap* options) {
+void RegisterPlaceMatcherAlias(const std::string& alias, const std::string& name) {
   RegisterBuiltinPlaceMatchers();
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  Aliases()[alias] = name;
+}
+
+std::string CanonicalPlaceMatcherName(const std::string& name) {
+  RegisterBuiltinPlaceMatchers();
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  auto it = Aliases().find(name);
+  return it == Aliases().end() ? name : it->second;
+}
+
+std::string PlaceMatcherCapabilities::Describe() const {
+  std::string s;
+  auto add = [&](const char* t) { s += (s.empty() ? "" : "; ") + std::string(t); };
+  add(needs_labels ? "needs label maps" : "no labels needed");
+  if (uses_depth) add("depth filter d if the reference has depth");
+  if (uses_sequence) add("sequence l, s");
+  return s;
+}
+
+std::string PlaceMatcherHelp() {
+  std::string s;
+  for (const auto& name : PlaceMatcherNames()) {
+    const auto caps = CreatePlaceMatcher(name)->Capabilities();
+    s += "  " + name + ": " + caps.summary + (caps.summary.empty() ? "" : " ") + "[" + caps.Describe() + "]\n";
+  }
+  std::map<std::string, std::string> aliases;
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    aliases = Aliases();
+  }
+  for (const auto& [alias, name] : aliases) s += "  " + alias + ": old name of " + name + "\n";
+  return s;
+}
+
+namespace {
+std::string WithoutLabels() {
+  std::string s;
+  for (const auto& name : PlaceMatcherNames())
+    if (!CreatePlaceMatcher(name)->Capabilities().needs_labels) s += (s.empty() ? "" : ", ") + name;
+  return s;
+}
+}  // namespace
+
+void CheckCapabilities(const PlaceMatcher& matcher, const Dataset* ds, const std::string& ref_traverse,
+                       const std::string& ref_camera, const std::string& query_traverse,
+                       const std::string& query_camera) {
+  const PlaceMatcherCapabilities caps = matcher.Capabilities();
+  if (!caps.needs_labels) return;
+  if (!ds)
+    JANUS_INPUT_ERROR("place matcher '" << matcher.Name()
+                                        << "' needs label maps, which seq2single folders (--ref/--query) "
+                                           "do not have; use a dataset with labels/ or another matcher");
+  for (const auto& [t, c] : {std::pair(ref_traverse, ref_camera), std::pair(query_traverse, query_camera)})
+    if (!ds->HasLabels(t, c))
+      JANUS_INPUT_ERROR((ds->root() / t / c / "labels").string()
+                        << ": place matcher '" << matcher.Name() << "' needs label maps of traverse '" << t
+                        << "' camera '" << c << "' (missing; imported images have none); "
+                        << "matchers that need no labels: " << WithoutLabels());
+}
+
+std::unique_ptr<PlaceMatcher> CreatePlaceMatcher(const std::string& requested, YamlMap* options) {
+  RegisterBuiltinPlaceMatchers();
+  const std::string name = CanonicalPlaceMatcherName(requested);
   PlaceMatcherFactory factory;
   {
     std::lock_guard<std::mutex> lock(RegistryMutex());

@@ -2,9 +2,10 @@
 //
 // Backends register by name (RegisterPlaceMatcher) and are created from a name plus an
 // optional YAML map of their options (CreatePlaceMatcher). Built in: "seq2single"
-// (matcher/seq2single.h). Further backends (NetVLAD top-1, LoST-X, ...) add one line to
-// RegisterBuiltinPlaceMatchers() in place_matcher.cc (static registration does not survive
-// static linking).
+// (matcher/seq2single.h); the baselines (vlad_top1, lostx, ...) register in
+// matcher/baselines (RegisterBaselinePlaceMatchers; static registration does not survive
+// static linking). Each matcher describes what it needs (Capabilities), so callers check
+// the data before doing any work.
 #pragma once
 
 #include <functional>
@@ -51,10 +52,21 @@ struct MatchContext {
   const Retrieval* retrieval = nullptr;      // Top-N candidates per query (non-owning).
 };
 
+// What a matcher needs from the data and what it uses: checked before any feature is
+// extracted (CheckCapabilities) and listed by `janus match --help` (PlaceMatcherHelp).
+struct PlaceMatcherCapabilities {
+  std::string summary;          // One line: what the score is.
+  bool needs_labels = false;    // Needs label maps (labels/) of both traverses.
+  bool uses_depth = false;      // Filters by reference depth when there is some (none: no filter).
+  bool uses_sequence = false;   // Scores a sequence of reference frames around each candidate.
+  std::string Describe() const;  // "needs labels; uses reference depth if present; ..."
+};
+
 class PlaceMatcher {
  public:
   virtual ~PlaceMatcher() = default;
   virtual std::string Name() const = 0;
+  virtual PlaceMatcherCapabilities Capabilities() const { return {}; }
   // Canonical configuration string (for cache keys and reports).
   virtual std::string ConfigString() const = 0;
   // Called once before Score; keeps the (non-owning) context and may precompute
@@ -74,7 +86,22 @@ void RegisterPlaceMatcher(const std::string& name, PlaceMatcherFactory factory);
 // Creates a backend by name; `options` (may be null = defaults) is read and Finish()ed by
 // the backend. InputError with did-you-mean for an unknown name.
 std::unique_ptr<PlaceMatcher> CreatePlaceMatcher(const std::string& name, YamlMap* options = nullptr);
+// Registered names (aliases excluded), sorted.
 std::vector<std::string> PlaceMatcherNames();
+// `alias` creates `name` (an old name kept working: netvlad_top1 -> vlad_top1).
+void RegisterPlaceMatcherAlias(const std::string& alias, const std::string& name);
+// The registered name an alias stands for; any other name unchanged.
+std::string CanonicalPlaceMatcherName(const std::string& name);
+// One line per registered matcher (name, summary, capabilities) and one per alias, for
+// --help texts.
+std::string PlaceMatcherHelp();
+
+// InputError naming the matcher, the traverse and what is missing when the data cannot give
+// what `matcher` needs (label maps of both sides; a null dataset = seq2single folders, which
+// have no labels). Cheap: reads no frame.
+void CheckCapabilities(const PlaceMatcher& matcher, const Dataset* dataset,
+                       const std::string& ref_traverse, const std::string& ref_camera,
+                       const std::string& query_traverse, const std::string& query_camera);
 
 // The decision for one query.
 struct MatchResult {

@@ -102,6 +102,11 @@ class Seq2SingleMatcher : public PlaceMatcher {
   explicit Seq2SingleMatcher(const Seq2SingleOptions& options);
   std::string Name() const override { return "seq2single"; }
   std::string ConfigString() const override { return options_.ConfigString(); }
+  PlaceMatcherCapabilities Capabilities() const override {
+    return {"sequence-to-single (Garg et al. 2019): mean per-channel minimum keypoint distance "
+            "over the reference sequence",
+            /*needs_labels=*/false, /*uses_depth=*/true, /*uses_sequence=*/true};
+  }
   void Prepare(const MatchContext& context) override;
   std::vector<double> Score(int query, const std::vector<int>& candidates) const override;
   const Seq2SingleOptions& options() const { return options_; }

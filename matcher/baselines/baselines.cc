@@ -8,9 +8,9 @@
 
 namespace janus {
 
-// ---------------------------------------------------------------------------- NetVLAD top-1
+// ------------------------------------------------------------------------------- VLAD top-1
 
-std::vector<double> NetVladTop1Matcher::Score(int query, const std::vector<int>& candidates) const {
+std::vector<double> VladTop1Matcher::Score(int query, const std::vector<int>& candidates) const {
   JANUS_CHECK(context_.retrieval);
   const auto& cand = context_.retrieval->candidates[query];
   const auto& dist = context_.retrieval->distances[query];
@@ -27,10 +27,11 @@ std::vector<double> NetVladTop1Matcher::Score(int query, const std::vector<int>&
 void RegisterBaselinePlaceMatchers() {
   static std::once_flag once;
   std::call_once(once, [] {
-    RegisterPlaceMatcher("netvlad_top1", [](YamlMap* map) -> std::unique_ptr<PlaceMatcher> {
+    RegisterPlaceMatcher("vlad_top1", [](YamlMap* map) -> std::unique_ptr<PlaceMatcher> {
       if (map) map->Finish();
-      return std::make_unique<NetVladTop1Matcher>();
+      return std::make_unique<VladTop1Matcher>();
     });
+    RegisterPlaceMatcherAlias("netvlad_top1", "vlad_top1");
     for (bool layout : {true, false})
       RegisterPlaceMatcher(layout ? "lostx" : "lostx_no_layout",
                            [layout](YamlMap* map) -> std::unique_ptr<PlaceMatcher> {

@@ -72,6 +72,12 @@ class LostXMatcher : public PlaceMatcher {
   explicit LostXMatcher(const LostXOptions& options);
   std::string Name() const override { return options_.layout_check ? "lostx" : "lostx_no_layout"; }
   std::string ConfigString() const override { return options_.ConfigString(); }
+  PlaceMatcherCapabilities Capabilities() const override {
+    return {options_.layout_check
+                ? "LoST-X (Garg et al. 2018): LoST distance x layout score of semantic keypoints"
+                : "LoST-X without the layout check: mean distance of semantic keypoints",
+            /*needs_labels=*/true};
+  }
   // Reads both traverses' label maps (MatchTraverse::dataset, traverse, camera; InputError
   // when missing) and computes every frame's cell labels and LoST descriptor once.
   void Prepare(const MatchContext& context) override;
@@ -98,7 +104,8 @@ struct Seq2SingleLayoutOptions {
   std::string ConfigString() const;
 };
 
-// "seq2single+layout" (a janus extension): the seq2single score (mean over channels of the
+// "seq2single+layout" (a janus extension; needs no labels, so it runs on imported images):
+// the seq2single score (mean over channels of the
 // minimum cosine distance over the kept keypoints of the reference sequence) multiplied by
 // the layout score computed from, per channel, the reference keypoint that achieved the
 // minimum (its frame's x coordinate) and the query keypoint. +inf when no keypoint is kept.
@@ -107,6 +114,11 @@ class Seq2SingleLayoutMatcher : public PlaceMatcher {
   explicit Seq2SingleLayoutMatcher(const Seq2SingleLayoutOptions& options);
   std::string Name() const override { return "seq2single+layout"; }
   std::string ConfigString() const override { return options_.ConfigString(); }
+  // The layout check uses keypoint columns only, never labels: it runs on imported images.
+  PlaceMatcherCapabilities Capabilities() const override {
+    return {"seq2single score x layout score of the keypoints achieving its minima",
+            /*needs_labels=*/false, /*uses_depth=*/true, /*uses_sequence=*/true};
+  }
   void Prepare(const MatchContext& context) override;
   std::vector<double> Score(int query, const std::vector<int>& candidates) const override;
 

@@ -44,10 +44,12 @@ TEST(Metrics, HandComputedExample) {
   // recall@N at 10 m: q0 list {1,0,..}: frame 1 is 10 m from GT 0 -> correct at N=1;
   // q1 {2,..}: 10 m -> N=1; q2 {0,1,2,3}: GT 3, within 10 m: frames 2, 3 -> N=3;
   // q3 {3,2,1,0}: GT 0: frame 1 at rank 3 -> N=3.
-  ASSERT_EQ(r.recall_at_n.size(), 3u);
-  EXPECT_DOUBLE_EQ(r.recall_at_n[0].second, 0.5);
-  EXPECT_DOUBLE_EQ(r.recall_at_n[1].second, 0.5);
-  EXPECT_DOUBLE_EQ(r.recall_at_n[2].second, 1.0);
+  ASSERT_EQ(r.retrieval_recall_at_n.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.retrieval_recall_at_n[0].second, 0.5);
+  EXPECT_DOUBLE_EQ(r.retrieval_recall_at_n[1].second, 0.5);
+  EXPECT_DOUBLE_EQ(r.retrieval_recall_at_n[2].second, 1.0);
+  EXPECT_TRUE(r.has_positions);
+  EXPECT_DOUBLE_EQ(r.matcher_recall, 0.5);  // recall@1 of the matcher at the 10 m radius
   // PR at 10 m: scores .1 (ok), .2 (ok), .3 (wrong): (P, R) = (1, .25), (1, .5), (2/3, .5).
   ASSERT_EQ(r.pr_curve.size(), 3u);
   EXPECT_DOUBLE_EQ(r.pr_curve[2].precision, 2.0 / 3);
@@ -76,7 +78,7 @@ TEST(Metrics, CsvRoundTripAndGroundTruthCsv) {
   EXPECT_FALSE(gt.IsCorrect(0, 6, 100));
   EXPECT_FALSE(gt.IsCorrect(1, -1, 100));
   const Metrics r = Evaluate(back, gt, EvaluationOptions());
-  EXPECT_DOUBLE_EQ(r.recall_at(0), 0.5);
+  EXPECT_DOUBLE_EQ(r.matcher_recall, 0.5);
   // Frames that do not exist: one clear error naming file:line.
   WriteFileAtomic(tmp.path() / "bad.csv", "query,ref\n0,4\n1,9\n");
   try {
@@ -87,6 +89,77 @@ TEST(Metrics, CsvRoundTripAndGroundTruthCsv) {
   }
   WriteFileAtomic(tmp.path() / "bad2.csv", "5,1\n");
   EXPECT_THROW(ReadGroundTruthCsv(tmp.path() / "bad2.csv", 2, 7), InputError);
+}
+
+// Without positions a radius means nothing: no recall-vs-radius, the matcher's recall@1 and
+// the retrieval's recall@N named as such (issue 14, item 3).
+TEST(Metrics, CsvGroundTruthHasNoRadiusMetrics) {
+  testing_util::TempDir tmp;
+  WriteFileAtomic(tmp.path() / "gt.csv", "query,ref\n0,0\n1,1\n2,2\n3,3\n");
+  const GroundTruth gt = ReadGroundTruthCsv(tmp.path() / "gt.csv", 4, 4);
+  // Matcher: q0, q1 right, q2 wrong, q3 a miss. Retrieval: the right frame at rank 1, 2, 2, 4.
+  const std::vector<QueryMatch> m = {{0, 0, 0.1, {0, 1}, {0, 1, 2, 3}},
+                                     {1, 1, 0.2, {0, 1}, {0, 1, 2, 3}},
+                                     {2, 1, 0.3, {1, 2}, {1, 2, 0, 3}},
+                                     {3, -1, kInf, {0, 1}, {0, 1, 2, 3}}};
+  EvaluationOptions o;
+  o.recall_at_n = {1, 2, 4};
+  const Metrics r = Evaluate(m, gt, o);
+  EXPECT_FALSE(r.has_positions);
+  EXPECT_TRUE(r.recall_at_radius.empty());
+  EXPECT_DOUBLE_EQ(r.matcher_recall, 0.5);
+  ASSERT_EQ(r.retrieval_recall_at_n.size(), 3u);
+  EXPECT_DOUBLE_EQ(r.retrieval_recall_at_n[0].second, 0.25);  // differs from the matcher's 0.5
+  EXPECT_DOUBLE_EQ(r.retrieval_recall_at_n[1].second, 0.75);
+  EXPECT_DOUBLE_EQ(r.retrieval_recall_at_n[2].second, 1.0);
+  WriteMetricsCsv(tmp.path() / "metrics.csv", r);
+  const std::string csv = ReadFile(tmp.path() / "metrics.csv");
+  EXPECT_EQ(csv.find("recall_at_radius_m"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("matcher_recall_at_1,,0.5\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("retrieval_recall_at_n,1,0.25\n"), std::string::npos) << csv;
+  const std::string brief = r.BriefReport();
+  EXPECT_NE(brief.find("matcher recall@1"), std::string::npos) << brief;
+  EXPECT_NE(brief.find("retrieval recall@1 0.25"), std::string::npos) << brief;
+  EXPECT_EQ(brief.find("m:"), std::string::npos) << brief;
+}
+
+// One rule for ground-truth fields (issue 14, item 1): digits are 0-based indices, anything
+// else a file name or stem; an ambiguous number is refused.
+TEST(GroundTruthCsv, IndicesNamesAndStems) {
+  testing_util::TempDir tmp;
+  FrameNames q, ref;
+  q.num_frames = ref.num_frames = 3;
+  q.files = ref.files = {"0000000.jpg", "0000001.jpg", "0000002.jpg"};
+  WriteFileAtomic(tmp.path() / "gt.csv", "0,0\n0000001.jpg,ref/0000001.jpg,2\n0000002,0000000\n");
+  const GroundTruth gt = ReadGroundTruthCsv(tmp.path() / "gt.csv", q, ref);
+  EXPECT_EQ(gt.correct, (std::vector<std::vector<int>>{{0}, {1, 2}, {0}}));
+  // A header line, then names without numbers.
+  FrameNames a;
+  a.num_frames = 2;
+  a.files = {"b.png", "a.png"};
+  WriteFileAtomic(tmp.path() / "named.csv", "Query,Reference\nb.png,a\na,b.png\n");
+  EXPECT_EQ(ReadGroundTruthCsv(tmp.path() / "named.csv", a, a).correct,
+            (std::vector<std::vector<int>>{{1}, {0}}));
+  // Files 1.png..3.png: "1" is frame index 1 = 2.png, but 1.png is frame 0: refused.
+  FrameNames one;
+  one.num_frames = 3;
+  one.files = {"1.png", "2.png", "3.png"};
+  WriteFileAtomic(tmp.path() / "amb.csv", "0,1.png\n1,2.png\n");
+  try {
+    ReadGroundTruthCsv(tmp.path() / "amb.csv", one, one);
+    FAIL() << "an ambiguous number was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("amb.csv:2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ambiguous"), std::string::npos) << e.what();
+  }
+  // An unknown name names the file and line.
+  WriteFileAtomic(tmp.path() / "unknown.csv", "0,0\n1,0000007.jpg\n");
+  try {
+    ReadGroundTruthCsv(tmp.path() / "unknown.csv", q, ref);
+    FAIL() << "an unknown name was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown.csv:2"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

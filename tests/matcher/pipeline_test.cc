@@ -182,7 +182,7 @@ TEST(Cli, GardensPointEndToEnd) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string metrics = ReadFile(tmp.path() / "gp/m/metrics.csv");
   EXPECT_NE(metrics.find("num_queries,,10"), std::string::npos);
-  EXPECT_NE(metrics.find("recall_at_n,20,1"), std::string::npos);  // 10 references: top-20 holds all
+  EXPECT_NE(metrics.find("retrieval_recall_at_n,20,1\n"), std::string::npos);  // 10 references: top-20 holds all
 }
 
 TEST(Cli, ImageFolderImportAndBadGroundTruth) {
