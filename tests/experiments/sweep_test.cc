@@ -151,6 +151,17 @@ TEST_F(SweepTest, EveryCellEqualsADirectComputation) {
   for (const auto& row : rows)
     if (row.metric == "recall@25m" && row.params.at("method") == "seq2single") values.insert(row.value);
   EXPECT_GT(values.size(), 1u);
+  // The spec names the old "netvlad_top1": its rows are stored under the honest name, with the
+  // retrieval's recall@N (issue 14, item 4).
+  int vlad_rows = 0, recall_at_1 = 0;
+  for (const auto& row : rows) {
+    EXPECT_NE(row.params.at("method"), "netvlad_top1");
+    if (row.params.at("method") != "vlad_top1") continue;
+    ++vlad_rows;
+    recall_at_1 += row.metric == "recall@1";
+  }
+  EXPECT_GT(vlad_rows, 0);
+  EXPECT_EQ(recall_at_1, 2);  // one per query traverse
 }
 
 TEST_F(SweepTest, ResumeAfterKillGivesIdenticalResults) {

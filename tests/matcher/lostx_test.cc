@@ -1,5 +1,6 @@
 #include "matcher/baselines/lostx.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -248,6 +249,46 @@ TEST_F(LostXMatcherTest, NetVladTop1AndRegistry) {
   for (const char* name : {"lostx", "lostx_no_layout", "seq2single+layout"})
     EXPECT_EQ(CreatePlaceMatcher(name)->Name(), name);
   EXPECT_THROW(CreatePlaceMatcher("lost-x"), InputError);
+}
+
+// Issue 14, item 4/5: the VLAD top-1 baseline is named for what it is, the old name stays an
+// alias; every matcher says what it needs, and the check needs no frame.
+TEST_F(LostXMatcherTest, HonestNamesAndCapabilities) {
+  RegisterBaselinePlaceMatchers();
+  EXPECT_EQ(CreatePlaceMatcher("netvlad_top1")->Name(), "vlad_top1");
+  EXPECT_EQ(CreatePlaceMatcher("vlad_top1")->Name(), "vlad_top1");
+  EXPECT_EQ(CanonicalPlaceMatcherName("netvlad_top1"), "vlad_top1");
+  EXPECT_EQ(CanonicalPlaceMatcherName("lostx"), "lostx");
+  const auto names = PlaceMatcherNames();
+  EXPECT_EQ(std::count(names.begin(), names.end(), "netvlad_top1"), 0);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "vlad_top1"), 1);
+  EXPECT_TRUE(CreatePlaceMatcher("lostx")->Capabilities().needs_labels);
+  EXPECT_TRUE(CreatePlaceMatcher("lostx_no_layout")->Capabilities().needs_labels);
+  for (const char* name : {"seq2single", "seq2single+layout", "vlad_top1"})
+    EXPECT_FALSE(CreatePlaceMatcher(name)->Capabilities().needs_labels) << name;
+  EXPECT_TRUE(CreatePlaceMatcher("seq2single+layout")->Capabilities().uses_depth);
+  const std::string help = PlaceMatcherHelp();
+  EXPECT_NE(help.find("netvlad_top1: old name of vlad_top1"), std::string::npos) << help;
+  // A dataset without label maps: lostx is refused by the capability check, seq2single is not.
+  testing_util::TempDir tmp;
+  DatasetWriter w(tmp.path() / "ds");
+  DatasetInfo info;
+  info.traverses = {"a"};
+  w.WriteInfo(info);
+  TraverseInfo ti;
+  ti.name = "a";
+  ti.num_frames = 1;
+  ti.cameras = {"front"};
+  w.WriteTraverse(ti);
+  const Dataset ds = Dataset::Open(tmp.path() / "ds");
+  try {
+    CheckCapabilities(*CreatePlaceMatcher("lostx"), &ds, "a", "front", "a", "front");
+    FAIL() << "lostx accepted a dataset without labels";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs label maps"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(CheckCapabilities(*CreatePlaceMatcher("seq2single+layout"), &ds, "a", "front", "a", "front"));
+  EXPECT_THROW(CheckCapabilities(*CreatePlaceMatcher("lostx"), nullptr, "", "", "", ""), InputError);
 }
 
 }  // namespace
