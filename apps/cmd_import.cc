@@ -19,6 +19,7 @@
 #include "core/io.h"
 #include "core/logging.h"
 #include "core/progress.h"
+#include "matcher/pipeline.h"
 
 namespace fs = std::filesystem;
 
@@ -135,6 +136,10 @@ void ImportImages(const fs::path& src, const fs::path& out, const std::string& g
   }
   const cv::Size first = ReadImage(ref[0], cv::IMREAD_COLOR).size();
   if (size.empty()) target = DefaultImportSize(first);
+  if ((target.height / 16) * (target.width / 16) < kMinGridCells)
+    JANUS_LOG_WARN("import: at {}x{} a stride-16 feature grid is only {}x{} cells (< {}): keypoints and VLAD "
+                   "will have few locations; a larger --size gives a finer grid",
+                   target.width, target.height, target.height / 16, target.width / 16, kMinGridCells);
   if (target != first && size.empty())
     JANUS_LOG_INFO("import: {}x{} images resized to {}x{} (default: at least {} px wide; --size WxH to choose)",
                    first.width, first.height, target.width, target.height, kMinDefaultImportWidth);

@@ -267,6 +267,7 @@ TEST(RealData, TinyImages) {
   // At their native 64x32 the grid is 2x4: extract and match say so.
   r = RunJanus("-q import images " + Q(src) + " -o " + Q(tmp.path() / "native") + " --gt-same-index --size 64x32");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("grid is only 2x4"));
   r = RunJanus("-q extract " + Q(tmp.path() / "native") + " --channels 32");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("feature grid is only 2x4"));
