@@ -187,7 +187,7 @@ SweepSpec PaperPreset(const std::string& name, const fs::path& dataset, const fs
   auto q = [](const std::string& t) { return TraverseCamera{t, "front"}; };
   if (name == "compare") {
     s.queries = {q("query_autumn"), q("query_summer"), q("query_winter"), q("query_night")};
-    s.methods = {"netvlad_top1", "lostx", "lostx_no_layout", "seq2single"};
+    s.methods = {"vlad_top1", "lostx", "lostx_no_layout", "seq2single"};
     s.depth_threshold_m = {10, 50};
     s.seq_len = {1, 12};
   } else if (name == "grid-similar" || name == "grid-different") {

@@ -315,7 +315,7 @@ void AddMetricRows(const std::map<std::string, std::string>& params, const Metri
   rows->push_back({params, "misses", static_cast<double>(m.num_misses)});
   rows->push_back({params, "queries", static_cast<double>(m.num_queries)});
   if (with_recall_at_n)
-    for (const auto& [n, v] : m.recall_at_n)
+    for (const auto& [n, v] : m.retrieval_recall_at_n)
       rows->push_back({params, "recall@" + std::to_string(n), v});
 }
 
@@ -386,8 +386,8 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       const auto matches = ToQueryMatches(results, wide);
       const Metrics m = Evaluate(matches, gt, eopt);
       auto params = base;
-      params["method"] = method;
-      AddMetricRows(params, m, spec, method == "netvlad_top1", &rows);
+      params["method"] = matcher->Name();  // The canonical name (netvlad_top1 -> vlad_top1).
+      AddMetricRows(params, m, spec, matcher->Name() == "vlad_top1", &rows);
       AddOffsetRows(params, matches, gt, &rows);
     }
     // The chance level of every recall: a reference frame drawn at random.
