@@ -10,6 +10,7 @@ janus_add_library(NAME janus_core
     options.cc
     progress.cc
     rng.cc
+    safe_path.cc
   PUBLIC_LINK_LIBS
     Eigen3::Eigen
     ${OpenCV_LIBS}

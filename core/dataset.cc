@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -12,6 +13,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/options.h"
+#include "core/safe_path.h"
 
 namespace fs = std::filesystem;
 
@@ -103,6 +105,13 @@ Dataset Dataset::Open(const fs::path& root) {
   map.Raw("labels");
   map.Finish();
   if (d.info_.units != "metres") map.Fail("units", "must be 'metres', got '" + d.info_.units + "'");
+  // Traverse names become folders under the root: plain names only, each once.
+  std::set<std::string> seen;
+  for (const auto& t : d.info_.traverses) {
+    CheckSafeName(t, map.Where("traverses") + ": key 'traverses'", "traverse name");
+    if (!seen.insert(t).second)
+      map.Fail("traverses", "traverse '" + t + "' is listed twice");
+  }
   return d;
 }
 
@@ -139,6 +148,14 @@ TraverseInfo Dataset::ReadTraverse(const std::string& traverse) const {
   }
   map.Finish();
   if (t.num_frames < 0) map.Fail("num_frames", "must be >= 0");
+  // Camera names become folders, the condition a figure title: plain names only.
+  std::set<std::string> seen;
+  for (const auto& c : t.cameras) {
+    CheckSafeName(c, map.Where("cameras") + ": key 'cameras'", "camera name");
+    if (!seen.insert(c).second) map.Fail("cameras", "camera '" + c + "' is listed twice");
+  }
+  if (!t.condition.empty())
+    CheckSafeName(t.condition, map.Where("condition") + ": key 'condition'", "condition name");
   if (t.direction != "forward" && t.direction != "backward" && t.direction != "unknown")
     map.Fail("direction", "must be forward, backward or unknown, got '" + t.direction + "'");
   return t;
@@ -191,6 +208,15 @@ std::vector<FramePose> Dataset::ReadPoses(const std::string& traverse) const {
     poses.push_back(p);
   }
   if (lineno == 0) JANUS_INPUT_ERROR(file.string() << ": empty file (truncated?)");
+  // One row per frame: a reader indexing poses by frame never runs past the end.
+  if (HasTraverse(traverse) && fs::exists(root_ / traverse / "traverse.yaml")) {
+    const int n = ReadTraverse(traverse).num_frames;
+    if (static_cast<int>(poses.size()) != n)
+      JANUS_INPUT_ERROR(file.string() << ": " << poses.size() << " rows, but "
+                                      << (root_ / traverse / "traverse.yaml").string()
+                                      << " has num_frames: " << n
+                                      << ". Violated constraint: one row per frame");
+  }
   return poses;
 }
 
@@ -228,16 +254,55 @@ bool Dataset::HasLabels(const std::string& t, const std::string& c) const {
   return fs::is_directory(root_ / t / c / "labels");
 }
 
+void Dataset::CheckFrameFile(const std::string& t, const std::string& c, int f,
+                             const fs::path& path) const {
+  if (f < 0) JANUS_INPUT_ERROR(path.string() << ": frame " << f << " < 0");
+  // The file must stay under the dataset (a symlinked frame or folder pointing outside
+  // is refused) and be a regular file (a FIFO or device would block or never end).
+  CheckInside(root_, path, "frame file");
+  CheckRegularFileIfExists(path);
+}
+
+void Dataset::CheckFrameSize(const std::string& t, const std::string& c, const cv::Mat& m,
+                             const fs::path& path) const {
+  if (!fs::exists(root_ / t / c / "calib.yaml")) return;  // nothing to compare against
+  const MountedCamera cam = ReadCalib(t, c);
+  if (m.cols != cam.camera.width || m.rows != cam.camera.height)
+    JANUS_INPUT_ERROR(path.string() << ": frame is " << m.cols << "x" << m.rows
+                                    << ", calib.yaml says " << cam.camera.width << "x"
+                                    << cam.camera.height
+                                    << ". Violated constraint: every frame has the camera's size");
+}
+
 cv::Mat Dataset::ReadRgb(const std::string& t, const std::string& c, int f) const {
-  return ReadImage(RgbPath(t, c, f), cv::IMREAD_COLOR);
+  const fs::path path = RgbPath(t, c, f);
+  CheckFrameFile(t, c, f, path);
+  cv::Mat m = ReadImage(path, cv::IMREAD_COLOR);
+  CheckFrameSize(t, c, m, path);
+  return m;
 }
 cv::Mat Dataset::ReadDepth(const std::string& t, const std::string& c, int f) const {
-  return ReadDepthExr(DepthPath(t, c, f));
+  const fs::path path = DepthPath(t, c, f);
+  CheckFrameFile(t, c, f, path);
+  cv::Mat m = ReadDepthExr(path);
+  CheckFrameSize(t, c, m, path);
+  return m;
 }
 cv::Mat Dataset::ReadLabels(const std::string& t, const std::string& c, int f) const {
-  cv::Mat m = ReadImage(LabelsPath(t, c, f), cv::IMREAD_UNCHANGED);
+  const fs::path path = LabelsPath(t, c, f);
+  CheckFrameFile(t, c, f, path);
+  cv::Mat m = ReadImage(path, cv::IMREAD_UNCHANGED);
   if (m.type() != CV_8UC1)
-    JANUS_INPUT_ERROR(LabelsPath(t, c, f).string() << ": labels must be a single-channel 8-bit PNG");
+    JANUS_INPUT_ERROR(path.string() << ": labels must be a single-channel 8-bit PNG");
+  CheckFrameSize(t, c, m, path);
+  // Class ids are 0..254 (255 cannot be rendered: ids are stored as id + 1 in alpha).
+  for (int r = 0; r < m.rows; ++r) {
+    const uint8_t* row = m.ptr<uint8_t>(r);
+    for (int x = 0; x < m.cols; ++x)
+      if (row[x] == 255)
+        JANUS_INPUT_ERROR(path.string() << ": class id 255 at pixel (" << x << ", " << r
+                                        << "). Violated constraint: class ids 0..254");
+  }
   return m;
 }
 

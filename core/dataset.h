@@ -99,6 +99,11 @@ class Dataset {
   cv::Mat ReadLabels(const std::string& traverse, const std::string& camera, int frame) const;  // CV_8UC1
 
  private:
+  void CheckFrameFile(const std::string& traverse, const std::string& camera, int frame,
+                      const std::filesystem::path& path) const;
+  void CheckFrameSize(const std::string& traverse, const std::string& camera,
+                      const cv::Mat& image, const std::filesystem::path& path) const;
+
   std::filesystem::path root_;
   DatasetInfo info_;
 };

@@ -1,11 +1,16 @@
 #include "core/io.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <mutex>
+#include <set>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -18,6 +23,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/safe_path.h"
 
 namespace fs = std::filesystem;
 
@@ -40,11 +46,51 @@ void FsyncPath(const fs::path& p) {
   }
 }
 
+// Removes stale temporaries of `dir` the first time this process writes there.
+void CleanOnce(const fs::path& dir) {
+  static std::mutex mutex;
+  static std::set<std::string> done;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!done.insert(dir.string()).second) return;
+  }
+  RemoveStaleTemporaries(dir);
+}
+
 }  // namespace
+
+bool IsStaleTemporary(const fs::path& path, std::chrono::seconds min_age) {
+  const std::string name = path.filename().string();
+  if (name.size() < 2 || name[0] != '.') return false;
+  const size_t t = name.rfind(".tmp.");
+  if (t == std::string::npos || t == 0) return false;
+  size_t p = t + 5, e = p;
+  while (e < name.size() && name[e] >= '0' && name[e] <= '9') ++e;
+  if (e == p || e - p > 9 || (e < name.size() && name[e] != '.')) return false;
+  const long pid = std::stol(name.substr(p, e - p));
+  if (pid <= 0 || pid == ::getpid()) return false;
+  if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) return false;  // still running
+  std::error_code ec;
+  const auto mtime = fs::last_write_time(path, ec);
+  if (ec) return false;
+  return fs::file_time_type::clock::now() - mtime >= min_age;
+}
+
+int RemoveStaleTemporaries(const fs::path& dir, std::chrono::seconds min_age) {
+  std::error_code ec;
+  int removed = 0;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!IsStaleTemporary(it->path(), min_age)) continue;
+    std::error_code rec;
+    if (fs::remove_all(it->path(), rec) > 0 && !rec) ++removed;
+  }
+  return removed;
+}
 
 void WriteAtomicWith(const fs::path& path,
                      const std::function<void(const fs::path& tmp)>& write) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  CleanOnce(path.has_parent_path() ? path.parent_path() : fs::path("."));
   const fs::path tmp = TempPathFor(path);
   try {
     write(tmp);
@@ -68,11 +114,36 @@ void WriteFileAtomic(const fs::path& path, const std::string& contents) {
 }
 
 std::string ReadFile(const fs::path& path) {
+  CheckRegularFileIfExists(path);  // a FIFO or device would block or never end
   std::ifstream in(path, std::ios::binary);
   if (!in) JANUS_INPUT_ERROR(path.string() << ": cannot open file (missing or unreadable)");
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+namespace {
+uint32_t BigEndian32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+}  // namespace
+
+void CheckImageHeader(const fs::path& path) {
+  // The PNG signature and IHDR (the first 24 bytes) give width and height; other formats
+  // are left to OpenCV, whose own limit (CV_IO_MAX_IMAGE_PIXELS) applies.
+  unsigned char head[24] = {};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  if (in.gcount() < 24 || std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) != 0) return;
+  if (std::memcmp(head + 12, "IHDR", 4) != 0)
+    JANUS_INPUT_ERROR(path.string() << ": PNG without an IHDR header (corrupt)");
+  const uint64_t w = BigEndian32(head + 16), h = BigEndian32(head + 20);
+  if (w < 1 || h < 1 || w > static_cast<uint64_t>(kMaxImageSide) ||
+      h > static_cast<uint64_t>(kMaxImageSide) || w * h > static_cast<uint64_t>(kMaxImagePixels))
+    JANUS_INPUT_ERROR(path.string() << ": PNG header says " << w << "x" << h
+                                    << ". Violated constraint: 1.." << kMaxImageSide
+                                    << " pixels a side, at most " << kMaxImagePixels
+                                    << " pixels");
 }
 
 void WriteImage(const fs::path& path, const cv::Mat& image) {
@@ -86,7 +157,14 @@ void WriteImage(const fs::path& path, const cv::Mat& image) {
 
 cv::Mat ReadImage(const fs::path& path, int flags) {
   if (!fs::exists(path)) JANUS_INPUT_ERROR(path.string() << ": image file is missing");
-  cv::Mat m = cv::imread(path.string(), flags);
+  CheckRegularFileIfExists(path);
+  CheckImageHeader(path);
+  cv::Mat m;
+  try {
+    m = cv::imread(path.string(), flags);
+  } catch (const cv::Exception& e) {
+    JANUS_INPUT_ERROR(path.string() << ": cannot decode image (" << e.msg << ")");
+  }
   if (m.empty()) JANUS_INPUT_ERROR(path.string() << ": cannot decode image (truncated or not an image)");
   return m;
 }
@@ -114,10 +192,19 @@ void WriteDepthExr(const fs::path& path, const cv::Mat& depth_m) {
 
 cv::Mat ReadDepthExr(const fs::path& path) {
   if (!fs::exists(path)) JANUS_INPUT_ERROR(path.string() << ": depth file is missing");
+  CheckRegularFileIfExists(path);
   try {
     Imf::InputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();
-    const int w = dw.max.x - dw.min.x + 1, h = dw.max.y - dw.min.y + 1;
+    const int64_t w64 = static_cast<int64_t>(dw.max.x) - dw.min.x + 1;
+    const int64_t h64 = static_cast<int64_t>(dw.max.y) - dw.min.y + 1;
+    if (w64 < 1 || h64 < 1 || w64 > kMaxImageSide || h64 > kMaxImageSide ||
+        w64 * h64 > kMaxImagePixels)
+      JANUS_INPUT_ERROR(path.string() << ": EXR data window is " << w64 << "x" << h64
+                                      << ". Violated constraint: 1.." << kMaxImageSide
+                                      << " pixels a side, at most " << kMaxImagePixels
+                                      << " pixels");
+    const int w = static_cast<int>(w64), h = static_cast<int>(h64);
     const Imf::ChannelList& channels = file.header().channels();
     std::string name;
     int count = 0;

@@ -1,6 +1,7 @@
 // File I/O: atomic writes, images, OpenEXR depth.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -18,8 +19,26 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
 void WriteAtomicWith(const std::filesystem::path& path,
                      const std::function<void(const std::filesystem::path& tmp)>& write);
 
+// Temporaries of a killed janus process: an entry named ".<name>.tmp.<pid>[.<...>]" (the
+// names WriteAtomicWith, the stage cache and the gnuplot driver use) whose process no
+// longer runs on this machine and that was not modified for `min_age`.
+bool IsStaleTemporary(const std::filesystem::path& path,
+                      std::chrono::seconds min_age = std::chrono::seconds(60));
+// Removes the stale temporaries (files or folders) directly in `dir`; returns how many.
+// WriteAtomicWith calls it the first time a process writes into a folder, so what a
+// kill left behind is cleaned by the next run.
+int RemoveStaleTemporaries(const std::filesystem::path& dir,
+                           std::chrono::seconds min_age = std::chrono::seconds(60));
+
 // Reads a whole file; InputError naming the file if missing or unreadable.
 std::string ReadFile(const std::filesystem::path& path);
+
+// The largest image janus decodes: 16384 pixels a side, 64 megapixels.
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr long long kMaxImagePixels = 64LL << 20;
+// InputError when a PNG's header declares a size outside those limits (checked before
+// decoding, so a 60000 x 60000 header is refused unread); other formats pass.
+void CheckImageHeader(const std::filesystem::path& path);
 
 // PNG (or any format cv::imwrite knows from the extension), written atomically.
 void WriteImage(const std::filesystem::path& path, const cv::Mat& image);

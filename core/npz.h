@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -38,10 +39,28 @@ std::string SerializeNpy(const NpyArray& array);
 NpyArray ReadNpy(const std::filesystem::path& path);
 void WriteNpy(const std::filesystem::path& path, const NpyArray& array);
 
+// What an NPZ may declare before it is refused. Every offset and size of the zip container
+// is bounds-checked against the file; a deflated entry may not declare more than the
+// 1032:1 deflate can produce, entries may not overlap, and the NPY header of each entry
+// must need exactly the bytes the entry declares (checked before anything is allocated).
+struct NpzLimits {
+  uint64_t max_array_bytes = uint64_t{2} << 30;  // Largest array (uncompressed), bytes.
+  uint64_t max_total_bytes = uint64_t{4} << 30;  // All arrays together, bytes.
+  // Called with each array's key and header (dtype, shape; bytes empty) before its data
+  // is inflated; throws InputError to refuse an array the layout does not need.
+  std::function<void(const std::string& key, const NpyArray& header)> check_header;
+};
+
 // All arrays of an .npz, keyed by name without ".npy" (e.g. "arr_0").
-std::map<std::string, NpyArray> ReadNpz(const std::filesystem::path& path);
-// One array of an .npz; InputError naming the file and the available keys if absent.
-NpyArray ReadNpzArray(const std::filesystem::path& path, const std::string& name);
+std::map<std::string, NpyArray> ReadNpz(const std::filesystem::path& path,
+                                        const NpzLimits& limits = {});
+// The arrays of NPZ bytes held in memory; `what` names the source in errors.
+std::map<std::string, NpyArray> ParseNpz(const std::string& bytes, const std::string& what,
+                                         const NpzLimits& limits = {});
+// One array of an .npz (only that entry is inflated); InputError naming the file and the
+// available keys if absent.
+NpyArray ReadNpzArray(const std::filesystem::path& path, const std::string& name,
+                      const NpzLimits& limits = {});
 // Writes an .npz (entries in the given order), deflated when `compress`.
 void WriteNpz(const std::filesystem::path& path,
               const std::vector<std::pair<std::string, NpyArray>>& arrays, bool compress = false);

@@ -6,9 +6,32 @@
 
 namespace janus {
 
+namespace {
+// yaml-cpp keeps the first of two equal keys silently; a duplicate is an error here.
+void RejectDuplicateKeys(const YAML::Node& node, const std::string& name, int depth) {
+  if (depth > 64)
+    JANUS_INPUT_ERROR(name << ":" << node.Mark().line + 1 << ": YAML nested deeper than 64 levels");
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (it->first.IsScalar() && !seen.insert(it->first.Scalar()).second)
+        JANUS_INPUT_ERROR(name << ":" << it->first.Mark().line + 1 << ": key '"
+                               << it->first.Scalar()
+                               << "' appears twice in one mapping. Violated constraint: "
+                                  "unique keys");
+      RejectDuplicateKeys(it->second, name, depth + 1);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) RejectDuplicateKeys(item, name, depth + 1);
+  }
+}
+}  // namespace
+
 YAML::Node LoadYamlString(const std::string& text, const std::string& name) {
   try {
-    return YAML::Load(text);
+    YAML::Node root = YAML::Load(text);
+    RejectDuplicateKeys(root, name, 0);
+    return root;
   } catch (const YAML::ParserException& e) {
     JANUS_INPUT_ERROR(name << ":" << e.mark.line + 1 << ":" << e.mark.column + 1
                            << ": malformed YAML: " << e.msg);

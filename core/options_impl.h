@@ -1,6 +1,9 @@
 // Template implementation of YamlMap (included by options.h).
 #pragma once
 
+#include <cmath>
+#include <limits>
+#include <string>
 #include <type_traits>
 
 namespace janus {
@@ -47,6 +50,14 @@ T YamlMap::Convert(const std::string& key, const YAML::Node& node) const {
         Fail(key, std::string("expected ") + internal::TypeName<T>() + ", got '" + s + "'");
       if constexpr (std::is_unsigned_v<T>) {
         if (v < 0) Fail(key, "expected a non-negative integer, got '" + s + "'");
+        if (static_cast<unsigned long long>(v) > std::numeric_limits<T>::max())
+          Fail(key, "integer '" + s + "' is out of range (at most " +
+                        std::to_string(std::numeric_limits<T>::max()) + ")");
+      } else {
+        if (v < std::numeric_limits<T>::min() || v > std::numeric_limits<T>::max())
+          Fail(key, "integer '" + s + "' is out of range (" +
+                        std::to_string(std::numeric_limits<T>::min()) + " to " +
+                        std::to_string(std::numeric_limits<T>::max()) + ")");
       }
       out = static_cast<T>(v);
     } else {
@@ -55,6 +66,12 @@ T YamlMap::Convert(const std::string& key, const YAML::Node& node) const {
       } catch (const YAML::Exception&) {
         Fail(key, std::string("expected ") + internal::TypeName<T>() + ", got '" +
                       node.Scalar() + "'");
+      }
+      if constexpr (std::is_floating_point_v<T>) {
+        // No option means infinity or NaN (.inf, .nan, 1e999): refused at the key rather
+        // than reaching an internal check or a loop that never ends.
+        if (!std::isfinite(out))
+          Fail(key, "expected a finite number, got '" + node.Scalar() + "'");
       }
     }
     return out;

@@ -78,5 +78,41 @@ TEST(Options, DidYouMeanOnlyWhenClose) {
   EXPECT_EQ(DidYouMean("completely_different", {"seq_len", "name"}), "");
 }
 
+// Issue 13 item 5: integers that do not fit the field are an error, not wrapped.
+TEST(Options, IntegerOutOfRangeOfTheFieldIsAnError) {
+  EXPECT_EQ(ErrorOf("seq_len: 4294967456\n"),
+            "example.yaml:1: key 'seq_len': integer '4294967456' is out of range (-2147483648 "
+            "to 2147483647)");
+  EXPECT_THAT(ErrorOf("skips: [1, 2147483648]\n"), HasSubstr("out of range"));
+  EXPECT_THAT(ErrorOf("seq_len: 99999999999999999999999\n"), HasSubstr("expected an integer"));
+  YamlMap map(LoadYamlString("w: 70000\nu: -1\n", "u.yaml"), "u.yaml");
+  uint16_t w = 0;
+  unsigned u = 0;
+  EXPECT_THROW(map.Get("w", &w), InputError);
+  EXPECT_THROW(map.Get("u", &u), InputError);
+}
+
+// Issue 13 item 5: a duplicate key is an error naming its line (yaml-cpp keeps the first).
+TEST(Options, DuplicateKeyIsAnError) {
+  EXPECT_EQ(ErrorOf("seq_len: 3\nname: a\nseq_len: 5\n"),
+            "example.yaml:3: key 'seq_len' appears twice in one mapping. Violated constraint: "
+            "unique keys");
+  EXPECT_THROW(LoadYamlString("a:\n  - {x: 1, x: 2}\n", "n.yaml"), InputError);
+  EXPECT_NO_THROW(LoadYamlString("a: {x: 1}\nb: {x: 2}\n", "ok.yaml"));
+}
+
+// Issue 13 item 4: .inf / .nan / overflowing numbers stop at the key (they reached
+// internal CHECKs: sim/scene.cc, analysis/metrics.cc).
+TEST(Options, NonFiniteNumbersAreRefusedAtTheKey) {
+  EXPECT_EQ(ErrorOf("depth_threshold_m: .inf\n"),
+            "example.yaml:1: key 'depth_threshold_m': expected a finite number, got '.inf'");
+  EXPECT_THAT(ErrorOf("depth_threshold_m: .nan\n"), HasSubstr("expected a finite number"));
+  EXPECT_THAT(ErrorOf("depth_threshold_m: -.Inf\n"), HasSubstr("expected a finite number"));
+  EXPECT_THAT(ErrorOf("depth_threshold_m: 1e999\n"), HasSubstr("depth_threshold_m"));
+  YamlMap map(LoadYamlString("r: [1, .inf]\n", "l.yaml"), "l.yaml");
+  std::vector<double> r;
+  EXPECT_THROW(map.Get("r", &r), InputError);
+}
+
 }  // namespace
 }  // namespace janus
