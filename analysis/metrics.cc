@@ -1,6 +1,8 @@
 #include "analysis/metrics.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -126,8 +128,10 @@ std::vector<int> SplitList(const std::string& s, const std::string& where) {
   while (std::getline(in, tok, ';')) {
     if (tok.empty()) continue;
     char* end = nullptr;
+    errno = 0;
     const long v = std::strtol(tok.c_str(), &end, 10);
-    if (*end != '\0') JANUS_INPUT_ERROR(where << ": '" << tok << "' is not a frame index");
+    if (*end != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
+      JANUS_INPUT_ERROR(where << ": '" << tok << "' is not a frame index");
     out.push_back(static_cast<int>(v));
   }
   return out;
@@ -167,10 +171,15 @@ std::vector<QueryMatch> ReadMatchesCsv(const fs::path& path) {
     while (f.size() < 5) f.push_back("");
     QueryMatch m;
     char* end = nullptr;
-    m.query = static_cast<int>(std::strtol(f[0].c_str(), &end, 10));
-    if (f[0].empty() || *end) JANUS_INPUT_ERROR(where << ": bad query '" << f[0] << "'");
-    m.match = static_cast<int>(std::strtol(f[1].c_str(), &end, 10));
-    if (f[1].empty() || *end) JANUS_INPUT_ERROR(where << ": bad match '" << f[1] << "'");
+    errno = 0;
+    const long q = std::strtol(f[0].c_str(), &end, 10);
+    if (f[0].empty() || *end || errno == ERANGE || q < INT_MIN || q > INT_MAX)
+      JANUS_INPUT_ERROR(where << ": bad query '" << f[0] << "'");
+    m.query = static_cast<int>(q);
+    const long mt = std::strtol(f[1].c_str(), &end, 10);
+    if (f[1].empty() || *end || errno == ERANGE || mt < INT_MIN || mt > INT_MAX)
+      JANUS_INPUT_ERROR(where << ": bad match '" << f[1] << "'");
+    m.match = static_cast<int>(mt);
     m.score = f[2] == "inf" ? std::numeric_limits<double>::infinity() : std::strtod(f[2].c_str(), &end);
     if (f[2] != "inf" && (f[2].empty() || *end)) JANUS_INPUT_ERROR(where << ": bad score '" << f[2] << "'");
     m.candidates = SplitList(f[3], where);

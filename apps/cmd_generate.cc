@@ -43,6 +43,9 @@ void RunGenerate(const GenerateArgs& args) {
     for (const std::string& b : backends) known += (known.empty() ? "" : ", ") + b;
     JANUS_INPUT_ERROR("--renderer '" << args.renderer << "': unknown renderer (known: " << known << ")");
   }
+  if (spec.traverses.empty())
+    JANUS_INPUT_ERROR(args.world_yaml << ": key 'traverses': the world has no traverses. "
+                                         "Violated constraint: at least one traverse");
   const fs::path out(args.output);
   if (fs::exists(out) && !fs::is_directory(out))
     JANUS_INPUT_ERROR(out.string() << ": exists and is not a folder");
@@ -67,7 +70,19 @@ void RunGenerate(const GenerateArgs& args) {
   info.seed = spec.world.seed;
   JANUS_LOG_INFO("generate: world of {} objects, {} lights; {} traverses, {} frames to render",
                  scene.objects.size(), scene.lights.size(), plans.size(), total_frames);
-  sim::WriteGeneratedDataset(scene, plans, info, out, renderer.get());
+  // A failed generate into a fresh folder removes what it made (nothing partial is left
+  // to be mistaken for a dataset); a killed one cannot, and is redone with --overwrite.
+  const bool fresh = !fs::exists(out) || fs::is_empty(out);
+  try {
+    sim::WriteGeneratedDataset(scene, plans, info, out, renderer.get());
+  } catch (...) {
+    if (fresh) {
+      std::error_code ec;
+      fs::remove_all(out, ec);
+      JANUS_LOG_INFO("generate: failed; removed the partial {}", out.string());
+    }
+    throw;
+  }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   JANUS_LOG_INFO("generate: wrote {} in {:.1f} s", out.string(), s);
 }

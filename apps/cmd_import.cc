@@ -16,6 +16,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/progress.h"
+#include "core/safe_path.h"
 
 namespace fs = std::filesystem;
 
@@ -65,7 +66,8 @@ void ImportImages(const fs::path& src, const fs::path& out, const std::string& g
   cv::Size target;
   if (!size.empty()) {
     int w = 0, h = 0;
-    if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0)
+    if (std::sscanf(size.c_str(), "%dx%d", &w, &h) != 2 || w <= 0 || h <= 0 ||
+        w > kMaxImageSide || h > kMaxImageSide)
       JANUS_INPUT_ERROR("--size '" << size << "': expected WxH, e.g. 640x480");
     target = {w, h};
   } else {
@@ -179,7 +181,7 @@ void ImportSynthia(const fs::path& src, const fs::path& out, const std::string& 
   const std::string tname = "traverse";
   TraverseInfo t;
   t.name = tname;
-  t.condition = src.filename().string();
+  t.condition = SanitizeName(src.filename().string());  // a name: safe characters only
   t.direction = "forward";
   t.num_frames = static_cast<int>(frames.size());
   t.extra["source"] = src.string();

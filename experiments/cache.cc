@@ -39,6 +39,7 @@ fs::path StageCache::GetOrBuild(const std::string& stage, const std::string& key
     return entry;
   }
   fs::create_directories(entry.parent_path());
+  RemoveStaleTemporaries(entry.parent_path());  // What a killed run left behind.
   static int counter = 0;
   const fs::path tmp = entry.parent_path() /
                        ("." + entry.filename().string() + ".tmp." + std::to_string(::getpid()) +

@@ -5,8 +5,10 @@
 #include <sstream>
 
 #include "core/options.h"
+#include "core/safe_path.h"
 #include "matcher/baselines/baselines.h"
 #include "matcher/place_matcher.h"
+#include "matcher/seq2single.h"
 
 namespace fs = std::filesystem;
 
@@ -59,8 +61,56 @@ std::string Join(const std::vector<std::string>& v) {
 
 }  // namespace
 
+namespace {
+// Bounds of what a sweep may ask for (issue 13: 100 000 radii ran for minutes).
+constexpr size_t kMaxAxisValues = 1000;   // Entries of each list axis.
+constexpr double kMaxRadiusM = 100000;    // Largest radius, metres.
+constexpr double kMaxDepthM = 1e6;        // Largest depth threshold, metres.
+
+void CheckName(const std::string& field, const std::string& value) {
+  if (!IsSafeName(value)) throw OptionViolation("SweepSpec", field, value, kSafeNameConstraint);
+}
+}  // namespace
+
 void SweepSpec::Check() const {
   JANUS_CHECK_OPTION(SweepSpec, name, !name.empty());
+  // Names become folders and figure titles: plain safe names only.
+  CheckName("name", name);
+  CheckName("reference", reference.traverse);
+  CheckName("reference", reference.camera);
+  for (const auto& q : queries) {
+    CheckName("queries", q.traverse);
+    CheckName("queries", q.camera);
+  }
+  for (const auto& s : depth_sources) CheckName("depth_sources", s.name);
+  JANUS_CHECK_OPTION(SweepSpec, radius_m, radius_m <= kMaxRadiusM);
+  JANUS_CHECK_OPTION(SweepSpec, top_n, top_n <= 10000);
+  for (const auto& [field, size] :
+       {std::pair<const char*, size_t>{"depth_threshold_m", depth_threshold_m.size()},
+        {"seq_len", seq_len.size()},
+        {"frame_skip", frame_skip.size()},
+        {"radii_m", radii_m.size()},
+        {"depth_sources", depth_sources.size()},
+        {"queries", queries.size()}})
+    if (size > kMaxAxisValues)
+      throw OptionViolation("SweepSpec", field, std::to_string(size) + " values",
+                            "at most " + std::to_string(kMaxAxisValues) + " values");
+  for (double r : radii_m)
+    if (r > kMaxRadiusM)
+      throw OptionViolation("SweepSpec", "radii_m", internal::OptionValueString(r),
+                            "radii_m <= 100000");
+  for (double d : depth_threshold_m)
+    if (d > kMaxDepthM)
+      throw OptionViolation("SweepSpec", "depth_threshold_m", internal::OptionValueString(d),
+                            "depth_threshold_m <= 1e6");
+  for (int l : seq_len)
+    if (l > kMaxSequenceLength)
+      throw OptionViolation("SweepSpec", "seq_len", std::to_string(l),
+                            "seq_len <= " + std::to_string(kMaxSequenceLength));
+  for (int s : frame_skip)
+    if (s > kMaxFrameSkip)
+      throw OptionViolation("SweepSpec", "frame_skip", std::to_string(s),
+                            "frame_skip <= " + std::to_string(kMaxFrameSkip));
   if (queries.empty()) throw OptionViolation("SweepSpec", "queries", "[]", "at least one query");
   JANUS_CHECK_OPTION(SweepSpec, top_n, top_n >= 1);
   JANUS_CHECK_OPTION(SweepSpec, radius_m, radius_m >= 0);

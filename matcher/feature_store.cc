@@ -18,6 +18,7 @@
 #include "core/options.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "core/safe_path.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/parallel.h"
 
@@ -147,11 +148,19 @@ void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
   WriteFileAtomic(folder / "header.yaml", std::string(e.c_str()) + "\n");
 }
 
-fs::path DefaultFeatureStoreRoot(const Dataset& dataset) { return dataset.root() / "cache" / "features"; }
+fs::path DefaultFeatureStoreRoot(const Dataset& dataset) {
+  // cache/ (or cache/features) symlinked out of the dataset is refused: the store is
+  // written there.
+  const fs::path root = dataset.root() / "cache" / "features";
+  CheckInside(dataset.root(), root, "the feature cache (cache/features)");
+  return root;
+}
 
 fs::path FeatureStoreFolder(const fs::path& store_root, const Dataset& dataset,
                             const std::string& traverse, const std::string& camera,
                             const FeatureExtractor& extractor) {
+  CheckSafeName(traverse, (dataset.root() / "dataset.yaml").string(), "traverse name");
+  CheckSafeName(camera, (dataset.root() / traverse / "traverse.yaml").string(), "camera name");
   std::error_code ec;
   fs::path canon = fs::weakly_canonical(dataset.root(), ec);
   if (ec) canon = dataset.root();
@@ -173,6 +182,20 @@ fs::path ExtractTraverse(const Dataset& dataset, const std::string& traverse,
   if (std::find(info.cameras.begin(), info.cameras.end(), camera) == info.cameras.end())
     JANUS_INPUT_ERROR((dataset.root() / traverse / "traverse.yaml").string()
                       << ": traverse '" << traverse << "' has no camera '" << camera << "'");
+  if (!extractor.precomputed()) {
+    // traverse.yaml's num_frames must match the frames on disk (more frames than declared
+    // were silently ignored; fewer fail at the first missing frame).
+    const fs::path rgb = dataset.root() / traverse / camera / "rgb";
+    int on_disk = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(rgb, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".png" && it->path().filename().string()[0] != '.') ++on_disk;
+    if (on_disk != info.num_frames)
+      JANUS_INPUT_ERROR((dataset.root() / traverse / "traverse.yaml").string()
+                        << ": key 'num_frames': " << info.num_frames << ", but " << rgb.string()
+                        << " holds " << on_disk
+                        << " frames. Violated constraint: num_frames = the frames on disk");
+  }
   FeatureStoreHeader h;
   h.num_frames = extractor.precomputed() ? extractor.NumFrames() : info.num_frames;
   h.extractor = extractor.Name();

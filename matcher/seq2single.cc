@@ -17,8 +17,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void Seq2SingleOptions::Check() const {
   JANUS_CHECK_OPTION(Seq2SingleOptions, depth_threshold_m, depth_threshold_m > 0);
-  JANUS_CHECK_OPTION(Seq2SingleOptions, sequence_length, sequence_length >= 1);
-  JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, sequence_length,
+                     sequence_length >= 1 && sequence_length <= kMaxSequenceLength);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1 && frame_skip <= kMaxFrameSkip);
   JANUS_CHECK_OPTION(Seq2SingleOptions, threads, threads >= 0);
 }
 
@@ -38,9 +39,9 @@ void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
 }
 
 std::vector<int> SequenceOffsets(int l, int s) {
-  JANUS_CHECK(l >= 1 && s >= 1);
+  JANUS_CHECK(l >= 1 && s >= 1 && l <= kMaxSequenceLength && s <= kMaxFrameSkip);
   std::vector<int> out;
-  for (int j = -(l / 2); j < (l + 1) / 2; ++j) out.push_back(j * s);
+  for (int j = -(l / 2); j < (l + 1) / 2; ++j) out.push_back(j * s);  // |j * s| <= 5e7
   return out;
 }
 
@@ -145,8 +146,8 @@ void GridSpec::Check() const {
   JANUS_CHECK_OPTION(GridSpec, sequence_lengths.size(), !sequence_lengths.empty());
   JANUS_CHECK_OPTION(GridSpec, frame_skips.size(), !frame_skips.empty());
   for (double d : depth_thresholds_m) JANUS_CHECK_OPTION(GridSpec, d, d > 0);
-  for (int l : sequence_lengths) JANUS_CHECK_OPTION(GridSpec, l, l >= 1);
-  for (int s : frame_skips) JANUS_CHECK_OPTION(GridSpec, s, s >= 1);
+  for (int l : sequence_lengths) JANUS_CHECK_OPTION(GridSpec, l, l >= 1 && l <= kMaxSequenceLength);
+  for (int s : frame_skips) JANUS_CHECK_OPTION(GridSpec, s, s >= 1 && s <= kMaxFrameSkip);
 }
 
 GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
@@ -176,8 +177,9 @@ GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
           // offset: +l/2 when l is even, -(l+1)/2 when l is odd.
           for (int l = 1; l <= lmax; ++l) {
             const int j = l == 1 ? 0 : ((l - 1) % 2 == 0 ? (l - 1) / 2 : -(l / 2));
-            const int f = r + j * s;
-            if (f >= 0 && f < nref) {
+            const long long fl = r + static_cast<long long>(j) * s;
+            if (fl >= 0 && fl < nref) {
+              const int f = static_cast<int>(fl);
               const int row = qd.RowOf(f);
               JANUS_CHECK_MSG(row >= 0, "frame " << f << " outside the precomputed windows");
               m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d);

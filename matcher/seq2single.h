@@ -23,6 +23,11 @@
 
 namespace janus {
 
+// Bounds of the sequence axes (a configuration asking for more is refused): windows of
+// up to 10 000 frames at skips of up to 10 000 frames keep every offset within int.
+inline constexpr int kMaxSequenceLength = 10000;
+inline constexpr int kMaxFrameSkip = 10000;
+
 struct Seq2SingleOptions {
   double depth_threshold_m = 20;  // d: keep reference keypoints with 0 < depth < d (inf = no filter).
   int sequence_length = 12;       // l: reference frames per sequence (1 = single image).

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/options.h"
+#include "core/safe_path.h"
 
 namespace janus::sim {
 
@@ -104,7 +105,8 @@ void RigOptions::Check() const {
 }
 
 void TraverseOptions::Check() const {
-  JANUS_CHECK_OPTION(TraverseOptions, name, !name.empty() && name.find('/') == std::string::npos);
+  // The name becomes a folder of the dataset: a plain safe name (never '..', '/x', 'a/b').
+  JANUS_CHECK_OPTION(TraverseOptions, name, IsSafeName(name));
   JANUS_CHECK_OPTION(TraverseOptions, direction, direction == "forward" || direction == "backward");
   JANUS_CHECK_OPTION(TraverseOptions, frame_spacing_m, frame_spacing_m > 0);
   JANUS_CHECK_OPTION(TraverseOptions, frame_spacing_m,
@@ -115,10 +117,10 @@ void TraverseOptions::Check() const {
                      pitch_jitter_deg >= 0 && pitch_jitter_deg <= 10);
   JANUS_CHECK_OPTION(TraverseOptions, lateral_jitter_m,
                      lateral_jitter_m >= 0 && lateral_jitter_m <= 2);
-  JANUS_CHECK_OPTION(TraverseOptions, gps_noise_m, gps_noise_m >= 0);
+  JANUS_CHECK_OPTION(TraverseOptions, gps_noise_m, gps_noise_m >= 0 && gps_noise_m <= 1000);
   JANUS_CHECK_OPTION(TraverseOptions, scene_change_fraction,
                      scene_change_fraction >= 0 && scene_change_fraction <= 1);
-  JANUS_CHECK_OPTION(TraverseOptions, speed_mps, speed_mps > 0);
+  JANUS_CHECK_OPTION(TraverseOptions, speed_mps, speed_mps >= 0.01 && speed_mps <= 1000);
   JANUS_CHECK_OPTION(TraverseOptions, start_m, start_m == -1 || start_m >= 0);
   JANUS_CHECK_OPTION(TraverseOptions, end_m, end_m == -1 || end_m >= 0);
   JANUS_CHECK_OPTION(TraverseOptions, end_m, start_m == -1 || end_m == -1 || end_m > start_m);

@@ -1,7 +1,14 @@
 #include "analysis/report/plot.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "core/error.h"
@@ -12,24 +19,37 @@ namespace fs = std::filesystem;
 namespace janus::analysis {
 namespace {
 
+// A string for gnuplot as a single-quoted literal, so it is data gnuplot cannot evaluate:
+// gnuplot substitutes `backquoted` shell commands and @macros in double-quoted strings and
+// in bare words, never inside single quotes, where '' is the only escape. Control
+// characters become spaces (a newline would end the command and start another). In the
+// enhanced-text terminals a single backslash makes the next markup character literal.
 std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '_' || c == '@' || c == '^' || c == '&' || c == '~' || c == '{' || c == '}') {
-      out += "\\\\";  // enhanced text mode: the next character is literal
-      out += c;
-      continue;
+  std::string out = "'";
+  for (unsigned char c : s) {
+    if (c < 0x20 || c == 0x7f) {
+      out += ' ';
+    } else if (c == '\'') {
+      out += "''";
+    } else {
+      if (c == '_' || c == '@' || c == '^' || c == '&' || c == '~' || c == '{' || c == '}' ||
+          c == '\\')
+        out += '\\';
+      out += static_cast<char>(c);
     }
-    out += c;
   }
-  return out + "\"";
+  return out + "'";
 }
 
-// A file name for gnuplot: single-quoted, no escapes (a quote is doubled).
+// A file name for gnuplot: single-quoted, no escapes (a quote is doubled). A control
+// character in an output path is refused rather than passed on.
 std::string QuotePath(const std::string& s) {
   std::string out = "'";
-  for (char c : s) out += (c == '\'' ? std::string("''") : std::string(1, c));
+  for (unsigned char c : s) {
+    if (c < 0x20 || c == 0x7f)
+      JANUS_INPUT_ERROR("figure path '" << s << "' holds a control character");
+    out += (c == '\'' ? std::string("''") : std::string(1, static_cast<char>(c)));
+  }
   return out + "'";
 }
 
@@ -74,7 +94,7 @@ void Render(const std::string& data, const std::string& body, const fs::path& st
       s << data << "set terminal " << t.terminal << "\n"
         << "set output " << QuotePath(tmp.string()) << "\n"
         << body << "\nset output\n";
-      RunGnuplot(s.str());
+      RunGnuplot(s.str(), tmp.parent_path());
       if (!fs::exists(tmp) || fs::file_size(tmp) == 0)
         JANUS_FAILURE("gnuplot wrote no " << t.extension << " for " << stem.string());
     });
@@ -83,27 +103,64 @@ void Render(const std::string& data, const std::string& body, const fs::path& st
 
 }  // namespace
 
-void RunGnuplot(const std::string& script) {
-  // Script through a temporary file; gnuplot's stderr captured for the error message.
-  char script_path[] = "/tmp/janus_gnuplot_XXXXXX";
-  const int fd = ::mkstemp(script_path);
-  if (fd < 0) JANUS_FAILURE("cannot create a temporary gnuplot script");
-  FILE* f = ::fdopen(fd, "w");
-  std::fwrite(script.data(), 1, script.size(), f);
-  std::fclose(f);
-  const std::string err_path = std::string(script_path) + ".err";
-  const std::string cmd = "gnuplot " + std::string(script_path) + " 2>" + err_path;
-  const int rc = std::system(cmd.c_str());
+void RunGnuplot(const std::string& script, const fs::path& work_dir) {
+  // The script goes through a temporary file in `work_dir` (next to the figures, named
+  // like every other janus temporary so a later run removes it if this process is killed);
+  // gnuplot runs without a shell, its stderr captured for the error message.
+  const fs::path dir = work_dir.empty() ? fs::temp_directory_path() : work_dir;
+  fs::create_directories(dir);
+  std::string pattern =
+      (dir / (".janus_gnuplot.tmp." + std::to_string(::getpid()) + ".XXXXXX")).string();
+  const int fd = ::mkstemp(pattern.data());
+  if (fd < 0) JANUS_FAILURE(dir.string() << ": cannot create a temporary gnuplot script");
+  const std::string script_path = pattern;
+  const std::string err_path = script_path + ".err";
+  struct Cleanup {
+    std::string a, b;
+    ~Cleanup() {
+      std::remove(a.c_str());
+      std::remove(b.c_str());
+    }
+  } cleanup{script_path, err_path};
+  const char* p = script.data();
+  for (size_t left = script.size(); left > 0;) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n <= 0) {
+      ::close(fd);
+      JANUS_FAILURE(script_path << ": cannot write the gnuplot script");
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  ::close(fd);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0600);
+  char arg0[] = "gnuplot";
+  std::string arg1 = script_path;
+  char* argv[] = {arg0, arg1.data(), nullptr};
+  pid_t pid = 0;
+  const int spawn_rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawn_rc != 0) JANUS_FAILURE("cannot run gnuplot: " << std::strerror(spawn_rc));
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   std::string err;
   try {
     err = ReadFile(err_path);
   } catch (...) {
   }
-  std::remove(script_path);
-  std::remove(err_path.c_str());
-  if (rc != 0) {
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     if (err.size() > 600) err = err.substr(err.size() - 600);
-    JANUS_FAILURE("gnuplot failed (exit " << rc << "): " << err);
+    for (char& c : err)
+      if (c == '\n' || c == '\r') c = ' ';
+    JANUS_FAILURE("gnuplot failed (" << (WIFEXITED(status)
+                                             ? "exit " + std::to_string(WEXITSTATUS(status))
+                                             : "signal " + std::to_string(WTERMSIG(status)))
+                                     << "): " << err);
   }
 }
 

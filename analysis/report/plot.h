@@ -57,8 +57,10 @@ void PlotSurface(const GridPlot& grid, const std::filesystem::path& stem,
 // Index (iy, ix) of the best cell (NaNs ignored); {-1, -1} if all NaN.
 std::pair<int, int> BestCell(const GridPlot& grid);
 
-// Runs gnuplot on a script (used by the functions above); throws Failure with gnuplot's
-// stderr on error.
-void RunGnuplot(const std::string& script);
+// Runs gnuplot (no shell) on a script written to a temporary file in `work_dir` (the
+// system temp folder when empty); throws Failure with gnuplot's stderr on error. Every
+// string the functions above put in a script is a single-quoted literal (see Quote in
+// plot.cc): titles and labels are data, never commands.
+void RunGnuplot(const std::string& script, const std::filesystem::path& work_dir = {});
 
 }  // namespace janus::analysis

@@ -79,5 +79,49 @@ TEST(Plot, GnuplotErrorIsReported) {
   EXPECT_THROW(RunGnuplot("this is not gnuplot\n"), Failure);
 }
 
+// Issue 13 item 1: gnuplot runs `backquoted` text in double-quoted strings as a shell
+// command, and a newline would start a new gnuplot command (system(...)). Every title,
+// label and tic is data: no file appears, the figures are drawn, the text survives.
+TEST(Plot, TitlesAreNeverExecuted) {
+  TempDir tmp;
+  const fs::path marker = tmp.path() / "pwned";
+  const std::string m = marker.string();
+  const std::vector<std::string> evil = {
+      "overcast`touch " + m + "`_0.5",
+      "a\"`touch " + m + "`\"b",
+      "a'`touch " + m + "`'b",
+      "x\nsystem('touch " + m + "')\n",
+      "x'\nsystem(\"touch " + m + "\")\nprint '",
+      "@evil $(touch " + m + ") \\",
+  };
+  for (size_t i = 0; i < evil.size(); ++i) {
+    LinePlot lines;
+    lines.title = evil[i];
+    lines.xlabel = evil[i];
+    lines.ylabel = "recall";
+    lines.series = {{evil[i], {0, 10}, {0.1, 0.5}}};
+    PlotFormats svg_only{false, false, true};
+    const fs::path stem = tmp.path() / ("lines" + std::to_string(i));
+    PlotLines(lines, stem, svg_only);
+    GridPlot g = ExampleGrid();
+    g.title = g.xlabel = g.ylabel = g.zlabel = evil[i];
+    g.xtics = {evil[i], "2", "4"};
+    PlotHeatmap(g, tmp.path() / ("heat" + std::to_string(i)), svg_only);
+    PlotSurface(g, tmp.path() / ("surf" + std::to_string(i)), svg_only);
+    EXPECT_FALSE(fs::exists(marker)) << "executed: " << evil[i];
+    fs::path svg = stem;
+    svg += ".svg";
+    EXPECT_THAT(ReadFile(svg), ::testing::HasSubstr("touch")) << evil[i];
+  }
+}
+
+// Issue 13 item 6: the gnuplot script lives next to the figures and is removed.
+TEST(Plot, GnuplotScriptLivesInTheOutputFolderAndIsRemoved) {
+  TempDir tmp;
+  EXPECT_THROW(RunGnuplot("this is not gnuplot\n", tmp.path()), Failure);
+  RunGnuplot("print 1\n", tmp.path());
+  EXPECT_TRUE(fs::is_empty(tmp.path()));
+}
+
 }  // namespace
 }  // namespace janus::analysis

@@ -3,3 +3,4 @@ janus_add_test(NAME sweep_test SRCS sweep_test.cc LINK_LIBS janus_experiments TI
 add_dependencies(experiments_sweep_test janus)
 janus_add_test(NAME slurm_test SRCS slurm_test.cc LINK_LIBS janus_experiments TIMEOUT 180)
 add_dependencies(experiments_slurm_test janus)
+janus_add_test(NAME sweep_hostile_test SRCS sweep_hostile_test.cc LINK_LIBS janus_experiments)

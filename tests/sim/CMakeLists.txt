@@ -8,3 +8,4 @@ janus_add_test(NAME world_options_test SRCS world_options_test.cc LINK_LIBS janu
 janus_add_test(NAME render_conditions_test SRCS render_conditions_test.cc LINK_LIBS janus_sim_vtk janus_sim)
 janus_add_test(NAME render_generate_test SRCS render_generate_test.cc LINK_LIBS janus_covisibility janus_sim)
 janus_add_test(NAME blender_render_test SRCS blender_render_test.cc LINK_LIBS janus_sim_blender janus_sim_vtk janus_sim TIMEOUT 240)
+janus_add_test(NAME world_options_hostile_test SRCS world_options_hostile_test.cc LINK_LIBS janus_sim)
