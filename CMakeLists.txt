@@ -9,6 +9,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# ./janus test --sanitize: everything under AddressSanitizer and UBSan (build-sanitize/).
+option(JANUS_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# ./janus fuzz: clang, libFuzzer instrumentation plus ASan and UBSan (build-fuzz/).
+option(JANUS_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(JANUS_SANITIZE OR JANUS_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(JANUS_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(JanusHelpers)
 
@@ -38,3 +51,4 @@ add_subdirectory(analysis)
 add_subdirectory(experiments)
 add_subdirectory(apps)
 add_subdirectory(tests)
+add_subdirectory(fuzz)

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/io.h"
 #include "core/logging.h"
 #include "core/npz.h"
 #include "core/progress.h"
@@ -76,12 +77,12 @@ std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const Lo
     }
     const fs::path dpath = src.seq2single_root / "depthData" / (name + ".npz");
     if (o.load_depth && fs::exists(dpath)) {
-      // The layout needs N x H x W float depth with N = frames and each map no larger
-      // than the image the feature grid came from (grid x stride, plus one cell), checked
-      // on the header before the data is inflated (a small zip bomb is refused unread).
+      // The layout needs N x H x W float depth with N = frames, each map at least the
+      // feature grid and within the image limits (core/io.h), checked on the header
+      // before the data is inflated (a small zip bomb is refused unread). The layout
+      // holds no image size, so a plausible but different H x W cannot be told from a
+      // resize and is accepted (keypoints are scaled to the map).
       const TensorView& t0 = t->match.tensors[0];
-      const int64_t max_h = static_cast<int64_t>(t0.rows + 1) * t0.stride;
-      const int64_t max_w = static_cast<int64_t>(t0.cols + 1) * t0.stride;
       NpzLimits limits;
       limits.check_header = [&](const std::string&, const NpyArray& h) {
         if (h.shape.size() != 3 || h.shape[0] != t->match.num_frames())
@@ -90,14 +91,13 @@ std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const Lo
         if (h.dtype != "f4" && h.dtype != "f8")
           JANUS_INPUT_ERROR(dpath.string() << ": arr_0 has dtype " << h.dtype
                                            << ", expected float32 or float64 metres");
-        if (h.shape[1] < t0.rows || h.shape[2] < t0.cols || h.shape[1] > max_h ||
-            h.shape[2] > max_w)
+        if (h.shape[1] < t0.rows || h.shape[2] < t0.cols || h.shape[1] > kMaxImageSide ||
+            h.shape[2] > kMaxImageSide || h.shape[1] * h.shape[2] > kMaxImagePixels)
           JANUS_INPUT_ERROR(dpath.string()
                             << ": depth maps are " << h.shape[2] << "x" << h.shape[1]
-                            << " (W x H). Violated constraint: between the feature grid "
-                            << t0.cols << "x" << t0.rows << " and the image it came from, "
-                            << max_w << "x" << max_h << " (grid + 1 cell, x stride "
-                            << t0.stride << ")");
+                            << " (W x H). Violated constraint: at least the feature grid "
+                            << t0.cols << "x" << t0.rows << ", at most " << kMaxImageSide
+                            << " a side and " << kMaxImagePixels << " pixels");
       };
       const NpyArray d = ReadNpzArray(dpath, "arr_0", limits);
       const int H = static_cast<int>(d.shape[1]), W = static_cast<int>(d.shape[2]);

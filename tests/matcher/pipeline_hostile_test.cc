@@ -1,0 +1,115 @@
+// A hostile dataset or seq2single folder reaching the matcher (issue 13 items 2, 3, 5):
+// num_frames that disagrees with the frames on disk, a feature cache symlinked out of the
+// dataset, a depthData array of the wrong (or absurd) H x W.
+#include <filesystem>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/dataset.h"
+#include "core/error.h"
+#include "core/io.h"
+#include "core/npz.h"
+#include "matcher/pipeline.h"
+#include "tests/test_util.h"
+
+namespace janus {
+namespace {
+
+namespace fs = std::filesystem;
+using testing_util::TempDir;
+using ::testing::HasSubstr;
+
+// Traverse "a", camera front, `frames` 64 x 48 frames with depth, `declared` in traverse.yaml.
+void WriteDataset(const fs::path& root, int frames, int declared) {
+  DatasetWriter w(root);
+  DatasetInfo info;
+  info.name = "tiny";
+  info.traverses = {"a"};
+  w.WriteInfo(info);
+  TraverseInfo ti;
+  ti.name = "a";
+  ti.num_frames = declared;
+  ti.cameras = {"front"};
+  w.WriteTraverse(ti);
+  MountedCamera mc;
+  mc.name = "front";
+  mc.camera = Camera::FromHorizontalFov(64, 48, 90);
+  w.WriteCalib("a", mc);
+  std::vector<FramePose> poses(declared);
+  for (int f = 0; f < declared; ++f) poses[f].frame = f;
+  w.WritePoses("a", poses);
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat img(48, 64, CV_8UC3);
+    cv::randu(img, 0, 255);
+    w.WriteRgb("a", "front", f, img);
+    w.WriteDepth("a", "front", f, cv::Mat(48, 64, CV_32FC1, cv::Scalar(3)));
+  }
+}
+
+LoadOptions Small() {
+  LoadOptions o;
+  o.features.builtin.channels = 8;
+  o.threads = 1;
+  return o;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PipelineHostile, NumFramesMustMatchTheFramesOnDisk) {
+  TempDir tmp;
+  WriteDataset(tmp.path() / "ds", 5, 3);  // 5 frames on disk, traverse.yaml says 3
+  TraverseSource src;
+  src.dataset = tmp.path() / "ds";
+  src.traverse = "a";
+  EXPECT_THAT(ErrorOf([&] { LoadTraverse(src, Small()); }),
+              HasSubstr("key 'num_frames': 3, but"));
+}
+
+TEST(PipelineHostile, FeatureCacheSymlinkedOutsideIsRefused) {
+  TempDir tmp, outside;
+  WriteDataset(tmp.path() / "ds", 3, 3);
+  fs::create_directory_symlink(outside.path(), tmp.path() / "ds/cache");
+  TraverseSource src;
+  src.dataset = tmp.path() / "ds";
+  src.traverse = "a";
+  EXPECT_THAT(ErrorOf([&] { LoadTraverse(src, Small()); }), HasSubstr("outside"));
+  EXPECT_TRUE(fs::is_empty(outside.path()));
+}
+
+TEST(PipelineHostile, DepthDataOfTheWrongSizeIsRefusedBeforeInflating) {
+  TempDir tmp;
+  WriteDataset(tmp.path() / "ds", 3, 3);
+  TraverseSource src;
+  src.dataset = tmp.path() / "ds";
+  src.traverse = "a";
+  const auto t = LoadTraverse(src, Small());
+  VladOptions vo;
+  vo.num_clusters = 2;
+  ExportSeq2Single(*t, tmp.path() / "s2s", "a_front", vo);
+  TraverseSource back;
+  back.seq2single_root = tmp.path() / "s2s";
+  ASSERT_EQ(ErrorOf([&] { LoadTraverse(back, Small()); }), "");
+  const fs::path depth = tmp.path() / "s2s/depthData/a_front.npz";
+  // 3 frames of 1200 x 900: far larger than the 64 x 48 images the grid came from (a
+  // 1000:1 deflate of zeros; refused from its header).
+  std::vector<float> zeros(static_cast<size_t>(3) * 4800 * 3600, 0.f);
+  WriteNpz(depth, {{"arr_0", NpyArray::FromFloat({3, 900, 1200}, zeros.data())}}, true);
+  zeros = {};
+  EXPECT_THAT(ErrorOf([&] { LoadTraverse(back, Small()); }),
+              HasSubstr("depth maps are 20000x40 (W x H). Violated constraint"));
+  // The wrong number of frames.
+  std::vector<float> two(2 * 48 * 64, 1.f);
+  WriteNpz(depth, {{"arr_0", NpyArray::FromFloat({2, 48, 64}, two.data())}}, true);
+  EXPECT_THAT(ErrorOf([&] { LoadTraverse(back, Small()); }), HasSubstr("N = 3 frames"));
+}
+
+}  // namespace
+}  // namespace janus
