@@ -1,4 +1,5 @@
 // janus: the command-line entry point. One table of subcommands; nothing else.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -26,6 +27,9 @@ void NotBuilt(const std::string& command, const std::string& what) {
 
 int main(int argc, char** argv) {
   using namespace janus;
+  // Over a file-size limit (ulimit -f) a write fails with EFBIG, which janus reports as a
+  // failed write (exit 1, the temporary removed), instead of SIGXFSZ killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"janus: visual place recognition from opposing viewpoints under appearance "
                "change (simulation, sequence-to-single matching, characterisation)"};
   app.require_subcommand(0, 1);

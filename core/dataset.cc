@@ -269,9 +269,10 @@ void Dataset::CheckFrameSize(const std::string& t, const std::string& c, const c
   const MountedCamera cam = ReadCalib(t, c);
   if (m.cols != cam.camera.width || m.rows != cam.camera.height)
     JANUS_INPUT_ERROR(path.string() << ": frame is " << m.cols << "x" << m.rows
-                                    << ", calib.yaml says " << cam.camera.width << "x"
+                                    << " (W x H), expected " << cam.camera.width << "x"
                                     << cam.camera.height
-                                    << ". Violated constraint: every frame has the camera's size");
+                                    << " (calib.yaml). Violated constraint: every frame has "
+                                       "the camera's size");
 }
 
 cv::Mat Dataset::ReadRgb(const std::string& t, const std::string& c, int f) const {

@@ -190,9 +190,59 @@ void WriteDepthExr(const fs::path& path, const cv::Mat& depth_m) {
   });
 }
 
+namespace {
+// Walks the OpenEXR header (magic, version, then name\0 type\0 int32 size value ...
+// up to an empty name) without allocating: OpenEXR allocates an attribute's declared
+// size before reading it, so a 400-byte file declaring a 2 GB attribute took seconds and
+// gigabytes inside Imf::InputFile (found by fuzz/image). Every size must fit the file.
+void CheckExrHeader(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) JANUS_INPUT_ERROR(path.string() << ": cannot open file (missing or unreadable)");
+  in.seekg(0, std::ios::end);
+  const int64_t file_size = static_cast<int64_t>(in.tellg());
+  in.seekg(0);
+  unsigned char head[8] = {};
+  in.read(reinterpret_cast<char*>(head), 8);
+  if (in.gcount() < 8 || head[0] != 0x76 || head[1] != 0x2f || head[2] != 0x31 || head[3] != 0x01)
+    JANUS_INPUT_ERROR(path.string() << ": not an OpenEXR file (bad magic)");
+  const uint32_t version = head[4] | (uint32_t{head[5]} << 8) | (uint32_t{head[6]} << 16) |
+                           (uint32_t{head[7]} << 24);
+  if (version & 0x1800)  // deep data (0x800) or multi-part (0x1000)
+    JANUS_INPUT_ERROR(path.string() << ": multi-part or deep OpenEXR; janus reads single-part depth");
+  auto read_name = [&](std::string* out) {
+    out->clear();
+    for (char c; in.get(c);) {
+      if (c == '\0') return true;
+      if (out->size() >= 255) return false;
+      out->push_back(c);
+    }
+    return false;
+  };
+  std::string name, type;
+  for (int count = 0;; ++count) {
+    if (count > 1000 || !read_name(&name))
+      JANUS_INPUT_ERROR(path.string() << ": corrupt OpenEXR header (truncated or bad attribute name)");
+    if (name.empty()) return;  // end of header
+    if (!read_name(&type))
+      JANUS_INPUT_ERROR(path.string() << ": corrupt OpenEXR header (attribute '" << name << "')");
+    unsigned char sz[4] = {};
+    in.read(reinterpret_cast<char*>(sz), 4);
+    const int32_t size = static_cast<int32_t>(sz[0] | (uint32_t{sz[1]} << 8) |
+                                              (uint32_t{sz[2]} << 16) | (uint32_t{sz[3]} << 24));
+    const int64_t pos = static_cast<int64_t>(in.tellg());
+    if (in.gcount() < 4 || pos < 0 || size < 0 || size > file_size - pos)
+      JANUS_INPUT_ERROR(path.string() << ": OpenEXR attribute '" << name << "' declares " << size
+                                      << " bytes. Violated constraint: within the file ("
+                                      << file_size << " bytes)");
+    in.seekg(size, std::ios::cur);
+  }
+}
+}  // namespace
+
 cv::Mat ReadDepthExr(const fs::path& path) {
   if (!fs::exists(path)) JANUS_INPUT_ERROR(path.string() << ": depth file is missing");
   CheckRegularFileIfExists(path);
+  CheckExrHeader(path);
   try {
     Imf::InputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();

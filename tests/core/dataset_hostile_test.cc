@@ -160,7 +160,7 @@ TEST(DatasetHostile, FramesOfTheWrongSizeAreRefused) {
   w.WriteLabels("t0", "front", 1, cv::Mat(2, 2, CV_8UC1, cv::Scalar(1)));
   const Dataset d = Dataset::Open(tmp.path());
   EXPECT_THAT(ErrorOf([&] { d.ReadRgb("t0", "front", 1); }),
-              HasSubstr("frame is 16x13, calib.yaml says 16x12"));
+              HasSubstr("frame is 16x13 (W x H), expected 16x12 (calib.yaml)"));
   EXPECT_THAT(ErrorOf([&] { d.ReadDepth("t0", "front", 1); }), HasSubstr("frame is 17x12"));
   EXPECT_THAT(ErrorOf([&] { d.ReadLabels("t0", "front", 1); }), HasSubstr("frame is 2x2"));
 }
@@ -227,6 +227,23 @@ TEST(DatasetHostile, StaleTemporariesOfKilledRunsAreCleanedByTheNextWrite) {
   EXPECT_TRUE(fs::exists(fresh));  // modified within the last minute
   EXPECT_TRUE(fs::exists(other));  // not a janus temporary
   EXPECT_TRUE(fs::exists(tmp.path() / "result.csv"));
+}
+
+// Found by fuzz/image (libFuzzer, 2026-12-15): an EXR header whose attribute declares a
+// huge size made OpenEXR allocate and clear it inside Imf::InputFile (libFuzzer timeout).
+// Regression: refused from the header walk, fast.
+TEST(DatasetHostile, ExrAttributeLargerThanTheFileIsRefused) {
+  const std::string seed = ReadFile(testing_util::SourceDir() /
+                                    "fuzz/corpus/image/regression-exr-huge-attribute.seed");
+  TempDir tmp;
+  WriteFileAtomic(tmp.path() / "d.exr", seed.substr(1));  // byte 0 selects the reader
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THAT(ErrorOf([&] { ReadDepthExr(tmp.path() / "d.exr"); }),
+              HasSubstr("Violated constraint: within the file"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  // A valid EXR still reads.
+  WriteDepthExr(tmp.path() / "ok.exr", cv::Mat(3, 4, CV_32FC1, cv::Scalar(2)));
+  EXPECT_EQ(ReadDepthExr(tmp.path() / "ok.exr").cols, 4);
 }
 
 }  // namespace

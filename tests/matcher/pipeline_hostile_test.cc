@@ -98,10 +98,9 @@ TEST(PipelineHostile, DepthDataOfTheWrongSizeIsRefusedBeforeInflating) {
   back.seq2single_root = tmp.path() / "s2s";
   ASSERT_EQ(ErrorOf([&] { LoadTraverse(back, Small()); }), "");
   const fs::path depth = tmp.path() / "s2s/depthData/a_front.npz";
-  // 3 frames of 1200 x 900: far larger than the 64 x 48 images the grid came from (a
-  // 1000:1 deflate of zeros; refused from its header).
-  std::vector<float> zeros(static_cast<size_t>(3) * 4800 * 3600, 0.f);
-  WriteNpz(depth, {{"arr_0", NpyArray::FromFloat({3, 900, 1200}, zeros.data())}}, true);
+  // 3 maps 20000 wide: over the image limit (a deflate of zeros; refused from its header).
+  std::vector<float> zeros(static_cast<size_t>(3) * 40 * 20000, 0.f);
+  WriteNpz(depth, {{"arr_0", NpyArray::FromFloat({3, 40, 20000}, zeros.data())}}, true);
   zeros = {};
   EXPECT_THAT(ErrorOf([&] { LoadTraverse(back, Small()); }),
               HasSubstr("depth maps are 20000x40 (W x H). Violated constraint"));
