@@ -20,6 +20,7 @@
 #include "core/logging.h"
 #include "core/progress.h"
 #include "matcher/pipeline.h"
+#include "core/safe_path.h"
 
 namespace fs = std::filesystem;
 
@@ -115,8 +116,10 @@ void ImportImages(const fs::path& src, const fs::path& out, const std::string& g
   if (!size.empty()) {
     int w = 0, h = 0;
     char extra = 0;
-    if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0)
-      JANUS_INPUT_ERROR("--size '" << size << "': expected WxH with positive integers, e.g. 640x480");
+    if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w <= 0 || h <= 0 ||
+        w > kMaxImageSide || h > kMaxImageSide)
+      JANUS_INPUT_ERROR("--size '" << size << "': expected WxH with positive integers up to "
+                        << kMaxImageSide << ", e.g. 640x480");
     target = {w, h};
   }
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
@@ -215,7 +218,7 @@ std::string WriteSynthia(const fs::path& src, const fs::path& out, const std::st
   const std::string tname = "traverse";
   TraverseInfo t;
   t.name = tname;
-  t.condition = src.filename().string();
+  t.condition = SanitizeName(src.filename().string());  // a name: safe characters only
   t.direction = "forward";
   t.num_frames = static_cast<int>(frames.size());
   t.extra["source"] = src.string();

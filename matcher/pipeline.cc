@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io.h"
 #include "core/logging.h"
 #include "core/npz.h"
 #include "core/progress.h"
@@ -96,10 +97,29 @@ std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const Lo
     }
     const fs::path dpath = src.seq2single_root / "depthData" / (name + ".npz");
     if (o.load_depth && fs::exists(dpath)) {
-      const NpyArray d = ReadNpzArray(dpath, "arr_0");
-      if (d.shape.size() != 3 || d.shape[0] != t->match.num_frames())
-        JANUS_INPUT_ERROR(dpath.string() << ": arr_0 must be N x H x W with N = "
-                                         << t->match.num_frames() << " frames");
+      // The layout needs N x H x W float depth with N = frames, each map at least the
+      // feature grid and within the image limits (core/io.h), checked on the header
+      // before the data is inflated (a small zip bomb is refused unread). The layout
+      // holds no image size, so a plausible but different H x W cannot be told from a
+      // resize and is accepted (keypoints are scaled to the map).
+      const TensorView& t0 = t->match.tensors[0];
+      NpzLimits limits;
+      limits.check_header = [&](const std::string&, const NpyArray& h) {
+        if (h.shape.size() != 3 || h.shape[0] != t->match.num_frames())
+          JANUS_INPUT_ERROR(dpath.string() << ": arr_0 must be N x H x W with N = "
+                                           << t->match.num_frames() << " frames");
+        if (h.dtype != "f4" && h.dtype != "f8")
+          JANUS_INPUT_ERROR(dpath.string() << ": arr_0 has dtype " << h.dtype
+                                           << ", expected float32 or float64 metres");
+        if (h.shape[1] < t0.rows || h.shape[2] < t0.cols || h.shape[1] > kMaxImageSide ||
+            h.shape[2] > kMaxImageSide || h.shape[1] * h.shape[2] > kMaxImagePixels)
+          JANUS_INPUT_ERROR(dpath.string()
+                            << ": depth maps are " << h.shape[2] << "x" << h.shape[1]
+                            << " (W x H). Violated constraint: at least the feature grid "
+                            << t0.cols << "x" << t0.rows << ", at most " << kMaxImageSide
+                            << " a side and " << kMaxImagePixels << " pixels");
+      };
+      const NpyArray d = ReadNpzArray(dpath, "arr_0", limits);
       const int H = static_cast<int>(d.shape[1]), W = static_cast<int>(d.shape[2]);
       const std::vector<float> all = d.ToFloat();
       LoadDepthFromMaps(t.get(), [&](int f) {
