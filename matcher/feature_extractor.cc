@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "core/error.h"
 #include "core/options.h"
 #include "matcher/builtin_features.h"
@@ -82,7 +84,17 @@ void FeatureExtractorOptions::Check() const {
 std::string FeatureExtractorOptions::ConfigString() const {
   if (type == "dnn") return dnn.ConfigString();
   if (type == "npz") return npz.ConfigString();
-  if (type == "learned") return "learned;model=" + learned.model;
+  if (type == "learned") {
+    // The weights' size:hash from the model YAML, so that sweep units and caches computed
+    // with other weights under the same path are never reused.
+    std::string id = "unreadable";
+    try {
+      const YAML::Node n = YAML::LoadFile(learned.ResolvedModel());
+      if (n.IsMap() && n["weights_id"]) id = n["weights_id"].as<std::string>();
+    } catch (const std::exception&) {
+    }
+    return "learned;model=" + learned.model + ";weights=" + id;
+  }
   return builtin.ConfigString();
 }
 
