@@ -5,21 +5,12 @@
 #include "analysis/ground_truth.h"
 #include "tests/test_util.h"
 #include "core/error.h"
+#include "tests/analysis/look_along_x.h"
 
 namespace janus {
 namespace {
 
-// A camera at `eye` looking along world +x (OpenCV frame: x = -y_world, y = -z_world).
-Pose LookAlongX(const Eigen::Vector3d& eye, double yaw = 0) {
-  Eigen::Matrix3d R;
-  R.col(0) = Eigen::Vector3d(0, -1, 0);
-  R.col(1) = Eigen::Vector3d(0, 0, -1);
-  R.col(2) = Eigen::Vector3d(1, 0, 0);
-  Pose p;
-  p.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R);
-  p.translation = eye;
-  return p;
-}
+using testing_util::LookAlongX;
 
 // Depth map of the plane x = wall_x (world) seen by a camera looking along +x.
 cv::Mat WallDepth(const Camera& c, const Pose& world_from_camera, double wall_x) {
