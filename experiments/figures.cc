@@ -176,7 +176,11 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     };
     for (const auto& m : spec.methods) {
       if (m == "seq2single" || m == "seq2single+layout") continue;
-      add(MethodName(m), {{"method", MethodName(m)}});
+      // vlad_top1 is the retrieval's top-1: with learned retrieval it is the learned head's.
+      const std::string label = MethodName(m) == "vlad_top1" && spec.ResolvedRetrieval() == "learned"
+                                    ? "learned global top-1 (vlad_top1)"
+                                    : MethodName(m);
+      add(label, {{"method", MethodName(m)}});
     }
     // The chance level (a reference frame drawn at random), whenever the results have it.
     if (!std::isnan(index.Value({{"method", "chance"}, {"query_traverse", q.traverse},
