@@ -7,15 +7,6 @@
 namespace janus {
 namespace {
 
-void CheckView(const CovisibilityView& v, const char* which) {
-  if (v.depth.type() != CV_32FC1)
-    JANUS_INPUT_ERROR("correspondences: depth of frame " << which << " is not single-channel float32");
-  if (v.depth.cols != v.camera.width || v.depth.rows != v.camera.height)
-    JANUS_INPUT_ERROR("correspondences: depth of frame " << which << " is " << v.depth.cols << "x"
-                      << v.depth.rows << " but its camera is " << v.camera.width << "x"
-                      << v.camera.height);
-}
-
 float DepthAt(const cv::Mat& depth, int u, int v, const char* which) {
   const float z = depth.at<float>(v, u);
   if (!std::isfinite(z) || z < 0)
@@ -35,8 +26,8 @@ void CorrespondenceOptions::Check() const {
 CorrespondenceResult CellCorrespondences(const CovisibilityView& a, const CovisibilityView& b,
                                          const CorrespondenceOptions& options) {
   options.Check();
-  CheckView(a, "A");
-  CheckView(b, "B");
+  CheckCovisibilityView(a, "correspondences", "A");
+  CheckCovisibilityView(b, "correspondences", "B");
   const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
   const Eigen::Matrix3d R = b_from_a.rotation.toRotationMatrix();
   const Eigen::Vector3d t = b_from_a.translation;

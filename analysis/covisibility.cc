@@ -5,18 +5,14 @@
 #include "core/error.h"
 
 namespace janus {
-namespace {
-
-void CheckDepth(const CovisibilityView& v, const char* which) {
+void CheckCovisibilityView(const CovisibilityView& v, const char* what, const char* which) {
   if (v.depth.type() != CV_32FC1)
-    JANUS_INPUT_ERROR("covisibility: depth of frame " << which << " is not single-channel float32");
+    JANUS_INPUT_ERROR(what << ": depth of frame " << which << " is not single-channel float32");
   if (v.depth.cols != v.camera.width || v.depth.rows != v.camera.height)
-    JANUS_INPUT_ERROR("covisibility: depth of frame " << which << " is " << v.depth.cols << "x"
-                      << v.depth.rows << " but its camera is " << v.camera.width << "x"
-                      << v.camera.height);
+    JANUS_INPUT_ERROR(what << ": depth of frame " << which << " is " << v.depth.cols << "x"
+                           << v.depth.rows << " but its camera is " << v.camera.width << "x"
+                           << v.camera.height);
 }
-
-}  // namespace
 
 void CovisibilityOptions::Check() const {
   JANUS_CHECK_OPTION(CovisibilityOptions, depth_rel_tolerance, depth_rel_tolerance > 0);
@@ -26,8 +22,8 @@ void CovisibilityOptions::Check() const {
 CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityView& b,
                                 const CovisibilityOptions& options) {
   options.Check();
-  CheckDepth(a, "A");
-  CheckDepth(b, "B");
+  CheckCovisibilityView(a, "covisibility", "A");
+  CheckCovisibilityView(b, "covisibility", "B");
   // b_from_a maps points of A's camera frame into B's camera frame.
   const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
   const Eigen::Matrix3d R = b_from_a.rotation.toRotationMatrix();

@@ -34,6 +34,10 @@ struct CovisibilityView {
   Pose world_from_camera;
 };
 
+// InputError "<what>: depth of frame <which> ..." unless the depth is CV_32FC1 of the
+// camera's size.
+void CheckCovisibilityView(const CovisibilityView& view, const char* what, const char* which);
+
 struct CovisibilityResult {
   double fraction = 0;    // visible / valid (0 when A has no valid pixel).
   long valid = 0;         // Sampled pixels of A with depth > 0.
