@@ -34,6 +34,8 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
   cmd->add_option("--pairs", o->pairs_per_step, "Frame pairs per step (default 8)");
   cmd->add_option("--correspondences", o->correspondences_per_pair, "Cells sampled per pair (default 64)");
+  cmd->add_option("--min-correspondences", o->min_correspondences,
+                  "A pair needs at least this many cell correspondences (default 16)");
   cmd->add_option("--lr", o->learning_rate, "Adam learning rate (default 1e-3)");
   cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
   cmd->add_option("--global-weight", o->global_weight, "Weight of the place loss (default 1)");
@@ -41,6 +43,12 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_flag("--global-through-trunk", o->global_through_trunk,
                 "The place loss trains the trunk too (default: the global head only)");
   cmd->add_flag("--mirror", o->mirror, "Mirror B left-right in half of the pairs");
+  cmd->add_option("--global-head", o->model.global_head,
+                  "Global descriptor: tensor_mean (from the dense tensor) or image_halves (own branch on the image, "
+                  "left and right halves; default tensor_mean)");
+  cmd->add_option("--global-dims", o->model.global_dims, "Global descriptor length (default 256)");
+  cmd->add_flag("--global-only", o->global_only,
+                "Train only the image_halves global branch (use with --init-from a trained model)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");
@@ -61,6 +69,9 @@ void RegisterTrain(CLI::App* app) {
     if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
     if (o->mirror) cmdline << " --mirror";
     if (o->global_through_trunk) cmdline << " --global-through-trunk";
+    if (o->model.global_head != "tensor_mean") cmdline << " --global-head " << o->model.global_head;
+    if (o->global_only) cmdline << " --global-only";
+    if (o->min_correspondences != 16) cmdline << " --min-correspondences " << o->min_correspondences;
     if (!o->init_from.empty()) cmdline << " --init-from " << o->init_from.string();
     if (!o->augment) cmdline << " --no-augment";
     o->model.command = cmdline.str();

@@ -162,9 +162,11 @@ struct Shared {
 };
 
 // Global descriptors of tensors with the sweep's retrieval (VLAD or the learned head).
-GlobalDescriptors EncodeShared(const Shared& sh, const std::vector<TensorView>& tensors) {
-  if (sh.learned) return LearnedGlobalDescriptors(*sh.learned, tensors, sh.threads);
-  return EncodeAll(*sh.vlad, tensors);
+// `opposing`: the traverse's camera looks the other way than the reference's (the learned
+// image_halves head then exchanges the query's halves).
+GlobalDescriptors EncodeShared(const Shared& sh, const MatchTraverse& traverse, bool opposing = false) {
+  if (sh.learned) return LearnedGlobalDescriptors(*sh.learned, traverse, sh.threads, opposing);
+  return EncodeAll(*sh.vlad, traverse.tensors);
 }
 
 MatchTraverse TraverseFromStore(const FeatureStore& store, const Dataset& dataset,
@@ -335,9 +337,13 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   timer.Add("features", t0, query.num_frames());
 
   t0 = Clock::now();
-  const std::string gkey = "global;store=" + qfolder.string() + ";vlad=" + sh.vlad_key;
+  const bool exchange = sh.learned != nullptr && sh.learned->GlobalFromImage() &&
+                        CamerasLookOpposite(dataset, spec.reference.traverse, spec.reference.camera, dataset,
+                                            qtc.traverse, qtc.camera);
+  const std::string gkey = "global;store=" + qfolder.string() + ";vlad=" + sh.vlad_key +
+                           (exchange ? ";halves_exchanged" : "");
   const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
-    SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, query.tensors));
+    SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, query, exchange));
   });
   const GlobalDescriptors qglobal = LoadGlobalDescriptors(gentry / "global.npz");
   RetrievalOptions ropt;
@@ -608,7 +614,7 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
       }
       const std::string gkey = "global;store=" + ref_folder.string() + ";vlad=" + sh.vlad_key;
       const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
-        SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, sh.ref.tensors));
+        SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, sh.ref));
       });
       sh.ref_global = LoadGlobalDescriptors(gentry / "global.npz");
       timer.Add("vlad", t0, sh.ref.num_frames());

@@ -245,37 +245,62 @@ struct StepLoss {
   double dense = 0, global = 0;
 };
 
+// Place InfoNCE of A's and B's global descriptors [P, D]. Halves heads: every B in its own
+// pair's orientation (halves exchanged when the pair's cameras look in opposite directions).
+// (Negatives in the better of both orientations, as retrieval compares, made a random
+// branch score above ln P and training collapsed every descriptor into one: measured.)
+torch::Tensor PlaceLoss(const torch::Tensor& ga, const torch::Tensor& gb, const std::vector<Pair>& pairs,
+                        bool halves, double temperature) {
+  const long P = ga.size(0);
+  const torch::Tensor diag = torch::arange(P, torch::kLong);
+  torch::Tensor logits;
+  if (!halves) {
+    logits = ga.mm(gb.t());
+  } else {
+    std::vector<uint8_t> opposing(P);
+    for (long p = 0; p < P; ++p) opposing[p] = pairs[p].opposing;
+    const torch::Tensor opp = torch::tensor(opposing, torch::kBool).view({P, 1});
+    logits = ga.mm(torch::where(opp, SwapHalves(gb), gb).t());  // Column j in pair j's orientation.
+  }
+  logits = logits / temperature;
+  return 0.5 * (F::cross_entropy(logits, diag) + F::cross_entropy(logits.t(), diag));
+}
+
 StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector<cv::Mat>& images,
               const TrainFeaturesOptions& o) {
   const long P = static_cast<long>(pairs.size());
   const torch::Tensor input = ImagesToInput(images, o.model);  // A's then B's.
-  const torch::Tensor dense = net->Dense(input);               // [2P, C, h, w]
-  const long C = dense.size(1), cells = dense.size(2) * dense.size(3);
-  const torch::Tensor desc =
-      F::normalize(dense, F::NormalizeFuncOptions().dim(1)).flatten(2).transpose(1, 2);  // [2P, cells, C]
-  const torch::Tensor bank_a = desc.slice(0, 0, P).reshape({P * cells, C});
-  const torch::Tensor bank_b = desc.slice(0, P, 2 * P).reshape({P * cells, C});
-  std::vector<torch::Tensor> logits, targets;
-  const double inv_t = 1.0 / o.temperature;
-  for (long p = 0; p < P; ++p) {
-    const torch::Tensor ia = torch::tensor(pairs[p].cells_a, torch::kLong);
-    const torch::Tensor ib = torch::tensor(pairs[p].cells_b, torch::kLong);
-    const torch::Tensor qa = desc[p].index_select(0, ia);
-    const torch::Tensor qb = desc[P + p].index_select(0, ib);
-    logits.push_back(qa.mm(bank_b.t()) * inv_t);
-    targets.push_back(ib + p * cells);
-    logits.push_back(qb.mm(bank_a.t()) * inv_t);
-    targets.push_back(ia + p * cells);
-  }
-  const torch::Tensor dense_loss = F::cross_entropy(torch::cat(logits), torch::cat(targets));
-  const torch::Tensor g = net->Global(o.global_through_trunk ? dense : dense.detach());
-  const torch::Tensor ga = g.slice(0, 0, P), gb = g.slice(0, P, 2 * P);
-  const torch::Tensor gl = ga.mm(gb.t()) / o.global_temperature;
-  const torch::Tensor diag = torch::arange(P, torch::kLong);
-  const torch::Tensor global_loss = 0.5 * (F::cross_entropy(gl, diag) + F::cross_entropy(gl.t(), diag));
+  const bool halves = o.model.global_head == "image_halves";
   StepLoss out;
-  out.total = dense_loss + o.global_weight * global_loss;
-  out.dense = dense_loss.item<double>();
+  torch::Tensor dense_loss;
+  torch::Tensor dense;
+  if (!o.global_only) {
+    dense = net->Dense(input);  // [2P, C, h, w]
+    const long C = dense.size(1), cells = dense.size(2) * dense.size(3);
+    const torch::Tensor desc =
+        F::normalize(dense, F::NormalizeFuncOptions().dim(1)).flatten(2).transpose(1, 2);  // [2P, cells, C]
+    const torch::Tensor bank_a = desc.slice(0, 0, P).reshape({P * cells, C});
+    const torch::Tensor bank_b = desc.slice(0, P, 2 * P).reshape({P * cells, C});
+    std::vector<torch::Tensor> logits, targets;
+    const double inv_t = 1.0 / o.temperature;
+    for (long p = 0; p < P; ++p) {
+      const torch::Tensor ia = torch::tensor(pairs[p].cells_a, torch::kLong);
+      const torch::Tensor ib = torch::tensor(pairs[p].cells_b, torch::kLong);
+      const torch::Tensor qa = desc[p].index_select(0, ia);
+      const torch::Tensor qb = desc[P + p].index_select(0, ib);
+      logits.push_back(qa.mm(bank_b.t()) * inv_t);
+      targets.push_back(ib + p * cells);
+      logits.push_back(qb.mm(bank_a.t()) * inv_t);
+      targets.push_back(ia + p * cells);
+    }
+    dense_loss = F::cross_entropy(torch::cat(logits), torch::cat(targets));
+    out.dense = dense_loss.item<double>();
+  }
+  const torch::Tensor g = halves ? net->GlobalOfImage(input)
+                                 : net->Global(o.global_through_trunk ? dense : dense.detach());
+  const torch::Tensor global_loss =
+      PlaceLoss(g.slice(0, 0, P), g.slice(0, P, 2 * P), pairs, halves, o.global_temperature);
+  out.total = o.global_only ? global_loss : dense_loss + o.global_weight * global_loss;
   out.global = global_loss.item<double>();
   return out;
 }
@@ -359,6 +384,10 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, threads, threads >= 0 && threads <= 256);
   model.Check();
+  if (global_only) {
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.global_head == "image_halves");
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, mirror, !mirror);
+  }
 }
 
 ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, int threads) {
@@ -376,10 +405,12 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
   if (ref.empty()) JANUS_INPUT_ERROR(root.string() << ": validation needs a traverse with a rear camera");
   auto globals = [&](const std::string& t, const std::string& cam) {
     const int n = ds.ReadTraverse(t).num_frames;
-    std::vector<std::vector<float>> g(n);
+    std::vector<Eigen::VectorXf> g(n);
     ParallelFor(n, threads, [&](long i) {
-      const DenseTensor d = model.Extract(ds.ReadRgb(t, cam, static_cast<int>(i)));
-      g[i] = model.Global(d.View());
+      const cv::Mat rgb = ds.ReadRgb(t, cam, static_cast<int>(i));
+      const std::vector<float> v = model.GlobalFromImage() ? model.GlobalOfImage(rgb)
+                                                           : model.Global(model.Extract(rgb).View());
+      g[i] = Eigen::Map<const Eigen::VectorXf>(v.data(), static_cast<long>(v.size()));
     });
     return g;
   };
@@ -393,7 +424,14 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
     if (ti.direction != ref_direction ||
         std::find(ti.cameras.begin(), ti.cameras.end(), "front") == ti.cameras.end())
       continue;
-    const auto q_g = globals(t, "front");
+    auto q_g = globals(t, "front");
+    if (model.GlobalFromImage())  // Front vs rear: the query's halves exchanged (opposing views).
+      for (Eigen::VectorXf& g : q_g) {
+        const long h = g.size() / 2;
+        const Eigen::VectorXf left = g.head(h);
+        g.head(h) = g.tail(h);
+        g.tail(h) = left;
+      }
     const auto q_poses = ds.ReadPoses(t);
     for (size_t q = 0; q < q_g.size(); ++q) {
       int best = 0;
@@ -401,8 +439,7 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
       int within = 0;
       const Eigen::Vector3d qp = q_poses[q].world_from_vehicle.translation;
       for (size_t r = 0; r < ref_g.size(); ++r) {
-        double dot = 0;
-        for (size_t k = 0; k < ref_g[r].size(); ++k) dot += ref_g[r][k] * q_g[q][k];
+        const double dot = q_g[q].dot(ref_g[r]);
         if (dot > best_dot) best_dot = dot, best = static_cast<int>(r);
         if ((ref_poses[r].world_from_vehicle.translation - qp).head<2>().norm() <= 60) ++within;
       }
@@ -464,7 +501,9 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   model->mutable_info().janus_version = o.model.janus_version;
   LearnedNet net = model->holder().net;
   net->train();
-  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  if (o.global_only) TRAIN_LOG("train: global branch only (" << net->GlobalBranchParameters().size() << " tensors)");
+  torch::optim::Adam adam(o.global_only ? net->GlobalBranchParameters() : net->parameters(),
+                          torch::optim::AdamOptions(o.learning_rate));
   if (start.step > 0 && fs::exists(ckpt / "optimizer.pt")) {
     try {
       torch::serialize::InputArchive a;
@@ -528,9 +567,15 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     const std::vector<Pair> pairs = SamplePairs(views, o, rng, grid_cols);
     std::vector<cv::Mat> images(2 * pairs.size());
     for (size_t p = 0; p < pairs.size(); ++p) {
-      const cv::Mat& a = views[pairs[p].view_a].rgb[pairs[p].frame_a];
+      // Flips go to new images: the stored frames are shared by every step.
+      auto flipped = [](const cv::Mat& m) { cv::Mat f; cv::flip(m, f, 1); return f; };
+      cv::Mat a = views[pairs[p].view_a].rgb[pairs[p].frame_a];
       cv::Mat b = views[pairs[p].view_b].rgb[pairs[p].frame_b];
-      if (pairs[p].mirror_b) cv::flip(b, b, 1);
+      if (pairs[p].mirror_b) b = flipped(b);
+      if (o.global_only && rng.Bernoulli(0.5)) {  // Both mirrored: the halves' relation stays.
+        a = flipped(a);
+        b = flipped(b);
+      }
       images[p] = o.augment ? Augment(a, rng) : a;
       images[pairs.size() + p] = o.augment ? Augment(b, rng) : b;
     }

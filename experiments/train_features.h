@@ -10,7 +10,9 @@
 //  - dense InfoNCE: every sampled cell of A must pick its corresponding cell of B among all
 //    cells of every B in the batch (and B -> A), on L2-normalised cell vectors;
 //  - place InfoNCE: A's global descriptor must pick B's among the batch's B (and B -> A);
-//    the other pairs of a batch lie far apart, so they are the negatives.
+//    the other pairs of a batch lie far apart, so they are the negatives. With the
+//    image_halves head each B is compared in its pair's orientation (its halves exchanged
+//    when the pair's cameras look in opposite directions).
 // Augmentation: brightness, contrast, saturation, gamma, noise, blur; optionally B mirrored.
 // Determinism: pair sampling and augmentation come from janus's own Rng seeded by (seed,
 // step), so a run and its resumed continuation see the same batches; libtorch's CPU
@@ -52,6 +54,10 @@ struct TrainFeaturesOptions {
   bool global_through_trunk = false;
   bool augment = true;                // Photometric augmentation.
   bool mirror = false;                // Mirror B left-right in half of the pairs.
+  // Train only the global branch of an image_halves model (model.global_head): the trunk and
+  // the dense head keep what --init-from gave them, the dense loss is not computed, and both
+  // images of a pair are mirrored together in half of the pairs (the halves' relation stays).
+  bool global_only = false;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   int checkpoint_every = 100;         // Steps between checkpoints.
   int threads = 0;                    // libtorch threads (0 = all cores).

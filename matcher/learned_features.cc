@@ -1,9 +1,11 @@
 #include "matcher/learned_features.h"
 
+#include <cmath>
 #include <sstream>
 
 #include <torch/torch.h>
 
+#include "core/dataset.h"
 #include "core/error.h"
 #include "matcher/parallel.h"
 
@@ -26,16 +28,47 @@ std::string LearnedFeatureExtractor::ConfigString() const {
 
 DenseTensor LearnedFeatureExtractor::Extract(const cv::Mat& image) const { return model_->Extract(image); }
 
-GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model,
-                                           const std::vector<TensorView>& tensors, int threads) {
+GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const MatchTraverse& traverse,
+                                           int threads, bool exchange_halves) {
   GlobalDescriptors out;
-  out.source = "learned";
-  out.rows.resize(static_cast<long>(tensors.size()), model.info().global_dims);
-  ParallelFor(static_cast<long>(tensors.size()), threads, [&](long i) {
-    const std::vector<float> g = model.Global(tensors[i]);
-    for (int d = 0; d < model.info().global_dims; ++d) out.rows(i, d) = g[d];
+  out.source = traverse.name + " (learned " + model.info().global_head + ")";
+  const long n = traverse.num_frames();
+  const int dims = model.info().global_dims, half = dims / 2;
+  out.rows.resize(n, dims);
+  const bool from_image = model.GlobalFromImage();
+  if (from_image && traverse.dataset == nullptr)
+    JANUS_INPUT_ERROR(traverse.name << ": the learned global head (image_halves) needs the traverse's images");
+  ParallelFor(n, threads, [&](long i) {
+    const std::vector<float> g =
+        from_image ? model.GlobalOfImage(traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i)))
+                   : model.Global(traverse.tensors[i]);
+    for (int d = 0; d < dims; ++d) {
+      const int src = from_image && exchange_halves ? (d + half) % dims : d;
+      out.rows(i, d) = g[src];
+    }
   });
   return out;
+}
+
+namespace {
+// +1 when the camera looks along the route's forward direction, -1 against it, 0 sideways
+// or unknown.
+int RouteLookingSign(const Dataset& d, const std::string& traverse, const std::string& camera) {
+  const TraverseInfo t = d.ReadTraverse(traverse);
+  if (t.direction != "forward" && t.direction != "backward") return 0;
+  const MountedCamera mc = d.ReadCalib(traverse, camera);
+  // The optical axis in the vehicle frame (x forward).
+  const Eigen::Vector3d axis = mc.camera_from_vehicle.Inverse().rotation * Eigen::Vector3d::UnitZ();
+  if (std::abs(axis.x()) < 0.5) return 0;
+  const int along = axis.x() > 0 ? 1 : -1;
+  return t.direction == "forward" ? along : -along;
+}
+}  // namespace
+
+bool CamerasLookOpposite(const Dataset& a, const std::string& traverse_a, const std::string& camera_a,
+                         const Dataset& b, const std::string& traverse_b, const std::string& camera_b) {
+  const int sa = RouteLookingSign(a, traverse_a, camera_a), sb = RouteLookingSign(b, traverse_b, camera_b);
+  return sa != 0 && sb != 0 && sa != sb;
 }
 
 }  // namespace janus

@@ -10,6 +10,7 @@
 #include "matcher/feature_extractor.h"
 #include "matcher/global_descriptor.h"
 #include "matcher/learned_model.h"
+#include "matcher/place_matcher.h"
 
 namespace janus {
 
@@ -29,9 +30,18 @@ class LearnedFeatureExtractor : public FeatureExtractor {
   std::unique_ptr<LearnedModel> model_;
 };
 
-// Global descriptors of every tensor from the model's head (rows L2-normalised), computed
-// in parallel over tensors (`threads`, 0 = all cores).
-GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model,
-                                           const std::vector<TensorView>& tensors, int threads = 0);
+// Global descriptors of every frame of a traverse from the model's head (rows L2-normalised),
+// in parallel over frames (`threads`, 0 = all cores): from the tensors (tensor_mean head) or
+// from the traverse's images (image_halves head: needs traverse.dataset). With
+// `exchange_halves` an image_halves row is [right, left]: what the reference would see of the
+// same place when the two cameras look in opposite directions (ignored by tensor_mean).
+GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const MatchTraverse& traverse,
+                                           int threads = 0, bool exchange_halves = false);
+
+// Whether two traverse cameras look in opposite directions along the route, from the
+// metadata alone (each camera's mounting and each traverse's direction, not the poses):
+// false when either traverse's direction is unknown (imports) or a camera looks sideways.
+bool CamerasLookOpposite(const Dataset& a, const std::string& traverse_a, const std::string& camera_a,
+                         const Dataset& b, const std::string& traverse_b, const std::string& camera_b);
 
 }  // namespace janus

@@ -91,6 +91,13 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, channels, channels >= 1 && channels <= 4096);
   JANUS_CHECK_OPTION(LearnedModelInfo, stride, stride == 16);
   JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims >= 1 && global_dims <= 8192);
+  JANUS_CHECK_OPTION(LearnedModelInfo, global_head, global_head == "tensor_mean" || global_head == "image_halves");
+  if (global_head == "image_halves") {
+    JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims % 2 == 0);
+    JANUS_CHECK_OPTION(LearnedModelInfo, global_widths,
+                       global_widths.size() == 4 && global_widths[0] >= 1 && global_widths[1] >= 1 &&
+                           global_widths[2] >= 1 && global_widths[3] >= 1 && global_widths[3] <= 4096);
+  }
 }
 
 LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
@@ -102,9 +109,43 @@ LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
       Conv(w[2], w[3], 2), torch::nn::ReLU(), Conv(w[3], w[3], 1, 2), torch::nn::ReLU());
   register_module("body", body);
   head = register_module("head", torch::nn::Conv2d(torch::nn::Conv2dOptions(w[3], info.channels, 1)));
-  norm = register_module(
-      "norm", torch::nn::BatchNorm1d(torch::nn::BatchNorm1dOptions(info.channels).affine(false)));
-  proj = register_module("proj", torch::nn::Linear(info.channels, info.global_dims));
+  if (info.global_head == "tensor_mean") {
+    norm = register_module(
+        "norm", torch::nn::BatchNorm1d(torch::nn::BatchNorm1dOptions(info.channels).affine(false)));
+    proj = register_module("proj", torch::nn::Linear(info.channels, info.global_dims));
+  } else {
+    // Its own trunk on the image (colour and layout of the near facades are what tell places
+    // apart across opposing views; the dense tensor is trained to be invariant to much of it).
+    const auto& g = info.global_widths;
+    // conv - group norm - ReLU stages; the per-cell descriptor is standardised per channel
+    // over the image's cells (instance norm without affine) before its L2 norm, so no
+    // component common to every cell dominates (measured without: every image's descriptor
+    // alike, cosine 0.9998, the place loss stuck at ln P). No batch statistics: training
+    // batches hold one condition pair each, so running averages would not fit any image.
+    auto stage = [](torch::nn::Sequential& seq, int in, int out, int stride, int dilation) {
+      seq->push_back(torch::nn::Conv2d(
+          torch::nn::Conv2dOptions(in, out, 3).stride(stride).padding(dilation).dilation(dilation).bias(false)));
+      seq->push_back(torch::nn::GroupNorm(torch::nn::GroupNormOptions(std::min(8, out), out)));
+      seq->push_back(torch::nn::ReLU());
+    };
+    gbody = torch::nn::Sequential();
+    stage(gbody, 3, g[0], 2, 1);
+    stage(gbody, g[0], g[1], 2, 1);
+    stage(gbody, g[1], g[2], 2, 1);
+    stage(gbody, g[2], g[3], 2, 1);
+    stage(gbody, g[3], g[3], 1, 2);
+    register_module("gbody", gbody);
+    gdesc = register_module(
+        "gdesc", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], info.global_dims / 2, 1).bias(false)));
+    gnorm = register_module(
+        "gnorm", torch::nn::InstanceNorm2d(torch::nn::InstanceNorm2dOptions(info.global_dims / 2).affine(false)));
+    gweight = register_module("gweight", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], 1, 1)));
+    torch::NoGradGuard no_grad;
+    for (auto& m : gbody->modules(/*include_self=*/false))
+      if (auto* c = m->as<torch::nn::Conv2dImpl>())
+        torch::nn::init::kaiming_normal_(c->weight, 0.0, torch::kFanIn, torch::kReLU);
+    torch::nn::init::kaiming_normal_(gdesc->weight, 0.0, torch::kFanIn, torch::kLinear);
+  }
 }
 
 torch::Tensor LearnedNetImpl::Dense(torch::Tensor x) { return head->forward(body->forward(x)); }
@@ -116,6 +157,34 @@ torch::Tensor LearnedNetImpl::Global(const torch::Tensor& dense) {
   // channel, projected, L2.
   const torch::Tensor pooled = F::normalize(dense, F::NormalizeFuncOptions().dim(1)).mean({2, 3});
   return F::normalize(proj->forward(norm->forward(pooled)), F::NormalizeFuncOptions().dim(1).eps(1e-12));
+}
+
+torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x) {
+  namespace F = torch::nn::functional;
+  // At half resolution: colours and layout, not fine texture, tell these places apart.
+  const torch::Tensor f = gbody->forward(F::avg_pool2d(x, F::AvgPool2dFuncOptions(2)));
+  const torch::Tensor d = F::normalize(gnorm->forward(gdesc->forward(f)), F::NormalizeFuncOptions().dim(1));  // [B, D, h, w]
+  const torch::Tensor w = F::softplus(gweight->forward(f));                                   // [B, 1, h, w]
+  const long cols = d.size(3), half = cols / 2;  // An odd middle column belongs to neither half.
+  auto pool = [&](long c0) {
+    const torch::Tensor ws = w.narrow(3, c0, half);
+    const torch::Tensor v = (d.narrow(3, c0, half) * ws).sum({2, 3}) / (ws.sum({2, 3}) + 1e-6);
+    return F::normalize(v, F::NormalizeFuncOptions().dim(1).eps(1e-12));
+  };
+  return torch::cat({pool(0), pool(cols - half)}, 1) * (1.0 / std::sqrt(2.0));
+}
+
+std::vector<torch::Tensor> LearnedNetImpl::GlobalBranchParameters() {
+  std::vector<torch::Tensor> out;
+  for (torch::nn::Module* m : std::initializer_list<torch::nn::Module*>{gbody.get(), gdesc.get(), gnorm.get(), gweight.get()})
+    if (m != nullptr)
+      for (const torch::Tensor& p : m->parameters()) out.push_back(p);
+  return out;
+}
+
+torch::Tensor SwapHalves(const torch::Tensor& g) {
+  const long half = g.size(1) / 2;
+  return torch::cat({g.narrow(1, half, half), g.narrow(1, 0, half)}, 1);
 }
 
 torch::Tensor ImagesToInput(const std::vector<cv::Mat>& images, const LearnedModelInfo& info) {
@@ -183,6 +252,9 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   e << YAML::Key << "channels" << YAML::Value << info_.channels;
   e << YAML::Key << "stride" << YAML::Value << info_.stride;
   e << YAML::Key << "global_dims" << YAML::Value << info_.global_dims;
+  e << YAML::Key << "global_head" << YAML::Value << info_.global_head;
+  if (info_.global_head == "image_halves")
+    e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
   e << YAML::Key << "training" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "janus_version" << YAML::Value << info_.janus_version;
   e << YAML::Key << "command" << YAML::Value << info_.command;
@@ -218,6 +290,8 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Require("channels", &info.channels);
   map.Require("stride", &info.stride);
   map.Require("global_dims", &info.global_dims);
+  map.Get("global_head", &info.global_head);  // Absent in the first models: tensor_mean.
+  map.Get("global_widths", &info.global_widths);
   {
     YamlMap t = map.Child("training");
     t.Get("janus_version", &info.janus_version);
@@ -278,6 +352,8 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
 }
 
 std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
+  if (GlobalFromImage())
+    JANUS_INPUT_ERROR("learned global descriptor: this model's head (image_halves) needs the image, not the tensor");
   if (tensor.channels != info_.channels)
     JANUS_INPUT_ERROR("learned global descriptor: tensor has " << tensor.channels
                       << " channels, the model's head expects " << info_.channels);
@@ -287,6 +363,14 @@ std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
                        torch::kFloat32)
           .permute({0, 3, 1, 2});
   const torch::Tensor g = holder_->net->Global(t).contiguous();
+  return std::vector<float>(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
+}
+
+std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image) const {
+  if (!GlobalFromImage())
+    JANUS_INPUT_ERROR("learned global descriptor: this model's head (tensor_mean) is computed from the tensor");
+  c10::InferenceMode guard;
+  const torch::Tensor g = holder_->net->GlobalOfImage(ImagesToInput({image}, info_)).contiguous();
   return std::vector<float>(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
 }
 

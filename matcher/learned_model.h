@@ -33,6 +33,19 @@ struct LearnedModelInfo {
   int channels = 256;                           // Output tensor channels C.
   int stride = 16;                              // Input pixels per output cell (fixed by 4 stages).
   int global_dims = 256;                        // Global descriptor length.
+  // Where the global descriptor comes from:
+  //  "tensor_mean"  the mean of the dense tensor's L2-normalised cells, standardised,
+  //                 projected, L2 (janus-features-v1);
+  //  "image_halves" a small convolutional branch of its own on the image (at half the input
+  //                 resolution, stride 32 in input pixels): per cell an
+  //                 L2-normalised descriptor and a learned weight, pooled (weighted mean) over
+  //                 the left and over the right half of the image; the descriptor is
+  //                 [left, right] / sqrt(2), global_dims / 2 each. A view from the opposite
+  //                 direction sees the street's left side on its right, so the query's halves
+  //                 are exchanged when its camera looks the other way than the reference's
+  //                 (LearnedGlobalDescriptors).
+  std::string global_head = "tensor_mean";
+  std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves: the branch's four stride-2 stages.
   // Provenance (written by janus train features; free text).
   std::string janus_version;
   std::string command;                          // The exact training command.
@@ -64,8 +77,15 @@ class LearnedModel {
   // deterministic: libtorch runs it on one intra-op thread per call, callers parallelise
   // over frames.
   DenseTensor Extract(const cv::Mat& image) const;
-  // Global descriptor (L2-normalised, global_dims long) of a tensor from Extract.
+  // True when the global descriptor is computed from the image (global_head image_halves),
+  // false when from the dense tensor (tensor_mean).
+  bool GlobalFromImage() const { return info_.global_head == "image_halves"; }
+  // Global descriptor (L2-normalised, global_dims long) of a tensor from Extract
+  // (tensor_mean models; InputError for image_halves ones).
   std::vector<float> Global(const TensorView& tensor) const;
+  // Global descriptor of an image (image_halves models; InputError for tensor_mean ones).
+  // Thread-safe and deterministic like Extract.
+  std::vector<float> GlobalOfImage(const cv::Mat& image) const;
   LearnedNetHolder& holder() const { return *holder_; }
 
  private:

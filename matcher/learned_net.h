@@ -20,13 +20,23 @@ struct LearnedNetImpl : torch::nn::Module {
   explicit LearnedNetImpl(const LearnedModelInfo& info);
   // [B, 3, H, W] normalised RGB -> [B, C, H/16, W/16].
   torch::Tensor Dense(torch::Tensor x);
-  // [B, C, h, w] -> [B, D], rows L2-normalised.
+  // tensor_mean head: [B, C, h, w] dense tensor -> [B, D], rows L2-normalised.
   torch::Tensor Global(const torch::Tensor& dense);
+  // image_halves head: [B, 3, H, W] normalised RGB -> [B, D] = [left, right] / sqrt(2),
+  // each half L2-normalised.
+  torch::Tensor GlobalOfImage(const torch::Tensor& x);
+  // The image_halves branch's parameters (what `janus train features --train global` trains).
+  std::vector<torch::Tensor> GlobalBranchParameters();
 
   torch::nn::Sequential body{nullptr};
   torch::nn::Conv2d head{nullptr};
   torch::nn::BatchNorm1d norm{nullptr};  // Standardises the pooled vector (no affine).
   torch::nn::Linear proj{nullptr};
+  // image_halves branch (registered only for that head).
+  torch::nn::Sequential gbody{nullptr};
+  torch::nn::Conv2d gdesc{nullptr};    // 1x1: per-cell descriptor.
+  torch::nn::InstanceNorm2d gnorm{nullptr};  // Standardises it per channel over the image (no affine).
+  torch::nn::Conv2d gweight{nullptr};  // 1x1: per-cell pooling weight (softplus).
 };
 TORCH_MODULE(LearnedNet);
 
@@ -35,6 +45,10 @@ class LearnedNetHolder {
   explicit LearnedNetHolder(const LearnedModelInfo& info) : net(info) {}
   LearnedNet net;
 };
+
+// [B, 2D] -> [B, 2D] with the halves exchanged: what a view from the opposite direction
+// would give for the same place.
+torch::Tensor SwapHalves(const torch::Tensor& g);
 
 // Images (CV_8UC3 BGR or CV_8UC1, any size) -> [B, 3, input_height, input_width] float,
 // resized (INTER_AREA), RGB, (x / 255 - mean) / std.

@@ -171,8 +171,11 @@ PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& quer
     gq = *query.global;
     out.global_source = "imported";
   } else if (o.learned) {
-    gr = LearnedGlobalDescriptors(*o.learned, ref.match.tensors, o.threads);
-    gq = LearnedGlobalDescriptors(*o.learned, query.match.tensors, o.threads);
+    const bool opposing = ref.match.dataset != nullptr && query.match.dataset != nullptr &&
+                          CamerasLookOpposite(*ref.match.dataset, ref.match.traverse, ref.match.camera,
+                                              *query.match.dataset, query.match.traverse, query.match.camera);
+    gr = LearnedGlobalDescriptors(*o.learned, ref.match, o.threads);
+    gq = LearnedGlobalDescriptors(*o.learned, query.match, o.threads, opposing);
     out.global_source = "learned";
   } else {
     const Vlad vlad = codebook ? *codebook : Vlad::Train(ref.match.tensors, o.vlad);

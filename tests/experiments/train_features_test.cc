@@ -1,7 +1,10 @@
 // janus train features on the tiny scene for a few seconds: the loss falls, the model and
 // checkpoint load, a resumed run continues where it stopped, the learned backend is
 // thread-count independent, and a truncated or mismatched model is a clear InputError.
+#include <cstring>
 #include <fstream>
+
+#include <opencv2/core.hpp>
 
 #include <gtest/gtest.h>
 
@@ -10,6 +13,7 @@
 #include "core/io.h"
 #include "experiments/train_features.h"
 #include "matcher/feature_extractor.h"
+#include "matcher/learned_features.h"
 #include "matcher/parallel.h"
 #include "tests/experiments/tiny_sweep.h"
 #include "tests/test_util.h"
@@ -95,6 +99,64 @@ TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
   std::string header;
   std::getline(log, header);
   EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds");
+}
+
+TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
+  // --init-from the trained tiny model, --global-head image_halves --global-only: the place
+  // loss falls, the dense tensor stays exactly the initial model's, and the head gives
+  // mirrored-halves descriptors of the image.
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "global");
+  o.init_from = summary_->model;
+  o.model.global_head = "image_halves";
+  o.model.global_widths = {8, 16, 16, 32};
+  o.global_only = true;
+  o.global_temperature = 0.1;
+  o.steps = 40;
+  const TrainSummary s = TrainFeatures(o);
+  // Place InfoNCE over 4 pairs (ln 4 = 1.39): measured 1.57 over the first 10 steps and 1.39
+  // over the last 10 (seed 11, 2 threads; the tiny route's 4 places overlap, so it cannot go
+  // much lower). The drop must be there.
+  EXPECT_GT(s.first_loss, 1.45) << "last " << s.last_loss;
+  EXPECT_LT(s.last_loss, s.first_loss - 0.1) << "first " << s.first_loss << " last " << s.last_loss;
+  const auto before = LearnedModel::Load(summary_->model);
+  const auto after = LearnedModel::Load(s.model);
+  EXPECT_TRUE(after->GlobalFromImage());
+  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 5);
+  const DenseTensor t0 = before->Extract(img), t1 = after->Extract(img);
+  ASSERT_EQ(t0.data.size(), t1.data.size());
+  EXPECT_EQ(0, std::memcmp(t0.data.data(), t1.data.data(), t0.data.size() * sizeof(float)));
+  const std::vector<float> g = after->GlobalOfImage(img);
+  ASSERT_EQ(g.size(), 16u);
+  double left = 0, right = 0;
+  for (int i = 0; i < 8; ++i) left += g[i] * g[i], right += g[8 + i] * g[8 + i];
+  EXPECT_NEAR(left, 0.5, 1e-5);  // Each half unit length, scaled by 1/sqrt(2).
+  EXPECT_NEAR(right, 0.5, 1e-5);
+  EXPECT_THROW(after->Global(t1.View()), InputError);
+  EXPECT_THROW(before->GlobalOfImage(img), InputError);
+  // Front and rear cameras of one forward traverse look opposite ways; two front cameras do
+  // not. Exchanged halves are the same numbers in the other order.
+  const janus::Dataset ds = janus::Dataset::Open(Dataset());
+  EXPECT_TRUE(CamerasLookOpposite(ds, "forward_summer", "front", ds, "forward_summer", "rear"));
+  EXPECT_FALSE(CamerasLookOpposite(ds, "forward_summer", "front", ds, "forward_summer", "front"));
+  EXPECT_TRUE(CamerasLookOpposite(ds, "forward_summer", "front", ds, "backward_night", "front"));
+  EXPECT_FALSE(CamerasLookOpposite(ds, "forward_summer", "front", ds, "backward_night", "rear"));
+  MatchTraverse mt;
+  mt.name = "tiny";
+  mt.dataset = &ds;
+  mt.traverse = "forward_summer";
+  mt.camera = "front";
+  mt.tensors.resize(6);  // Only the count matters for the image head.
+  const GlobalDescriptors plain = LearnedGlobalDescriptors(*after, mt, 1, false);
+  const GlobalDescriptors exchanged = LearnedGlobalDescriptors(*after, mt, 2, true);
+  ASSERT_EQ(plain.rows.rows(), 6);
+  for (int d = 0; d < 16; ++d) {
+    EXPECT_EQ(plain.rows(5, d), g[d]);
+    EXPECT_EQ(exchanged.rows(5, d), g[(d + 8) % 16]);
+  }
+  // --global-only needs the image_halves head.
+  TrainFeaturesOptions bad = o;
+  bad.model.global_head = "tensor_mean";
+  EXPECT_THROW(bad.Check(), InputError);
 }
 
 TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
