@@ -7,6 +7,7 @@
 #include "apps/commands.h"
 #include "core/dataset.h"
 #include "core/options.h"
+#include "core/safe_path.h"
 
 namespace janus::apps {
 
@@ -41,6 +42,8 @@ void RegisterEvaluate(CLI::App* app) {
                   "Recall-vs-radius sweep up to this, metres (default 60; positions only)");
   cmd->add_option("-o,--output", a->out, "Output folder for metrics.csv and pr.csv (default: next to matches)");
   cmd->callback([a] {
+    if (!a->out.empty())
+      CheckOutputFolder(a->out, "janus evaluate --output", "output folder", /*from_file=*/false);
     const std::vector<QueryMatch> matches = ReadMatchesCsv(a->matches);
     std::filesystem::path cfg = a->matches;
     cfg.replace_extension(".yaml");

@@ -17,6 +17,7 @@
 #include "core/logging.h"
 #include "core/options.h"
 #include "core/progress.h"
+#include "core/safe_path.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/parallel.h"
 
@@ -203,7 +204,12 @@ void RegisterEvaluateDepth(CLI::App* app) {
   cmd->add_option("--first", args->first, "First frame (default 0)");
   cmd->add_option("--count", args->count, "Number of frames (default all)");
   cmd->add_option("--threads,-j", args->threads, "Worker threads (0 = all cores)");
-  cmd->callback([args] { Run(*args); });
+  cmd->callback([args] {
+    if (!args->out.empty()) CheckOutputFile(args->out, "janus evaluate-depth --out", "summary CSV");
+    if (!args->frames_out.empty())
+      CheckOutputFile(args->frames_out, "janus evaluate-depth --frames-out", "per-frame CSV");
+    Run(*args);
+  });
 }
 
 }  // namespace janus::apps

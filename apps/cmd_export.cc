@@ -28,6 +28,7 @@ void RegisterExport(CLI::App* app) {
   cmd->add_option("--vlad-camera", a->vlad_camera, "Camera of --vlad-traverse (default front)");
   a->features.Add(cmd);
   cmd->callback([a] {
+    CheckOutputFolder(a->out, "janus export --output", "output root", /*from_file=*/false);
     if (a->format != "seq2single")
       JANUS_INPUT_ERROR("janus export --format '" << a->format << "': only seq2single is supported");
     TraverseSource s;

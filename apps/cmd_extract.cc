@@ -25,8 +25,9 @@ void RegisterExtract(CLI::App* app) {
   cmd->add_flag("--overwrite", a->overwrite, "Re-extract even if the store entry exists");
   a->features.Add(cmd);
   cmd->callback([a] {
+    const FeatureExtractorOptions options = a->features.Resolve();  // checks --store first
     const Dataset ds = Dataset::Open(a->dataset);
-    const auto extractor = FeatureExtractor::Create(a->features.Resolve());
+    const auto extractor = FeatureExtractor::Create(options);
     const auto root = a->features.store.empty() ? DefaultFeatureStoreRoot(ds) : std::filesystem::path(a->features.store);
     const auto traverses = a->traverses.empty() ? ds.info().traverses : a->traverses;
     for (const auto& t : traverses) {

@@ -11,6 +11,7 @@
 #include "apps/matcher_flags.h"
 #include "core/io.h"
 #include "core/logging.h"
+#include "core/safe_path.h"
 #include "experiments/cache.h"
 #include "matcher/baselines/lostx.h"
 #include "matcher/seq2single.h"
@@ -100,6 +101,7 @@ void RegisterMatch(CLI::App* app) {
   cmd->add_option("-o,--output", a->out, "matches.csv to write (default ./matches.csv)");
   a->features.Add(cmd);
   cmd->callback([a] {
+    CheckOutputFile(a->out, "janus match --output", "matches CSV");
     TraverseSource ref, query;
     if (!a->ref.empty() || !a->query.empty()) {
       if (a->ref.empty() || a->query.empty()) JANUS_INPUT_ERROR("--ref and --query go together");

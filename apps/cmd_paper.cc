@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "apps/commands.h"
+#include "core/safe_path.h"
 #include "experiments/paper.h"
 
 namespace janus::apps {
@@ -28,6 +29,7 @@ void RegisterPaper(CLI::App* app) {
       ->check(CLI::IsMember({"learned", "builtin"}));
   cmd->add_option("--model", options->model, "Learned model YAML (default models/janus-features-v1.yaml)");
   cmd->callback([options] {
+    CheckOutputFolder(options->output, "janus paper --output", "output folder", /*from_file=*/false);
     // The shipped world YAMLs when run from outside the repository.
     if (options->scenes_dir == "scenes" && !std::filesystem::exists("scenes/default.yaml"))
       options->scenes_dir = std::filesystem::path(JANUS_SOURCE_DIR) / "scenes";

@@ -6,6 +6,7 @@
 
 #include "apps/commands.h"
 #include "core/error.h"
+#include "core/safe_path.h"
 #include "experiments/figures.h"
 #include "experiments/results_db.h"
 #include "experiments/sweep_spec.h"
@@ -20,7 +21,10 @@ void RegisterReport(CLI::App* app) {
   cmd->add_option("-o,--output", *output, "The sweep's output folder (overrides the YAML's)");
   cmd->callback([spec_path, output] {
     experiments::SweepSpec spec = experiments::LoadSweepSpec(*spec_path);
-    if (!output->empty()) spec.output = *output;
+    if (!output->empty()) {
+      CheckOutputFolder(*output, "janus report --output", "output folder", /*from_file=*/false);
+      spec.output = *output;
+    }
     const auto rows = experiments::ReadResultsDb(spec.output / "results.sqlite");
     const auto html = experiments::WriteSweepReport(spec, rows, {});
     std::printf("report %s\n", html.string().c_str());

@@ -9,6 +9,7 @@
 
 #include "apps/commands.h"
 #include "core/error.h"
+#include "core/safe_path.h"
 #include "experiments/runner.h"
 #include "experiments/slurm.h"
 #include "experiments/sweep_spec.h"
@@ -93,6 +94,8 @@ void RegisterSweep(CLI::App* app) {
       return;
     }
     if (args->spec.empty()) JANUS_INPUT_ERROR("janus sweep: the sweep YAML is required");
+    if (!args->output.empty())
+      CheckOutputFolder(args->output, "janus sweep --output", "output folder", /*from_file=*/false);
     if (args->slurm) {
       const experiments::RunOptions run = ParseRunOptions(*args);
       if (run.shard_count != 1 || run.merge_only || run.no_merge)

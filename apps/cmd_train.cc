@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
+#include "core/safe_path.h"
 #include "core/version.h"
 #include "experiments/train_features.h"
 
@@ -50,6 +51,10 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--threads", o->threads, "libtorch threads (0 = all cores)");
   cmd->add_option("--seed", o->seed, "Seed (default 1)");
   cmd->callback([o, worlds, datasets] {
+    CheckOutputFile(o->output, "janus train features --output", "model YAML");
+    if (!o->checkpoint_dir.empty())
+      CheckOutputFolder(o->checkpoint_dir, "janus train features --checkpoint-dir",
+                        "checkpoint folder", /*from_file=*/false);
     for (const auto& d : *datasets) o->datasets.emplace_back(d);
     o->model.training_worlds = *worlds;
     o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/options.h"
+#include "core/safe_path.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/pipeline.h"
 
@@ -36,6 +37,7 @@ struct FeatureFlags {
     if (config.empty()) o.type = type;
     if (channels > 0) o.builtin.channels = channels;
     if (!model.empty()) o.learned.model = model;
+    if (!store.empty()) CheckOutputFolder(store, "--store", "feature store root", /*from_file=*/false);
     o.Check();
     return o;
   }

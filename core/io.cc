@@ -105,11 +105,18 @@ void WriteAtomicWith(const fs::path& path,
 
 void WriteFileAtomic(const fs::path& path, const std::string& contents) {
   WriteAtomicWith(path, [&](const fs::path& tmp) {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) JANUS_FAILURE(tmp.string() << ": cannot open for writing");
+    if (!out)
+      JANUS_FAILURE(path.string() << ": cannot create its temporary " << tmp.filename().string()
+                                  << " (" << std::strerror(errno) << ")");
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.close();
-    if (!out) JANUS_FAILURE(tmp.string() << ": write failed");
+    // A full disk or a file-size limit (EFBIG: janus ignores SIGXFSZ) ends here; the
+    // temporary is removed and `path` keeps what it held.
+    if (!out)
+      JANUS_FAILURE(path.string() << ": write failed (" << (errno ? std::strerror(errno) : "I/O error")
+                                  << "); not written, the temporary removed");
   });
 }
 

@@ -69,6 +69,49 @@ fs::path CheckInside(const fs::path& root, const fs::path& path, const std::stri
   return p;
 }
 
+namespace {
+
+// What `s` is, for errors.
+const char* Kind(const fs::file_status& s) {
+  return fs::is_directory(s)                                   ? "a folder"
+         : fs::is_regular_file(s)                              ? "a file"
+         : fs::is_fifo(s)                                      ? "a FIFO"
+         : fs::is_socket(s)                                    ? "a socket"
+         : fs::is_block_file(s) || fs::is_character_file(s) ? "a device"
+                                                               : "not a regular file";
+}
+
+}  // namespace
+
+void CheckOutputFolder(const fs::path& path, const std::string& where, const std::string& what,
+                       bool from_file) {
+  const std::string p = Printable(path.string().substr(0, 400));
+  if (path.empty())
+    JANUS_INPUT_ERROR(where << ": " << what << " is empty. Violated constraint: a folder path");
+  if (from_file)
+    for (const auto& c : path)
+      if (c == "..")
+        JANUS_INPUT_ERROR(where << ": " << what << " '" << p
+                                << "' climbs with '..'. Violated constraint: "
+                                << kOutputPathConstraint);
+  std::error_code ec;
+  const fs::file_status s = fs::status(path, ec);
+  if (!ec && fs::exists(s) && !fs::is_directory(s))
+    JANUS_INPUT_ERROR(where << ": " << what << " '" << p << "' is " << Kind(s)
+                            << ". Violated constraint: a folder (or absent)");
+}
+
+void CheckOutputFile(const fs::path& path, const std::string& where, const std::string& what) {
+  const std::string p = Printable(path.string().substr(0, 400));
+  if (path.empty())
+    JANUS_INPUT_ERROR(where << ": " << what << " is empty. Violated constraint: a file path");
+  std::error_code ec;
+  const fs::file_status s = fs::status(path, ec);
+  if (!ec && fs::exists(s) && !fs::is_regular_file(s))
+    JANUS_INPUT_ERROR(where << ": " << what << " '" << p << "' is " << Kind(s)
+                            << ". Violated constraint: a regular file (or absent)");
+}
+
 void CheckRegularFileIfExists(const fs::path& path) {
   std::error_code ec;
   const fs::file_status s = fs::status(path, ec);

@@ -28,6 +28,22 @@ std::string SanitizeName(const std::string& name);
 std::filesystem::path CheckInside(const std::filesystem::path& root,
                                   const std::filesystem::path& path, const std::string& what);
 
+// The constraint on an output path given in a file (a sweep YAML's `output:`), as
+// printed in errors.
+inline constexpr const char* kOutputPathConstraint =
+    "a path without '..' components (relative paths resolve against the current directory)";
+
+// InputError "<where>: <what> '<path>' ... Violated constraint: ..." when `path` is empty
+// or, if `from_file`, has a '..' component (a path from a file may not climb out of where
+// it says: the rule names obey; a path typed on the command line may), or exists and is
+// not a folder (a file, a FIFO, a device): `path` is a folder janus writes into.
+void CheckOutputFolder(const std::filesystem::path& path, const std::string& where,
+                       const std::string& what, bool from_file);
+// The same for an output file: empty, or existing as anything but a regular file (a
+// folder, a FIFO, a device), is an InputError.
+void CheckOutputFile(const std::filesystem::path& path, const std::string& where,
+                     const std::string& what);
+
 // InputError when `path` exists and is not a regular file (a FIFO, a device, a socket
 // or a folder), so a reader never blocks on it or reads an endless device.
 void CheckRegularFileIfExists(const std::filesystem::path& path);

@@ -136,6 +136,7 @@ std::string ChanceNote(const RowIndex& index, const TraverseCamera& q, const std
 
 fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                           const std::vector<StageTiming>& timings) {
+  CheckSweepOutput(spec);
   const fs::path out = spec.output;
   const fs::path fig = out / "figures";
   fs::create_directories(fig);

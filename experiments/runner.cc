@@ -18,6 +18,7 @@
 #include "core/logging.h"
 #include "core/options.h"
 #include "core/progress.h"
+#include "core/safe_path.h"
 #include "experiments/cache.h"
 #include "experiments/figures.h"
 #include "experiments/qualitative.h"
@@ -551,6 +552,7 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
   (void)SweepMethods();  // Registers the baseline place matchers.
   spec.Check();
   options.Check();
+  CheckSweepOutput(spec);
   SweepSummary summary;
   summary.output = spec.output;
   Timer timer(&summary.timings);
@@ -584,6 +586,9 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
     if (!todo.empty()) {
       sh.extractor = FeatureExtractor::Create(spec.features);
       sh.store_root = DefaultFeatureStoreRoot(*sh.dataset);
+      // Like cache/features: the stage cache is written there, so it stays in the dataset.
+      CheckInside(sh.dataset->root(), sh.dataset->root() / "cache" / "stages",
+                  "the stage cache (cache/stages)");
       sh.cache = StageCache(sh.dataset->root() / "cache" / "stages");
       auto t0 = Clock::now();
       const fs::path ref_folder = ExtractTraverse(*sh.dataset, spec.reference.traverse,

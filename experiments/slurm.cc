@@ -376,6 +376,7 @@ std::string SlurmSubmission::BriefReport() const {
 SlurmSubmission SubmitSweep(const SweepSpec& in_spec, const SlurmOptions& options) {
   options.Check();
   in_spec.Check();
+  CheckSweepOutput(in_spec);
   if (in_spec.dataset.empty())
     JANUS_INPUT_ERROR("sweep '" << in_spec.name << "' (" << in_spec.source_file.string()
                                 << "): --slurm needs 'dataset' (an existing dataset); generate "

@@ -159,6 +159,16 @@ std::string SweepSpec::Describe() const {
   return s.str();
 }
 
+void CheckSweepOutput(const SweepSpec& spec) {
+  const std::string where =
+      "sweep '" + spec.name + "'" +
+      (spec.source_file.empty() ? std::string() : " (" + spec.source_file.string() + ")");
+  CheckOutputFolder(spec.output, where, "output folder", /*from_file=*/false);
+  for (const char* entry : {"units", "figures", "qualitative", "slurm", "results.sqlite",
+                            "results.csv", "index.html", "sweep.resolved.yaml"})
+    CheckInside(spec.output, spec.output / entry, where + ": " + entry + " of the output folder");
+}
+
 SweepSpec LoadSweepSpec(const fs::path& path) {
   YamlMap map(LoadYamlFile(path), path.string());
   SweepSpec spec;
@@ -171,6 +181,11 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   spec.dataset = dataset;
   spec.world = world;
   spec.output = output.empty() ? fs::path("out/sweeps") / spec.name : fs::path(output);
+  // A path from a file: no '..' and not a file, FIFO or device (core/safe_path.h); what a
+  // sweep writes inside it must stay inside (CheckSweepOutput).
+  if (map.Has("output"))
+    CheckOutputFolder(output, map.Where("output") + ": key 'output'", "output folder",
+                      /*from_file=*/true);
   if (dataset.empty() == world.empty())
     map.Fail(dataset.empty() ? "dataset" : "world",
              "give exactly one of 'dataset' (an existing dataset) or 'world' (a world YAML)");

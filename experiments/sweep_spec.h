@@ -88,4 +88,10 @@ std::vector<std::string> SweepMethods();
 // Every error names file:line, the key and the constraint.
 SweepSpec LoadSweepSpec(const std::filesystem::path& path);
 
+// InputError when `spec.output` exists and is not a folder, or when an entry a sweep
+// writes inside it (units/, figures/, qualitative/, slurm/, results.sqlite, results.csv,
+// index.html, sweep.resolved.yaml) resolves outside it through a symlink: what a sweep
+// writes stays under its output folder, as a feature store stays under its dataset.
+void CheckSweepOutput(const SweepSpec& spec);
+
 }  // namespace janus::experiments

@@ -123,7 +123,9 @@ void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
                                             << header.cols << "x" << header.channels
                                             << " (all frames must give the same grid; are the images the same size?)");
           if (std::fwrite(t.data.data(), 4, t.data.size(), f) != t.data.size())
-            JANUS_FAILURE(tmp.string() << ": write failed (" << std::strerror(errno) << ")");
+            JANUS_FAILURE((folder / "tensors.f32").string()
+                          << ": write failed (" << std::strerror(errno)
+                          << "); not written, the temporary removed");
           progress.Tick();
         }
       }
@@ -131,7 +133,10 @@ void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
       std::fclose(f);
       throw;
     }
-    if (std::fclose(f) != 0) JANUS_FAILURE(tmp.string() << ": close failed");
+    if (std::fclose(f) != 0)
+      JANUS_FAILURE((folder / "tensors.f32").string()
+                    << ": write failed at close (" << std::strerror(errno)
+                    << "); not written, the temporary removed");
   });
   progress.Finish();
   YAML::Emitter e;
@@ -166,8 +171,12 @@ fs::path FeatureStoreFolder(const fs::path& store_root, const Dataset& dataset,
   if (ec) canon = dataset.root();
   const uint64_t dkey = HashString(ReadFile(dataset.root() / "dataset.yaml"), HashString(canon.string()));
   const std::string dname = Sanitize(dataset.info().name.empty() ? canon.filename().string() : dataset.info().name);
-  return store_root / (dname + "-" + Hex(dkey, 8)) / traverse / camera /
-         (extractor.Name() + "-" + Hex(HashString(extractor.ConfigString()), 16));
+  const fs::path folder = store_root / (dname + "-" + Hex(dkey, 8)) / traverse / camera /
+                          (extractor.Name() + "-" + Hex(HashString(extractor.ConfigString()), 16));
+  // A symlink inside the store (a dataset, traverse or camera folder) may not take the
+  // tensors out of it.
+  CheckInside(store_root, folder, "the feature store folder");
+  return folder;
 }
 
 fs::path ExtractTraverse(const Dataset& dataset, const std::string& traverse,

@@ -7,8 +7,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include "core/dataset.h"
 #include "core/error.h"
+#include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
+#include "matcher/feature_extractor.h"
+#include "matcher/feature_store.h"
 #include "matcher/seq2single.h"
 #include "tests/test_util.h"
 
@@ -82,6 +88,97 @@ TEST(SweepHostile, Seq2SingleOptionsBoundTheSkipSoOffsetsFitInt) {
   EXPECT_NO_THROW(o.Check());
   const auto offsets = SequenceOffsets(kMaxSequenceLength, kMaxFrameSkip);
   EXPECT_EQ(offsets.front(), -(kMaxSequenceLength / 2) * kMaxFrameSkip);
+}
+
+// A sweep YAML's `output:` follows the rule of names in a dataset: it may not climb with
+// '..' (it moved the output like `name: ../x` did), and it is a folder or absent.
+TEST(SweepHostile, OutputFromTheYamlMayNotClimbOrBeAFile) {
+  const std::string base = std::string("name: x\n") + kHead;
+  EXPECT_EQ(ErrorOf(base + "output: out/sweeps/x\n"), "");
+  EXPECT_EQ(ErrorOf(base + "output: /tmp/janus-sweeps/x\n"), "");
+  EXPECT_THAT(ErrorOf(base + "output: ../escape\n"),
+              HasSubstr("s.yaml:4: key 'output': output folder '../escape' climbs with '..'. "
+                        "Violated constraint: a path without '..' components"));
+  EXPECT_THAT(ErrorOf(base + "output: out/../../escape\n"), HasSubstr("climbs with '..'"));
+  EXPECT_THAT(ErrorOf(base + "output: /tmp/a/../../etc\n"), HasSubstr("climbs with '..'"));
+  EXPECT_THAT(ErrorOf(base + "output: \"\"\n"),
+              HasSubstr("key 'output': output folder is empty"));
+  TempDir tmp;
+  std::ofstream(tmp.path() / "file") << "x";
+  ASSERT_EQ(mkfifo((tmp.path() / "fifo").c_str(), 0600), 0);
+  EXPECT_THAT(ErrorOf(base + "output: " + (tmp.path() / "file").string() + "\n"),
+              HasSubstr("key 'output': output folder '" + (tmp.path() / "file").string() +
+                        "' is a file. Violated constraint: a folder (or absent)"));
+  EXPECT_THAT(ErrorOf(base + "output: " + (tmp.path() / "fifo").string() + "\n"),
+              HasSubstr("is a FIFO. Violated constraint: a folder (or absent)"));
+}
+
+// What a sweep writes inside its output stays there: units/ (or results.csv, figures/...)
+// symlinked out of the output folder is refused, by RunSweep before anything is opened,
+// as cache/features symlinked out of a dataset is.
+TEST(SweepHostile, WhatASweepWritesStaysInItsOutput) {
+  TempDir tmp;
+  std::ofstream(tmp.path() / "s.yaml")
+      << "name: x\n" << kHead << "output: " << (tmp.path() / "out").string() << "\n";
+  SweepSpec spec = LoadSweepSpec(tmp.path() / "s.yaml");
+  EXPECT_NO_THROW(CheckSweepOutput(spec));
+  fs::create_directories(tmp.path() / "out" / "inside");
+  fs::create_directories(tmp.path() / "elsewhere");
+  fs::create_directory_symlink(tmp.path() / "out" / "inside", tmp.path() / "out" / "figures");
+  EXPECT_NO_THROW(CheckSweepOutput(spec));  // a symlink that stays inside is fine
+  fs::create_directory_symlink(tmp.path() / "elsewhere", tmp.path() / "out" / "units");
+  try {
+    RunSweep(spec, RunOptions{});
+    ADD_FAILURE() << "RunSweep wrote through a symlink out of its output";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("sweep 'x' (" + (tmp.path() / "s.yaml").string() +
+                                    "): units of the output folder resolves to " +
+                                    fs::canonical(tmp.path() / "elsewhere").string()));
+    EXPECT_THAT(e.what(), HasSubstr("Violated constraint: stays under its root"));
+  }
+  fs::remove(tmp.path() / "out" / "units");
+  std::ofstream(tmp.path() / "elsewhere" / "r.csv") << "";
+  fs::create_symlink(tmp.path() / "elsewhere" / "r.csv", tmp.path() / "out" / "results.csv");
+  EXPECT_THROW(CheckSweepOutput(spec), InputError);
+  EXPECT_TRUE(fs::is_empty(tmp.path() / "elsewhere" / "r.csv"));
+}
+
+// --store (or the default <dataset>/cache/features) is the root of the feature store: a
+// dataset, traverse or camera folder symlinked out of it is refused.
+TEST(SweepHostile, FeatureStoreFoldersStayInTheirStore) {
+  TempDir tmp;
+  const fs::path data = tmp.path() / "data";
+  DatasetWriter w(data);
+  DatasetInfo info;
+  info.name = "tiny";
+  info.traverses = {"t0"};
+  w.WriteInfo(info);
+  TraverseInfo t;
+  t.name = "t0";
+  t.condition = "overcast_summer";
+  t.num_frames = 1;
+  t.cameras = {"front"};
+  w.WriteTraverse(t);
+  const Dataset ds = Dataset::Open(data);
+  const auto extractor = FeatureExtractor::Create(FeatureExtractorOptions{});
+  const fs::path store = tmp.path() / "store";
+  const fs::path folder = FeatureStoreFolder(store, ds, "t0", "front", *extractor);
+  ASSERT_EQ(folder.parent_path().parent_path().parent_path().parent_path(), store);
+  const fs::path dset = folder.parent_path().parent_path().parent_path();
+  fs::create_directories(dset / "t0");
+  fs::create_directories(tmp.path() / "elsewhere");
+  fs::create_directory_symlink(tmp.path() / "elsewhere", dset / "t0" / "front");
+  try {
+    FeatureStoreFolder(store, ds, "t0", "front", *extractor);
+    ADD_FAILURE() << "a camera folder symlinked out of the store was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("the feature store folder resolves to " +
+                                    fs::canonical(tmp.path() / "elsewhere").string()));
+  }
+  // The default store: cache/features symlinked out of the dataset is refused.
+  fs::create_directories(data / "cache");
+  fs::create_directory_symlink(tmp.path() / "elsewhere", data / "cache" / "features");
+  EXPECT_THROW(DefaultFeatureStoreRoot(ds), InputError);
 }
 
 }  // namespace
