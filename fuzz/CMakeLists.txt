@@ -28,9 +28,10 @@ janus_add_fuzz_target(NAME yaml LINK_LIBS janus_core)
 janus_add_fuzz_target(NAME gt_csv LINK_LIBS janus_analysis)
 janus_add_fuzz_target(NAME world_yaml LINK_LIBS janus_sim)
 janus_add_fuzz_target(NAME sweep_yaml LINK_LIBS janus_experiments)
+janus_add_fuzz_target(NAME model LINK_LIBS janus_matcher)
 
 # The binary seed corpora are written by this tool (not a test; rerun when writers change).
 if(NOT JANUS_FUZZ)
   add_executable(fuzz_make_seeds make_seeds.cc)
-  target_link_libraries(fuzz_make_seeds PRIVATE janus_core)
+  target_link_libraries(fuzz_make_seeds PRIVATE janus_core janus_matcher)
 endif()

@@ -8,6 +8,7 @@
 
 #include "core/io.h"
 #include "core/npz.h"
+#include "fuzz/tiny_model.h"
 
 namespace fs = std::filesystem;
 using namespace janus;
@@ -21,7 +22,7 @@ void Put(const fs::path& p, const std::string& prefix, const fs::path& from) {
 
 int main(int argc, char** argv) {
   const fs::path root = argc > 1 ? argv[1] : "fuzz/corpus";
-  for (const char* d : {"npz", "npy", "image"}) fs::create_directories(root / d);
+  for (const char* d : {"npz", "npy", "image", "model"}) fs::create_directories(root / d);
   const float f[6] = {1, 2, 3, 4, 5, 6.5f};
   const int32_t i[3] = {-1, 0, 7};
   const NpyArray a = NpyArray::FromFloat({2, 3}, f), b = NpyArray::FromInt32({3}, i);
@@ -44,6 +45,12 @@ int main(int argc, char** argv) {
   Put(root / "image/rgb.png.seed", std::string(1, '\0'), tmp / "rgb.png");
   Put(root / "image/gray.png.seed", std::string(1, '\1'), tmp / "gray.png");
   Put(root / "image/depth.exr.seed", std::string(1, '\2'), tmp / "depth.exr");
+  // The first byte selects the file (fuzz_model.cc): 0 the model YAML, 1 the weights
+  // (hash matched), 2 the weights (hash as saved).
+  janus::LearnedModel::Create(janus::fuzz::TinyModelInfo(), 1)->Save(tmp / "m.yaml");
+  Put(root / "model/yaml.seed", std::string(1, '\0'), tmp / "m.yaml");
+  Put(root / "model/weights.seed", std::string(1, '\1'), tmp / "m.pt");
+  Put(root / "model/weights-as-saved.seed", std::string(1, '\2'), tmp / "m.pt");
   fs::remove_all(tmp);
   return 0;
 }

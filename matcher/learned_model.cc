@@ -1,6 +1,8 @@
 #include "matcher/learned_model.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <ctime>
 #include <fstream>
@@ -64,13 +66,6 @@ std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::Inp
   return "";
 }
 
-// "<bytes>:<fnv1a64 hex>" of a file's contents.
-std::string WeightsId(const std::string& bytes) {
-  std::ostringstream s;
-  s << bytes.size() << ":" << std::hex << HashString(bytes);
-  return s.str();
-}
-
 std::string UtcNow() {
   const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   char buf[32];
@@ -80,14 +75,35 @@ std::string UtcNow() {
 
 }  // namespace
 
+std::string LearnedWeightsId(const std::string& bytes) {
+  std::ostringstream s;
+  s << bytes.size() << ":" << std::hex << HashString(bytes);
+  return s.str();
+}
+
+int64_t LearnedModelInfo::NumValues() const {
+  const auto& w = widths;
+  auto conv = [](int64_t in, int64_t out, int64_t k) { return in * out * k * k + out; };
+  return conv(3, w[0], 3) + conv(w[0], w[1], 3) + conv(w[1], w[2], 3) + conv(w[2], w[2], 3) +
+         conv(w[2], w[3], 3) + conv(w[3], w[3], 3) + conv(w[3], channels, 1) +
+         2 * int64_t{channels} + 1 + int64_t{channels} * global_dims + global_dims;
+}
+
 void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, architecture, architecture == "janus-fcn-v1");
   JANUS_CHECK_OPTION(LearnedModelInfo, input_width, input_width >= 32 && input_width <= 4096 && input_width % 16 == 0);
   JANUS_CHECK_OPTION(LearnedModelInfo, input_height, input_height >= 32 && input_height <= 4096 && input_height % 16 == 0);
-  JANUS_CHECK_OPTION(LearnedModelInfo, mean, mean.size() == 3);
-  JANUS_CHECK_OPTION(LearnedModelInfo, std, std.size() == 3 && std[0] > 0 && std[1] > 0 && std[2] > 0);
-  JANUS_CHECK_OPTION(LearnedModelInfo, widths, widths.size() == 4 && widths[0] >= 1 && widths[1] >= 1 &&
-                                                  widths[2] >= 1 && widths[3] >= 1 && widths[3] <= 4096);
+  // Of [0, 1] pixels: bounded so the per-pixel scale 1 / (255 std) fits a float.
+  JANUS_CHECK_OPTION(LearnedModelInfo, mean, mean.size() == 3 && std::all_of(mean.begin(), mean.end(), [](double m) {
+                       return std::abs(m) <= 1e3;
+                     }));
+  JANUS_CHECK_OPTION(LearnedModelInfo, std, std.size() == 3 && std::all_of(std.begin(), std.end(), [](double s) {
+                       return s >= 1e-6 && s <= 1e3;
+                     }));
+  JANUS_CHECK_OPTION(LearnedModelInfo, widths,
+                     widths.size() == 4 && std::all_of(widths.begin(), widths.end(), [](int w) {
+                       return w >= 1 && w <= 4096;
+                     }));
   JANUS_CHECK_OPTION(LearnedModelInfo, channels, channels >= 1 && channels <= 4096);
   JANUS_CHECK_OPTION(LearnedModelInfo, stride, stride == 16);
   JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims >= 1 && global_dims <= 8192);
@@ -167,7 +183,7 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
     bytes = s.str();
   }
   WriteFileAtomic(weights, bytes);
-  const_cast<LearnedModel*>(this)->weights_id_ = WeightsId(bytes);
+  const_cast<LearnedModel*>(this)->weights_id_ = LearnedWeightsId(bytes);
   YAML::Emitter e;
   e << YAML::BeginMap;
   e << YAML::Key << "format" << YAML::Value << kFormat;
@@ -238,11 +254,21 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
     JANUS_INPUT_ERROR(weights.string() << ": weights file named by " << yaml_path.string()
                                        << " is missing or not a regular file");
   const std::string bytes = ReadFile(weights);
-  const std::string id = WeightsId(bytes);
+  const std::string id = LearnedWeightsId(bytes);
   if (id != weights_id)
     JANUS_INPUT_ERROR(weights.string() << ": size:hash is " << id << " but " << yaml_path.string()
                                        << " key 'weights_id' says " << weights_id
                                        << " (truncated, corrupted or from another model)");
+  // The network is built before its weights are read: one that needs more than the file
+  // holds (4 bytes a value) is refused before it is allocated (a description with four
+  // 4096-wide stages would allocate 3 GB for a file of a few KB).
+  if (info.NumValues() > static_cast<int64_t>(bytes.size() / 4))
+    JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
+                                       << yaml_path.string() << ": it has " << info.NumValues()
+                                       << " values (" << 4 * info.NumValues()
+                                       << " bytes), the file holds " << bytes.size()
+                                       << " bytes. Violated constraint: the weights hold every "
+                                          "value of the network");
   std::unique_ptr<LearnedModel> m(new LearnedModel());
   m->info_ = info;
   m->holder_ = std::make_unique<LearnedNetHolder>(info);
@@ -255,11 +281,23 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
       JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
                                          << yaml_path.string() << ": parameter " << mismatch);
     m->holder_->net->load(archive);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
   } catch (const c10::Error& e) {
     std::string what = e.what_without_backtrace();
     if (what.size() > 300) what = what.substr(0, 300) + "...";
     JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
                                        << yaml_path.string() << ": " << what);
+  } catch (const std::exception& e) {
+    // libtorch's archive reader throws more than c10::Error: a corrupt code/ entry of the
+    // archive gives torch::jit::ErrorReport (found by fuzz/model; it ended the process).
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n') c = ' ';
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    JANUS_INPUT_ERROR(weights.string() << ": not a readable weights archive: " << what);
   }
   m->holder_->net->eval();
   m->weights_id_ = weights_id;

@@ -42,7 +42,13 @@ struct LearnedModelInfo {
   unsigned long long seed = 0;                  // Training seed.
   std::string created;                          // UTC time the file was written.
   void Check() const;
+  // Parameters and buffers of the network this describes (what its weights file holds, 4
+  // bytes each and more); for a checked info it is at most about 1.9e8.
+  int64_t NumValues() const;
 };
+
+// "<bytes>:<fnv1a64 hex>" of a weights file's contents: the model YAML's `weights_id`.
+std::string LearnedWeightsId(const std::string& bytes);
 
 class LearnedNetHolder;  // Owns the torch module (learned_net.h).
 

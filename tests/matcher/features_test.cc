@@ -16,6 +16,7 @@
 #include "matcher/dnn_features.h"
 #include "matcher/feature_store.h"
 #include "matcher/global_descriptor.h"
+#include "matcher/learned_model.h"
 #include "matcher/npz_features.h"
 #include "matcher/retrieval.h"
 #include "tests/test_util.h"
@@ -272,6 +273,71 @@ TEST(FeatureStore, ExtractOnceReuseAndMap) {
   // Images of different sizes within a traverse: one clear error.
   w.WriteRgb("t0", "front", 1, RandomScene(5, 320, 240));
   EXPECT_THROW(ExtractTraverse(ds, "t0", "front", ex, root, true), InputError);
+}
+
+// A model YAML whose weights pass the size:hash check but which describes a far larger
+// network (here four 4096-wide stages: 3 GB of parameters for a file of a few KB) is refused
+// before the network is built; out-of-range normalisation is refused at the key.
+TEST(LearnedModelFile, DescriptionLargerThanItsWeightsIsRefusedBeforeAllocating) {
+  TempDir tmp;
+  LearnedModelInfo info;
+  info.input_width = info.input_height = 32;
+  info.widths = {2, 2, 2, 2};
+  info.channels = info.global_dims = 4;
+  LearnedModel::Create(info, 1)->Save(tmp.path() / "m.yaml");
+  ASSERT_NO_THROW(LearnedModel::Load(tmp.path() / "m.yaml"));
+  const std::string yaml = ReadFile(tmp.path() / "m.yaml");
+  auto error_with = [&](const std::string& from, const std::string& to) -> std::string {
+    std::string y = yaml;
+    const size_t at = y.find(from);
+    if (at == std::string::npos) return "no '" + from + "' in the YAML";
+    y.replace(at, from.size(), to);
+    WriteFileAtomic(tmp.path() / "m.yaml", y);
+    try {
+      LearnedModel::Load(tmp.path() / "m.yaml");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string big = error_with("widths: [2, 2, 2, 2]", "widths: [4096, 4096, 4096, 4096]");
+  EXPECT_NE(big.find("m.pt: weights do not fit the architecture described by"), std::string::npos) << big;
+  EXPECT_NE(big.find("it has 755126305 values (3020505220 bytes)"), std::string::npos) << big;
+  EXPECT_NE(big.find("Violated constraint: the weights hold every value"), std::string::npos) << big;
+  const std::string wide = error_with("widths: [2, 2, 2, 2]", "widths: [2, 2, 100000, 2]");
+  EXPECT_NE(wide.find("key 'widths'"), std::string::npos) << wide;
+  const std::string std0 = error_with("std: [0.22900000000000001", "std: [1e-300");
+  EXPECT_NE(std0.find("key 'std'"), std::string::npos) << std0;
+}
+
+// Found by fuzz/model: weights whose size:hash is right (as a YAML written for them would
+// say) but whose archive has a corrupt code/ entry made libtorch throw
+// torch::jit::ErrorReport, which is no c10::Error: it ended the process (std::terminate).
+// The input is the fuzz seed fuzz/corpus/model/regression-jit-error-report.seed (its first
+// byte, 1, is the target's mode: weights beside a YAML with their own size:hash).
+TEST(LearnedModelFile, CorruptArchiveCodeIsInputError) {
+  TempDir tmp;
+  LearnedModelInfo info;
+  info.input_width = info.input_height = 32;
+  info.widths = {2, 2, 2, 2};
+  info.channels = info.global_dims = 4;
+  LearnedModel::Create(info, 1)->Save(tmp.path() / "m.yaml");
+  const std::string seed =
+      ReadFile(testing_util::SourceDir() / "fuzz/corpus/model/regression-jit-error-report.seed");
+  ASSERT_EQ(seed[0], 1);
+  const std::string weights = seed.substr(1);
+  std::string yaml = ReadFile(tmp.path() / "m.yaml");
+  const size_t k = yaml.find("weights_id: ") + 12;
+  yaml.replace(k, yaml.find('\n', k) - k, LearnedWeightsId(weights));
+  WriteFileAtomic(tmp.path() / "m.yaml", yaml);
+  WriteFileAtomic(tmp.path() / "m.pt", weights);
+  try {
+    LearnedModel::Load(tmp.path() / "m.yaml");
+    FAIL() << "a corrupt archive loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.pt: not a readable weights archive"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
