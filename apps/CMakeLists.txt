@@ -18,6 +18,7 @@ add_executable(janus
   bench_render.cc
   bench_match.cc
   bench_sweep.cc
+  bench_depth.cc
   bench_features.cc
 )
 target_compile_definitions(janus PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -10,6 +10,7 @@ void RegisterBench(CLI::App* app) {
   RegisterBenchMatch(bench);
   RegisterBenchSweep(bench);
   RegisterBenchFeatures(bench);
+  RegisterBenchDepth(bench);
 }
 
 }  // namespace janus::apps

@@ -6,8 +6,12 @@
 // The summary CSV has one row per (traverse, camera, raw | aligned, band); --frames-out adds
 // one row per frame with its fitted scale and shift. Everything is validated before
 // anything is computed; files are written atomically.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+
+#include <opencv2/imgproc.hpp>
 
 #include "analysis/depth_quality/depth_quality.h"
 #include "apps/commands.h"
@@ -22,6 +26,7 @@
 
 namespace janus::apps {
 namespace {
+namespace fs = std::filesystem;
 
 struct EvaluateDepthArgs {
   std::string dataset;
@@ -37,9 +42,13 @@ struct EvaluateDepthArgs {
   double png_scale_m = 0;
   std::string npz_key;
   bool external_resize = false;
+  std::string model;   // --source learned: model YAML.
+  std::string align;   // --source learned: none, median, robust.
   std::string label;  // The CSV's source column (default: the source type).
   std::string out;
   std::string frames_out;
+  std::string figures_out;  // Folder of PNG panels rgb | gt | prediction | error.
+  int figure_frames = 4;    // Panels per (traverse, camera), evenly spaced.
   int first = 0;
   int count = -1;
   int threads = 0;
@@ -58,6 +67,40 @@ DepthNoiseModelOptions ParseNoise(const std::string& spec) {
     JANUS_INPUT_ERROR("--noise '" << spec << "': severity '" << v << "' is not a number");
   m.Check();
   return m;
+}
+
+// Depth in metres as a colour image: log depth over [1, 80] m on the turbo colour map
+// (near = red, far = blue), no depth black.
+cv::Mat ColourDepth(const cv::Mat& depth) {
+  cv::Mat u8(depth.size(), CV_8UC1);
+  const double lo = std::log(1.0), hi = std::log(80.0);
+  for (int r = 0; r < depth.rows; ++r)
+    for (int c = 0; c < depth.cols; ++c) {
+      const float d = depth.at<float>(r, c);
+      const double t = d > 0 ? std::clamp((std::log(d) - lo) / (hi - lo), 0.0, 1.0) : 0.0;
+      u8.at<uint8_t>(r, c) = static_cast<uint8_t>(std::lround(255 * (1 - t)));
+    }
+  cv::Mat colour;
+  cv::applyColorMap(u8, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), depth <= 0);
+  return colour;
+}
+
+// rgb | gt | prediction | |p - g| / g (0 black .. >= 0.5 white; no gt or prediction blue).
+cv::Mat DepthPanel(const cv::Mat& rgb, const cv::Mat& gt, const cv::Mat& pred) {
+  cv::Mat err(gt.size(), CV_8UC3, cv::Scalar(255, 0, 0));
+  for (int r = 0; r < gt.rows; ++r)
+    for (int c = 0; c < gt.cols; ++c) {
+      const float g = gt.at<float>(r, c), p = pred.at<float>(r, c);
+      if (g <= 0 || p <= 0) continue;
+      const uint8_t v = static_cast<uint8_t>(std::lround(255 * std::min(1.0, std::abs(p - g) / g / 0.5)));
+      err.at<cv::Vec3b>(r, c) = cv::Vec3b(v, v, v);
+    }
+  cv::Mat bgr = rgb;
+  if (bgr.size() != gt.size()) cv::resize(rgb, bgr, gt.size(), 0, 0, cv::INTER_AREA);
+  cv::Mat panel;
+  cv::hconcat(std::vector<cv::Mat>{bgr, ColourDepth(gt), ColourDepth(pred), err}, panel);
+  return panel;
 }
 
 void Run(const EvaluateDepthArgs& a) {
@@ -86,6 +129,8 @@ void Run(const EvaluateDepthArgs& a) {
   if (a.png_scale_m > 0) source.external.png_scale_m = a.png_scale_m;
   if (!a.npz_key.empty()) source.external.npz_key = a.npz_key;
   if (a.external_resize) source.external.resize = true;
+  if (!a.model.empty()) source.learned.model = a.model;
+  if (!a.align.empty()) source.learned.align = a.align;
   quality.Check();
 
   const std::unique_ptr<DepthSource> depth = DepthSource::Create(source);
@@ -134,6 +179,19 @@ void Run(const EvaluateDepthArgs& a) {
       progress.Tick();
     });
     progress.Finish();
+    if (!a.figures_out.empty()) {
+      fs::create_directories(a.figures_out);
+      const int k = std::max(1, std::min(a.figure_frames, n));
+      for (int j = 0; j < k; ++j) {
+        const int f = u.first + static_cast<int>((static_cast<long>(j) * n) / k);
+        const cv::Mat panel = DepthPanel(dataset.ReadRgb(u.traverse, u.camera, f),
+                                         dataset.ReadDepth(u.traverse, u.camera, f),
+                                         depth->Depth(dataset, u.traverse, u.camera, f));
+        const fs::path png = fs::path(a.figures_out) /
+                             (label + "_" + u.traverse + "_" + u.camera + "_" + FrameName(f) + ".png");
+        WriteImage(png, panel);
+      }
+    }
     DepthQuality result(quality);
     for (const auto& f : per_frame) result.Add(f);  // Frame order: thread-count independent.
     std::string rows = result.SummaryCsv(u.traverse, u.camera, label);
@@ -174,7 +232,7 @@ void RegisterEvaluateDepth(CLI::App* app) {
   auto args = std::make_shared<EvaluateDepthArgs>();
   CLI::App* cmd = app->add_subcommand(
       "evaluate-depth",
-      "Depth quality of a depth source (gt, noisy, stereo, external) against gt depth: AbsRel, "
+      "Depth quality of a depth source (gt, noisy, stereo, external, learned) against gt depth: AbsRel, "
       "SqRel, RMSE, RMSE log, delta < 1.25^k, raw and after a robust scale-and-shift "
       "alignment, per depth band (CSV)");
   cmd->add_option("dataset", args->dataset, "Dataset folder")->required();
@@ -182,10 +240,11 @@ void RegisterEvaluateDepth(CLI::App* app) {
                   "Traverse (repeatable; default: every traverse with the camera's depth)");
   cmd->add_option("--camera,-c", args->cameras, "Camera (repeatable; default front)");
   cmd->add_option("--source,-s", args->source,
-                  "Depth source: gt, noisy, stereo, external (overrides the config's type)");
+                  "Depth source: gt, noisy, stereo, external, learned (overrides the config's type)");
   cmd->add_option("--config", args->config,
                   "YAML: type, noisy{preset, seed, baseline_m, models}, stereo{...}, "
-                  "external{root, format, png_scale_m, npz_key, resize}, quality{band_edges_m, ...}");
+                  "external{root, format, png_scale_m, npz_key, resize}, learned{model, align, "
+                  "align_max_depth_m}, quality{band_edges_m, ...}");
   cmd->add_option("--preset", args->preset, "Noise preset for --source noisy (monocular-like)");
   cmd->add_option("--noise", args->noise,
                   "Noise model TYPE=SEVERITY for --source noisy (repeatable, applied in order)");
@@ -197,9 +256,17 @@ void RegisterEvaluateDepth(CLI::App* app) {
   cmd->add_option("--png-scale", args->png_scale_m, "Metres per 16-bit PNG unit (1/256)");
   cmd->add_flag("--external-resize", args->external_resize,
                "Resize external maps of another size to the camera (nearest neighbour)");
+  cmd->add_option("--model", args->model,
+                  "Depth model YAML for --source learned (default models/janus-depth-v1.yaml)");
+  cmd->add_option("--align", args->align,
+                  "Per-frame alignment of --source learned to gt: none (default), median, robust");
   cmd->add_option("--label", args->label, "Value of the CSV's source column (default: the source type)");
   cmd->add_option("--out,-o", args->out, "Summary CSV (default: stdout)");
   cmd->add_option("--frames-out", args->frames_out, "Per-frame CSV");
+  cmd->add_option("--figures-out", args->figures_out,
+                  "Folder for PNG panels rgb | gt | prediction | relative error (log-depth colours "
+                  "1-80 m, error 0-0.5)");
+  cmd->add_option("--figure-frames", args->figure_frames, "Panels per traverse/camera (default 4)");
   cmd->add_option("--first", args->first, "First frame (default 0)");
   cmd->add_option("--count", args->count, "Number of frames (default all)");
   cmd->add_option("--threads,-j", args->threads, "Worker threads (0 = all cores)");

@@ -1,19 +1,89 @@
 // janus train features: learns the dense tensor and global head of the `learned` feature
 // backend from rendered training datasets (docs/learning.md).
+// janus train depth: learns the monocular depth network of the `learned` depth source
+// (docs/depth_and_baselines.md).
 //
 //   janus train features DATASET... -o models/janus-features-v1.yaml [--validation DIR]
 //                        [--steps N] [--max-minutes M] [--resume] [--seed S] ...
+//   janus train depth DATASET... -o models/janus-depth-v1.yaml [--validation DIR]
+//                     [--steps N] [--max-minutes M] [--resume] [--seed S] ...
 #include <cstdio>
 #include <sstream>
 
 #include "apps/commands.h"
 #include "core/version.h"
+#include "experiments/train_depth.h"
 #include "experiments/train_features.h"
 
 namespace janus::apps {
+namespace {
+
+void RegisterTrainDepth(CLI::App* train) {
+  auto o = std::make_shared<experiments::TrainDepthOptions>();
+  auto worlds = std::make_shared<std::vector<std::string>>();
+  auto datasets = std::make_shared<std::vector<std::string>>();
+  CLI::App* cmd = train->add_subcommand(
+      "depth", "Train the monocular depth network of the `learned` depth source on rendered datasets");
+  cmd->add_option("datasets", *datasets, "Training datasets with gt depth (janus generate of scenes/train/*.yaml)")
+      ->required();
+  cmd->add_option("-o,--output", o->output, "Model YAML to write; the weights (.pt) go beside it")
+      ->required();
+  cmd->add_option("--validation", o->validation,
+                  "Held-out training-side dataset for validation (never an evaluation world)");
+  cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
+  cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
+  cmd->add_option("--init-from", o->init_from, "Start from this model's parameters where names and shapes agree");
+  cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
+  cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
+  cmd->add_option("--batch", o->batch, "Images per step (default 8)");
+  cmd->add_option("--lr", o->learning_rate, "Adam learning rate (default 1e-3)");
+  cmd->add_option("--si-lambda", o->si_lambda, "Lambda of the scale-invariant log loss (default 0.5)");
+  cmd->add_option("--smoothness", o->smoothness_weight, "Weight of the edge-aware smoothness (default 1e-3)");
+  cmd->add_option("--far-weight", o->far_weight, "Weight of the far hinge on sky / beyond-max pixels (default 0.1)");
+  cmd->add_flag("!--no-augment", o->augment, "No photometric augmentation");
+  cmd->add_flag("!--no-flip", o->flip, "No left-right mirroring");
+  cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 500)");
+  cmd->add_option("--validation-frames", o->validation_frames, "Validation frames, evenly spaced (default 200)");
+  cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
+  cmd->add_option("--input-width", o->model.input_width, "Network input width (default 160)");
+  cmd->add_option("--input-height", o->model.input_height, "Network input height (default 120)");
+  cmd->add_option("--max-depth", o->model.max_depth_m, "Largest depth the network predicts, metres (default 80)");
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "libtorch threads (0 = all cores)");
+  cmd->add_option("--seed", o->seed, "Seed (default 1)");
+  cmd->callback([o, worlds, datasets] {
+    for (const auto& d : *datasets) o->datasets.emplace_back(d);
+    o->model.training_worlds = *worlds;
+    o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
+    std::ostringstream cmdline;
+    cmdline << "janus train depth";
+    for (const auto& d : *datasets) cmdline << " " << d;
+    cmdline << " -o " << o->output.string() << " --steps " << o->steps << " --seed " << o->seed << " --batch "
+            << o->batch << " --lr " << o->learning_rate << " --si-lambda " << o->si_lambda << " --smoothness "
+            << o->smoothness_weight << " --far-weight " << o->far_weight << " --input-width "
+            << o->model.input_width << " --input-height " << o->model.input_height << " --max-depth "
+            << o->model.max_depth_m;
+    if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
+    if (!o->init_from.empty()) cmdline << " --init-from " << o->init_from.string();
+    if (!o->augment) cmdline << " --no-augment";
+    if (!o->flip) cmdline << " --no-flip";
+    o->model.command = cmdline.str();
+    const auto s = experiments::TrainDepth(*o);
+    std::printf("train depth: %s after step %ld (%s), %.1f s; loss %.4f -> %.4f\n", s.model.string().c_str(),
+                s.steps, s.interrupted ? "stopped early" : "done", s.seconds, s.first_loss, s.last_loss);
+    for (const auto& v : s.validation)
+      std::printf("  step %6ld: median-scaled abs_rel %.4f delta1 %.4f (day %.4f / %.4f, night %.4f / %.4f), "
+                  "metric abs_rel %.4f, %d frames\n",
+                  v.step, v.abs_rel, v.delta1, v.abs_rel_day, v.delta1_day, v.abs_rel_night, v.delta1_night,
+                  v.abs_rel_metric, v.frames);
+  });
+}
+
+}  // namespace
 
 void RegisterTrain(CLI::App* app) {
-  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features)");
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth)");
+  RegisterTrainDepth(train);
   train->require_subcommand(1);
   auto o = std::make_shared<experiments::TrainFeaturesOptions>();
   auto worlds = std::make_shared<std::vector<std::string>>();

@@ -30,5 +30,6 @@ void RegisterBenchRender(CLI::App* bench);
 void RegisterBenchMatch(CLI::App* bench);
 void RegisterBenchSweep(CLI::App* bench);
 void RegisterBenchFeatures(CLI::App* bench);  // apps/bench_features.cc
+void RegisterBenchDepth(CLI::App* bench);     // apps/bench_depth.cc
 
 }  // namespace janus::apps

@@ -28,10 +28,14 @@ target_link_libraries(janus_experiments PRIVATE VTK::CommonCore VTK::CommonDataM
 # `janus train features`: the training loop over libtorch (docs/learning.md).
 janus_add_library(NAME janus_train
   SRCS
+    train_common.cc
+    train_depth.cc
     train_features.cc
   PUBLIC_LINK_LIBS
     janus_core
     janus_matcher
     janus_covisibility
+    janus_depth
+    janus_torch_model
     ${TORCH_LIBRARIES}
 )

@@ -65,9 +65,10 @@ const std::vector<PresetInfo>& Presets() {
        "The d x l grids at frame skip 1x, 2x and 4x (camera speed), for a similar "
        "(overcast_summer) and a different (night_autumn) query."},
       {"depth-quality", "Fig. 9",
-       "The d x l grid with ground-truth depth vs estimated depth (stereo SGBM on the rendered "
-       "pair; the monocular-like noise preset), beside the depth-quality metrics of each "
-       "source on the reference traverse."},
+       "The d x l grid with ground-truth depth vs estimated depth (the learned monocular "
+       "network of models/janus-depth-v1, stereo SGBM on the rendered pair, the "
+       "monocular-like noise preset), beside the depth-quality metrics of each source on the "
+       "reference traverse."},
       {"depth-noise", "janus extension",
        "Recall over multiplicative depth noise severity (relative sigma 0-0.5) x d, l = 1 and 12."},
       {"appearance-change", "janus extension",
@@ -210,6 +211,9 @@ SweepSpec PaperPreset(const std::string& name, const fs::path& dataset, const fs
     DepthSourceOptions mono;
     mono.type = "noisy";
     mono.noisy.preset = "monocular-like";
+    DepthSourceOptions learned;
+    learned.type = "learned";  // The committed models/janus-depth-v1 (docs/depth_and_baselines.md).
+    s.depth_sources.push_back({"learned-monocular", 0, "", learned});
     s.depth_sources.push_back({"stereo", 0, "", stereo});
     s.depth_sources.push_back({"monocular-like", 0, "", mono});
   } else if (name == "depth-noise") {

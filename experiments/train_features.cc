@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -20,6 +19,7 @@
 #include "core/options.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "experiments/train_common.h"
 #include "matcher/learned_net.h"
 #include "matcher/parallel.h"
 
@@ -30,16 +30,6 @@ namespace janus::experiments {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-#define TRAIN_LOG(msg)                  \
-  do {                                  \
-    std::ostringstream train_log_s_;    \
-    train_log_s_ << msg;                \
-    JANUS_LOG_INFO("{}", train_log_s_.str()); \
-  } while (0)
-
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop = true; }
 
 // One camera of one traverse, every frame in memory.
 struct View {
@@ -203,43 +193,6 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
   return pairs;
 }
 
-// Photometric augmentation of a BGR image (seeded).
-cv::Mat Augment(const cv::Mat& bgr, Rng& rng) {
-  cv::Mat f;
-  bgr.convertTo(f, CV_32FC3, 1.0 / 255.0);
-  if (rng.Bernoulli(0.25)) {
-    const double sigma = rng.Uniform(0.5, 1.5);
-    cv::GaussianBlur(f, f, cv::Size(0, 0), sigma);
-  }
-  const float brightness = static_cast<float>(rng.Uniform(0.6, 1.5));
-  const float contrast = static_cast<float>(rng.Uniform(0.7, 1.3));
-  const float saturation = static_cast<float>(rng.Uniform(0.5, 1.5));
-  const float gamma = static_cast<float>(rng.Uniform(0.7, 1.5));
-  const float noise = static_cast<float>(rng.Uniform(0.0, 0.03));
-  const float tint[3] = {static_cast<float>(rng.Uniform(0.9, 1.1)), static_cast<float>(rng.Uniform(0.9, 1.1)),
-                         static_cast<float>(rng.Uniform(0.9, 1.1))};
-  const cv::Scalar mean = cv::mean(f);
-  const float m = static_cast<float>((mean[0] + mean[1] + mean[2]) / 3);
-  for (int y = 0; y < f.rows; ++y) {
-    float* row = f.ptr<float>(y);
-    for (int x = 0; x < f.cols; ++x) {
-      float* px = row + 3 * x;
-      const float grey = 0.114f * px[0] + 0.587f * px[1] + 0.299f * px[2];
-      for (int c = 0; c < 3; ++c) {
-        float v = grey + saturation * (px[c] - grey);
-        v = m + contrast * (v - m);
-        v *= brightness * tint[c];
-        v = std::pow(std::clamp(v, 0.f, 1.f), gamma);
-        v += noise * static_cast<float>(rng.Normal());
-        px[c] = std::clamp(v, 0.f, 1.f);
-      }
-    }
-  }
-  cv::Mat out;
-  f.convertTo(out, CV_8UC3, 255.0);
-  return out;
-}
-
 struct StepLoss {
   torch::Tensor total;
   double dense = 0, global = 0;
@@ -281,61 +234,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
 }
 
 double LearningRate(const TrainFeaturesOptions& o, long step) {
-  const double warm = std::max(1.0, 0.05 * o.steps);
-  if (step < warm) return o.learning_rate * (step + 1) / warm;
-  const double t = std::min(1.0, (step - warm) / std::max(1.0, o.steps - warm));
-  return o.learning_rate * (0.01 + 0.99 * 0.5 * (1 + std::cos(M_PI * t)));
-}
-
-struct Checkpoint {
-  long step = 0;
-  double seconds = 0;  // Training wall time before this run.
-};
-
-fs::path CheckpointDir(const TrainFeaturesOptions& o) {
-  if (!o.checkpoint_dir.empty()) return o.checkpoint_dir;
-  return fs::path(o.output).replace_extension(".ckpt");
-}
-
-void SaveCheckpoint(const fs::path& dir, const LearnedModel& model, torch::optim::Adam& adam,
-                    const Checkpoint& c) {
-  fs::create_directories(dir);
-  model.Save(dir / "model.yaml");
-  std::ostringstream s;
-  torch::serialize::OutputArchive archive;
-  adam.save(archive);
-  archive.save_to(s);
-  WriteFileAtomic(dir / "optimizer.pt", s.str());
-  std::ostringstream y;
-  y << "step: " << c.step << "\nseconds: " << c.seconds << "\nmodel_weights_id: " << model.weights_id() << "\n";
-  WriteFileAtomic(dir / "state.yaml", y.str());  // Last: the checkpoint is whole once this lands.
-}
-
-// Copies every parameter and buffer of `archive` whose name and shape match into `module`;
-// returns how many tensors were copied.
-int CopyMatching(torch::nn::Module& module, torch::serialize::InputArchive& archive) {
-  torch::NoGradGuard guard;
-  int n = 0;
-  for (auto& p : module.named_parameters(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (archive.try_read(p.key(), stored) && stored.sizes() == p.value().sizes()) p.value().copy_(stored), ++n;
-  }
-  for (auto& b : module.named_buffers(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (archive.try_read(b.key(), stored, true) && stored.sizes() == b.value().sizes()) b.value().copy_(stored), ++n;
-  }
-  for (auto& c : module.named_children()) {
-    torch::serialize::InputArchive sub;
-    if (archive.try_read(c.key(), sub)) n += CopyMatching(*c.value(), sub);
-  }
-  return n;
-}
-
-void AppendLine(const fs::path& path, const std::string& header, const std::string& line) {
-  const bool fresh = !fs::exists(path);
-  std::ofstream f(path, std::ios::app);
-  if (fresh) f << header << "\n";
-  f << line << "\n";
+  return WarmupCosineLearningRate(o.learning_rate, o.steps, step);
 }
 
 }  // namespace
@@ -426,35 +325,21 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   TrainFeaturesOptions o = options;
   const int threads = ResolveThreads(o.threads);
   torch::set_num_threads(threads);
-  const fs::path ckpt = CheckpointDir(o);
+  const fs::path ckpt = CheckpointDirFor(o.output, o.checkpoint_dir);
 
   std::unique_ptr<LearnedModel> model;
-  Checkpoint start;
-  if (o.resume && fs::exists(ckpt / "state.yaml")) {
-    YamlMap state(LoadYamlFile(ckpt / "state.yaml"), (ckpt / "state.yaml").string());
-    std::string id;
-    state.Require("step", &start.step);
-    state.Require("seconds", &start.seconds);
-    state.Require("model_weights_id", &id);
-    state.Finish();
+  TrainCheckpointState start;
+  const std::optional<TrainCheckpointState> state = o.resume ? ReadTrainCheckpoint(ckpt) : std::nullopt;
+  if (state) {
+    start = *state;
     model = LearnedModel::Load(ckpt / "model.yaml");
-    if (model->weights_id() != id)
-      JANUS_INPUT_ERROR((ckpt / "state.yaml").string() << ": key 'model_weights_id' does not match "
-                        << (ckpt / "model.yaml").string() << " (checkpoint written halfway?)");
+    CheckCheckpointModel(ckpt, start, model->weights_id());
     TRAIN_LOG("train: resuming from " << ckpt.string() << " at step " << start.step);
   } else {
     if (o.resume) TRAIN_LOG("train: no checkpoint in " << ckpt.string() << ", starting afresh");
     model = LearnedModel::Create(o.model, o.seed);
     if (!o.init_from.empty()) {
-      const fs::path weights = fs::path(o.init_from).replace_extension(".pt");
-      if (!fs::is_regular_file(weights)) JANUS_INPUT_ERROR(weights.string() << ": --init-from weights missing");
-      torch::serialize::InputArchive archive;
-      try {
-        archive.load_from(weights.string());
-      } catch (const c10::Error&) {
-        JANUS_INPUT_ERROR(weights.string() << ": --init-from weights are not a libtorch archive");
-      }
-      const int n = CopyMatching(*model->holder().net, archive);
+      const int n = InitFromModel(*model->holder().net, o.init_from);
       TRAIN_LOG("train: initialised " << n << " tensors from " << o.init_from.string());
     }
   }
@@ -465,26 +350,12 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   LearnedNet net = model->holder().net;
   net->train();
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
-  if (start.step > 0 && fs::exists(ckpt / "optimizer.pt")) {
-    try {
-      torch::serialize::InputArchive a;
-      a.load_from((ckpt / "optimizer.pt").string());
-      adam.load(a);
-    } catch (const c10::Error& e) {
-      JANUS_INPUT_ERROR((ckpt / "optimizer.pt").string() << ": unreadable optimizer state");
-    }
-  }
+  if (start.step > 0) LoadOptimizerState(ckpt, adam);
 
   const std::vector<View> views = LoadViews(o.datasets, o.model, threads);
   const int grid_cols = o.model.input_width / o.model.stride;
 
-  g_stop = false;
-  auto old_int = std::signal(SIGINT, OnSignal);
-  auto old_term = std::signal(SIGTERM, OnSignal);
-  struct Restore {
-    decltype(old_int) i, t;
-    ~Restore() { std::signal(SIGINT, i); std::signal(SIGTERM, t); }
-  } restore{old_int, old_term};
+  const StopOnSignal stop;
 
   TrainSummary summary;
   summary.first_step = start.step;
@@ -507,12 +378,14 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                    << " (chance " << v.chance_at_60m << ")");
     std::ostringstream l;
     l << step << "," << v.recall_at_30m << "," << v.recall_at_60m << "," << v.chance_at_60m << "," << v.queries;
-    AppendLine(val_csv, "step,global_top1_within_30m,global_top1_within_60m,chance_within_60m,queries", l.str());
+    AppendCsvLine(val_csv, "step,global_top1_within_30m,global_top1_within_60m,chance_within_60m,queries", l.str());
   };
   auto save = [&](long step) {
     model->mutable_info().steps = step;
     model->mutable_info().training_seconds = start.seconds + elapsed();
-    SaveCheckpoint(ckpt, *model, adam, Checkpoint{step, start.seconds + elapsed()});
+    SaveTrainCheckpoint(
+        ckpt, [&](const fs::path& yaml) { model->Save(yaml); return model->weights_id(); }, adam, step,
+        start.seconds + elapsed());
   };
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
@@ -520,7 +393,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   double window_dense = 0, window_global = 0;
   int window = 0;
   for (; step < o.steps; ++step) {
-    if (g_stop || (o.max_minutes > 0 && elapsed() > 60 * o.max_minutes)) {
+    if (stop.requested() || (o.max_minutes > 0 && elapsed() > 60 * o.max_minutes)) {
       summary.interrupted = true;
       break;
     }
@@ -531,8 +404,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       const cv::Mat& a = views[pairs[p].view_a].rgb[pairs[p].frame_a];
       cv::Mat b = views[pairs[p].view_b].rgb[pairs[p].frame_b];
       if (pairs[p].mirror_b) cv::flip(b, b, 1);
-      images[p] = o.augment ? Augment(a, rng) : a;
-      images[pairs.size() + p] = o.augment ? Augment(b, rng) : b;
+      images[p] = o.augment ? AugmentPhotometric(a, rng) : a;
+      images[pairs.size() + p] = o.augment ? AugmentPhotometric(b, rng) : b;
     }
     for (auto& g : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(LearningRate(o, step));
@@ -551,7 +424,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       std::ostringstream l;
       l << step + 1 << "," << window_dense / window << "," << window_global / window << ","
         << LearningRate(o, step) << "," << start.seconds + elapsed();
-      AppendLine(log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
+      AppendCsvLine(log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
                      << " place " << window_global / window << " lr " << LearningRate(o, step));
       window_dense = window_global = 0;

@@ -1,3 +1,13 @@
+# Model files (YAML description + libtorch weights, size:hash and shape checks) shared by the
+# learned features and the learned depth (matcher/depth/).
+janus_add_library(NAME janus_torch_model
+  SRCS
+    torch_model_file.cc
+  PUBLIC_LINK_LIBS
+    janus_core
+    ${TORCH_LIBRARIES}
+)
+
 # Owned by the matcher layer; libraries are added here with janus_add_library.
 janus_add_library(NAME janus_matcher
   SRCS
@@ -18,6 +28,7 @@ janus_add_library(NAME janus_matcher
   PUBLIC_LINK_LIBS
     janus_core
   PRIVATE_LINK_LIBS
+    janus_torch_model
     ${TORCH_LIBRARIES}
 )
 # The learned backend's sources find the janus source tree for the committed models/.

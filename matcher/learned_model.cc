@@ -14,6 +14,7 @@
 #include "core/options.h"
 #include "core/rng.h"
 #include "matcher/learned_net.h"
+#include "matcher/torch_model_file.h"
 
 namespace fs = std::filesystem;
 
@@ -28,54 +29,6 @@ torch::nn::Conv2d Conv(int in, int out, int stride, int dilation = 1) {
                                .stride(stride)
                                .padding(dilation)
                                .dilation(dilation));
-}
-
-std::string ShapeText(at::IntArrayRef sizes) {
-  std::ostringstream s;
-  for (size_t i = 0; i < sizes.size(); ++i) s << (i ? "x" : "") << sizes[i];
-  return s.str();
-}
-
-// The first parameter of `module` (recursively) that `archive` lacks or holds with another
-// shape: "name: what", or "" when every one fits. (libtorch's Module::load does not check
-// shapes.)
-std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::InputArchive& archive,
-                          const std::string& prefix) {
-  for (const auto& p : module.named_parameters(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (!archive.try_read(p.key(), stored)) return prefix + p.key() + ": missing";
-    if (stored.sizes() != p.value().sizes())
-      return prefix + p.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
-             ShapeText(p.value().sizes());
-  }
-  for (const auto& b : module.named_buffers(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (!archive.try_read(b.key(), stored, /*is_buffer=*/true)) return prefix + b.key() + ": missing";
-    if (stored.sizes() != b.value().sizes())
-      return prefix + b.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
-             ShapeText(b.value().sizes());
-  }
-  for (const auto& c : module.named_children()) {
-    torch::serialize::InputArchive sub;
-    if (!archive.try_read(c.key(), sub)) return prefix + c.key() + ": missing";
-    const std::string m = FirstMismatch(*c.value(), sub, prefix + c.key() + ".");
-    if (!m.empty()) return m;
-  }
-  return "";
-}
-
-// "<bytes>:<fnv1a64 hex>" of a file's contents.
-std::string WeightsId(const std::string& bytes) {
-  std::ostringstream s;
-  s << bytes.size() << ":" << std::hex << HashString(bytes);
-  return s.str();
-}
-
-std::string UtcNow() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
 }
 
 }  // namespace
@@ -119,30 +72,8 @@ torch::Tensor LearnedNetImpl::Global(const torch::Tensor& dense) {
 }
 
 torch::Tensor ImagesToInput(const std::vector<cv::Mat>& images, const LearnedModelInfo& info) {
-  const int W = info.input_width, H = info.input_height;
-  torch::Tensor out = torch::empty({static_cast<long>(images.size()), 3, H, W});
-  float* dst = out.data_ptr<float>();
-  for (size_t i = 0; i < images.size(); ++i) {
-    cv::Mat img = images[i];
-    if (img.empty()) JANUS_INPUT_ERROR("learned features: empty image");
-    if (img.type() == CV_8UC1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
-    if (img.type() != CV_8UC3) JANUS_INPUT_ERROR("learned features: image must be 8-bit grey or BGR");
-    if (img.cols != W || img.rows != H) cv::resize(img, img, cv::Size(W, H), 0, 0, cv::INTER_AREA);
-    float* plane[3] = {dst + (i * 3 + 0) * H * W, dst + (i * 3 + 1) * H * W, dst + (i * 3 + 2) * H * W};
-    const float scale[3] = {static_cast<float>(1.0 / (255.0 * info.std[0])),
-                            static_cast<float>(1.0 / (255.0 * info.std[1])),
-                            static_cast<float>(1.0 / (255.0 * info.std[2]))};
-    const float offset[3] = {static_cast<float>(info.mean[0] / info.std[0]),
-                             static_cast<float>(info.mean[1] / info.std[1]),
-                             static_cast<float>(info.mean[2] / info.std[2])};
-    for (int y = 0; y < H; ++y) {
-      const uint8_t* row = img.ptr<uint8_t>(y);
-      for (int x = 0; x < W; ++x)
-        for (int c = 0; c < 3; ++c)  // BGR in, RGB planes out.
-          plane[c][y * W + x] = row[3 * x + (2 - c)] * scale[c] - offset[c];
-    }
-  }
-  return out;
+  return ImagesToNormalisedRgb(images, info.input_width, info.input_height, info.mean, info.std,
+                               "learned features");
 }
 
 LearnedModel::~LearnedModel() = default;
@@ -158,16 +89,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Create(const LearnedModelInfo& info,
 
 void LearnedModel::Save(const fs::path& yaml_path) const {
   const fs::path weights = fs::path(yaml_path).replace_extension(".pt");
-  std::string bytes;
-  {
-    std::ostringstream s;
-    torch::serialize::OutputArchive archive;
-    holder_->net->save(archive);
-    archive.save_to(s);
-    bytes = s.str();
-  }
-  WriteFileAtomic(weights, bytes);
-  const_cast<LearnedModel*>(this)->weights_id_ = WeightsId(bytes);
+  const_cast<LearnedModel*>(this)->weights_id_ = SaveModuleWeights(*holder_->net, weights);
   YAML::Emitter e;
   e << YAML::BeginMap;
   e << YAML::Key << "format" << YAML::Value << kFormat;
@@ -231,36 +153,13 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   }
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
-  if (weights_name.empty() || fs::path(weights_name).filename().string() != weights_name)
+  const fs::path weights = WeightsBeside(yaml_path, weights_name);
+  if (weights.empty())
     map.Fail("weights", "must be a file name beside the YAML (no folders), got '" + weights_name + "'");
-  const fs::path weights = yaml_path.parent_path() / weights_name;
-  if (!fs::is_regular_file(weights))
-    JANUS_INPUT_ERROR(weights.string() << ": weights file named by " << yaml_path.string()
-                                       << " is missing or not a regular file");
-  const std::string bytes = ReadFile(weights);
-  const std::string id = WeightsId(bytes);
-  if (id != weights_id)
-    JANUS_INPUT_ERROR(weights.string() << ": size:hash is " << id << " but " << yaml_path.string()
-                                       << " key 'weights_id' says " << weights_id
-                                       << " (truncated, corrupted or from another model)");
   std::unique_ptr<LearnedModel> m(new LearnedModel());
   m->info_ = info;
   m->holder_ = std::make_unique<LearnedNetHolder>(info);
-  try {
-    torch::serialize::InputArchive archive;
-    std::istringstream s(bytes);
-    archive.load_from(s);
-    const std::string mismatch = FirstMismatch(*m->holder_->net, archive, "");
-    if (!mismatch.empty())
-      JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
-                                         << yaml_path.string() << ": parameter " << mismatch);
-    m->holder_->net->load(archive);
-  } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    if (what.size() > 300) what = what.substr(0, 300) + "...";
-    JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
-                                       << yaml_path.string() << ": " << what);
-  }
+  LoadModuleWeights(*m->holder_->net, weights, yaml_path, weights_id);
   m->holder_->net->eval();
   m->weights_id_ = weights_id;
   return m;

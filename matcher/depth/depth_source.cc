@@ -1,5 +1,6 @@
 #include "matcher/depth/depth_source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -12,6 +13,8 @@
 #include "core/io.h"
 #include "core/npz.h"
 #include "core/options.h"
+#include "analysis/depth_quality/depth_quality.h"
+#include "matcher/depth/depth_model.h"
 
 namespace janus {
 namespace fs = std::filesystem;
@@ -147,7 +150,84 @@ class ExternalDepthSource : public DepthSource {
   ExternalDepthOptions options_;
 };
 
+const std::vector<std::string>& AlignModes() {
+  static const std::vector<std::string> kModes = {"none", "median", "robust"};
+  return kModes;
+}
+
+double MedianOf(std::vector<float> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+// A monocular network on each frame (matcher/depth/depth_model.h). The model is loaded once;
+// every call runs libtorch on one intra-op thread, so callers parallelise over frames and
+// the depth does not depend on their thread count.
+class LearnedDepthSource : public DepthSource {
+ public:
+  explicit LearnedDepthSource(LearnedDepthOptions options) : options_(std::move(options)) {
+    UseOneTorchThreadPerCall();
+    model_ = DepthModel::Load(options_.ResolvedModel());
+  }
+  std::string Name() const override { return "learned"; }
+  void Validate(const Dataset& dataset, const std::string& traverse,
+                const std::string& camera) const override {
+    CheckCameraExists(dataset, traverse, camera);
+    if (!fs::is_directory(dataset.root() / traverse / camera / "rgb"))
+      JANUS_INPUT_ERROR((dataset.root() / traverse / camera / "rgb").string()
+                        << ": learned depth needs the camera's images");
+    if (options_.align != "none" && !dataset.HasDepth(traverse, camera))
+      JANUS_INPUT_ERROR((dataset.root() / traverse / camera / "depth").string()
+                        << ": learned depth with align '" << options_.align
+                        << "' needs ground-truth depth for this camera");
+  }
+  cv::Mat Depth(const Dataset& dataset, const std::string& traverse, const std::string& camera,
+                int frame) const override {
+    cv::Mat depth = model_->Predict(dataset.ReadRgb(traverse, camera, frame));
+    if (options_.align == "none") return depth;
+    cv::Mat gt = dataset.ReadDepth(traverse, camera, frame).clone();
+    if (gt.size() != depth.size()) return depth;  // evaluate-depth reports the size mismatch.
+    gt.setTo(0, gt > options_.align_max_depth_m);
+    if (options_.align == "median") {
+      std::vector<float> p, g;
+      for (int r = 0; r < gt.rows; ++r)
+        for (int c = 0; c < gt.cols; ++c)
+          if (gt.at<float>(r, c) > 0) {
+            p.push_back(depth.at<float>(r, c));
+            g.push_back(gt.at<float>(r, c));
+          }
+      if (!p.empty()) depth *= MedianOf(g) / MedianOf(p);
+      return depth;
+    }
+    const DepthAlignment a = AlignDepth(depth, gt, DepthAlignmentOptions());
+    cv::Mat aligned = depth * a.scale + a.shift;
+    aligned.setTo(0, aligned < 0);  // Pushed below zero by the shift: no depth.
+    return aligned;
+  }
+
+ private:
+  LearnedDepthOptions options_;
+  std::unique_ptr<DepthModel> model_;
+};
+
 }  // namespace
+
+void LearnedDepthOptions::Check() const {
+  JANUS_CHECK_OPTION(LearnedDepthOptions, model, !model.empty());
+  if (std::find(AlignModes().begin(), AlignModes().end(), align) == AlignModes().end())
+    JANUS_INPUT_ERROR("LearnedDepthOptions::align = '" << align << "': unknown alignment; valid: "
+                                                       << JoinNames(AlignModes()));
+  JANUS_CHECK_OPTION(LearnedDepthOptions, align_max_depth_m,
+                     std::isfinite(align_max_depth_m) && align_max_depth_m > 0);
+}
+
+std::string LearnedDepthOptions::ResolvedModel() const {
+  const fs::path p(model);
+  if (p.is_absolute() || fs::exists(p)) return model;
+  const fs::path shipped = fs::path(JANUS_SOURCE_DIR) / p;
+  return fs::exists(shipped) ? shipped.string() : model;
+}
 
 void ExternalDepthOptions::Check() const {
   JANUS_CHECK_OPTION(ExternalDepthOptions, root, !root.empty());
@@ -169,7 +249,7 @@ std::string ExternalDepthOptions::FramePath(const std::string& traverse,
 }
 
 const std::vector<std::string>& DepthSourceTypes() {
-  static const std::vector<std::string> kTypes = {"gt", "noisy", "stereo", "external"};
+  static const std::vector<std::string> kTypes = {"gt", "noisy", "stereo", "external", "learned"};
   return kTypes;
 }
 
@@ -186,6 +266,7 @@ void DepthSourceOptions::Check() const {
   if (type == "noisy") noisy.Check();
   if (type == "stereo") stereo.Check();
   if (type == "external") external.Check();
+  if (type == "learned") learned.Check();
 }
 
 std::string DepthSourceOptions::Describe() const {
@@ -210,6 +291,11 @@ std::string DepthSourceOptions::Describe() const {
     if (external.format == "png16") s << " png_scale_m=" << external.png_scale_m;
     if (external.format == "npz") s << " npz_key=" << external.npz_key;
     s << " resize=" << (external.resize ? "true" : "false");
+  } else if (type == "learned") {
+    // The weights' size:hash, so a retrained model under the same path is never reused.
+    s << " model=" << learned.model << " weights=" << DepthModelWeightsId(learned.ResolvedModel())
+      << " align=" << learned.align;
+    if (learned.align != "none") s << " align_max_depth_m=" << learned.align_max_depth_m;
   }
   return s.str();
 }
@@ -219,6 +305,7 @@ std::unique_ptr<DepthSource> DepthSource::Create(const DepthSourceOptions& optio
   if (options.type == "gt") return std::make_unique<GtDepthSource>();
   if (options.type == "noisy") return std::make_unique<NoisyDepthSource>(options.noisy);
   if (options.type == "stereo") return std::make_unique<StereoDepthSource>(options.stereo);
+  if (options.type == "learned") return std::make_unique<LearnedDepthSource>(options.learned);
   return std::make_unique<ExternalDepthSource>(options.external);
 }
 
@@ -301,6 +388,23 @@ void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options) {
         m.Fail(v.field(), v.what());
       } catch (const InputError& e) {  // An unknown format.
         m.Fail("format", e.what());
+      }
+    }
+  }
+  {
+    YamlMap m = map->Child("learned");
+    LearnedDepthOptions& o = options->learned;
+    m.Get("model", &o.model);
+    m.Get("align", &o.align);
+    m.Get("align_max_depth_m", &o.align_max_depth_m);
+    m.Finish();
+    if (options->type == "learned") {
+      try {
+        o.Check();
+      } catch (const OptionViolation& v) {
+        m.Fail(v.field(), v.what());
+      } catch (const InputError& e) {  // An unknown alignment.
+        m.Fail("align", e.what());
       }
     }
   }

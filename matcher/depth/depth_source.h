@@ -4,6 +4,7 @@
 //   noisy     gt through a chain of seeded noise models (depth_noise.h)
 //   stereo    OpenCV SGBM on the rectified pair <camera>, <camera>_right (stereo_depth.h)
 //   external  another estimator's depth maps, one file per frame (EXR, 16-bit PNG, NPZ)
+//   learned   a monocular network trained in simulation (depth_model.h) run on each frame
 //
 //   DepthSourceOptions options;  options.type = "noisy"; options.noisy.preset = "monocular-like";
 //   auto source = DepthSource::Create(options);
@@ -41,11 +42,29 @@ struct ExternalDepthOptions {
   std::string FramePath(const std::string& traverse, const std::string& camera, int frame) const;
 };
 
+// The learned monocular depth (`janus train depth`): the model runs on each frame's image.
+struct LearnedDepthOptions {
+  // Model YAML (its .pt beside it); a relative path that does not exist is looked up in the
+  // janus source tree (the committed models/).
+  std::string model = "models/janus-depth-v1.yaml";
+  // Per-frame alignment to the dataset's gt depth (needs gt; an oracle for studying metric
+  // vs up-to-scale depth): "none" (the network's metric output), "median" (scale by
+  // median(gt) / median(pred), the usual single-view protocol) or "robust" (the Cauchy
+  // scale-and-shift fit of evaluate-depth, analysis/depth_quality).
+  std::string align = "none";
+  double align_max_depth_m = 80;  // Only pixels with gt in (0, this] enter the alignment.
+
+  void Check() const;
+  // `model`, or the committed model of that relative path in the janus source tree.
+  std::string ResolvedModel() const;
+};
+
 struct DepthSourceOptions {
-  std::string type = "gt";       // One of DepthSourceTypes(): gt, noisy, stereo, external.
+  std::string type = "gt";       // One of DepthSourceTypes(): gt, noisy, stereo, external, learned.
   DepthNoiseOptions noisy;       // Used by type "noisy".
   StereoDepthOptions stereo;     // Used by type "stereo".
   ExternalDepthOptions external; // Used by type "external".
+  LearnedDepthOptions learned;   // Used by type "learned".
 
   void Check() const;
   // A canonical one-line description of the resolved configuration (only the fields the
@@ -59,7 +78,8 @@ const std::vector<std::string>& DepthSourceTypes();
 class DepthSource {
  public:
   virtual ~DepthSource() = default;
-  // Creates the source named by options.type (checked; InputError for an unknown name).
+  // Creates the source named by options.type (checked; InputError for an unknown name; for
+  // "learned" the model is loaded here: InputError naming a missing or mismatched file).
   static std::unique_ptr<DepthSource> Create(const DepthSourceOptions& options);
 
   virtual std::string Name() const = 0;
@@ -72,7 +92,7 @@ class DepthSource {
                         const std::string& camera, int frame) const = 0;
 };
 
-// Reads DepthSourceOptions from YAML: type, and the maps noisy, stereo, external whose keys
+// Reads DepthSourceOptions from YAML: type, and the maps noisy, stereo, external, learned whose keys
 // are the options' field names. Errors name file:line and key.
 void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options);
 

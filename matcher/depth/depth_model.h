@@ -1,0 +1,84 @@
+// A monocular depth network trained in simulation (`janus train depth`, docs/depth_and_baselines.md):
+// a small U-Net-like encoder-decoder that predicts log depth from one RGB image, the kind of
+// estimate the paper filters keypoints with (UnDEMoN on the rear camera, Garg et al. 2019).
+//
+// A model is two files side by side, in the same scheme as the learned features
+// (matcher/torch_model_file.h): <name>.yaml (architecture, input size and normalisation,
+// widths, depth range, how it was trained, the weights' size:hash) and <name>.pt (libtorch
+// weights). Loading checks the description, the weights' size:hash and every parameter's
+// shape: a missing, truncated or mismatched file is an InputError naming the file.
+//
+// This header is free of libtorch; matcher/depth/depth_net.h has the torch module.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace janus {
+
+struct DepthModelInfo {
+  std::string architecture = "janus-depth-unet-v1";  // The only architecture so far.
+  int input_width = 160;    // Images are resized to this before the net (any multiple of 8).
+  int input_height = 120;
+  std::vector<double> mean = {0.485, 0.456, 0.406};  // RGB mean of [0, 1] pixels.
+  std::vector<double> std = {0.229, 0.224, 0.225};   // RGB standard deviation.
+  std::vector<int> widths = {16, 32, 64, 128};       // Channels of the four stride-2 encoder stages.
+  int head_width = 8;        // Channels of the full-resolution decoder stage.
+  double min_depth_m = 0.5;  // Output range: log depth = log min + sigmoid(z) (log max - log min).
+  double max_depth_m = 80;
+  // Provenance (written by janus train depth; free text).
+  std::string janus_version;
+  std::string command;                       // The exact training command.
+  std::vector<std::string> training_worlds;  // World YAMLs of the training datasets.
+  long steps = 0;                            // Optimiser steps done.
+  double training_seconds = 0;               // Wall time of training.
+  unsigned long long seed = 0;               // Training seed.
+  std::string created;                       // UTC time the file was written.
+  void Check() const;
+};
+
+class DepthNetHolder;  // Owns the torch module (depth_net.h).
+
+class DepthModel {
+ public:
+  ~DepthModel();
+  // A freshly initialised model (seeded).
+  static std::unique_ptr<DepthModel> Create(const DepthModelInfo& info, uint64_t seed);
+  // Loads <name>.yaml and the weights it names. InputError naming the file on any problem.
+  static std::unique_ptr<DepthModel> Load(const std::filesystem::path& yaml_path);
+  // Writes <yaml_path> and <stem>.pt beside it, each atomically (weights first).
+  void Save(const std::filesystem::path& yaml_path) const;
+  // The size + hash of the weights as recorded in the YAML ("" before Save/Load).
+  const std::string& weights_id() const { return weights_id_; }
+
+  const DepthModelInfo& info() const { return info_; }
+  DepthModelInfo& mutable_info() { return info_; }
+  // Depth in metres (CV_32FC1, planar z, every pixel in [min_depth_m, max_depth_m]) of an
+  // image (CV_8UC3 BGR or CV_8UC1) at the image's size: the net runs at the input size and
+  // its log depth is resized bilinearly. Thread-safe (inference only) and deterministic:
+  // the caller fixes libtorch's intra-op threads (the learned depth source sets one and
+  // parallelises over frames).
+  cv::Mat Predict(const cv::Mat& image) const;
+  DepthNetHolder& holder() const { return *holder_; }
+
+ private:
+  DepthModel() = default;
+  DepthModelInfo info_;
+  std::unique_ptr<DepthNetHolder> holder_;
+  std::string weights_id_;
+};
+
+// Sets libtorch's intra-op threads to one (process-wide), so that each Predict runs on the
+// calling thread only and frames can run in parallel with results independent of their count.
+void UseOneTorchThreadPerCall();
+
+// The weights_id a model YAML records, or "" when it cannot be read (for cache keys: equal
+// ids give equal depth).
+std::string DepthModelWeightsId(const std::filesystem::path& yaml_path);
+
+}  // namespace janus
