@@ -16,6 +16,7 @@
 #include "core/options.h"
 #include "core/rng.h"
 #include "matcher/learned_net.h"
+#include "matcher/torch_model_file.h"
 
 namespace fs = std::filesystem;
 
@@ -32,61 +33,23 @@ torch::nn::Conv2d Conv(int in, int out, int stride, int dilation = 1) {
                                .dilation(dilation));
 }
 
-std::string ShapeText(at::IntArrayRef sizes) {
-  std::ostringstream s;
-  for (size_t i = 0; i < sizes.size(); ++i) s << (i ? "x" : "") << sizes[i];
-  return s.str();
-}
-
-// The first parameter of `module` (recursively) that `archive` lacks or holds with another
-// shape: "name: what", or "" when every one fits. (libtorch's Module::load does not check
-// shapes.)
-std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::InputArchive& archive,
-                          const std::string& prefix) {
-  for (const auto& p : module.named_parameters(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (!archive.try_read(p.key(), stored)) return prefix + p.key() + ": missing";
-    if (stored.sizes() != p.value().sizes())
-      return prefix + p.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
-             ShapeText(p.value().sizes());
-  }
-  for (const auto& b : module.named_buffers(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (!archive.try_read(b.key(), stored, /*is_buffer=*/true)) return prefix + b.key() + ": missing";
-    if (stored.sizes() != b.value().sizes())
-      return prefix + b.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
-             ShapeText(b.value().sizes());
-  }
-  for (const auto& c : module.named_children()) {
-    torch::serialize::InputArchive sub;
-    if (!archive.try_read(c.key(), sub)) return prefix + c.key() + ": missing";
-    const std::string m = FirstMismatch(*c.value(), sub, prefix + c.key() + ".");
-    if (!m.empty()) return m;
-  }
-  return "";
-}
-
-std::string UtcNow() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
 }  // namespace
 
-std::string LearnedWeightsId(const std::string& bytes) {
-  std::ostringstream s;
-  s << bytes.size() << ":" << std::hex << HashString(bytes);
-  return s.str();
-}
+std::string LearnedWeightsId(const std::string& bytes) { return WeightsId(bytes); }
 
 int64_t LearnedModelInfo::NumValues() const {
   const auto& w = widths;
   auto conv = [](int64_t in, int64_t out, int64_t k) { return in * out * k * k + out; };
-  return conv(3, w[0], 3) + conv(w[0], w[1], 3) + conv(w[1], w[2], 3) + conv(w[2], w[2], 3) +
-         conv(w[2], w[3], 3) + conv(w[3], w[3], 3) + conv(w[3], channels, 1) +
-         2 * int64_t{channels} + 1 + int64_t{channels} * global_dims + global_dims;
+  const int64_t trunk = conv(3, w[0], 3) + conv(w[0], w[1], 3) + conv(w[1], w[2], 3) + conv(w[2], w[2], 3) +
+                        conv(w[2], w[3], 3) + conv(w[3], w[3], 3) + conv(w[3], channels, 1);
+  if (global_head != "image_halves")  // Batch norm (mean, variance, count) + linear.
+    return trunk + 2 * int64_t{channels} + 1 + int64_t{channels} * global_dims + global_dims;
+  // Branch: bias-free convolutions, each with a group norm (weight + bias), then the 1x1
+  // descriptor (no bias) and weight convolutions.
+  const auto& g = global_widths;
+  auto stage = [](int64_t in, int64_t out) { return in * out * 9 + 2 * out; };
+  return trunk + stage(3, g[0]) + stage(g[0], g[1]) + stage(g[1], g[2]) + stage(g[2], g[3]) + stage(g[3], g[3]) +
+         int64_t{g[3]} * (global_dims / 2) + g[3] + 1;
 }
 
 void LearnedModelInfo::Check() const {
@@ -110,9 +73,12 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, global_head, global_head == "tensor_mean" || global_head == "image_halves");
   if (global_head == "image_halves") {
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims % 2 == 0);
+    // Group norm uses min(8, width) groups: a width of 8 or more must be a multiple of 8.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_widths,
-                       global_widths.size() == 4 && global_widths[0] >= 1 && global_widths[1] >= 1 &&
-                           global_widths[2] >= 1 && global_widths[3] >= 1 && global_widths[3] <= 4096);
+                       global_widths.size() == 4 &&
+                           std::all_of(global_widths.begin(), global_widths.end(), [](int w) {
+                             return w >= 1 && w <= 4096 && (w < 8 || w % 8 == 0);
+                           }));
   }
 }
 
@@ -204,30 +170,8 @@ torch::Tensor SwapHalves(const torch::Tensor& g) {
 }
 
 torch::Tensor ImagesToInput(const std::vector<cv::Mat>& images, const LearnedModelInfo& info) {
-  const int W = info.input_width, H = info.input_height;
-  torch::Tensor out = torch::empty({static_cast<long>(images.size()), 3, H, W});
-  float* dst = out.data_ptr<float>();
-  for (size_t i = 0; i < images.size(); ++i) {
-    cv::Mat img = images[i];
-    if (img.empty()) JANUS_INPUT_ERROR("learned features: empty image");
-    if (img.type() == CV_8UC1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
-    if (img.type() != CV_8UC3) JANUS_INPUT_ERROR("learned features: image must be 8-bit grey or BGR");
-    if (img.cols != W || img.rows != H) cv::resize(img, img, cv::Size(W, H), 0, 0, cv::INTER_AREA);
-    float* plane[3] = {dst + (i * 3 + 0) * H * W, dst + (i * 3 + 1) * H * W, dst + (i * 3 + 2) * H * W};
-    const float scale[3] = {static_cast<float>(1.0 / (255.0 * info.std[0])),
-                            static_cast<float>(1.0 / (255.0 * info.std[1])),
-                            static_cast<float>(1.0 / (255.0 * info.std[2]))};
-    const float offset[3] = {static_cast<float>(info.mean[0] / info.std[0]),
-                             static_cast<float>(info.mean[1] / info.std[1]),
-                             static_cast<float>(info.mean[2] / info.std[2])};
-    for (int y = 0; y < H; ++y) {
-      const uint8_t* row = img.ptr<uint8_t>(y);
-      for (int x = 0; x < W; ++x)
-        for (int c = 0; c < 3; ++c)  // BGR in, RGB planes out.
-          plane[c][y * W + x] = row[3 * x + (2 - c)] * scale[c] - offset[c];
-    }
-  }
-  return out;
+  return ImagesToNormalisedRgb(images, info.input_width, info.input_height, info.mean, info.std,
+                               "learned features");
 }
 
 LearnedModel::~LearnedModel() = default;
@@ -243,16 +187,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Create(const LearnedModelInfo& info,
 
 void LearnedModel::Save(const fs::path& yaml_path) const {
   const fs::path weights = fs::path(yaml_path).replace_extension(".pt");
-  std::string bytes;
-  {
-    std::ostringstream s;
-    torch::serialize::OutputArchive archive;
-    holder_->net->save(archive);
-    archive.save_to(s);
-    bytes = s.str();
-  }
-  WriteFileAtomic(weights, bytes);
-  const_cast<LearnedModel*>(this)->weights_id_ = LearnedWeightsId(bytes);
+  const_cast<LearnedModel*>(this)->weights_id_ = SaveModuleWeights(*holder_->net, weights);
   YAML::Emitter e;
   e << YAML::BeginMap;
   e << YAML::Key << "format" << YAML::Value << kFormat;
@@ -321,58 +256,25 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   }
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
-  if (weights_name.empty() || fs::path(weights_name).filename().string() != weights_name)
+  const fs::path weights = WeightsBeside(yaml_path, weights_name);
+  if (weights.empty())
     map.Fail("weights", "must be a file name beside the YAML (no folders), got '" + weights_name + "'");
-  const fs::path weights = yaml_path.parent_path() / weights_name;
-  if (!fs::is_regular_file(weights))
-    JANUS_INPUT_ERROR(weights.string() << ": weights file named by " << yaml_path.string()
-                                       << " is missing or not a regular file");
-  const std::string bytes = ReadFile(weights);
-  const std::string id = LearnedWeightsId(bytes);
-  if (id != weights_id)
-    JANUS_INPUT_ERROR(weights.string() << ": size:hash is " << id << " but " << yaml_path.string()
-                                       << " key 'weights_id' says " << weights_id
-                                       << " (truncated, corrupted or from another model)");
   // The network is built before its weights are read: one that needs more than the file
   // holds (4 bytes a value) is refused before it is allocated (a description with four
   // 4096-wide stages would allocate 3 GB for a file of a few KB).
-  if (info.NumValues() > static_cast<int64_t>(bytes.size() / 4))
+  std::error_code size_error;
+  const auto file_bytes = fs::is_regular_file(weights) ? fs::file_size(weights, size_error) : 0;
+  if (!size_error && file_bytes > 0 && info.NumValues() > static_cast<int64_t>(file_bytes / 4))
     JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
                                        << yaml_path.string() << ": it has " << info.NumValues()
                                        << " values (" << 4 * info.NumValues()
-                                       << " bytes), the file holds " << bytes.size()
+                                       << " bytes), the file holds " << file_bytes
                                        << " bytes. Violated constraint: the weights hold every "
                                           "value of the network");
   std::unique_ptr<LearnedModel> m(new LearnedModel());
   m->info_ = info;
   m->holder_ = std::make_unique<LearnedNetHolder>(info);
-  try {
-    torch::serialize::InputArchive archive;
-    std::istringstream s(bytes);
-    archive.load_from(s);
-    const std::string mismatch = FirstMismatch(*m->holder_->net, archive, "");
-    if (!mismatch.empty())
-      JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
-                                         << yaml_path.string() << ": parameter " << mismatch);
-    m->holder_->net->load(archive);
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::bad_alloc&) {
-    throw;
-  } catch (const c10::Error& e) {
-    std::string what = e.what_without_backtrace();
-    if (what.size() > 300) what = what.substr(0, 300) + "...";
-    JANUS_INPUT_ERROR(weights.string() << ": weights do not fit the architecture described by "
-                                       << yaml_path.string() << ": " << what);
-  } catch (const std::exception& e) {
-    // libtorch's archive reader throws more than c10::Error: a corrupt code/ entry of the
-    // archive gives torch::jit::ErrorReport (found by fuzz/model; it ended the process).
-    std::string what = e.what();
-    for (char& c : what)
-      if (c == '\n') c = ' ';
-    if (what.size() > 300) what = what.substr(0, 300) + "...";
-    JANUS_INPUT_ERROR(weights.string() << ": not a readable weights archive: " << what);
-  }
+  LoadModuleWeights(*m->holder_->net, weights, yaml_path, weights_id);
   m->holder_->net->eval();
   m->weights_id_ = weights_id;
   return m;
