@@ -202,6 +202,22 @@ namespace {
 // up to an empty name) without allocating: OpenEXR allocates an attribute's declared
 // size before reading it, so a 400-byte file declaring a 2 GB attribute took seconds and
 // gigabytes inside Imf::InputFile (found by fuzz/image). Every size must fit the file.
+// The size OpenEXR reads for a value of a fixed-size attribute type, -1 for the others
+// (string, stringvector, floatvector, bytes, opaque types read the declared size; chlist
+// and preview are checked on their own).
+int ExrFixedSize(const std::string& type) {
+  static const std::pair<const char*, int> kSizes[] = {
+      {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32}, {"compression", 1},
+      {"deepImageState", 1}, {"double", 8}, {"envmap", 1},         {"float", 4},
+      {"int", 4},         {"keycode", 28}, {"lineOrder", 1},       {"m33d", 72},
+      {"m33f", 36},       {"m44d", 128},   {"m44f", 64},           {"rational", 8},
+      {"tiledesc", 9},    {"timecode", 8}, {"v2d", 16},            {"v2f", 8},
+      {"v2i", 8},         {"v3d", 24},     {"v3f", 12},            {"v3i", 12}};
+  for (const auto& [t, n] : kSizes)
+    if (type == t) return n;
+  return -1;
+}
+
 void CheckExrHeader(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) JANUS_INPUT_ERROR(path.string() << ": cannot open file (missing or unreadable)");
@@ -241,6 +257,41 @@ void CheckExrHeader(const fs::path& path) {
       JANUS_INPUT_ERROR(path.string() << ": OpenEXR attribute '" << name << "' declares " << size
                                       << " bytes. Violated constraint: within the file ("
                                       << file_size << " bytes)");
+    // OpenEXR reads a value of a fixed-size type by its type, not by the declared size, and
+    // a preview by its own width x height: where the two disagree its parse leaves this
+    // walk's (found by fuzz/image: a 36-byte 'compression' made OpenEXR read on from the
+    // middle of the value and allocate an opaque attribute of 1.6 GB). They must agree.
+    const int expected = ExrFixedSize(type);
+    if (expected >= 0 && size != expected)
+      JANUS_INPUT_ERROR(path.string() << ": OpenEXR attribute '" << name << "' of type " << type
+                                      << " declares " << size << " bytes. Violated constraint: "
+                                      << expected << " bytes");
+    if (type == "preview") {
+      unsigned char wh[8] = {};
+      in.read(reinterpret_cast<char*>(wh), 8);
+      const uint64_t w = wh[0] | (uint32_t{wh[1]} << 8) | (uint32_t{wh[2]} << 16) | (uint32_t{wh[3]} << 24);
+      const uint64_t h = wh[4] | (uint32_t{wh[5]} << 8) | (uint32_t{wh[6]} << 16) | (uint32_t{wh[7]} << 24);
+      if (in.gcount() < 8 || size < 8 || w * h * 4 != static_cast<uint64_t>(size) - 8)
+        JANUS_INPUT_ERROR(path.string() << ": OpenEXR preview '" << name << "' of " << w << "x" << h
+                                        << " in " << size << " bytes. Violated constraint: 8 + 4 w h bytes");
+      in.seekg(pos + size);
+      continue;
+    }
+    if (type == "chlist") {
+      // Entries of name, pixel type, pLinear, 3 reserved, x and y sampling; an empty name ends.
+      std::string channel;
+      for (int k = 0;; ++k) {
+        if (k > 1000 || !read_name(&channel))
+          JANUS_INPUT_ERROR(path.string() << ": corrupt OpenEXR channel list '" << name << "'");
+        if (channel.empty()) break;
+        in.seekg(16, std::ios::cur);
+      }
+      if (static_cast<int64_t>(in.tellg()) != pos + size)
+        JANUS_INPUT_ERROR(path.string() << ": OpenEXR channel list '" << name << "' declares " << size
+                                        << " bytes but holds " << static_cast<int64_t>(in.tellg()) - pos
+                                        << ". Violated constraint: they agree");
+      continue;
+    }
     in.seekg(size, std::ios::cur);
   }
 }

@@ -25,3 +25,9 @@ target_compile_definitions(janus_matcher PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOU
 # Depth sources and baselines (issue 5; owned by the depth/baselines developer).
 add_subdirectory(depth)
 add_subdirectory(baselines)
+# clang 14 with libstdc++ 12 cannot compile libtorch's headers as C++20 (std::vector of
+# the incomplete c10::IValue): the fuzz build (clang, ./janus fuzz) compiles the two torch
+# sources of this library as C++17, which they need no more than.
+if(JANUS_FUZZ)
+  set_source_files_properties(learned_features.cc learned_model.cc PROPERTIES COMPILE_OPTIONS -std=c++17)
+endif()

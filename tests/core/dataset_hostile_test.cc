@@ -246,5 +246,19 @@ TEST(DatasetHostile, ExrAttributeLargerThanTheFileIsRefused) {
   EXPECT_EQ(ReadDepthExr(tmp.path() / "ok.exr").cols, 4);
 }
 
+// Found by fuzz/image (second campaign): a 'compression' attribute declaring 36 bytes.
+// OpenEXR reads one byte for it and parses on from inside the value, into an opaque
+// attribute of 1.6 GB it allocated (a 12 s timeout under ASan); the header walk skipped
+// the 36 bytes and saw a well-formed header. Fixed-size types must declare their size.
+TEST(DatasetHostile, ExrFixedSizeAttributeOfAnotherSizeIsRefused) {
+  const std::string seed = ReadFile(testing_util::SourceDir() /
+                                    "fuzz/corpus/image/regression-exr-compression-size.seed");
+  TempDir tmp;
+  WriteFileAtomic(tmp.path() / "d.exr", seed.substr(1));  // byte 0 selects the reader
+  EXPECT_THAT(ErrorOf([&] { ReadDepthExr(tmp.path() / "d.exr"); }),
+              HasSubstr("OpenEXR attribute 'compression' of type compression declares 36 bytes. "
+                        "Violated constraint: 1 bytes"));
+}
+
 }  // namespace
 }  // namespace janus
