@@ -38,7 +38,7 @@ TrainDepthOptions TinyTraining(const fs::path& dataset, const fs::path& out) {
   o.validate_every = 0;
   o.validation = dataset;  // Only to exercise validation here; never an evaluation world in real use.
   o.validation_frames = 8;
-  o.threads = 2;
+  o.threads = 1;  // One libtorch thread: no intra-op barriers to stall on a shared machine.
   o.seed = 5;
   return o;
 }
