@@ -135,12 +135,23 @@ uint32_t BigEndian32(const unsigned char* p) {
 }
 }  // namespace
 
+namespace {
+void CheckExrHeader(const fs::path& path);
+}  // namespace
+
 void CheckImageHeader(const fs::path& path) {
-  // The PNG signature and IHDR (the first 24 bytes) give width and height; other formats
-  // are left to OpenCV, whose own limit (CV_IO_MAX_IMAGE_PIXELS) applies.
+  // The PNG signature and IHDR (the first 24 bytes) give width and height; an OpenEXR
+  // file (which cv::imread decodes with OpenEXR whatever its name: found by fuzz/image)
+  // gets the header walk of ReadDepthExr; other formats are left to OpenCV, whose own
+  // limit (CV_IO_MAX_IMAGE_PIXELS) applies.
   unsigned char head[24] = {};
   std::ifstream in(path, std::ios::binary);
   in.read(reinterpret_cast<char*>(head), sizeof(head));
+  if (in.gcount() >= 4 && std::memcmp(head, "\x76\x2f\x31\x01", 4) == 0) {
+    in.close();
+    CheckExrHeader(path);
+    return;
+  }
   if (in.gcount() < 24 || std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) != 0) return;
   if (std::memcmp(head + 12, "IHDR", 4) != 0)
     JANUS_INPUT_ERROR(path.string() << ": PNG without an IHDR header (corrupt)");

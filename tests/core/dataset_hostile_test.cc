@@ -260,5 +260,19 @@ TEST(DatasetHostile, ExrFixedSizeAttributeOfAnotherSizeIsRefused) {
                         "Violated constraint: 1 bytes"));
 }
 
+// Found by fuzz/image right after: an EXR whose attribute declares 791 MB, read as an rgb
+// frame, made OpenEXR allocate it (a 14 s timeout under ASan). cv::imread
+// decodes OpenEXR content whatever the file is called, past the walk of ReadDepthExr;
+// ReadImage now walks an EXR's header too.
+TEST(DatasetHostile, ExrContentInAnImageFrameGetsTheHeaderWalk) {
+  const std::string seed = ReadFile(testing_util::SourceDir() /
+                                    "fuzz/corpus/image/regression-exr-as-png-frame.seed");
+  TempDir tmp;
+  WriteFileAtomic(tmp.path() / "0000.png", seed.substr(1));  // byte 0 selects the reader
+  EXPECT_THAT(ErrorOf([&] { ReadImage(tmp.path() / "0000.png", cv::IMREAD_COLOR); }),
+              HasSubstr("0000.png: OpenEXR attribute 'compresspressiopr' declares 791609344 "
+                        "bytes. Violated constraint: within the file (126 bytes)"));
+}
+
 }  // namespace
 }  // namespace janus
