@@ -208,7 +208,7 @@ TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
   o.type = "sterio";
   EXPECT_EQ(ErrorOf([&] { DepthSource::Create(o); }),
             "DepthSourceOptions::type = 'sterio': unknown depth source (did you mean "
-            "'stereo'?); valid: gt, noisy, stereo, external");
+            "'stereo'?); valid: gt, noisy, stereo, external, learned");
   const YAML::Node node = LoadYamlString(
       "type: noisy\nnoisy:\n  preset: monocular-like\n  models:\n    - {type: holes, severity: "
       "0.2}\nstereo:\n  block_size: 4\n",
