@@ -15,6 +15,7 @@ add_executable(janus
   cmd_export.cc
   cmd_bench.cc
   cmd_train.cc
+  cmd_oracle.cc
   bench_render.cc
   bench_match.cc
   bench_sweep.cc

@@ -25,6 +25,7 @@ void RegisterImport(CLI::App* app);
 void RegisterExport(CLI::App* app);
 void RegisterBench(CLI::App* app);
 void RegisterTrain(CLI::App* app);  // apps/cmd_train.cc
+void RegisterOracleBound(CLI::App* app);  // apps/cmd_oracle.cc
 // `janus bench <what>` targets, registered on the bench subcommand.
 void RegisterBenchRender(CLI::App* bench);
 void RegisterBenchMatch(CLI::App* bench);

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   apps::RegisterExport(&app);
   apps::RegisterBench(&app);
   apps::RegisterTrain(&app);
+  apps::RegisterOracleBound(&app);
 
   try {
     app.parse(argc, argv);

@@ -1,6 +1,7 @@
 janus_add_library(NAME janus_experiments
   SRCS
     cache.cc
+    oracle_bound.cc
     figures.cc
     paper.cc
     qualitative.cc
@@ -14,6 +15,7 @@ janus_add_library(NAME janus_experiments
     janus_matcher
     janus_depth
     janus_analysis
+    janus_covisibility
     janus_depth_quality
     janus_sim
     janus_sim_vtk

@@ -1,0 +1,368 @@
+#include "experiments/oracle_bound.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "analysis/chance.h"
+#include "analysis/ground_truth.h"
+#include "core/error.h"
+#include "core/format.h"
+#include "core/io.h"
+#include "core/progress.h"
+#include "core/rng.h"
+#include "matcher/feature_extractor.h"
+#include "matcher/keypoints.h"
+#include "matcher/learned_features.h"
+#include "matcher/learned_model.h"
+#include "matcher/parallel.h"
+#include "matcher/seq2single.h"
+
+namespace janus {
+namespace {
+
+constexpr double kNearWindowM = 60;   // "The place": reference frames within this of the query.
+constexpr double kFarM = 150;         // Reference frames beyond this are other places.
+
+// One traverse camera with everything the study compares.
+struct StudyFrames {
+  std::vector<DenseTensor> features, oracle, features_kp_oracle;
+  std::vector<FrameKeypoints> k_features, k_oracle, k_features_kp_oracle;
+  std::vector<std::vector<Eigen::Vector3d>> cell_points;
+  std::vector<std::vector<float>> depth_features, depth_oracle;  // GT keypoint depths.
+  std::vector<std::vector<float>> global;
+  int size() const { return static_cast<int>(features.size()); }
+};
+
+// Keypoints at given cells (channel k at cells[k]) with the norms of `tensor`.
+FrameKeypoints KeypointsAtCells(const DenseTensor& tensor, const std::vector<int32_t>& cells) {
+  FrameKeypoints k = ComputeKeypoints(tensor.View());
+  k.cell = cells;
+  for (size_t i = 0; i < k.order.size(); ++i) k.order[i] = static_cast<int32_t>(i);
+  std::stable_sort(k.order.begin(), k.order.end(),
+                   [&](int32_t a, int32_t b) { return k.cell[a] < k.cell[b]; });
+  return k;
+}
+
+StudyFrames LoadFrames(const Dataset& dataset, const TraverseCamera& tc, const LearnedModel& model,
+                       const OracleCode& code, const OracleBoundOptions& options,
+                       bool exchange_halves) {
+  const std::string what = tc.traverse + "/" + tc.camera;
+  if (!dataset.HasDepth(tc.traverse, tc.camera))
+    JANUS_INPUT_ERROR(dataset.root().string() << ": " << what
+                      << " has no depth: the oracle bound needs GT depth, poses and calibration");
+  const int n = dataset.ReadTraverse(tc.traverse).num_frames;
+  StudyFrames f;
+  f.features.resize(n);
+  f.oracle.resize(n);
+  f.features_kp_oracle.resize(n);
+  f.k_features.resize(n);
+  f.k_oracle.resize(n);
+  f.k_features_kp_oracle.resize(n);
+  f.cell_points.resize(n);
+  f.depth_features.resize(n);
+  f.depth_oracle.resize(n);
+  f.global.resize(n);
+  Progress progress("oracle bound: " + what, n);
+  ParallelFor(n, options.threads, [&](long i) {
+    const int frame = static_cast<int>(i);
+    const CovisibilityView view = DatasetView(dataset, tc.traverse, tc.camera, frame);
+    const cv::Mat rgb = dataset.ReadRgb(tc.traverse, tc.camera, frame);
+    f.features[i] = model.Extract(rgb);
+    if (model.GlobalFromImage()) {
+      f.global[i] = model.GlobalOfImage(rgb);
+      if (exchange_halves) {
+        const size_t h = f.global[i].size() / 2;
+        std::rotate(f.global[i].begin(), f.global[i].begin() + h, f.global[i].end());
+      }
+    } else {
+      f.global[i] = model.Global(f.features[i].View());
+    }
+    f.oracle[i] = OracleTensor(view, f.features[i].rows, f.features[i].cols, code,
+                               options.max_depth_m, &f.cell_points[i]);
+    f.k_features[i] = ComputeKeypoints(f.features[i].View());
+    f.k_oracle[i] = ComputeKeypoints(f.oracle[i].View());
+    f.features_kp_oracle[i] = f.oracle[i];
+    f.k_features_kp_oracle[i] = KeypointsAtCells(f.features_kp_oracle[i], f.k_features[i].cell);
+    const std::string dwhat = dataset.DepthPath(tc.traverse, tc.camera, frame).string();
+    f.depth_features[i] = KeypointDepths(f.k_features[i], view.depth, {}, dwhat);
+    f.depth_oracle[i] = KeypointDepths(f.k_oracle[i], view.depth, {}, dwhat);
+    progress.Tick();
+  });
+  progress.Finish();
+  return f;
+}
+
+// Mean over queries of the share of channels whose keypoints of query and reference lie
+// within `radius` in 3D: best reference frame near the query, and mean over far frames.
+std::pair<double, double> Repeatability(const StudyFrames& q, const StudyFrames& r,
+                                        const std::vector<FrameKeypoints>& kq,
+                                        const std::vector<FrameKeypoints>& kr,
+                                        const GroundTruth& gt, double radius, int threads) {
+  std::vector<double> best(q.size(), 0), far_sum(q.size(), 0), far_n(q.size(), 0);
+  ParallelFor(q.size(), threads, [&](long qi) {
+    for (int ri = 0; ri < r.size(); ++ri) {
+      const double dist = (gt.reference_positions[ri] - gt.query_positions[qi]).norm();
+      if (dist > kNearWindowM && dist <= kFarM) continue;
+      const int channels = static_cast<int>(kq[qi].cell.size());
+      int same = 0;
+      for (int k = 0; k < channels; ++k) {
+        const Eigen::Vector3d& a = q.cell_points[qi][kq[qi].cell[k]];
+        const Eigen::Vector3d& b = r.cell_points[ri][kr[ri].cell[k]];
+        if (std::isnan(a.x()) || std::isnan(b.x())) continue;
+        same += (a - b).norm() <= radius;
+      }
+      const double share = same / static_cast<double>(channels);
+      if (dist <= kNearWindowM) {
+        best[qi] = std::max(best[qi], share);
+      } else {
+        far_sum[qi] += share;
+        far_n[qi] += 1;
+      }
+    }
+  });
+  double b = 0, fs = 0, fn = 0;
+  for (int i = 0; i < q.size(); ++i) {
+    b += best[i];
+    fs += far_sum[i];
+    fn += far_n[i];
+  }
+  return {q.size() ? b / q.size() : 0, fn > 0 ? fs / fn : 0};
+}
+
+std::string FormatDepth(double d) { return std::isinf(d) ? "inf" : ShortestDouble(d); }
+
+std::string Fixed3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+}  // namespace
+
+OracleCode MakeOracleCode(int channels, double sigma_m, unsigned long long seed) {
+  if (channels < 1) JANUS_INPUT_ERROR("oracle code: channels must be >= 1, got " << channels);
+  if (!(sigma_m > 0) || !std::isfinite(sigma_m))
+    JANUS_INPUT_ERROR("oracle code: sigma_m must be finite and > 0, got " << sigma_m);
+  Rng rng(DeriveSeed(seed, "oracle-code"));
+  OracleCode code;
+  code.frequency.resize(channels);
+  code.phase.resize(channels);
+  for (int k = 0; k < channels; ++k) {
+    for (int j = 0; j < 3; ++j) code.frequency[k][j] = rng.Normal(0, 1.0 / sigma_m);
+    code.phase[k] = rng.Uniform(0, 2 * M_PI);
+  }
+  return code;
+}
+
+DenseTensor OracleTensor(const CovisibilityView& view, int rows, int cols, const OracleCode& code,
+                         double max_depth_m, std::vector<Eigen::Vector3d>* cell_points) {
+  CheckCovisibilityView(view, "oracle tensor", "the view");
+  const int width = view.camera.width, height = view.camera.height;
+  if (rows < 1 || cols < 1 || rows > height || cols > width)
+    JANUS_INPUT_ERROR("oracle tensor: a " << rows << "x" << cols << " grid on a " << width << "x"
+                      << height << " image: need 1 <= rows <= height and 1 <= cols <= width");
+  DenseTensor t;
+  t.rows = rows;
+  t.cols = cols;
+  t.channels = code.channels();
+  t.stride = std::max(1, width / cols);
+  t.data.assign(static_cast<size_t>(t.rows) * t.cols * t.channels, 0.f);
+  if (cell_points) cell_points->assign(static_cast<size_t>(t.rows) * t.cols, Eigen::Vector3d::Constant(NAN));
+  for (int r = 0; r < t.rows; ++r) {
+    for (int c = 0; c < t.cols; ++c) {
+      const int px = static_cast<int>((c + 0.5) * width / cols);
+      const int py = static_cast<int>((r + 0.5) * height / rows);
+      const float z = view.depth.at<float>(py, px);
+      if (!std::isfinite(z) || z < 0)
+        JANUS_INPUT_ERROR("oracle tensor: depth " << z << " at pixel (" << px << ", " << py
+                          << "): must be finite and >= 0");
+      if (!(z > 0) || z > max_depth_m) continue;
+      const Eigen::Vector3d x =
+          view.world_from_camera * view.camera.Backproject(Eigen::Vector2d(px + 0.5, py + 0.5), z);
+      if (cell_points) (*cell_points)[static_cast<size_t>(r) * t.cols + c] = x;
+      float* out = &t.data[(static_cast<size_t>(r) * t.cols + c) * t.channels];
+      for (int k = 0; k < t.channels; ++k)
+        out[k] = static_cast<float>(std::cos(code.frequency[k].dot(x) + code.phase[k]));
+    }
+  }
+  return t;
+}
+
+void OracleBoundOptions::Check() const {
+  auto positive = [](double v, const char* key) {
+    if (!(v > 0) || !std::isfinite(v))
+      JANUS_INPUT_ERROR("oracle bound: " << key << " must be finite and > 0, got " << v);
+  };
+  positive(sigma_m, "sigma_m");
+  positive(max_depth_m, "max_depth_m");
+  positive(radius_m, "radius_m");
+  positive(repeat_radius_m, "repeat_radius_m");
+  if (top_n < 1) JANUS_INPUT_ERROR("oracle bound: top_n must be >= 1, got " << top_n);
+  GridSpec grid{depth_thresholds_m, sequence_lengths, {1}};
+  grid.Check();
+  if (threads < 0) JANUS_INPUT_ERROR("oracle bound: threads must be >= 0, got " << threads);
+}
+
+OracleBoundResult RunOracleBound(const Dataset& dataset, const TraverseCamera& reference,
+                                 const std::vector<TraverseCamera>& queries,
+                                 const OracleBoundOptions& options) {
+  options.Check();
+  if (queries.empty()) JANUS_INPUT_ERROR("oracle bound: no query traverse given");
+  LearnedFeatureOptions lo;
+  lo.model = options.model;
+  const auto model = LearnedModel::Load(lo.ResolvedModel());
+  const OracleCode code = MakeOracleCode(model->info().channels, options.sigma_m, options.seed);
+  OracleBoundResult result;
+  result.reference = reference.traverse + "/" + reference.camera;
+  const StudyFrames ref = LoadFrames(dataset, reference, *model, code, options, false);
+  const int nr = ref.size();
+  GridSpec grid{options.depth_thresholds_m, options.sequence_lengths, {1}};
+  const int max_l = *std::max_element(options.sequence_lengths.begin(), options.sequence_lengths.end());
+  for (const TraverseCamera& tc : queries) {
+    const bool exchange = model->GlobalFromImage() &&
+                          CamerasLookOpposite(dataset, reference.traverse, reference.camera,
+                                              dataset, tc.traverse, tc.camera);
+    const StudyFrames q = LoadFrames(dataset, tc, *model, code, options, exchange);
+    const GroundTruth gt = GroundTruthFromDataset(dataset, reference.traverse, tc.traverse);
+    if (gt.num_queries() != q.size() || static_cast<int>(gt.reference_positions.size()) != nr)
+      JANUS_INPUT_ERROR(dataset.root().string() << ": poses of " << tc.traverse << " or "
+                        << reference.traverse << " do not cover their frames");
+    OracleBoundQuery qs;
+    qs.query = tc.traverse + "/" + tc.camera;
+    qs.num_queries = q.size();
+    qs.chance = ChanceRecallAtRadius(gt, nr, options.radius_m);
+    // Global top-N of the model's head (ties: lower reference index).
+    std::vector<std::vector<int>> top(q.size()), all(q.size());
+    const int n_top = std::min(options.top_n, nr);
+    for (int qi = 0; qi < q.size(); ++qi) {
+      std::vector<std::pair<double, int>> s(nr);
+      for (int ri = 0; ri < nr; ++ri) {
+        double dot = 0;
+        for (size_t k = 0; k < q.global[qi].size(); ++k) dot += q.global[qi][k] * ref.global[ri][k];
+        s[ri] = {-dot, ri};
+      }
+      std::stable_sort(s.begin(), s.end());
+      bool any = false;
+      for (int j = 0; j < n_top; ++j) {
+        top[qi].push_back(s[j].second);
+        any = any || gt.IsCorrect(qi, s[j].second, options.radius_m);
+      }
+      qs.global_top1_recall += gt.IsCorrect(qi, top[qi][0], options.radius_m);
+      qs.global_top_n_recall += any;
+      all[qi].resize(nr);
+      for (int ri = 0; ri < nr; ++ri) all[qi][ri] = ri;
+    }
+    qs.global_top1_recall /= std::max(1, q.size());
+    qs.global_top_n_recall /= std::max(1, q.size());
+    std::tie(qs.features_keypoint_repeatability, qs.features_keypoint_repeatability_far) =
+        Repeatability(q, ref, q.k_features, ref.k_features, gt, options.repeat_radius_m, options.threads);
+    std::tie(qs.oracle_keypoint_repeatability, qs.oracle_keypoint_repeatability_far) =
+        Repeatability(q, ref, q.k_oracle, ref.k_oracle, gt, options.repeat_radius_m, options.threads);
+    result.queries.push_back(qs);
+
+    const char* tensor_names[] = {"features", "features_keypoints", "oracle"};
+    for (int variant = 0; variant < 3; ++variant) {
+      const auto& tr = variant == 0 ? ref.features : variant == 1 ? ref.features_kp_oracle : ref.oracle;
+      const auto& tq = variant == 0 ? q.features : variant == 1 ? q.features_kp_oracle : q.oracle;
+      MatchTraverse mr, mq;
+      mr.name = result.reference;
+      mq.name = qs.query;
+      for (const auto& t : tr) mr.tensors.push_back(t.View());
+      for (const auto& t : tq) mq.tensors.push_back(t.View());
+      mr.keypoints = variant == 0 ? ref.k_features : variant == 1 ? ref.k_features_kp_oracle : ref.k_oracle;
+      mq.keypoints = variant == 0 ? q.k_features : variant == 1 ? q.k_features_kp_oracle : q.k_oracle;
+      mr.keypoint_depth_m = variant == 2 ? ref.depth_oracle : ref.depth_features;
+      const KeypointDepthTable depth = FlattenDepths(mr);
+      for (int set = 0; set < 2; ++set) {
+        const auto& candidates = set == 0 ? top : all;
+        std::vector<QueryDistances> dist(q.size());
+        const WindowSpec windows{max_l, {1}};
+        ParallelFor(q.size(), options.threads, [&](long qi) {
+          dist[qi] = ComputeDistances(mr, mq, static_cast<int>(qi), candidates[qi], windows);
+        });
+        const GridResult g = EvaluateGrid(dist, depth, nr, grid, options.threads);
+        for (size_t id = 0; id < grid.depth_thresholds_m.size(); ++id) {
+          for (size_t il = 0; il < grid.sequence_lengths.size(); ++il) {
+            const auto& decisions = g.At(static_cast<int>(id), static_cast<int>(il), 0);
+            double correct = 0;
+            for (int qi = 0; qi < q.size(); ++qi)
+              correct += gt.IsCorrect(qi, decisions[qi].match, options.radius_m);
+            OracleBoundCell cell;
+            cell.query = qs.query;
+            cell.tensor = tensor_names[variant];
+            cell.candidates = set == 0 ? "global_top_n" : "all";
+            cell.depth_threshold_m = grid.depth_thresholds_m[id];
+            cell.sequence_length = grid.sequence_lengths[il];
+            cell.recall = correct / std::max(1, q.size());
+            result.cells.push_back(cell);
+          }
+        }
+      }
+    }
+  }
+  return result;
+}
+
+void WriteOracleBound(const std::filesystem::path& folder, const OracleBoundResult& result,
+                      const OracleBoundOptions& options) {
+  std::filesystem::create_directories(folder);
+  const std::string r = ShortestDouble(options.radius_m);
+  std::map<std::string, double> chance;
+  for (const auto& q : result.queries) chance[q.query] = q.chance;
+  std::ostringstream cells;
+  cells << "reference,query,tensor,candidates,top_n,depth_threshold_m,sequence_length,"
+        << "seq2single_recall_at_" << r << "m,chance_recall_at_" << r << "m\n";
+  for (const auto& c : result.cells) {
+    cells << result.reference << "," << c.query << "," << c.tensor << "," << c.candidates << ","
+          << (c.candidates == "all" ? std::string("all") : std::to_string(options.top_n)) << ","
+          << FormatDepth(c.depth_threshold_m) << "," << c.sequence_length << ","
+          << ShortestDouble(c.recall) << "," << ShortestDouble(chance[c.query]) << "\n";
+  }
+  WriteFileAtomic(folder / "cells.csv", cells.str());
+  std::ostringstream qs;
+  qs << "reference,query,num_queries,chance_recall_at_" << r << "m,global_top1_recall_at_" << r
+     << "m,global_top" << options.top_n << "_any_within_" << r << "m,"
+     << "features_keypoints_same_surface_share_near,features_keypoints_same_surface_share_far,"
+     << "oracle_keypoints_same_surface_share_near,oracle_keypoints_same_surface_share_far\n";
+  for (const auto& q : result.queries) {
+    qs << result.reference << "," << q.query << "," << q.num_queries << "," << ShortestDouble(q.chance)
+       << "," << ShortestDouble(q.global_top1_recall) << "," << ShortestDouble(q.global_top_n_recall)
+       << "," << ShortestDouble(q.features_keypoint_repeatability) << ","
+       << ShortestDouble(q.features_keypoint_repeatability_far) << ","
+       << ShortestDouble(q.oracle_keypoint_repeatability) << ","
+       << ShortestDouble(q.oracle_keypoint_repeatability_far) << "\n";
+  }
+  WriteFileAtomic(folder / "queries.csv", qs.str());
+}
+
+std::string OracleBoundSummary(const OracleBoundResult& result, const OracleBoundOptions& options) {
+  std::ostringstream s;
+  s << "reference " << result.reference << "; seq2single recall@" << ShortestDouble(options.radius_m)
+    << " m, best cell (d, l) of each tensor; candidates: global top-" << options.top_n << " | all\n";
+  for (const auto& q : result.queries) {
+    s << q.query << " (" << q.num_queries << " queries): chance " << Fixed3(q.chance)
+      << ", global top-1 " << Fixed3(q.global_top1_recall) << ", some top-"
+      << options.top_n << " " << Fixed3(q.global_top_n_recall) << "\n";
+    for (const char* tensor : {"features", "features_keypoints", "oracle"}) {
+      s << "  " << tensor << ":";
+      for (const char* set : {"global_top_n", "all"}) {
+        const OracleBoundCell* best = nullptr;
+        for (const auto& c : result.cells)
+          if (c.query == q.query && c.tensor == tensor && c.candidates == set &&
+              (!best || c.recall > best->recall))
+            best = &c;
+        if (best)
+          s << "  " << Fixed3(best->recall) << " (d=" << FormatDepth(best->depth_threshold_m)
+            << ", l=" << best->sequence_length << ")";
+      }
+      s << "\n";
+    }
+  }
+  return s.str();
+}
+
+}  // namespace janus
