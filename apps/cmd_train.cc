@@ -110,6 +110,9 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--lr", o->learning_rate, "Adam learning rate (default 1e-3)");
   cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
   cmd->add_option("--global-weight", o->global_weight, "Weight of the place loss (default 1)");
+  cmd->add_option("--absolute-weight", o->absolute_weight,
+                  "Weight of the absolute cosine loss: corresponding cells toward cosine 1, other "
+                  "cells toward 0 (default 0 = off)");
   cmd->add_flag("!--no-augment", o->augment, "No photometric augmentation");
   cmd->add_flag("--global-through-trunk", o->global_through_trunk,
                 "The place loss trains the trunk too (default: the global head only)");

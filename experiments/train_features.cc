@@ -196,6 +196,8 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
 struct StepLoss {
   torch::Tensor total;
   double dense = 0, global = 0;
+  double absolute = 0;                            // The absolute cosine loss (0 when off).
+  double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
 };
 
 // Place InfoNCE of A's and B's global descriptors [P, D]. Halves heads: every B in its own
@@ -246,8 +248,22 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       logits.push_back(qb.mm(bank_a.t()) * inv_t);
       targets.push_back(ia + p * cells);
     }
-    dense_loss = F::cross_entropy(torch::cat(logits), torch::cat(targets));
+    const torch::Tensor all_logits = torch::cat(logits), all_targets = torch::cat(targets);
+    dense_loss = F::cross_entropy(all_logits, all_targets);
     out.dense = dense_loss.item<double>();
+    // Cosines of the sampled cells with their corresponding cell and with every other cell of
+    // the batch: seq2single compares keypoints by absolute cosine distance, InfoNCE only ranks.
+    const torch::Tensor cosine = all_logits * o.temperature;
+    const torch::Tensor positive = cosine.gather(1, all_targets.unsqueeze(1));
+    const torch::Tensor other = torch::ones_like(cosine).scatter_(1, all_targets.unsqueeze(1), 0.0);
+    const torch::Tensor other_count = other.sum();
+    out.cos_corresponding = positive.mean().item<double>();
+    out.cos_other = ((cosine * other).sum() / other_count).item<double>();
+    if (o.absolute_weight > 0) {
+      const torch::Tensor absolute = (1 - positive).pow(2).mean() + (cosine.pow(2) * other).sum() / other_count;
+      out.absolute = absolute.item<double>();
+      dense_loss = dense_loss + o.absolute_weight * absolute;
+    }
   }
   const torch::Tensor g = halves ? net->GlobalOfImage(input)
                                  : net->Global(o.global_through_trunk ? dense : dense.detach());
@@ -279,6 +295,7 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, temperature, temperature > 0 && temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, global_temperature, global_temperature > 0 && global_temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight >= 0 && std::isfinite(global_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, absolute_weight, absolute_weight >= 0 && std::isfinite(absolute_weight));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, validate_every, validate_every >= 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, threads, threads >= 0 && threads <= 256);
@@ -429,7 +446,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  double window_dense = 0, window_global = 0;
+  double window_dense = 0, window_global = 0, window_absolute = 0;
+  double window_cos_corresponding = 0, window_cos_other = 0;
   int window = 0;
   for (; step < o.steps; ++step) {
     if (stop.requested() || (o.max_minutes > 0 && elapsed() > 60 * o.max_minutes)) {
@@ -458,11 +476,14 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     StepLoss loss = Loss(net, pairs, images, o);
     loss.total.backward();
     adam.step();
-    const double total = loss.dense + o.global_weight * loss.global;
+    const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     losses.push_back(total);
     window_dense += loss.dense;
     window_global += loss.global;
+    window_absolute += loss.absolute;
+    window_cos_corresponding += loss.cos_corresponding;
+    window_cos_other += loss.cos_other;
     ++window;
     progress.Tick();
     if ((step + 1) % 25 == 0) {
@@ -471,8 +492,11 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
         << LearningRate(o, step) << "," << start.seconds + elapsed();
       AppendCsvLine(log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
-                     << " place " << window_global / window << " lr " << LearningRate(o, step));
-      window_dense = window_global = 0;
+                     << " place " << window_global / window
+                     << (o.absolute_weight > 0 ? " absolute " + std::to_string(window_absolute / window) : "")
+                     << " cosine corresponding " << window_cos_corresponding / window << " other "
+                     << window_cos_other / window << " lr " << LearningRate(o, step));
+      window_dense = window_global = window_absolute = window_cos_corresponding = window_cos_other = 0;
       window = 0;
     }
     if ((step + 1) % o.checkpoint_every == 0) save(step + 1);

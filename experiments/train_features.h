@@ -49,6 +49,10 @@ struct TrainFeaturesOptions {
   double temperature = 0.07;          // Dense InfoNCE temperature.
   double global_temperature = 0.1;    // Place InfoNCE temperature.
   double global_weight = 1.0;         // Weight of the place loss.
+  // Weight of the absolute cosine loss on the dense tensor: corresponding cells toward
+  // cosine 1, every other cell of the batch toward 0 (mean squared), because seq2single
+  // compares keypoints by absolute cosine distance where InfoNCE only ranks. 0 = off.
+  double absolute_weight = 0;
   // Let the place loss train the trunk too (else it trains the global head only, on the
   // tensor the dense loss shapes: measured to be the stable choice, docs/learning.md).
   bool global_through_trunk = false;
