@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -134,19 +135,15 @@ GroundTruth ReadGroundTruthCsv(const fs::path& path, const FrameNames& query_nam
   gt.source = path.string();
   gt.correct.assign(query_names.num_frames, {});
   std::vector<bool> seen(query_names.num_frames, false);
-  std::istringstream in(text);
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (Trim(line).empty()) continue;
-    std::vector<std::string> f;
-    std::string cur;
-    std::istringstream ls(line);
-    while (std::getline(ls, cur, ',')) f.push_back(Trim(cur));
-    const std::string where = path.string() + ":" + std::to_string(lineno);
-    if (lineno == 1 && !AllDigits(f[0]) && query.Resolve(f[0], where, false) < 0) continue;  // header
+  CsvReader csv(text);
+  while (csv.Next()) {
+    if (Trim(csv.line()).empty()) continue;
+    std::vector<std::string> f = csv.fields();
+    for (std::string& field : f) field = Trim(field);
+    // A trailing comma ends a line, it does not add an empty reference.
+    if (csv.line().back() == ',') f.pop_back();
+    const std::string where = path.string() + ":" + std::to_string(csv.line_number());
+    if (csv.line_number() == 1 && !AllDigits(f[0]) && query.Resolve(f[0], where, false) < 0) continue;  // header
     if (f.size() < 2) JANUS_INPUT_ERROR(where << ": expected query,ref[,ref...]");
     const int q = query.Resolve(f[0], where, true);
     if (seen[q]) JANUS_INPUT_ERROR(where << ": query " << f[0] << " (frame " << q << ") appears twice");

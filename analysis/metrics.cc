@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/io.h"
 
@@ -139,9 +140,7 @@ std::string JoinList(const std::vector<int>& v) {
 
 std::vector<int> SplitList(const std::string& s, const std::string& where) {
   std::vector<int> out;
-  std::istringstream in(s);
-  std::string tok;
-  while (std::getline(in, tok, ';')) {
+  for (const std::string& tok : SplitFields(s, ';')) {
     if (tok.empty()) continue;
     char* end = nullptr;
     errno = 0;
@@ -165,25 +164,20 @@ void WriteMatchesCsv(const fs::path& path, const std::vector<QueryMatch>& matche
 }
 
 std::vector<QueryMatch> ReadMatchesCsv(const fs::path& path) {
-  const std::string text = ReadFile(path);
-  std::istringstream in(text);
-  std::string line;
+  CsvReader csv(ReadFile(path));
   std::vector<QueryMatch> out;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string where = path.string() + ":" + std::to_string(lineno);
-    if (lineno == 1) {
-      if (line.rfind("query,match,score", 0) != 0)
-        JANUS_INPUT_ERROR(where << ": header must be 'query,match,score,candidates,retrieved'");
+  bool header_read = false;
+  auto header_error = [&] {
+    JANUS_INPUT_ERROR(path.string() << ":1: header must be 'query,match,score,candidates,retrieved'");
+  };
+  while (csv.Next()) {
+    const std::string where = path.string() + ":" + std::to_string(csv.line_number());
+    if (!header_read) {
+      if (csv.line_number() != 1 || csv.line().rfind("query,match,score", 0) != 0) header_error();
+      header_read = true;
       continue;
     }
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::string cur;
-    std::istringstream ls(line);
-    while (std::getline(ls, cur, ',')) f.push_back(cur);
+    std::vector<std::string> f = csv.fields();
     while (f.size() < 5) f.push_back("");
     QueryMatch m;
     char* end = nullptr;
@@ -202,6 +196,7 @@ std::vector<QueryMatch> ReadMatchesCsv(const fs::path& path) {
     m.retrieved = SplitList(f[4], where);
     out.push_back(std::move(m));
   }
+  if (!header_read && csv.line_number() > 0) header_error();  // Only empty lines.
   return out;
 }
 

@@ -1,5 +1,6 @@
 janus_add_library(NAME janus_core
   SRCS
+    csv.cc
     dataset.cc
     error.cc
     format.cc

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/io.h"
 #include "core/options.h"
@@ -74,15 +75,6 @@ Eigen::Matrix4d ReadMatrix(YamlMap& map, const std::string& key, int rows, int c
       m(r, c) = x;
     }
   return m;
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream s(line);
-  while (std::getline(s, cur, ',')) out.push_back(cur);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
 }
 
 }  // namespace
@@ -163,22 +155,19 @@ TraverseInfo Dataset::ReadTraverse(const std::string& traverse) const {
 
 std::vector<FramePose> Dataset::ReadPoses(const std::string& traverse) const {
   const fs::path file = root_ / traverse / "poses.csv";
-  const std::string text = ReadFile(file);
-  std::istringstream in(text);
-  std::string line;
+  CsvReader csv(ReadFile(file));
   std::vector<FramePose> poses;
-  int lineno = 0;
   const std::string header = "frame,t,distance_m,x,y,z,qw,qx,qy,qz,gps_x,gps_y";
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (lineno == 1) {
-      if (line != header)
+  bool header_read = false;
+  while (csv.Next()) {
+    const int lineno = csv.line_number();
+    if (!header_read) {
+      if (lineno != 1 || csv.line() != header)
         JANUS_INPUT_ERROR(file.string() << ":1: header must be '" << header << "'");
+      header_read = true;
       continue;
     }
-    if (line.empty()) continue;
-    const auto f = SplitCsv(line);
+    const std::vector<std::string>& f = csv.fields();
     if (f.size() != 12)
       JANUS_INPUT_ERROR(file.string() << ":" << lineno << ": expected 12 fields, got "
                                       << f.size());
@@ -188,7 +177,7 @@ std::vector<FramePose> Dataset::ReadPoses(const std::string& traverse) const {
       v[i] = std::strtod(f[i].c_str(), &end);
       if (f[i].empty() || *end != '\0' || !std::isfinite(v[i]))
         JANUS_INPUT_ERROR(file.string() << ":" << lineno << ": field '"
-                                        << SplitCsv(header)[i] << "' = '" << f[i]
+                                        << SplitFields(header)[i] << "' = '" << f[i]
                                         << "' is not a finite number");
     }
     FramePose p;
@@ -207,7 +196,8 @@ std::vector<FramePose> Dataset::ReadPoses(const std::string& traverse) const {
     p.gps = {v[10], v[11]};
     poses.push_back(p);
   }
-  if (lineno == 0) JANUS_INPUT_ERROR(file.string() << ": empty file (truncated?)");
+  if (csv.line_number() == 0) JANUS_INPUT_ERROR(file.string() << ": empty file (truncated?)");
+  if (!header_read) JANUS_INPUT_ERROR(file.string() << ":1: header must be '" << header << "'");
   // One row per frame: a reader indexing poses by frame never runs past the end.
   if (HasTraverse(traverse) && fs::exists(root_ / traverse / "traverse.yaml")) {
     const int n = ReadTraverse(traverse).num_frames;

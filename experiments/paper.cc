@@ -8,6 +8,7 @@
 #include "analysis/depth_quality/depth_quality.h"
 #include "analysis/report/html_report.h"
 #include "core/version.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -304,20 +305,15 @@ std::vector<std::vector<std::string>> DepthQualityTable(const SweepSpec& spec,
     for (const auto& p : per) q.Add(p);
     const std::string csv = q.SummaryCsv(t, c, src.name);
     WriteFileAtomic(out_dir / ("depth_quality_" + src.name + ".csv"), csv);
-    std::istringstream in(csv);
-    std::string line;
+    CsvReader rows(csv);
     bool header = true;
-    while (std::getline(in, line)) {
-      std::vector<std::string> cells;
-      std::stringstream ls(line);
-      std::string cell;
-      while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    while (rows.Next()) {
       if (header) {
-        if (table.empty()) table.push_back(cells);
+        if (table.empty()) table.push_back(rows.fields());
         header = false;
         continue;
       }
-      table.push_back(cells);
+      table.push_back(rows.fields());
     }
   }
   return table;

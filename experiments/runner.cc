@@ -11,6 +11,7 @@
 #include "analysis/ground_truth.h"
 #include "analysis/chance.h"
 #include "analysis/metrics.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -120,9 +121,7 @@ std::vector<ResultRow> ParseRows(const fs::path& path, const std::string& key) {
     ResultRow r;
     const size_t t1 = line.find('\t'), t2 = line.rfind('\t');
     if (t1 == std::string::npos || t2 == t1) JANUS_INPUT_ERROR(path.string() << ": malformed row");
-    std::istringstream ps(line.substr(0, t1));
-    std::string kv;
-    while (std::getline(ps, kv, '|')) {
+    for (const std::string& kv : t1 == 0 ? std::vector<std::string>{} : SplitFields(line.substr(0, t1), '|')) {
       const size_t eq = kv.find('=');
       if (eq == std::string::npos) JANUS_INPUT_ERROR(path.string() << ": malformed parameter");
       r.params[kv.substr(0, eq)] = kv.substr(eq + 1);

@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -245,9 +246,7 @@ std::map<int, std::string> SlurmStates(const std::string& job_id, bool* reachabl
       continue;
     }
     tasks = tasks.substr(0, tasks.find('%'));
-    std::istringstream ts(tasks);
-    std::string part;
-    while (std::getline(ts, part, ',')) {
+    for (const std::string& part : SplitFields(tasks)) {
       const size_t dash = part.find('-');
       try {
         const int a = std::stoi(part.substr(0, dash));

@@ -4,6 +4,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/rng.h"
 
@@ -15,9 +16,7 @@ GroupPresence PresentGroupsFromInfo(const Scene& scene, const TraverseInfo& info
     if (o.movable && !o.group.empty()) present.insert(o.group);
   auto it = info.extra.find("absent_groups");
   if (it != info.extra.end()) {
-    std::stringstream ss(it->second);
-    std::string g;
-    while (std::getline(ss, g, ','))
+    for (const std::string& g : SplitFields(it->second))
       if (!g.empty()) present.erase(g);
   }
   return present;
