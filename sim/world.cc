@@ -11,6 +11,7 @@
 #include <functional>
 #include <unordered_map>
 
+#include "core/dataset.h"
 #include "core/error.h"
 #include "core/rng.h"
 
@@ -500,7 +501,7 @@ class WorldBuilder {
       hi = hi.cwiseMax(p.xy);
     }
     const double m = 250;
-    SceneObject& o = Polygon("terrain", kVegetationClass,
+    SceneObject& o = Polygon("terrain", kVegetation,
                              {{lo.x() - m, lo.y() - m},
                               {hi.x() + m, lo.y() - m},
                               {hi.x() + m, hi.y() + m},
@@ -515,19 +516,19 @@ class WorldBuilder {
     const Vector3d paint = Rgb(0.92, 0.92, 0.88);
     const Vector3d concrete = Rgb(0.62, 0.61, 0.58);
     const Vector3d paving = Jitter(rng_, Rgb(0.58, 0.55, 0.52), 0.1);
-    RouteStrip("road", kRoadClass, 0, total_, -kerb_u_, kerb_u_, 0, "asphalt", asphalt, 4.0);
+    RouteStrip("road", kRoad, 0, total_, -kerb_u_, kerb_u_, 0, "asphalt", asphalt, 4.0);
     // Centre line: dashes of 3 m every 9 m, interrupted at crossings.
     const auto centre_free = Complement(0, total_, CrossingZones(W_, 5.5));
     for (const auto& [a, b] : centre_free) {
       for (double s = a + 1; s + 3 <= b; s += 9)
-        RouteStrip("lane_marking", kLaneMarkingClass, s, s + 3, -0.06, 0.06, kMarkingZ, "paint",
+        RouteStrip("lane_marking", kLaneMarking, s, s + 3, -0.06, 0.06, kMarkingZ, "paint",
                    paint, 1.0);
     }
     // Edge lines between lanes and parking lanes.
     for (const auto& [a, b] : Complement(0, total_, CrossingZones(W_, 4.6))) {
-      RouteStrip("lane_marking", kLaneMarkingClass, a, b, -W_ - 0.06, -W_ + 0.06, kMarkingZ,
+      RouteStrip("lane_marking", kLaneMarking, a, b, -W_ - 0.06, -W_ + 0.06, kMarkingZ,
                  "paint", paint, 1.0, 25);
-      RouteStrip("lane_marking", kLaneMarkingClass, a, b, W_ - 0.06, W_ + 0.06, kMarkingZ, "paint",
+      RouteStrip("lane_marking", kLaneMarking, a, b, W_ - 0.06, W_ + 0.06, kMarkingZ, "paint",
                  paint, 1.0, 25);
     }
     // Manhole covers and drain grates in the lanes and along the kerbs.
@@ -546,7 +547,7 @@ class WorldBuilder {
       } else {
         for (int k = 0; k < 16; ++k) pts.push_back(c + 0.35 * Dir(2 * kPi * k / 16));
       }
-      SceneObject& m = Polygon(grate ? "drain_grate" : "manhole", kRoadClass, pts, 0.006, "metal",
+      SceneObject& m = Polygon(grate ? "drain_grate" : "manhole", kRoad, pts, 0.006, "metal",
                                Rgb(0.16, 0.16, 0.16), 0.5);
       m.params["part_of"] = m.instance_id;
     }
@@ -555,9 +556,9 @@ class WorldBuilder {
       const double k0 = side * kerb_u_, k1 = side * (kerb_u_ + kKerbWidth);
       const double w0 = side * (kerb_u_ + kKerbWidth), w1 = side * side_u_;
       for (const auto& [a, b] : Complement(0, total_, ArmZones(side, W_ + kKerbWidth, 0))) {
-        RouteBoxes("kerb", kSidewalkClass, a, b, std::min(k0, k1), std::max(k0, k1), kerb_h_,
+        RouteBoxes("kerb", kSidewalk, a, b, std::min(k0, k1), std::max(k0, k1), kerb_h_,
                    "concrete", concrete);
-        RouteStrip("sidewalk", kSidewalkClass, a, b, std::min(w0, w1), std::max(w0, w1), kerb_h_,
+        RouteStrip("sidewalk", kSidewalk, a, b, std::min(w0, w1), std::max(w0, w1), kerb_h_,
                    "paving", paving, 1.5);
       }
     }
@@ -581,7 +582,7 @@ class WorldBuilder {
         double lo, hi;
         // Arm road from the main kerb line outward.
         lat(kerb_u_, side_u_ + L, &lo, &hi);
-        RouteRect("road", kRoadClass, s - W_, s + W_, lo, hi, 0, "asphalt", asphalt, 4.0);
+        RouteRect("road", kRoad, s - W_, s + W_, lo, hi, 0, "asphalt", asphalt, 4.0);
         // Arm kerbs (along both sides of the arm, from the main kerb line).
         for (double e : {-1.0, 1.0}) {
           const double a = e < 0 ? s - W_ - kKerbWidth : s + W_;
@@ -589,18 +590,18 @@ class WorldBuilder {
           const Vector2d p0 = route_.Offset(a + kKerbWidth / 2, lo),
                          p1 = route_.Offset(a + kKerbWidth / 2, hi);
           const Vector2d d = p1 - p0;
-          Box("kerb", kSidewalkClass, 0.5 * (p0 + p1), 0, std::atan2(d.y(), d.x()),
+          Box("kerb", kSidewalk, 0.5 * (p0 + p1), 0, std::atan2(d.y(), d.x()),
               Vector3d(d.norm(), kKerbWidth, kerb_h_), "concrete", concrete);
           // Arm sidewalk beyond the main sidewalk.
           const double b0 = e < 0 ? s - W_ - kKerbWidth - S_ : s + W_ + kKerbWidth;
           lat(side_u_, side_u_ + L, &lo, &hi);
-          RouteRect("sidewalk", kSidewalkClass, b0, b0 + S_, lo, hi, kerb_h_, "paving", paving,
+          RouteRect("sidewalk", kSidewalk, b0, b0 + S_, lo, hi, kerb_h_, "paving", paving,
                     1.5);
         }
         // Arm centre line.
         for (double u = side_u_ + 2; u + 3 <= side_u_ + L; u += 9) {
           lat(u, u + 3, &lo, &hi);
-          RouteRect("lane_marking", kLaneMarkingClass, s - 0.06, s + 0.06, lo, hi, kMarkingZ,
+          RouteRect("lane_marking", kLaneMarking, s - 0.06, s + 0.06, lo, hi, kMarkingZ,
                     "paint", paint, 1.0);
         }
       }
@@ -608,12 +609,12 @@ class WorldBuilder {
       for (double e : {-1.0, 1.0}) {
         const double z0 = e < 0 ? s - W_ - 4.0 : s + W_ + 1.0;
         for (double u = -kerb_u_ + 0.4; u + 0.5 <= kerb_u_ - 0.3; u += 1.0)
-          RouteRect("zebra_stripe", kLaneMarkingClass, z0, z0 + 3.0, u, u + 0.5, kMarkingZ, "paint",
+          RouteRect("zebra_stripe", kLaneMarking, z0, z0 + 3.0, u, u + 0.5, kMarkingZ, "paint",
                     paint, 1.0);
       }
-      RouteRect("stop_line", kLaneMarkingClass, s - W_ - 5.0, s - W_ - 4.6, -W_, 0, kMarkingZ,
+      RouteRect("stop_line", kLaneMarking, s - W_ - 5.0, s - W_ - 4.6, -W_, 0, kMarkingZ,
                 "paint", paint, 1.0);
-      RouteRect("stop_line", kLaneMarkingClass, s + W_ + 4.6, s + W_ + 5.0, 0, W_, kMarkingZ,
+      RouteRect("stop_line", kLaneMarking, s + W_ + 4.6, s + W_ + 5.0, 0, W_, kMarkingZ,
                 "paint", paint, 1.0);
       // Lane arrows before the stop lines, bollards at the corners of every arm.
       LaneArrow(s - W_ - 13.0, -1);
@@ -624,7 +625,7 @@ class WorldBuilder {
           for (double k : {0.6, 1.8}) {
             const Vector2d b =
                 route_.Offset(s + e * (W_ + kKerbWidth + k), side * (kerb_u_ + kKerbWidth + 0.35));
-            SceneObject& bo = Cylinder("bollard", kPoleClass, Vector3d(b.x(), b.y(), kerb_h_), 0.08,
+            SceneObject& bo = Cylinder("bollard", kPole, Vector3d(b.x(), b.y(), kerb_h_), 0.08,
                                        0.9, "metal", Rgb(0.2, 0.2, 0.22));
             bo.params["part_of"] = bo.instance_id;
           }
@@ -648,7 +649,7 @@ class WorldBuilder {
                                          {-5, -0.15}, {-1.6, -0.15}, {-1.6, -0.45}};
     std::vector<Vector2d> pts;
     for (const auto& q : shape) pts.push_back(route_.Offset(s + dir * q.x(), uc + dir * q.y()));
-    Polygon("lane_marking", kLaneMarkingClass, pts, kMarkingZ, "paint", Rgb(0.92, 0.92, 0.88), 1.0)
+    Polygon("lane_marking", kLaneMarking, pts, kMarkingZ, "paint", Rgb(0.92, 0.92, 0.88), 1.0)
         .params["arrow"] = 1;
   }
 
@@ -659,19 +660,19 @@ class WorldBuilder {
     const Vector2d facing = side < 0 ? Vector2d(-Dir(f.h)) : Vector2d(Dir(f.h));  // toward drivers
     const Vector2d base = route_.Offset(s, side * (kerb_u_ + kKerbWidth + 0.5));
     const Vector3d metal = Rgb(0.25, 0.26, 0.27);
-    SceneObject& pole = Cylinder("traffic_light_pole", kPoleClass,
+    SceneObject& pole = Cylinder("traffic_light_pole", kPole,
                                  Vector3d(base.x(), base.y(), kerb_h_), 0.1, 5.8, "metal", metal);
     const int part = pole.instance_id;
     pole.params["part_of"] = part;
     const double yaw = std::atan2(facing.y(), facing.x()) - kPi / 2;  // local +y = facing
     auto housing = [&](const Vector2d& p, double z) {
-      SceneObject& h = Box("traffic_light", kTrafficLightClass, p, z, yaw,
+      SceneObject& h = Box("traffic_light", kTrafficLight, p, z, yaw,
                            Vector3d(0.34, 0.28, 0.95), "metal", Rgb(0.12, 0.12, 0.1));
       h.params["part_of"] = part;
       h.params["state"] = state;
       for (int k = 0; k < 3; ++k) {
         const Vector2d lp = p + facing * 0.15;
-        SceneObject& l = Add("traffic_light_lamp", kTrafficLightClass, Shape::kEllipsoid, "glass",
+        SceneObject& l = Add("traffic_light_lamp", kTrafficLight, Shape::kEllipsoid, "glass",
                              k == 0   ? Rgb(0.8, 0.1, 0.05)
                              : k == 1 ? Rgb(0.9, 0.6, 0.05)
                                       : Rgb(0.1, 0.75, 0.3));
@@ -688,7 +689,7 @@ class WorldBuilder {
     const Vector2d inward = -side * LeftOf(f.h);
     const double arm_len = kerb_u_ + kKerbWidth + 0.5 - W_ * 0.5;
     SceneObject& arm =
-        Box("traffic_light_arm", kPoleClass, base + inward * (arm_len / 2), kerb_h_ + 5.6,
+        Box("traffic_light_arm", kPole, base + inward * (arm_len / 2), kerb_h_ + 5.6,
             std::atan2(inward.y(), inward.x()), Vector3d(arm_len, 0.12, 0.12), "metal", metal);
     arm.params["part_of"] = part;
     housing(base + inward * arm_len + facing * 0.2, kerb_h_ + 4.6);
@@ -739,13 +740,13 @@ class WorldBuilder {
              s += d.pole_spacing_m * rng_.Uniform(0.85, 1.15)) {
           if (Intersects(s - 1, s + 1, zones)) continue;
           const Vector2d p = route_.Offset(s, side * (side_u_ - 0.35));
-          SceneObject& pole = Cylinder("utility_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_),
+          SceneObject& pole = Cylinder("utility_pole", kPole, Vector3d(p.x(), p.y(), kerb_h_),
                                        0.14, 9.0, "wood", Jitter(rng_, Rgb(0.35, 0.27, 0.2), 0.15));
           pole.params["part_of"] = pole.instance_id;
           const int part = pole.instance_id;
           const Vector3d wood = pole.color;
           const Frame2 f = route_.At(s);
-          SceneObject& arm = Box("crossarm", kPoleClass, p, kerb_h_ + 8.2, f.h + kPi / 2,
+          SceneObject& arm = Box("crossarm", kPole, p, kerb_h_ + 8.2, f.h + kPi / 2,
                                  Vector3d(1.8, 0.12, 0.12), "wood", wood);
           arm.params["part_of"] = part;
         }
@@ -778,16 +779,16 @@ class WorldBuilder {
     const Vector3d metal = Rgb(0.3, 0.32, 0.33);
     const double h = 7.0;
     SceneObject& pole =
-        Cylinder("lamp_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.08, h, "metal", metal);
+        Cylinder("lamp_pole", kPole, Vector3d(p.x(), p.y(), kerb_h_), 0.08, h, "metal", metal);
     const int part = pole.instance_id;
     pole.params["part_of"] = part;
     SceneObject& arm =
-        Box("lamp_arm", kPoleClass, p + inward * 0.9, kerb_h_ + h - 0.12,
+        Box("lamp_arm", kPole, p + inward * 0.9, kerb_h_ + h - 0.12,
             std::atan2(inward.y(), inward.x()), Vector3d(1.8, 0.08, 0.08), "metal", metal);
     arm.params["part_of"] = part;
     const Vector2d hp = p + inward * 1.75;
     SceneObject& head =
-        Box("lamp_head", kPoleClass, hp, kerb_h_ + h - 0.3, std::atan2(inward.y(), inward.x()),
+        Box("lamp_head", kPole, hp, kerb_h_ + h - 0.3, std::atan2(inward.y(), inward.x()),
             Vector3d(0.6, 0.28, 0.18), "metal", Rgb(0.85, 0.82, 0.7));
     head.params["part_of"] = part;
     head.params["emissive_night"] = 1;
@@ -803,7 +804,7 @@ class WorldBuilder {
     const Frame2 f = route_.At(s);
     const Vector2d p = route_.Offset(s, side * (kerb_u_ + kKerbWidth + 0.35));
     const Vector2d facing = side < 0 ? Vector2d(-Dir(f.h)) : Vector2d(Dir(f.h));
-    SceneObject& pole = Cylinder("sign_pole", kPoleClass, Vector3d(p.x(), p.y(), kerb_h_), 0.035,
+    SceneObject& pole = Cylinder("sign_pole", kPole, Vector3d(p.x(), p.y(), kerb_h_), 0.035,
                                  2.7, "metal", Rgb(0.55, 0.56, 0.57));
     const int part = pole.instance_id;
     pole.params["part_of"] = part;
@@ -819,10 +820,10 @@ class WorldBuilder {
                                      Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitX()));
     SceneObject* plate = nullptr;
     if (kind == 1) {
-      plate = &Box("sign_plate", kTrafficSignClass, c, zc - 0.35, yaw, Vector3d(0.6, 0.03, 0.7),
+      plate = &Box("sign_plate", kTrafficSign, c, zc - 0.35, yaw, Vector3d(0.6, 0.03, 0.7),
                    "paint", color);
     } else if (kind == 0) {
-      plate = &Add("sign_plate", kTrafficSignClass, Shape::kCylinder, "paint", color);
+      plate = &Add("sign_plate", kTrafficSign, Shape::kCylinder, "paint", color);
       plate->world_from_object.rotation = upright;
       plate->world_from_object.translation = Vector3d(c.x(), c.y(), zc);
       plate->size = Vector3d(0.33, 0.33, 0.03);
@@ -836,7 +837,7 @@ class WorldBuilder {
         pts.emplace_back(r * std::cos(a), r * std::sin(a));
       }
       if (PolygonArea(pts) < 0) std::reverse(pts.begin(), pts.end());
-      plate = &Add("sign_plate", kTrafficSignClass, Shape::kPolygon, "paint",
+      plate = &Add("sign_plate", kTrafficSign, Shape::kPolygon, "paint",
                    kind == 3 ? kColors[0] : color);
       plate->world_from_object.rotation = upright;
       plate->world_from_object.translation = Vector3d(c.x(), c.y(), zc);
@@ -891,7 +892,7 @@ class WorldBuilder {
     }
     // Trunks of deciduous trees reach into the crown so bare trees keep their shape.
     const double trunk_total = deciduous ? cz + 0.4 * canopy.z() : trunk_h;
-    SceneObject& trunk = Cylinder("tree_trunk", kVegetationClass, Vector3d(p.x(), p.y(), base_z),
+    SceneObject& trunk = Cylinder("tree_trunk", kVegetation, Vector3d(p.x(), p.y(), base_z),
                                   trunk_r, trunk_total, "bark", Jitter(rng_, bark, 0.1));
     const int part = trunk.instance_id;
     trunk.params["part_of"] = part;
@@ -904,7 +905,7 @@ class WorldBuilder {
       for (int k = 0; k < 3; ++k) {  // branches, visible when the tree is bare
         const double az = rng_.Uniform(0, 2 * kPi) + k * 2 * kPi / 3;
         const double tilt = rng_.Uniform(0.5, 0.9);
-        SceneObject& b = Add("tree_branch", kVegetationClass, Shape::kCylinder, "bark", bark_color);
+        SceneObject& b = Add("tree_branch", kVegetation, Shape::kCylinder, "bark", bark_color);
         b.world_from_object.rotation = Eigen::Quaterniond(
             Eigen::AngleAxisd(az, Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, Vector3d::UnitY()));
         b.world_from_object.translation =
@@ -915,7 +916,7 @@ class WorldBuilder {
       }
     }
     SceneObject& crown =
-        Add("tree_canopy", kVegetationClass, species == 2 ? Shape::kCone : Shape::kEllipsoid,
+        Add("tree_canopy", kVegetation, species == 2 ? Shape::kCone : Shape::kEllipsoid,
             "foliage", Jitter(rng_, kLeaf[species], 0.12), 2.0);
     crown.world_from_object =
         Placement(Vector3d(p.x(), p.y(), base_z + cz), rng_.Uniform(0, 2 * kPi));
@@ -932,7 +933,7 @@ class WorldBuilder {
       for (int k = 0; k < lobes; ++k) {
         const double az = rng_.Uniform(0, 2 * kPi);
         const double r = main_size.x() * rng_.Uniform(0.45, 0.65);
-        SceneObject& lobe = Add("tree_canopy", kVegetationClass, Shape::kEllipsoid, "foliage",
+        SceneObject& lobe = Add("tree_canopy", kVegetation, Shape::kEllipsoid, "foliage",
                                 Jitter(rng_, leaf, 0.08), 2.0);
         lobe.world_from_object =
             Placement(Vector3d(p.x() + r * std::cos(az), p.y() + r * std::sin(az),
@@ -968,16 +969,16 @@ class WorldBuilder {
                                         Rgb(0.55, 0.1, 0.1), Rgb(0.4, 0.4, 0.38),
                                         Rgb(0.7, 0.6, 0.4),  Rgb(0.15, 0.35, 0.2)};
     SceneObject& legs =
-        Box("pedestrian_legs", kPedestrianClass, p, kerb_h_, yaw, Vector3d(0.3, 0.22, 0.47 * h),
+        Box("pedestrian_legs", kPedestrian, p, kerb_h_, yaw, Vector3d(0.3, 0.22, 0.47 * h),
             "cloth", kClothes[rng_.UniformInt(0, 5)]);
     const int part = legs.instance_id;
     MarkMovable(legs, g, present, part);
-    SceneObject& torso = Add("pedestrian_torso", kPedestrianClass, Shape::kEllipsoid, "cloth",
+    SceneObject& torso = Add("pedestrian_torso", kPedestrian, Shape::kEllipsoid, "cloth",
                              kClothes[rng_.UniformInt(0, 5)]);
     torso.world_from_object = Placement(Vector3d(p.x(), p.y(), kerb_h_ + 0.62 * h), yaw);
     torso.size = Vector3d(0.21, 0.14, 0.17 * h);
     MarkMovable(torso, g, present, part);
-    SceneObject& head = Add("pedestrian_head", kPedestrianClass, Shape::kEllipsoid, "skin",
+    SceneObject& head = Add("pedestrian_head", kPedestrian, Shape::kEllipsoid, "skin",
                             Jitter(rng_, Rgb(0.75, 0.58, 0.45), 0.3));
     head.world_from_object = Placement(Vector3d(p.x(), p.y(), kerb_h_ + 0.91 * h), yaw);
     head.size = Vector3d(0.1, 0.11, 0.12);
@@ -990,14 +991,14 @@ class WorldBuilder {
     static const Vector3d kFrame[] = {Rgb(0.1, 0.1, 0.1), Rgb(0.7, 0.1, 0.1), Rgb(0.1, 0.3, 0.6),
                                       Rgb(0.8, 0.8, 0.8)};
     const Vector3d color = kFrame[rng_.UniformInt(0, 3)];
-    SceneObject& frame = Box("bicycle_frame", kBicycleClass, p, kerb_h_ + 0.45, yaw,
+    SceneObject& frame = Box("bicycle_frame", kBicycle, p, kerb_h_ + 0.45, yaw,
                              Vector3d(1.0, 0.05, 0.45), "metal", color);
     const int part = frame.instance_id;
     MarkMovable(frame, g, present, part);
     for (double e : {-0.55, 0.55}) {
       const Vector2d c = p + e * Dir(yaw);
       SceneObject& w =
-          Add("bicycle_wheel", kBicycleClass, Shape::kCylinder, "rubber", Rgb(0.05, 0.05, 0.05));
+          Add("bicycle_wheel", kBicycle, Shape::kCylinder, "rubber", Rgb(0.05, 0.05, 0.05));
       // Axis horizontal, across the bicycle (local y): rotate z -> y.
       w.world_from_object.rotation =
           Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
@@ -1018,7 +1019,7 @@ class WorldBuilder {
     const double len = rng_.Uniform(3.9, 4.9), wid = rng_.Uniform(1.7, 1.9),
                  body_h = rng_.Uniform(0.65, 0.85);
     const bool van = rng_.Bernoulli(0.12);
-    SceneObject& body = Box("car_body", kCarClass, p, 0.28, yaw,
+    SceneObject& body = Box("car_body", kCar, p, 0.28, yaw,
                             Vector3d(len, wid, van ? body_h + 0.9 : body_h), "car_paint", paint);
     const int part = body.instance_id;
     MarkMovable(body, g, present, part);
@@ -1026,7 +1027,7 @@ class WorldBuilder {
       const double cab_len = len * rng_.Uniform(0.45, 0.6);
       const Vector2d cp = p - Dir(yaw) * (len * rng_.Uniform(0.0, 0.08));
       SceneObject& cab =
-          Box("car_cabin", kCarClass, cp, 0.28 + body_h, yaw,
+          Box("car_cabin", kCar, cp, 0.28 + body_h, yaw,
               Vector3d(cab_len, wid * 0.9, rng_.Uniform(0.45, 0.6)), "car_glass", paint * 0.6);
       MarkMovable(cab, g, present, part);
     }
@@ -1034,7 +1035,7 @@ class WorldBuilder {
       for (double ey : {-1.0, 1.0}) {
         const Vector2d c = p + Dir(yaw) * (ex * len) + LeftOf(yaw) * (ey * (wid / 2 - 0.12) - 0.11);
         SceneObject& w =
-            Add("car_wheel", kCarClass, Shape::kCylinder, "rubber", Rgb(0.04, 0.04, 0.04));
+            Add("car_wheel", kCar, Shape::kCylinder, "rubber", Rgb(0.04, 0.04, 0.04));
         w.world_from_object.rotation =
             Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitX()));
@@ -1127,7 +1128,7 @@ class WorldBuilder {
                                           Rgb(0.8, 0.65, 0.55),  Rgb(0.7, 0.78, 0.65)};
       color = Jitter(rng_, kPlaster[rng_.UniformInt(0, 5)], 0.06);
     }
-    SceneObject& b = Box("building", kBuildingClass, c, 0, yaw, Vector3d(width, depth, height), mat,
+    SceneObject& b = Box("building", kBuilding, c, 0, yaw, Vector3d(width, depth, height), mat,
                          color, mat == "brick" ? 1.0 : 2.0);
     const int part = b.instance_id;
     const double floor_h = mat == "glass" ? rng_.Uniform(3.4, 4.0) : rng_.Uniform(2.9, 3.5);
@@ -1155,7 +1156,7 @@ class WorldBuilder {
     if ((mat == "brick" || mat == "plaster") && height < 14 && rng_.Bernoulli(roof_probability_)) {
       const double a = depth / std::sqrt(2.0);
       SceneObject& roof =
-          Add("roof", kBuildingClass, Shape::kBox, "roof_tiles",
+          Add("roof", kBuilding, Shape::kBox, "roof_tiles",
               Jitter(rng_, rng_.Bernoulli(0.6) ? Rgb(0.45, 0.2, 0.15) : Rgb(0.25, 0.25, 0.28), 0.1),
               1.0);
       roof.world_from_object.rotation =
@@ -1168,7 +1169,7 @@ class WorldBuilder {
       const Vector3d rs(rng_.Uniform(2, 5), rng_.Uniform(2, 4), rng_.Uniform(1.5, 3));
       const Vector2d rc = c + Dir(yaw) * rng_.Uniform(-0.25, 0.25) * width +
                           LeftOf(yaw) * rng_.Uniform(-0.2, 0.2) * depth;
-      SceneObject& box = Box("rooftop", kBuildingClass, rc, height, yaw, rs, "concrete",
+      SceneObject& box = Box("rooftop", kBuilding, rc, height, yaw, rs, "concrete",
                              Jitter(rng_, Rgb(0.5, 0.5, 0.5), 0.1));
       box.params["part_of"] = part;
     }
@@ -1185,7 +1186,7 @@ class WorldBuilder {
         const double x = -width / 2 + (col + 0.5) * width / cols;
         for (int f = shop ? 1 : 1; f < floors; ++f) {
           const Vector2d bp = facade + fwd * x + toward * 0.5;
-          SceneObject& bal = Box("balcony", kBuildingClass, bp, f * (height / floors), yaw,
+          SceneObject& bal = Box("balcony", kBuilding, bp, f * (height / floors), yaw,
                                  Vector3d(std::min(cell_w * 0.8, 2.4), 1.0, 1.0), mat, bc, 1.0);
           bal.params["part_of"] = part;
         }
@@ -1196,7 +1197,7 @@ class WorldBuilder {
                                          Rgb(0.15, 0.2, 0.5), Rgb(0.8, 0.6, 0.15)};
       const Vector2d ap = facade + toward * 0.6;
       SceneObject& aw =
-          Add("awning", kBuildingClass, Shape::kBox, "cloth", kAwning[rng_.UniformInt(0, 3)], 1.0);
+          Add("awning", kBuilding, Shape::kBox, "cloth", kAwning[rng_.UniformInt(0, 3)], 1.0);
       aw.world_from_object.rotation = Eigen::Quaterniond(
           Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.3, Vector3d::UnitX()));
       aw.world_from_object.translation = Vector3d(ap.x(), ap.y(), 2.9);
@@ -1285,7 +1286,7 @@ class WorldBuilder {
     if (u < d.fence_probability) {
       const int style = rng_.UniformInt(0, 2);
       SceneObject& f =
-          Box("fence", kFenceClass, c, main ? 0.0 : 0.0, yaw,
+          Box("fence", kFence, c, main ? 0.0 : 0.0, yaw,
               Vector3d(w - 0.4, 0.06, rng_.Uniform(0.9, 1.6)), style == 1 ? "metal" : "wood",
               style == 1 ? Rgb(0.3, 0.32, 0.3) : Jitter(rng_, Rgb(0.55, 0.45, 0.35), 0.2));
       f.params["fence_style"] = style;
@@ -1293,7 +1294,7 @@ class WorldBuilder {
       const double hd = std::min(0.9, depth * 0.5);
       Footprint fp{p + out * (0.2 + hd / 2), Vector2d((w - 0.6) / 2, hd / 2), yaw};
       if (!space_.FootprintFree(fp, 0.1)) return;
-      SceneObject& h = Box("hedge", kVegetationClass, fp.c, 0, yaw,
+      SceneObject& h = Box("hedge", kVegetation, fp.c, 0, yaw,
                            Vector3d(w - 0.6, hd, rng_.Uniform(0.9, 1.8)), "foliage",
                            Jitter(rng_, Rgb(0.16, 0.33, 0.12), 0.15), 1.0);
       h.params["season_dependent"] = 1;
@@ -1355,11 +1356,6 @@ class WorldBuilder {
                rng_.Uniform(12, 24), 0, true);
     }
   }
-
-  static constexpr int kBuildingClass = 2, kRoadClass = 3, kSidewalkClass = 4, kFenceClass = 5,
-                       kVegetationClass = 6, kPoleClass = 7, kCarClass = 8, kTrafficSignClass = 9,
-                       kPedestrianClass = 10, kBicycleClass = 11, kLaneMarkingClass = 12,
-                       kTrafficLightClass = 15;
 
   const WorldOptions& o_;
   Rng rng_;
