@@ -376,10 +376,6 @@ SlurmSubmission SubmitSweep(const SweepSpec& in_spec, const SlurmOptions& option
   options.Check();
   in_spec.Check();
   CheckSweepOutput(in_spec);
-  if (in_spec.dataset.empty())
-    JANUS_INPUT_ERROR("sweep '" << in_spec.name << "' (" << in_spec.source_file.string()
-                                << "): --slurm needs 'dataset' (an existing dataset); generate "
-                                   "the world first with `janus generate`");
   SweepSpec spec = in_spec;
   spec.dataset = fs::absolute(spec.dataset).lexically_normal();
   spec.output = fs::absolute(spec.output).lexically_normal();
@@ -399,7 +395,6 @@ SlurmSubmission SubmitSweep(const SweepSpec& in_spec, const SlurmOptions& option
   if (!yaml.IsMap()) JANUS_INPUT_ERROR("--slurm needs a sweep YAML file");
   yaml["dataset"] = spec.dataset.string();
   yaml["output"] = spec.output.string();
-  if (yaml["world"]) yaml.remove("world");
   YAML::Emitter e;
   e << yaml;
   const SweepSpec check = [&] {

@@ -74,6 +74,7 @@ void CheckName(const std::string& field, const std::string& value) {
 
 void SweepSpec::Check() const {
   JANUS_CHECK_OPTION(SweepSpec, name, !name.empty());
+  JANUS_CHECK_OPTION(SweepSpec, dataset, !dataset.empty());
   // Names become folders and figure titles: plain safe names only.
   CheckName("name", name);
   CheckName("reference", reference.traverse);
@@ -173,22 +174,21 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   YamlMap map(LoadYamlFile(path), path.string());
   SweepSpec spec;
   spec.source_file = path;
-  std::string dataset, world, output;
+  std::string dataset, output;
   map.Require("name", &spec.name);
-  map.Get("dataset", &dataset);
-  map.Get("world", &world);
+  if (map.Has("world"))
+    map.Fail("world", "a sweep runs on an existing dataset: generate it first (`janus generate "
+                      "WORLD.yaml -o DIR`) and give 'dataset: DIR'");
+  map.Require("dataset", &dataset);
   map.Get("output", &output);
   spec.dataset = dataset;
-  spec.world = world;
   spec.output = output.empty() ? fs::path("out/sweeps") / spec.name : fs::path(output);
   // A path from a file: no '..' and not a file, FIFO or device (core/safe_path.h); what a
   // sweep writes inside it must stay inside (CheckSweepOutput).
   if (map.Has("output"))
     CheckOutputFolder(output, map.Where("output") + ": key 'output'", "output folder",
                       /*from_file=*/true);
-  if (dataset.empty() == world.empty())
-    map.Fail(dataset.empty() ? "dataset" : "world",
-             "give exactly one of 'dataset' (an existing dataset) or 'world' (a world YAML)");
+  if (dataset.empty()) map.Fail("dataset", "must name an existing dataset folder, got ''");
   if (map.Has("reference")) spec.reference = ReadTraverseCamera(map.Child("reference"));
   {
     YAML::Node q = map.Raw("queries");

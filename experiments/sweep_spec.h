@@ -1,8 +1,7 @@
 // A sweep: which data, which features and retrieval, which methods, which axes.
 //
 //   name: grid-similar
-//   dataset: out/paper/dataset        # an existing dataset, or
-//   world: scenes/default.yaml        #   a world YAML generated into <output>/dataset
+//   dataset: out/paper/dataset        # an existing dataset (`janus generate` makes one)
 //   output: out/sweeps/grid-similar
 //   reference: {traverse: ref, camera: rear}
 //   queries: [{traverse: q_autumn, camera: front}, {traverse: q_night, camera: front}]
@@ -51,7 +50,6 @@ struct SweepSpec {
   std::string name;                    // Sweep name (results column "sweep").
   std::filesystem::path source_file;   // The YAML it was read from ("" if built in code).
   std::filesystem::path dataset;       // Existing dataset folder.
-  std::filesystem::path world;         // World YAML to generate (when dataset is empty).
   std::filesystem::path output;        // Output folder.
   TraverseCamera reference{"ref", "rear"};  // Reference traverse and camera.
   std::vector<TraverseCamera> queries;      // Query traverses and cameras (>= 1).

@@ -1,4 +1,4 @@
-// Sweep YAMLs a hostile user writes (issue 13 items 1, 3, 4, 5, 7): each is an InputError
+// Sweep YAMLs a hostile user writes: each is an InputError
 // naming file:line and key, in well under a second.
 #include <chrono>
 #include <filesystem>
@@ -40,6 +40,16 @@ std::string ErrorOf(const std::string& yaml) {
 }
 
 TEST(SweepHostile, TheBaseSpecLoads) { EXPECT_EQ(ErrorOf(std::string("name: x\n") + kHead), ""); }
+
+TEST(SweepHostile, AWorldInsteadOfADatasetIsRefusedAtTheKey) {
+  const std::string queries = "queries: [{traverse: q, camera: front}]\n";
+  EXPECT_THAT(ErrorOf("name: x\nworld: scenes/tiny.yaml\n" + queries),
+              HasSubstr("s.yaml:2: key 'world': a sweep runs on an existing dataset: generate it "
+                        "first"));
+  EXPECT_THAT(ErrorOf("name: x\n" + queries), HasSubstr("'dataset'"));
+  EXPECT_THAT(ErrorOf("name: x\ndataset: ''\n" + queries),
+              HasSubstr("s.yaml:2: key 'dataset': must name an existing dataset folder"));
+}
 
 TEST(SweepHostile, NamesThatBecomeTitlesOrPathsAreSafe) {
   // A depth-source name reached gnuplot's backquote substitution; a sweep name moved the
