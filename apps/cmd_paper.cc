@@ -1,5 +1,5 @@
-// janus paper: the main job. Generates the built-in default world and runs the paper's
-// six presets (and the janus extensions), writing <output>/index.html.
+// janus paper: the main job. Generates the scale's world and runs the seven presets (five
+// figures of the paper and two janus extensions), writing <output>/index.html.
 //
 //   janus paper [--scale tiny|default|full|heldout] [-o out/paper] [--preset NAME ...] [--threads N]
 #include <cstdio>

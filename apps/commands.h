@@ -1,6 +1,6 @@
 // The janus CLI: one registration function per subcommand, each in its own cmd_*.cc.
 // A subcommand's callback throws InputError for bad input (exit 2) and any other
-// exception for failures (exit 1); NotBuilt() for a capability that does not exist yet.
+// exception for failures (exit 1).
 #pragma once
 
 #include <string>
@@ -8,9 +8,6 @@
 #include <CLI/CLI.hpp>
 
 namespace janus::apps {
-
-// Throws: "janus <command>: not built yet: <what>" (exit code 1).
-[[noreturn]] void NotBuilt(const std::string& command, const std::string& what);
 
 void RegisterGenerate(CLI::App* app);
 void RegisterRender(CLI::App* app);

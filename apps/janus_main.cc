@@ -12,19 +12,6 @@
 #include "core/logging.h"
 #include "matcher/baselines/baselines.h"
 
-namespace janus::apps {
-
-class NotBuiltError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-void NotBuilt(const std::string& command, const std::string& what) {
-  throw NotBuiltError("janus " + command + ": not built yet: " + what);
-}
-
-}  // namespace janus::apps
-
 int main(int argc, char** argv) {
   using namespace janus;
   // Over a file-size limit (ulimit -f) a write fails with EFBIG, which janus reports as a
@@ -76,9 +63,6 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "janus: error: %s\n", e.what());
     return 2;
-  } catch (const apps::NotBuiltError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "janus: failed: %s\n", e.what());
     return 1;

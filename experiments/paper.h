@@ -1,6 +1,7 @@
 // `janus paper`: the main job. Generates the paper world (the scale's world YAML with the
-// paper's traverse set), then runs the six presets of Garg et al. (ICRA 2019) on it and
-// writes <output>/index.html linking every preset's report.
+// paper's traverse set), then runs the seven presets on it (Figs. 4 and 6-9 of Garg et al.,
+// ICRA 2019, and two janus extensions) and writes <output>/index.html linking every
+// preset's report.
 //
 // Paper settings: reference = rear camera of a forward traverse in overcast_autumn;
 // queries = front cameras of other forward traverses; top-5 from VLAD; d = 50 m for similar
@@ -20,7 +21,7 @@ struct PaperOptions {
   std::string scale = "default";          // tiny | default | full (scenes/<scale>.yaml).
   std::filesystem::path scenes_dir = "scenes";  // Where the world YAMLs are.
   std::filesystem::path output = "out/paper";   // Output folder.
-  std::vector<std::string> presets;       // Presets to run (empty = all six).
+  std::vector<std::string> presets;       // Presets to run (empty = all seven).
   int threads = 0;                        // 0 = all cores.
   // Dense features and retrieval of every preset: "learned" (the committed model trained in
   // simulation, models/janus-features-v1.yaml, with its global head for top-N) or
@@ -30,7 +31,7 @@ struct PaperOptions {
   void Check() const;
 };
 
-// The names of the six presets, in report order.
+// The names of the seven presets, in report order.
 const std::vector<std::string>& PaperPresetNames();
 
 // The paper's world: the scale's world YAML with its traverses replaced by the paper set

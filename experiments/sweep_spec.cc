@@ -62,7 +62,7 @@ std::string Join(const std::vector<std::string>& v) {
 }  // namespace
 
 namespace {
-// Bounds of what a sweep may ask for (issue 13: 100 000 radii ran for minutes).
+// Bounds of what a sweep may ask for (100 000 radii once ran for minutes).
 constexpr size_t kMaxAxisValues = 1000;   // Entries of each list axis.
 constexpr double kMaxRadiusM = 100000;    // Largest radius, metres.
 constexpr double kMaxDepthM = 1e6;        // Largest depth threshold, metres.

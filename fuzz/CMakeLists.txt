@@ -1,4 +1,4 @@
-# Fuzz targets for every reader of outside data (issue 13 item 8), built two ways:
+# Fuzz targets for every reader of outside data, built two ways:
 #  - JANUS_FUZZ=ON (`./janus fuzz`, clang): libFuzzer binaries fuzz_<name> under ASan and
 #    UBSan, run on a copy of the seed corpus fuzz/corpus/<name>/.
 #  - otherwise: the same targets linked with standalone_main.cc, registered with ctest as

@@ -33,7 +33,7 @@ janus_add_library(NAME janus_matcher
 )
 # The learned backend's sources find the janus source tree for the committed models/.
 target_compile_definitions(janus_matcher PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Depth sources and baselines (issue 5; owned by the depth/baselines developer).
+# Depth sources and baselines.
 add_subdirectory(depth)
 add_subdirectory(baselines)
 # clang 14 with libstdc++ 12 cannot compile libtorch's headers as C++20 (std::vector of

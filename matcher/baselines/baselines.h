@@ -1,4 +1,4 @@
-// The baseline PlaceMatchers (issue 5): the retrieval's top-1, LoST-X with and without the
+// The baseline PlaceMatchers: the retrieval's top-1, LoST-X with and without the
 // layout check (lostx.h) and the janus extension seq2single + layout check (lostx.h).
 #pragma once
 

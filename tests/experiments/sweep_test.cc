@@ -152,7 +152,7 @@ TEST_F(SweepTest, EveryCellEqualsADirectComputation) {
     if (row.metric == "recall@25m" && row.params.at("method") == "seq2single") values.insert(row.value);
   EXPECT_GT(values.size(), 1u);
   // The spec names the old "netvlad_top1": its rows are stored under the honest name, with the
-  // retrieval's recall@N (issue 14, item 4).
+  // retrieval's recall@N.
   int vlad_rows = 0, recall_at_1 = 0;
   for (const auto& row : rows) {
     EXPECT_NE(row.params.at("method"), "netvlad_top1");

@@ -251,7 +251,7 @@ TEST_F(LostXMatcherTest, NetVladTop1AndRegistry) {
   EXPECT_THROW(CreatePlaceMatcher("lost-x"), InputError);
 }
 
-// Issue 14, item 4/5: the VLAD top-1 baseline is named for what it is, the old name stays an
+// The VLAD top-1 baseline is named for what it is, the old name stays an
 // alias; every matcher says what it needs, and the check needs no frame.
 TEST_F(LostXMatcherTest, HonestNamesAndCapabilities) {
   RegisterBaselinePlaceMatchers();

@@ -1,6 +1,7 @@
 // Renderer: (scene, camera, pose, condition) -> rgb, depth, labels.
 //
-// One interface for every backend ("vtk" here; "blender" later), selected by name.
+// One interface for every backend ("vtk" here, "blender" in sim/render/blender/),
+// selected by name.
 // A renderer prepares a scene once for a condition and a set of present movable groups
 // (SetScene: builds the whole pipeline), then renders any number of views (Render: only
 // the camera moves), so a traverse costs one build and N cheap frames.
