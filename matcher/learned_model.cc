@@ -190,75 +190,34 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   const_cast<LearnedModel*>(this)->weights_id_ = SaveModuleWeights(*holder_->net, weights);
   YAML::Emitter e;
   e << YAML::BeginMap;
-  e << YAML::Key << "format" << YAML::Value << kFormat;
-  e << YAML::Key << "format_version" << YAML::Value << kFormatVersion;
-  e << YAML::Key << "architecture" << YAML::Value << info_.architecture;
-  e << YAML::Key << "weights" << YAML::Value << weights.filename().string();
-  e << YAML::Key << "weights_id" << YAML::Value << weights_id_;
-  e << YAML::Key << "input_width" << YAML::Value << info_.input_width;
-  e << YAML::Key << "input_height" << YAML::Value << info_.input_height;
-  e << YAML::Key << "mean" << YAML::Value << YAML::Flow << info_.mean;
-  e << YAML::Key << "std" << YAML::Value << YAML::Flow << info_.std;
-  e << YAML::Key << "widths" << YAML::Value << YAML::Flow << info_.widths;
+  EmitModelFileHead(e, kFormat, kFormatVersion, info_.architecture, weights, weights_id_);
+  EmitModelInput(e, info_);
   e << YAML::Key << "channels" << YAML::Value << info_.channels;
   e << YAML::Key << "stride" << YAML::Value << info_.stride;
   e << YAML::Key << "global_dims" << YAML::Value << info_.global_dims;
   e << YAML::Key << "global_head" << YAML::Value << info_.global_head;
   if (info_.global_head == "image_halves")
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
-  e << YAML::Key << "training" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "janus_version" << YAML::Value << info_.janus_version;
-  e << YAML::Key << "command" << YAML::Value << info_.command;
-  e << YAML::Key << "worlds" << YAML::Value << YAML::Flow << info_.training_worlds;
-  e << YAML::Key << "steps" << YAML::Value << info_.steps;
-  e << YAML::Key << "seconds" << YAML::Value << info_.training_seconds;
-  e << YAML::Key << "seed" << YAML::Value << info_.seed;
-  e << YAML::Key << "created" << YAML::Value << (info_.created.empty() ? UtcNow() : info_.created);
-  e << YAML::EndMap;
+  EmitTrainingRecord(e, info_);
   e << YAML::EndMap;
   WriteFileAtomic(yaml_path, std::string(e.c_str()) + "\n");
 }
 
 std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   YamlMap map(LoadYamlFile(yaml_path), yaml_path.string());
-  std::string format, weights_name, weights_id;
-  int version = 0;
-  map.Require("format", &format);
-  if (format != kFormat) map.Fail("format", "expected '" + std::string(kFormat) + "', got '" + format + "'");
-  map.Require("format_version", &version);
-  if (version != kFormatVersion)
-    map.Fail("format_version", "this janus reads version " + std::to_string(kFormatVersion) + ", got " +
-                                   std::to_string(version));
+  std::string weights_name, weights_id;
   LearnedModelInfo info;
-  map.Require("architecture", &info.architecture);
-  map.Require("weights", &weights_name);
-  map.Require("weights_id", &weights_id);
-  map.Require("input_width", &info.input_width);
-  map.Require("input_height", &info.input_height);
-  map.Require("mean", &info.mean);
-  map.Require("std", &info.std);
-  map.Require("widths", &info.widths);
+  ReadModelFileHead(map, kFormat, kFormatVersion, &info.architecture, &weights_name, &weights_id);
+  ReadModelInput(map, &info);
   map.Require("channels", &info.channels);
   map.Require("stride", &info.stride);
   map.Require("global_dims", &info.global_dims);
   map.Get("global_head", &info.global_head);  // Absent in the first models: tensor_mean.
   map.Get("global_widths", &info.global_widths);
-  {
-    YamlMap t = map.Child("training");
-    t.Get("janus_version", &info.janus_version);
-    t.Get("command", &info.command);
-    t.Get("worlds", &info.training_worlds);
-    t.Get("steps", &info.steps);
-    t.Get("seconds", &info.training_seconds);
-    t.Get("seed", &info.seed);
-    t.Get("created", &info.created);
-    t.Finish();
-  }
+  ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
-  const fs::path weights = WeightsBeside(yaml_path, weights_name);
-  if (weights.empty())
-    map.Fail("weights", "must be a file name beside the YAML (no folders), got '" + weights_name + "'");
+  const fs::path weights = RequireWeightsBeside(map, yaml_path, weights_name);
   // The network is built before its weights are read: one that needs more than the file
   // holds (4 bytes a value) is refused before it is allocated (a description with four
   // 4096-wide stages would allocate 3 GB for a file of a few KB).

@@ -165,4 +165,36 @@ torch::Tensor ImagesToNormalisedRgb(const std::vector<cv::Mat>& images, int W, i
   return out;
 }
 
+void EmitModelFileHead(YAML::Emitter& e, const char* format, int format_version,
+                       const std::string& architecture, const fs::path& weights,
+                       const std::string& weights_id) {
+  e << YAML::Key << "format" << YAML::Value << format;
+  e << YAML::Key << "format_version" << YAML::Value << format_version;
+  e << YAML::Key << "architecture" << YAML::Value << architecture;
+  e << YAML::Key << "weights" << YAML::Value << weights.filename().string();
+  e << YAML::Key << "weights_id" << YAML::Value << weights_id;
+}
+
+void ReadModelFileHead(YamlMap& map, const char* format, int format_version, std::string* architecture,
+                       std::string* weights_name, std::string* weights_id) {
+  std::string f;
+  int version = 0;
+  map.Require("format", &f);
+  if (f != format) map.Fail("format", "expected '" + std::string(format) + "', got '" + f + "'");
+  map.Require("format_version", &version);
+  if (version != format_version)
+    map.Fail("format_version", "this janus reads version " + std::to_string(format_version) + ", got " +
+                                   std::to_string(version));
+  map.Require("architecture", architecture);
+  map.Require("weights", weights_name);
+  map.Require("weights_id", weights_id);
+}
+
+fs::path RequireWeightsBeside(YamlMap& map, const fs::path& yaml_path, const std::string& weights_name) {
+  const fs::path weights = WeightsBeside(yaml_path, weights_name);
+  if (weights.empty())
+    map.Fail("weights", "must be a file name beside the YAML (no folders), got '" + weights_name + "'");
+  return weights;
+}
+
 }  // namespace janus

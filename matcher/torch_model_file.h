@@ -16,6 +16,9 @@
 
 #include <opencv2/core.hpp>
 #include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
+
+#include "core/options.h"
 
 namespace janus {
 
@@ -43,6 +46,71 @@ std::filesystem::path WeightsBeside(const std::filesystem::path& yaml_path, cons
 // InputError naming the file (and the YAML that describes it) on any problem.
 void LoadModuleWeights(torch::nn::Module& module, const std::filesystem::path& weights,
                        const std::filesystem::path& yaml_path, const std::string& weights_id);
+
+// ---------------------------------------------------------------------------- the YAML
+// The keys every model YAML shares, written and read in one place. `Info` is
+// LearnedModelInfo or DepthModelInfo: both carry the input and training fields by the same
+// names.
+
+// format, format_version, architecture, weights (the file name of `weights`), weights_id:
+// the first keys of a model YAML, in this order.
+void EmitModelFileHead(YAML::Emitter& e, const char* format, int format_version,
+                       const std::string& architecture, const std::filesystem::path& weights,
+                       const std::string& weights_id);
+// Reads those keys (all required): InputError at the key when format or format_version is
+// not the one this janus reads.
+void ReadModelFileHead(YamlMap& map, const char* format, int format_version, std::string* architecture,
+                       std::string* weights_name, std::string* weights_id);
+// The weights file `weights_name` beside the YAML of `map` (at yaml_path); InputError at the
+// key 'weights' when it is not a bare file name.
+std::filesystem::path RequireWeightsBeside(YamlMap& map, const std::filesystem::path& yaml_path,
+                                           const std::string& weights_name);
+
+// input_width, input_height, mean, std, widths (the encoder's stage widths).
+template <class Info>
+void EmitModelInput(YAML::Emitter& e, const Info& info) {
+  e << YAML::Key << "input_width" << YAML::Value << info.input_width;
+  e << YAML::Key << "input_height" << YAML::Value << info.input_height;
+  e << YAML::Key << "mean" << YAML::Value << YAML::Flow << info.mean;
+  e << YAML::Key << "std" << YAML::Value << YAML::Flow << info.std;
+  e << YAML::Key << "widths" << YAML::Value << YAML::Flow << info.widths;
+}
+template <class Info>
+void ReadModelInput(YamlMap& map, Info* info) {
+  map.Require("input_width", &info->input_width);
+  map.Require("input_height", &info->input_height);
+  map.Require("mean", &info->mean);
+  map.Require("std", &info->std);
+  map.Require("widths", &info->widths);
+}
+
+// The `training:` map: janus_version, command, worlds, steps, seconds, seed and created
+// (now, when info.created is empty).
+template <class Info>
+void EmitTrainingRecord(YAML::Emitter& e, const Info& info) {
+  e << YAML::Key << "training" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "janus_version" << YAML::Value << info.janus_version;
+  e << YAML::Key << "command" << YAML::Value << info.command;
+  e << YAML::Key << "worlds" << YAML::Value << YAML::Flow << info.training_worlds;
+  e << YAML::Key << "steps" << YAML::Value << info.steps;
+  e << YAML::Key << "seconds" << YAML::Value << info.training_seconds;
+  e << YAML::Key << "seed" << YAML::Value << info.seed;
+  e << YAML::Key << "created" << YAML::Value << (info.created.empty() ? UtcNow() : info.created);
+  e << YAML::EndMap;
+}
+// Reads the `training:` map (every key optional, no other key allowed).
+template <class Info>
+void ReadTrainingRecord(YamlMap& map, Info* info) {
+  YamlMap t = map.Child("training");
+  t.Get("janus_version", &info->janus_version);
+  t.Get("command", &info->command);
+  t.Get("worlds", &info->training_worlds);
+  t.Get("steps", &info->steps);
+  t.Get("seconds", &info->training_seconds);
+  t.Get("seed", &info->seed);
+  t.Get("created", &info->created);
+  t.Finish();
+}
 
 // Images (CV_8UC3 BGR or CV_8UC1, any size) -> [B, 3, height, width] float, resized
 // (INTER_AREA), RGB planes, (x / 255 - mean) / std. `who` prefixes the InputError of an
