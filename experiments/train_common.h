@@ -1,14 +1,18 @@
 // What every `janus train <model>` loop shares (features: train_features.h, depth:
 // train_depth.h): the learning-rate schedule, photometric augmentation, Ctrl-C / SIGTERM
-// handling, checkpoints (model + optimizer + state.yaml written last) and resuming, CSV logs
-// and --init-from. The model-file format itself is matcher/torch_model_file.h.
+// handling, checkpoints (model + optimizer + state.yaml written last) and resuming, CSV logs,
+// --init-from, and the start and end of the step loop. The model-file format itself is
+// matcher/torch_model_file.h.
 #pragma once
 
 #include <filesystem>
+#include <algorithm>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <torch/torch.h>
@@ -84,5 +88,90 @@ int InitFromModel(torch::nn::Module& module, const std::filesystem::path& init_f
 
 // Appends one line to a CSV, writing the header first when the file is new.
 void AppendCsvLine(const std::filesystem::path& path, const std::string& header, const std::string& line);
+
+// ---------------------------------------------------------------------------- the loop
+// What both trainers do around their step: `Model` is LearnedModel or DepthModel (Create,
+// Load, Save, weights_id, info, mutable_info, holder().net), `Options` their options
+// (model, seed, resume, init_from, steps, max_minutes, output), `Summary` their summary
+// (steps, seconds, model, first_loss, last_loss, validation with a .step each).
+
+// The model a run starts from: the checkpoint in `ckpt` when o.resume and there is one
+// (*start: its state), else a new one from o.model seeded by o.seed and initialised from
+// o.init_from when given. Either way the run's seed and o.model's provenance (command,
+// worlds, janus version) go into its info. `who` starts the log lines ("train depth").
+template <class Model, class Options>
+std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::path& ckpt,
+                                     const std::string& who, TrainCheckpointState* start) {
+  std::unique_ptr<Model> model;
+  const std::optional<TrainCheckpointState> state = o.resume ? ReadTrainCheckpoint(ckpt) : std::nullopt;
+  if (state) {
+    *start = *state;
+    model = Model::Load(ckpt / "model.yaml");
+    CheckCheckpointModel(ckpt, *start, model->weights_id());
+    TRAIN_LOG(who << ": resuming from " << ckpt.string() << " at step " << start->step);
+  } else {
+    if (o.resume) TRAIN_LOG(who << ": no checkpoint in " << ckpt.string() << ", starting afresh");
+    model = Model::Create(o.model, o.seed);
+    if (!o.init_from.empty()) {
+      const int n = InitFromModel(*model->holder().net, o.init_from);
+      TRAIN_LOG(who << ": initialised " << n << " tensors from " << o.init_from.string());
+    }
+  }
+  model->mutable_info().seed = o.seed;
+  model->mutable_info().command = o.model.command;
+  model->mutable_info().training_worlds = o.model.training_worlds;
+  model->mutable_info().janus_version = o.model.janus_version;
+  return model;
+}
+
+// True when the loop must stop before its next step: SIGINT/SIGTERM, or max_minutes (> 0)
+// of wall time spent.
+inline bool TrainingMustStop(const StopOnSignal& stop, double max_minutes, double elapsed_seconds) {
+  return stop.requested() || (max_minutes > 0 && elapsed_seconds > 60 * max_minutes);
+}
+
+// Checkpoints `model` at `step` into `ckpt` (SaveTrainCheckpoint), its info carrying the
+// step and the training wall time (`seconds()`, asked once for the info, once for the state).
+template <class Model>
+void SaveTrainingCheckpoint(Model& model, const std::filesystem::path& ckpt, torch::optim::Optimizer& optimizer,
+                            long step, const std::function<double()>& seconds) {
+  model.mutable_info().steps = step;
+  model.mutable_info().training_seconds = seconds();
+  SaveTrainCheckpoint(
+      ckpt, [&](const std::filesystem::path& yaml) { model.Save(yaml); return model.weights_id(); },
+      optimizer, step, seconds());
+}
+
+// After step `step` (0-based) has run: the checkpoint every o.checkpoint_every steps and
+// the validation every o.validate_every steps (> 0), except after the last one (that is
+// FinishTraining's).
+template <class Options>
+void CheckpointAndValidate(const Options& o, long step, const std::function<void(long)>& save,
+                           const std::function<void(long)>& validate) {
+  if ((step + 1) % o.checkpoint_every == 0) save(step + 1);
+  if (o.validate_every > 0 && (step + 1) % o.validate_every == 0 && step + 1 < o.steps) validate(step + 1);
+}
+
+// After the last step (`step`): the last checkpoint (save), the validation of that step
+// unless it was just validated (validate), the model file o.output (in eval mode), and the
+// summary: steps, wall seconds (elapsed()), model path, and the mean loss of the first and
+// of the last ten steps of this run (`losses`: one total a step).
+template <class Model, class Options, class Summary>
+void FinishTraining(const Options& o, long step, Model& model, const std::vector<double>& losses,
+                    const std::function<void(long)>& save, const std::function<void(long)>& validate,
+                    const std::function<double()>& elapsed, Summary* summary) {
+  save(step);
+  if (summary->validation.empty() || summary->validation.back().step != step) validate(step);
+  model.holder().net->eval();
+  model.Save(o.output);
+  summary->steps = step;
+  summary->seconds = elapsed();
+  summary->model = o.output;
+  const size_t k = std::min<size_t>(10, losses.size());
+  for (size_t i = 0; i < k; ++i) {
+    summary->first_loss += losses[i] / k;
+    summary->last_loss += losses[losses.size() - k + i] / k;
+  }
+}
 
 }  // namespace janus::experiments

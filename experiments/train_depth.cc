@@ -227,26 +227,8 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
   torch::set_num_threads(threads);
   const fs::path ckpt = CheckpointDirFor(o.output, o.checkpoint_dir);
 
-  std::unique_ptr<DepthModel> model;
   TrainCheckpointState start;
-  const std::optional<TrainCheckpointState> state = o.resume ? ReadTrainCheckpoint(ckpt) : std::nullopt;
-  if (state) {
-    start = *state;
-    model = DepthModel::Load(ckpt / "model.yaml");
-    CheckCheckpointModel(ckpt, start, model->weights_id());
-    TRAIN_LOG("train depth: resuming from " << ckpt.string() << " at step " << start.step);
-  } else {
-    if (o.resume) TRAIN_LOG("train depth: no checkpoint in " << ckpt.string() << ", starting afresh");
-    model = DepthModel::Create(o.model, o.seed);
-    if (!o.init_from.empty()) {
-      const int n = InitFromModel(*model->holder().net, o.init_from);
-      TRAIN_LOG("train depth: initialised " << n << " tensors from " << o.init_from.string());
-    }
-  }
-  model->mutable_info().seed = o.seed;
-  model->mutable_info().command = o.model.command;
-  model->mutable_info().training_worlds = o.model.training_worlds;
-  model->mutable_info().janus_version = o.model.janus_version;
+  const std::unique_ptr<DepthModel> model = StartTraining<DepthModel>(o, ckpt, "train depth", &start);
   const DepthModelInfo& info = model->info();
   DepthNet net = model->holder().net;
   net->train();
@@ -298,11 +280,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
                   l.str());
   };
   auto save = [&](long step) {
-    model->mutable_info().steps = step;
-    model->mutable_info().training_seconds = start.seconds + elapsed();
-    SaveTrainCheckpoint(
-        ckpt, [&](const fs::path& yaml) { model->Save(yaml); return model->weights_id(); }, adam, step,
-        start.seconds + elapsed());
+    SaveTrainingCheckpoint(*model, ckpt, adam, step, [&] { return start.seconds + elapsed(); });
   };
 
   Progress progress("train depth (steps)", o.steps - start.step, 10.0);
@@ -310,7 +288,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
   double w_si = 0, w_far = 0, w_smooth = 0;
   int window = 0;
   for (; step < o.steps; ++step) {
-    if (stop.requested() || (o.max_minutes > 0 && elapsed() > 60 * o.max_minutes)) {
+    if (TrainingMustStop(stop, o.max_minutes, elapsed())) {
       summary.interrupted = true;
       break;
     }
@@ -347,22 +325,10 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
       w_si = w_far = w_smooth = 0;
       window = 0;
     }
-    if ((step + 1) % o.checkpoint_every == 0) save(step + 1);
-    if (o.validate_every > 0 && (step + 1) % o.validate_every == 0 && step + 1 < o.steps) validate(step + 1);
+    CheckpointAndValidate(o, step, save, validate);
   }
   progress.Finish();
-  save(step);
-  if (summary.validation.empty() || summary.validation.back().step != step) validate(step);
-  net->eval();
-  model->Save(o.output);
-  summary.steps = step;
-  summary.seconds = elapsed();
-  summary.model = o.output;
-  const size_t k = std::min<size_t>(10, losses.size());
-  for (size_t i = 0; i < k; ++i) {
-    summary.first_loss += losses[i] / k;
-    summary.last_loss += losses[losses.size() - k + i] / k;
-  }
+  FinishTraining(o, step, *model, losses, save, validate, elapsed, &summary);
   return summary;
 }
 
