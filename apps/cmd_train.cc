@@ -19,23 +19,58 @@
 namespace janus::apps {
 namespace {
 
+// The options both `janus train` commands take first, in this order: the datasets, -o,
+// --validation, --checkpoint-dir, --resume, --init-from, --steps, --max-minutes.
+template <class Options>
+void AddTrainHeadOptions(CLI::App* cmd, Options* o, std::vector<std::string>* datasets,
+                         const std::string& datasets_help, const std::string& validation_help) {
+  cmd->add_option("datasets", *datasets, datasets_help)->required();
+  cmd->add_option("-o,--output", o->output, "Model YAML to write; the weights (.pt) go beside it")
+      ->required();
+  cmd->add_option("--validation", o->validation, validation_help);
+  cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
+  cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
+  cmd->add_option("--init-from", o->init_from,
+                  "Start from this model's parameters where names and shapes agree");
+  cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
+  cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
+}
+
+// The options both take last: --world, --threads, --seed.
+template <class Options>
+void AddTrainTailOptions(CLI::App* cmd, Options* o, std::vector<std::string>* worlds) {
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "libtorch threads (0 = all cores)");
+  cmd->add_option("--seed", o->seed, "Seed (default 1)");
+}
+
+// The start of a run's callback: checks -o and --checkpoint-dir, fills the datasets, the
+// worlds and the janus version into `o`, and starts the command line the model records
+// ("<command> DATASET... -o OUT --steps N --seed S"; the caller appends its own options).
+template <class Options>
+void StartTrainRun(Options* o, const std::vector<std::string>& datasets, const std::vector<std::string>& worlds,
+                   const std::string& command, std::ostringstream* cmdline) {
+  CheckOutputFile(o->output, command + " --output", "model YAML");
+  if (!o->checkpoint_dir.empty())
+    CheckOutputFolder(o->checkpoint_dir, command + " --checkpoint-dir", "checkpoint folder",
+                      /*from_file=*/false);
+  for (const auto& d : datasets) o->datasets.emplace_back(d);
+  o->model.training_worlds = worlds;
+  o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
+  *cmdline << command;
+  for (const auto& d : datasets) *cmdline << " " << d;
+  *cmdline << " -o " << o->output.string() << " --steps " << o->steps << " --seed " << o->seed;
+}
+
 void RegisterTrainDepth(CLI::App* train) {
   auto o = std::make_shared<experiments::TrainDepthOptions>();
   auto worlds = std::make_shared<std::vector<std::string>>();
   auto datasets = std::make_shared<std::vector<std::string>>();
   CLI::App* cmd = train->add_subcommand(
       "depth", "Train the monocular depth network of the `learned` depth source on rendered datasets");
-  cmd->add_option("datasets", *datasets, "Training datasets with gt depth (janus generate of scenes/train/*.yaml)")
-      ->required();
-  cmd->add_option("-o,--output", o->output, "Model YAML to write; the weights (.pt) go beside it")
-      ->required();
-  cmd->add_option("--validation", o->validation,
-                  "Held-out training-side dataset for validation (never an evaluation world)");
-  cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
-  cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
-  cmd->add_option("--init-from", o->init_from, "Start from this model's parameters where names and shapes agree");
-  cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
-  cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
+  AddTrainHeadOptions(cmd, o.get(), datasets.get(),
+                      "Training datasets with gt depth (janus generate of scenes/train/*.yaml)",
+                      "Held-out training-side dataset for validation (never an evaluation world)");
   cmd->add_option("--batch", o->batch, "Images per step (default 8)");
   cmd->add_option("--lr", o->learning_rate, "Adam learning rate (default 1e-3)");
   cmd->add_option("--si-lambda", o->si_lambda, "Lambda of the scale-invariant log loss (default 0.5)");
@@ -49,18 +84,11 @@ void RegisterTrainDepth(CLI::App* train) {
   cmd->add_option("--input-width", o->model.input_width, "Network input width (default 160)");
   cmd->add_option("--input-height", o->model.input_height, "Network input height (default 120)");
   cmd->add_option("--max-depth", o->model.max_depth_m, "Largest depth the network predicts, metres (default 80)");
-  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
-  cmd->add_option("--threads", o->threads, "libtorch threads (0 = all cores)");
-  cmd->add_option("--seed", o->seed, "Seed (default 1)");
+  AddTrainTailOptions(cmd, o.get(), worlds.get());
   cmd->callback([o, worlds, datasets] {
-    for (const auto& d : *datasets) o->datasets.emplace_back(d);
-    o->model.training_worlds = *worlds;
-    o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
     std::ostringstream cmdline;
-    cmdline << "janus train depth";
-    for (const auto& d : *datasets) cmdline << " " << d;
-    cmdline << " -o " << o->output.string() << " --steps " << o->steps << " --seed " << o->seed << " --batch "
-            << o->batch << " --lr " << o->learning_rate << " --si-lambda " << o->si_lambda << " --smoothness "
+    StartTrainRun(o.get(), *datasets, *worlds, "janus train depth", &cmdline);
+    cmdline << " --batch " << o->batch << " --lr " << o->learning_rate << " --si-lambda " << o->si_lambda << " --smoothness "
             << o->smoothness_weight << " --far-weight " << o->far_weight << " --input-width "
             << o->model.input_width << " --input-height " << o->model.input_height << " --max-depth "
             << o->model.max_depth_m;
@@ -91,18 +119,8 @@ void RegisterTrain(CLI::App* app) {
   auto datasets = std::make_shared<std::vector<std::string>>();
   CLI::App* cmd = train->add_subcommand(
       "features", "Train the learned feature tensor and global head on rendered datasets");
-  cmd->add_option("datasets", *datasets, "Training datasets (janus generate of scenes/train/*.yaml)")
-      ->required();
-  cmd->add_option("-o,--output", o->output, "Model YAML to write; the weights (.pt) go beside it")
-      ->required();
-  cmd->add_option("--validation", o->validation,
-                  "Held-out training-side dataset for the validation recall (never an evaluation world)");
-  cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
-  cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
-  cmd->add_option("--init-from", o->init_from,
-                  "Start from this model's parameters where names and shapes agree");
-  cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
-  cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
+  AddTrainHeadOptions(cmd, o.get(), datasets.get(), "Training datasets (janus generate of scenes/train/*.yaml)",
+                      "Held-out training-side dataset for the validation recall (never an evaluation world)");
   cmd->add_option("--pairs", o->pairs_per_step, "Frame pairs per step (default 8)");
   cmd->add_option("--correspondences", o->correspondences_per_pair, "Cells sampled per pair (default 64)");
   cmd->add_option("--min-correspondences", o->min_correspondences,
@@ -125,22 +143,11 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");
   cmd->add_option("--input-width", o->model.input_width, "Network input width (default 320)");
   cmd->add_option("--input-height", o->model.input_height, "Network input height (default 240)");
-  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
-  cmd->add_option("--threads", o->threads, "libtorch threads (0 = all cores)");
-  cmd->add_option("--seed", o->seed, "Seed (default 1)");
+  AddTrainTailOptions(cmd, o.get(), worlds.get());
   cmd->callback([o, worlds, datasets] {
-    CheckOutputFile(o->output, "janus train features --output", "model YAML");
-    if (!o->checkpoint_dir.empty())
-      CheckOutputFolder(o->checkpoint_dir, "janus train features --checkpoint-dir",
-                        "checkpoint folder", /*from_file=*/false);
-    for (const auto& d : *datasets) o->datasets.emplace_back(d);
-    o->model.training_worlds = *worlds;
-    o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
     std::ostringstream cmdline;
-    cmdline << "janus train features";
-    for (const auto& d : *datasets) cmdline << " " << d;
-    cmdline << " -o " << o->output.string() << " --steps " << o->steps << " --seed " << o->seed
-            << " --pairs " << o->pairs_per_step << " --lr " << o->learning_rate;
+    StartTrainRun(o.get(), *datasets, *worlds, "janus train features", &cmdline);
+    cmdline << " --pairs " << o->pairs_per_step << " --lr " << o->learning_rate;
     if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
     if (o->mirror) cmdline << " --mirror";
     if (o->global_through_trunk) cmdline << " --global-through-trunk";
