@@ -92,7 +92,7 @@ TEST(Metrics, CsvRoundTripAndGroundTruthCsv) {
 }
 
 // Without positions a radius means nothing: no recall-vs-radius, the matcher's recall@1 and
-// the retrieval's recall@N named as such (issue 14, item 3).
+// the retrieval's recall@N named as such.
 TEST(Metrics, CsvGroundTruthHasNoRadiusMetrics) {
   testing_util::TempDir tmp;
   WriteFileAtomic(tmp.path() / "gt.csv", "query,ref\n0,0\n1,1\n2,2\n3,3\n");
@@ -123,7 +123,7 @@ TEST(Metrics, CsvGroundTruthHasNoRadiusMetrics) {
   EXPECT_EQ(brief.find("m:"), std::string::npos) << brief;
 }
 
-// One rule for ground-truth fields (issue 14, item 1): digits are 0-based indices, anything
+// One rule for ground-truth fields: digits are 0-based indices, anything
 // else a file name or stem; an ambiguous number is refused.
 TEST(GroundTruthCsv, IndicesNamesAndStems) {
   testing_util::TempDir tmp;

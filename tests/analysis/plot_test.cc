@@ -79,7 +79,7 @@ TEST(Plot, GnuplotErrorIsReported) {
   EXPECT_THROW(RunGnuplot("this is not gnuplot\n"), Failure);
 }
 
-// Issue 13 item 1: gnuplot runs `backquoted` text in double-quoted strings as a shell
+// gnuplot runs `backquoted` text in double-quoted strings as a shell
 // command, and a newline would start a new gnuplot command (system(...)). Every title,
 // label and tic is data: no file appears, the figures are drawn, the text survives.
 TEST(Plot, TitlesAreNeverExecuted) {
@@ -115,7 +115,7 @@ TEST(Plot, TitlesAreNeverExecuted) {
   }
 }
 
-// Issue 13 item 6: the gnuplot script lives next to the figures and is removed.
+// The gnuplot script lives next to the figures and is removed.
 TEST(Plot, GnuplotScriptLivesInTheOutputFolderAndIsRemoved) {
   TempDir tmp;
   EXPECT_THROW(RunGnuplot("this is not gnuplot\n", tmp.path()), Failure);

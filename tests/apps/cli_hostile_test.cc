@@ -1,4 +1,4 @@
-// Hostile input through the CLI (issue 13): exit 2, one line naming file and key, nothing
+// Hostile input through the CLI: exit 2, one line naming file and key, nothing
 // written, in seconds.
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-// Real data without surprises (issue 14): `janus import images`, `extract`, `match` and
+// Real data without surprises: `janus import images`, `extract`, `match` and
 // `evaluate` on small image folders as a new user runs them: ground truth by index or name,
 // nothing half-written, metrics named for what they measure, matcher names and capabilities,
 // tiny images, the cached VLAD codebook.

@@ -1,4 +1,4 @@
-// A hostile dataset (issue 13 items 3, 4, 5, 6, 7): names that escape the root, symlinks
+// A hostile dataset: names that escape the root, symlinks
 // out of it, FIFOs, frames of the wrong size, label 255, short poses.csv, huge PNG
 // headers, and temporaries left by killed runs.
 #include <sys/stat.h>

@@ -1,4 +1,4 @@
-// Crafted NPZ files (issue 13 item 2): every one must be an InputError, never a crash,
+// Crafted NPZ files: every one must be an InputError, never a crash,
 // an over-read or a huge allocation. Run under ASan (./janus test --sanitize) the
 // over-reads of the old reader are reported; without it the wrapped offsets segfaulted.
 #include <zlib.h>

@@ -78,7 +78,7 @@ TEST(Options, DidYouMeanOnlyWhenClose) {
   EXPECT_EQ(DidYouMean("completely_different", {"seq_len", "name"}), "");
 }
 
-// Issue 13 item 5: integers that do not fit the field are an error, not wrapped.
+// Integers that do not fit the field are an error, not wrapped.
 TEST(Options, IntegerOutOfRangeOfTheFieldIsAnError) {
   EXPECT_EQ(ErrorOf("seq_len: 4294967456\n"),
             "example.yaml:1: key 'seq_len': integer '4294967456' is out of range (-2147483648 "
@@ -92,7 +92,7 @@ TEST(Options, IntegerOutOfRangeOfTheFieldIsAnError) {
   EXPECT_THROW(map.Get("u", &u), InputError);
 }
 
-// Issue 13 item 5: a duplicate key is an error naming its line (yaml-cpp keeps the first).
+// A duplicate key is an error naming its line (yaml-cpp keeps the first).
 TEST(Options, DuplicateKeyIsAnError) {
   EXPECT_EQ(ErrorOf("seq_len: 3\nname: a\nseq_len: 5\n"),
             "example.yaml:3: key 'seq_len' appears twice in one mapping. Violated constraint: "
@@ -101,7 +101,7 @@ TEST(Options, DuplicateKeyIsAnError) {
   EXPECT_NO_THROW(LoadYamlString("a: {x: 1}\nb: {x: 2}\n", "ok.yaml"));
 }
 
-// Issue 13 item 4: .inf / .nan / overflowing numbers stop at the key (they reached
+// .inf / .nan / overflowing numbers stop at the key (they reached
 // internal CHECKs: sim/scene.cc, analysis/metrics.cc).
 TEST(Options, NonFiniteNumbersAreRefusedAtTheKey) {
   EXPECT_EQ(ErrorOf("depth_threshold_m: .inf\n"),

@@ -1,4 +1,4 @@
-// A hostile dataset or seq2single folder reaching the matcher (issue 13 items 2, 3, 5):
+// A hostile dataset or seq2single folder reaching the matcher:
 // num_frames that disagrees with the frames on disk, a feature cache symlinked out of the
 // dataset, a depthData array of the wrong (or absurd) H x W.
 #include <filesystem>

@@ -1,4 +1,4 @@
-// World YAMLs a hostile user writes (issue 13 items 3, 4, 5, 6): each is an InputError at
+// World YAMLs a hostile user writes: each is an InputError at
 // the key, before anything is generated.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
