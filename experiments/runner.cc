@@ -81,10 +81,6 @@ class Timer {
   std::mutex mutex_;
 };
 
-fs::path UnitsDir(const SweepSpec& spec) { return spec.output / "units"; }
-fs::path UnitPath(const SweepSpec& spec, const WorkUnit& u) {
-  return UnitsDir(spec) / (ContentHash(u.key) + ".rows");
-}
 
 // Unit files: a key line, then one row per line: k=v|k=v|...\tmetric\tvalue.
 std::string SerializeRows(const std::string& key, const std::vector<ResultRow>& rows) {
@@ -340,8 +336,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   const bool exchange = sh.learned != nullptr && sh.learned->GlobalFromImage() &&
                         CamerasLookOpposite(dataset, spec.reference.traverse, spec.reference.camera, dataset,
                                             qtc.traverse, qtc.camera);
-  const std::string gkey = "global;store=" + qfolder.string() + ";vlad=" + sh.vlad_key +
-                           (exchange ? ";halves_exchanged" : "");
+  const std::string gkey = GlobalStageKey(qfolder, sh.vlad_key, exchange);
   const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
     SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, query, exchange));
   });
@@ -503,6 +498,20 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
 
 }  // namespace
 
+fs::path UnitPath(const SweepSpec& spec, const WorkUnit& unit) {
+  return spec.output / "units" / (ContentHash(unit.key) + ".rows");
+}
+
+std::string VladStageKey(const fs::path& ref_store, const VladOptions& vlad) {
+  return "vlad;store=" + ref_store.string() + ";" + vlad.ConfigString();
+}
+
+std::string GlobalStageKey(const fs::path& store, const std::string& retrieval_key,
+                           bool halves_exchanged) {
+  return "global;store=" + store.string() + ";vlad=" + retrieval_key +
+         (halves_exchanged ? ";halves_exchanged" : "");
+}
+
 std::vector<WorkUnit> PlanUnits(const SweepSpec& spec) {
   std::vector<WorkUnit> units;
   for (size_t q = 0; q < spec.queries.size(); ++q)
@@ -610,13 +619,13 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
         sh.learned = &dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).model();
         sh.vlad_key = "learned-global;" + sh.extractor->ConfigString();
       } else {
-        sh.vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
+        sh.vlad_key = VladStageKey(ref_folder, spec.vlad);
         const fs::path ventry = sh.cache.GetOrBuild("vlad", sh.vlad_key, [&](const fs::path& tmp) {
           Vlad::Train(sh.ref.tensors, spec.vlad).Save(tmp / "vlad.npz");
         });
         sh.vlad = std::make_unique<Vlad>(Vlad::Load(ventry / "vlad.npz", spec.vlad));
       }
-      const std::string gkey = "global;store=" + ref_folder.string() + ";vlad=" + sh.vlad_key;
+      const std::string gkey = GlobalStageKey(ref_folder, sh.vlad_key);
       const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
         SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, sh.ref));
       });

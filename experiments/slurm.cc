@@ -81,7 +81,7 @@ std::vector<std::vector<WorkUnit>> UnitsByShard(const SweepSpec& spec, int shard
 }
 
 bool UnitDone(const SweepSpec& spec, const WorkUnit& u) {
-  return fs::exists(spec.output / "units" / (ContentHash(u.key) + ".rows"));
+  return fs::exists(UnitPath(spec, u));
 }
 
 // The planning step: features of the reference and of every query traverse, the VLAD
@@ -105,14 +105,13 @@ void PlanningStep(const SweepSpec& spec) {
   auto ref_store = FeatureStore::Open(ref_folder);
   std::vector<TensorView> ref_tensors;
   for (int f = 0; f < ref_store->num_frames(); ++f) ref_tensors.push_back(ref_store->Frame(f));
-  const std::string vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
+  const std::string vlad_key = VladStageKey(ref_folder, spec.vlad);
   const fs::path ventry = cache.GetOrBuild("vlad", vlad_key, [&](const fs::path& tmp) {
     Vlad::Train(ref_tensors, spec.vlad).Save(tmp / "vlad.npz");
   });
   const Vlad vlad = Vlad::Load(ventry / "vlad.npz", spec.vlad);
   auto encode = [&](const fs::path& folder) {
-    const std::string key = "global;store=" + folder.string() + ";vlad=" + vlad_key;
-    cache.GetOrBuild("global", key, [&](const fs::path& tmp) {
+    cache.GetOrBuild("global", GlobalStageKey(folder, vlad_key), [&](const fs::path& tmp) {
       auto store = FeatureStore::Open(folder);
       std::vector<TensorView> tensors;
       for (int f = 0; f < store->num_frames(); ++f) tensors.push_back(store->Frame(f));

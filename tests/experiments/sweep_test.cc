@@ -15,6 +15,7 @@
 #include "analysis/metrics.h"
 #include "core/dataset.h"
 #include "core/io.h"
+#include "experiments/cache.h"
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
@@ -267,6 +268,21 @@ TEST(SweepSpecPaths, RelativePathsResolveAgainstTheCurrentDirectory) {
   EXPECT_EQ(spec.output, fs::path("out/sweeps/x"));
   EXPECT_EQ(spec.features.dnn.model, "../shared/models/m.cfg");
   EXPECT_EQ(spec.features.dnn.config, "m2.cfg");
+}
+
+// The runner and the Slurm planning step take the cache keys and unit files from these:
+// their text is what finds earlier runs' cache entries, so it stays as it was.
+TEST(StageKeys, OneDefinitionOfTheSharedKeysAndUnitFiles) {
+  VladOptions vlad;
+  EXPECT_EQ(VladStageKey("/d/cache/features/f1", vlad),
+            "vlad;store=/d/cache/features/f1;" + vlad.ConfigString());
+  EXPECT_EQ(GlobalStageKey("/d/cache/features/f2", "K"), "global;store=/d/cache/features/f2;vlad=K");
+  EXPECT_EQ(GlobalStageKey("/s", "K", /*halves_exchanged=*/true), "global;store=/s;vlad=K;halves_exchanged");
+  SweepSpec spec;
+  spec.output = "/out/sweep";
+  WorkUnit unit;
+  unit.key = "some unit key";
+  EXPECT_EQ(UnitPath(spec, unit), fs::path("/out/sweep/units") / (ContentHash("some unit key") + ".rows"));
 }
 
 }  // namespace
