@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "apps/bench_images.h"
 #include "apps/commands.h"
 #include "apps/matcher_flags.h"
 #include "core/error.h"
@@ -16,34 +17,18 @@
 namespace janus::apps {
 
 void RegisterBenchFeatures(CLI::App* bench) {
-  struct Args {
+  struct Args : BenchImageArgs {
     FeatureFlags features;
-    int width = 320, height = 240, frames = 200;
-    std::vector<int> threads = {1, 2};
   };
   auto a = std::make_shared<Args>();
   a->features.type = "learned";
   CLI::App* cmd = bench->add_subcommand("features", "Frames per second of a feature backend");
   a->features.Add(cmd);
-  cmd->add_option("--width", a->width, "Image width (default 320)");
-  cmd->add_option("--height", a->height, "Image height (default 240)");
-  cmd->add_option("--frames", a->frames, "Frames per measurement (default 200)");
-  cmd->add_option("--threads", a->threads, "Worker counts to measure (default 1 2)");
+  AddBenchImageOptions(cmd, a.get());
   cmd->callback([a] {
-    if (a->width < 16 || a->height < 16 || a->width > 8192 || a->height > 8192)
-      JANUS_INPUT_ERROR("bench features: --width/--height must be in [16, 8192]");
-    if (a->frames < 1 || a->frames > 100000) JANUS_INPUT_ERROR("bench features: --frames must be in [1, 100000]");
+    CheckBenchImageArgs(*a, "bench features");
     const auto extractor = FeatureExtractor::Create(a->features.Resolve());
-    // Seeded images with structure at several scales (blurred noise), 8 distinct ones.
-    std::vector<cv::Mat> images;
-    Rng rng(5);
-    for (int i = 0; i < 8; ++i) {
-      cv::Mat img(a->height, a->width, CV_8UC3);
-      for (int y = 0; y < img.rows; ++y)
-        for (int x = 0; x < img.cols * 3; ++x) img.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(rng.UniformInt(0, 255));
-      cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0 + i);
-      images.push_back(img);
-    }
+    const std::vector<cv::Mat> images = SeededBenchImages(a->width, a->height);
     extractor->Extract(images[0]);  // Warm-up (allocations, first-call initialisation).
     std::printf("bench features: %s, %dx%d, %d frames per run\n", extractor->ConfigString().c_str(),
                 a->width, a->height, a->frames);
