@@ -11,6 +11,7 @@
 #include "analysis/ground_truth.h"
 #include "analysis/chance.h"
 #include "analysis/metrics.h"
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/format.h"
@@ -80,10 +81,6 @@ class Timer {
   std::mutex mutex_;
 };
 
-fs::path UnitsDir(const SweepSpec& spec) { return spec.output / "units"; }
-fs::path UnitPath(const SweepSpec& spec, const WorkUnit& u) {
-  return UnitsDir(spec) / (ContentHash(u.key) + ".rows");
-}
 
 // Unit files: a key line, then one row per line: k=v|k=v|...\tmetric\tvalue.
 std::string SerializeRows(const std::string& key, const std::vector<ResultRow>& rows) {
@@ -120,9 +117,7 @@ std::vector<ResultRow> ParseRows(const fs::path& path, const std::string& key) {
     ResultRow r;
     const size_t t1 = line.find('\t'), t2 = line.rfind('\t');
     if (t1 == std::string::npos || t2 == t1) JANUS_INPUT_ERROR(path.string() << ": malformed row");
-    std::istringstream ps(line.substr(0, t1));
-    std::string kv;
-    while (std::getline(ps, kv, '|')) {
+    for (const std::string& kv : t1 == 0 ? std::vector<std::string>{} : SplitFields(line.substr(0, t1), '|')) {
       const size_t eq = kv.find('=');
       if (eq == std::string::npos) JANUS_INPUT_ERROR(path.string() << ": malformed parameter");
       r.params[kv.substr(0, eq)] = kv.substr(eq + 1);
@@ -341,8 +336,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   const bool exchange = sh.learned != nullptr && sh.learned->GlobalFromImage() &&
                         CamerasLookOpposite(dataset, spec.reference.traverse, spec.reference.camera, dataset,
                                             qtc.traverse, qtc.camera);
-  const std::string gkey = "global;store=" + qfolder.string() + ";vlad=" + sh.vlad_key +
-                           (exchange ? ";halves_exchanged" : "");
+  const std::string gkey = GlobalStageKey(qfolder, sh.vlad_key, exchange);
   const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
     SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, query, exchange));
   });
@@ -504,6 +498,20 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
 
 }  // namespace
 
+fs::path UnitPath(const SweepSpec& spec, const WorkUnit& unit) {
+  return spec.output / "units" / (ContentHash(unit.key) + ".rows");
+}
+
+std::string VladStageKey(const fs::path& ref_store, const VladOptions& vlad) {
+  return "vlad;store=" + ref_store.string() + ";" + vlad.ConfigString();
+}
+
+std::string GlobalStageKey(const fs::path& store, const std::string& retrieval_key,
+                           bool halves_exchanged) {
+  return "global;store=" + store.string() + ";vlad=" + retrieval_key +
+         (halves_exchanged ? ";halves_exchanged" : "");
+}
+
 std::vector<WorkUnit> PlanUnits(const SweepSpec& spec) {
   std::vector<WorkUnit> units;
   for (size_t q = 0; q < spec.queries.size(); ++q)
@@ -611,13 +619,13 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
         sh.learned = &dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).model();
         sh.vlad_key = "learned-global;" + sh.extractor->ConfigString();
       } else {
-        sh.vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
+        sh.vlad_key = VladStageKey(ref_folder, spec.vlad);
         const fs::path ventry = sh.cache.GetOrBuild("vlad", sh.vlad_key, [&](const fs::path& tmp) {
           Vlad::Train(sh.ref.tensors, spec.vlad).Save(tmp / "vlad.npz");
         });
         sh.vlad = std::make_unique<Vlad>(Vlad::Load(ventry / "vlad.npz", spec.vlad));
       }
-      const std::string gkey = "global;store=" + ref_folder.string() + ";vlad=" + sh.vlad_key;
+      const std::string gkey = GlobalStageKey(ref_folder, sh.vlad_key);
       const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
         SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, sh.ref));
       });

@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
@@ -80,7 +81,7 @@ std::vector<std::vector<WorkUnit>> UnitsByShard(const SweepSpec& spec, int shard
 }
 
 bool UnitDone(const SweepSpec& spec, const WorkUnit& u) {
-  return fs::exists(spec.output / "units" / (ContentHash(u.key) + ".rows"));
+  return fs::exists(UnitPath(spec, u));
 }
 
 // The planning step: features of the reference and of every query traverse, the VLAD
@@ -104,14 +105,13 @@ void PlanningStep(const SweepSpec& spec) {
   auto ref_store = FeatureStore::Open(ref_folder);
   std::vector<TensorView> ref_tensors;
   for (int f = 0; f < ref_store->num_frames(); ++f) ref_tensors.push_back(ref_store->Frame(f));
-  const std::string vlad_key = "vlad;store=" + ref_folder.string() + ";" + spec.vlad.ConfigString();
+  const std::string vlad_key = VladStageKey(ref_folder, spec.vlad);
   const fs::path ventry = cache.GetOrBuild("vlad", vlad_key, [&](const fs::path& tmp) {
     Vlad::Train(ref_tensors, spec.vlad).Save(tmp / "vlad.npz");
   });
   const Vlad vlad = Vlad::Load(ventry / "vlad.npz", spec.vlad);
   auto encode = [&](const fs::path& folder) {
-    const std::string key = "global;store=" + folder.string() + ";vlad=" + vlad_key;
-    cache.GetOrBuild("global", key, [&](const fs::path& tmp) {
+    cache.GetOrBuild("global", GlobalStageKey(folder, vlad_key), [&](const fs::path& tmp) {
       auto store = FeatureStore::Open(folder);
       std::vector<TensorView> tensors;
       for (int f = 0; f < store->num_frames(); ++f) tensors.push_back(store->Frame(f));
@@ -245,9 +245,7 @@ std::map<int, std::string> SlurmStates(const std::string& job_id, bool* reachabl
       continue;
     }
     tasks = tasks.substr(0, tasks.find('%'));
-    std::istringstream ts(tasks);
-    std::string part;
-    while (std::getline(ts, part, ',')) {
+    for (const std::string& part : SplitFields(tasks)) {
       const size_t dash = part.find('-');
       try {
         const int a = std::stoi(part.substr(0, dash));
@@ -377,10 +375,6 @@ SlurmSubmission SubmitSweep(const SweepSpec& in_spec, const SlurmOptions& option
   options.Check();
   in_spec.Check();
   CheckSweepOutput(in_spec);
-  if (in_spec.dataset.empty())
-    JANUS_INPUT_ERROR("sweep '" << in_spec.name << "' (" << in_spec.source_file.string()
-                                << "): --slurm needs 'dataset' (an existing dataset); generate "
-                                   "the world first with `janus generate`");
   SweepSpec spec = in_spec;
   spec.dataset = fs::absolute(spec.dataset).lexically_normal();
   spec.output = fs::absolute(spec.output).lexically_normal();
@@ -400,7 +394,6 @@ SlurmSubmission SubmitSweep(const SweepSpec& in_spec, const SlurmOptions& option
   if (!yaml.IsMap()) JANUS_INPUT_ERROR("--slurm needs a sweep YAML file");
   yaml["dataset"] = spec.dataset.string();
   yaml["output"] = spec.output.string();
-  if (yaml["world"]) yaml.remove("world");
   YAML::Emitter e;
   e << yaml;
   const SweepSpec check = [&] {

@@ -15,6 +15,7 @@
 #include "analysis/metrics.h"
 #include "core/dataset.h"
 #include "core/io.h"
+#include "experiments/cache.h"
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
@@ -152,7 +153,7 @@ TEST_F(SweepTest, EveryCellEqualsADirectComputation) {
     if (row.metric == "recall@25m" && row.params.at("method") == "seq2single") values.insert(row.value);
   EXPECT_GT(values.size(), 1u);
   // The spec names the old "netvlad_top1": its rows are stored under the honest name, with the
-  // retrieval's recall@N (issue 14, item 4).
+  // retrieval's recall@N.
   int vlad_rows = 0, recall_at_1 = 0;
   for (const auto& row : rows) {
     EXPECT_NE(row.params.at("method"), "netvlad_top1");
@@ -267,6 +268,21 @@ TEST(SweepSpecPaths, RelativePathsResolveAgainstTheCurrentDirectory) {
   EXPECT_EQ(spec.output, fs::path("out/sweeps/x"));
   EXPECT_EQ(spec.features.dnn.model, "../shared/models/m.cfg");
   EXPECT_EQ(spec.features.dnn.config, "m2.cfg");
+}
+
+// The runner and the Slurm planning step take the cache keys and unit files from these:
+// their text is what finds earlier runs' cache entries, so it stays as it was.
+TEST(StageKeys, OneDefinitionOfTheSharedKeysAndUnitFiles) {
+  VladOptions vlad;
+  EXPECT_EQ(VladStageKey("/d/cache/features/f1", vlad),
+            "vlad;store=/d/cache/features/f1;" + vlad.ConfigString());
+  EXPECT_EQ(GlobalStageKey("/d/cache/features/f2", "K"), "global;store=/d/cache/features/f2;vlad=K");
+  EXPECT_EQ(GlobalStageKey("/s", "K", /*halves_exchanged=*/true), "global;store=/s;vlad=K;halves_exchanged");
+  SweepSpec spec;
+  spec.output = "/out/sweep";
+  WorkUnit unit;
+  unit.key = "some unit key";
+  EXPECT_EQ(UnitPath(spec, unit), fs::path("/out/sweep/units") / (ContentHash("some unit key") + ".rows"));
 }
 
 }  // namespace
