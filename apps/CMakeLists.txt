@@ -2,6 +2,7 @@
 
 add_executable(janus
   janus_main.cc
+  command_line.cc
   cmd_generate.cc
   cmd_render.cc
   cmd_extract.cc

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "core/safe_path.h"
 #include "core/version.h"
@@ -45,11 +46,11 @@ void AddTrainTailOptions(CLI::App* cmd, Options* o, std::vector<std::string>* wo
 }
 
 // The start of a run's callback: checks -o and --checkpoint-dir, fills the datasets, the
-// worlds and the janus version into `o`, and starts the command line the model records
-// ("<command> DATASET... -o OUT --steps N --seed S"; the caller appends its own options).
+// worlds, the janus version and the command line exactly as typed (every option, defaults
+// left out as the user left them out) into `o`.
 template <class Options>
 void StartTrainRun(Options* o, const std::vector<std::string>& datasets, const std::vector<std::string>& worlds,
-                   const std::string& command, std::ostringstream* cmdline) {
+                   const std::string& command) {
   CheckOutputFile(o->output, command + " --output", "model YAML");
   if (!o->checkpoint_dir.empty())
     CheckOutputFolder(o->checkpoint_dir, command + " --checkpoint-dir", "checkpoint folder",
@@ -57,9 +58,7 @@ void StartTrainRun(Options* o, const std::vector<std::string>& datasets, const s
   for (const auto& d : datasets) o->datasets.emplace_back(d);
   o->model.training_worlds = worlds;
   o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
-  *cmdline << command;
-  for (const auto& d : datasets) *cmdline << " " << d;
-  *cmdline << " -o " << o->output.string() << " --steps " << o->steps << " --seed " << o->seed;
+  o->model.command = InvokedCommandLine();
 }
 
 void RegisterTrainDepth(CLI::App* train) {
@@ -86,17 +85,7 @@ void RegisterTrainDepth(CLI::App* train) {
   cmd->add_option("--max-depth", o->model.max_depth_m, "Largest depth the network predicts, metres (default 80)");
   AddTrainTailOptions(cmd, o.get(), worlds.get());
   cmd->callback([o, worlds, datasets] {
-    std::ostringstream cmdline;
-    StartTrainRun(o.get(), *datasets, *worlds, "janus train depth", &cmdline);
-    cmdline << " --batch " << o->batch << " --lr " << o->learning_rate << " --si-lambda " << o->si_lambda << " --smoothness "
-            << o->smoothness_weight << " --far-weight " << o->far_weight << " --input-width "
-            << o->model.input_width << " --input-height " << o->model.input_height << " --max-depth "
-            << o->model.max_depth_m;
-    if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
-    if (!o->init_from.empty()) cmdline << " --init-from " << o->init_from.string();
-    if (!o->augment) cmdline << " --no-augment";
-    if (!o->flip) cmdline << " --no-flip";
-    o->model.command = cmdline.str();
+    StartTrainRun(o.get(), *datasets, *worlds, "janus train depth");
     const auto s = experiments::TrainDepth(*o);
     std::printf("train depth: %s after step %ld (%s), %.1f s; loss %.4f -> %.4f\n", s.model.string().c_str(),
                 s.steps, s.interrupted ? "stopped early" : "done", s.seconds, s.first_loss, s.last_loss);
@@ -148,18 +137,7 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--input-height", o->model.input_height, "Network input height (default 240)");
   AddTrainTailOptions(cmd, o.get(), worlds.get());
   cmd->callback([o, worlds, datasets] {
-    std::ostringstream cmdline;
-    StartTrainRun(o.get(), *datasets, *worlds, "janus train features", &cmdline);
-    cmdline << " --pairs " << o->pairs_per_step << " --lr " << o->learning_rate;
-    if (!o->validation.empty()) cmdline << " --validation " << o->validation.string();
-    if (o->mirror) cmdline << " --mirror";
-    if (o->global_through_trunk) cmdline << " --global-through-trunk";
-    if (o->model.global_head != "tensor_mean") cmdline << " --global-head " << o->model.global_head;
-    if (o->global_only) cmdline << " --global-only";
-    if (o->min_correspondences != 16) cmdline << " --min-correspondences " << o->min_correspondences;
-    if (!o->init_from.empty()) cmdline << " --init-from " << o->init_from.string();
-    if (!o->augment) cmdline << " --no-augment";
-    o->model.command = cmdline.str();
+    StartTrainRun(o.get(), *datasets, *worlds, "janus train features");
     const auto s = experiments::TrainFeatures(*o);
     std::printf("train features: %s after step %ld (%s), %.1f s; loss %.4f -> %.4f\n",
                 s.model.string().c_str(), s.steps, s.interrupted ? "stopped early" : "done", s.seconds,

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/command_line.h"
 #include "apps/commands.h"
 #include "core/version.h"
 #include "core/error.h"
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   // Over a file-size limit (ulimit -f) a write fails with EFBIG, which janus reports as a
   // failed write (exit 1, the temporary removed), instead of SIGXFSZ killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
+  apps::SetInvokedCommandLine(argc, argv);
   CLI::App app{"janus: visual place recognition from opposing viewpoints under appearance "
                "change (simulation, sequence-to-single matching, characterisation)"};
   app.require_subcommand(0, 1);

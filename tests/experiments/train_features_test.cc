@@ -191,6 +191,21 @@ TEST_F(TrainFeaturesTest, LearnedBackendIsThreadCountIndependent) {
   }
 }
 
+TEST_F(TrainFeaturesTest, ModelRecordsTheCommandExactlyAsTyped) {
+  // Every option typed, including ones a re-built command line used to drop
+  // (--correspondences, --max-minutes, --absolute-weight, --channels), and an output path
+  // that needs quoting: the recorded command must re-run exactly this.
+  const fs::path out = tmp_->path() / "cli run" / "m.yaml";
+  const std::string args = "-q train features " + Dataset().string() + " -o '" + out.string() +
+                           "' --steps 2 --pairs 2 --correspondences 8 --min-correspondences 4"
+                           " --max-minutes 5 --absolute-weight 0.5 --input-width 160"
+                           " --input-height 128 --channels 32 --validate-every 0 --seed 3";
+  const auto r = RunJanus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto model = LearnedModel::Load(out);
+  EXPECT_EQ(model->info().command, "janus " + args);
+}
+
 TEST_F(TrainFeaturesTest, TruncatedOrMismatchedModelIsInputErrorNamingTheFile) {
   const fs::path dir = tmp_->path() / "bad";
   fs::create_directories(dir);
