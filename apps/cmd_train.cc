@@ -130,6 +130,12 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--global-dims", o->model.global_dims, "Global descriptor length (default 256)");
   cmd->add_flag("--global-only", o->global_only,
                 "Train only the image_halves global branch (use with --init-from a trained model)");
+  cmd->add_option("--hard-negatives", o->hard_negatives,
+                  "Hard negatives per pair for the place loss, mined from a bank of every training frame's "
+                  "global descriptor (image_halves; default 0 = the batch's other pairs only)");
+  cmd->add_option("--bank-every", o->bank_every, "Steps between recomputations of the descriptor bank (default 250)");
+  cmd->add_option("--hard-negative-distance", o->hard_negative_distance_m,
+                  "Hard negatives lie farther than this from A, in metres (default 100)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

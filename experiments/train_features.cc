@@ -104,7 +104,54 @@ struct Pair {
   bool mirror_b = false;
   bool opposing = true;  // The cameras look in opposite directions.
   std::vector<int64_t> cells_a, cells_b;
+  std::vector<int> negatives_b;  // Hard negatives of A: frames of view_b (TrainFeaturesOptions::hard_negatives).
 };
+
+// The global descriptor of every training frame in its own orientation, [frames, D] per
+// view, from the branch as it was when computed (hard-negative mining).
+using DescriptorBank = std::vector<torch::Tensor>;
+
+DescriptorBank ComputeBank(LearnedNet& net, const std::vector<View>& views, const LearnedModelInfo& info) {
+  torch::NoGradGuard no_grad;
+  long total = 0;
+  for (const View& v : views) total += static_cast<long>(v.rgb.size());
+  Progress progress("train: descriptor bank (frames)", total, 10.0);
+  DescriptorBank bank;
+  constexpr size_t kBatch = 64;
+  for (const View& v : views) {
+    std::vector<torch::Tensor> parts;
+    for (size_t i = 0; i < v.rgb.size(); i += kBatch) {
+      const std::vector<cv::Mat> batch(v.rgb.begin() + i, v.rgb.begin() + std::min(v.rgb.size(), i + kBatch));
+      parts.push_back(net->GlobalOfImage(ImagesToInput(batch, info)));
+      progress.Tick(static_cast<long>(batch.size()));
+    }
+    bank.push_back(torch::cat(parts));
+  }
+  progress.Finish();
+  return bank;
+}
+
+// Adds to each pair the hard_negatives frames of its B view, farther than
+// hard_negative_distance_m from A, that the bank scores most similar to A (in the pair's
+// orientation).
+void MineHardNegatives(const std::vector<View>& views, const DescriptorBank& bank,
+                       const TrainFeaturesOptions& o, std::vector<Pair>* pairs) {
+  for (Pair& p : *pairs) {
+    const View& A = views[p.view_a];
+    const View& B = views[p.view_b];
+    torch::Tensor candidates = bank[p.view_b];
+    if (p.opposing) candidates = SwapHalves(candidates);
+    const torch::Tensor score = candidates.mv(bank[p.view_a][p.frame_a]);
+    const float* s = score.data_ptr<float>();
+    std::vector<std::pair<float, int>> ranked;
+    for (size_t j = 0; j < B.centre.size(); ++j)
+      if ((B.centre[j] - A.centre[p.frame_a]).norm() > o.hard_negative_distance_m)
+        ranked.push_back({-s[j], static_cast<int>(j)});
+    const size_t k = std::min<size_t>(o.hard_negatives, ranked.size());
+    std::partial_sort(ranked.begin(), ranked.begin() + k, ranked.end());
+    for (size_t i = 0; i < k; ++i) p.negatives_b.push_back(ranked[i].second);
+  }
+}
 
 CovisibilityView ViewOf(const View& v, int frame) {
   return CovisibilityView{v.depth[frame], v.cam, v.world_from_camera[frame]};
@@ -204,33 +251,45 @@ struct StepLoss {
 // pair's orientation (halves exchanged when the pair's cameras look in opposite directions).
 // (Negatives in the better of both orientations, as retrieval compares, made a random
 // branch score above ln P and training collapsed every descriptor into one: measured.)
-torch::Tensor PlaceLoss(const torch::Tensor& ga, const torch::Tensor& gb, const std::vector<Pair>& pairs,
-                        bool halves, double temperature) {
+// Hard negatives gn ([N, D], the pairs' negatives_b in order, each in its own orientation)
+// are extra columns of A -> B only.
+torch::Tensor PlaceLoss(const torch::Tensor& ga, const torch::Tensor& gb, const torch::Tensor& gn,
+                        const std::vector<Pair>& pairs, bool halves, double temperature) {
   const long P = ga.size(0);
   const torch::Tensor diag = torch::arange(P, torch::kLong);
   torch::Tensor logits;
+  torch::Tensor negatives;  // [P, N]
   if (!halves) {
     logits = ga.mm(gb.t());
   } else {
-    std::vector<uint8_t> opposing(P);
-    for (long p = 0; p < P; ++p) opposing[p] = pairs[p].opposing;
+    std::vector<uint8_t> opposing(P), negative_opposing;
+    for (long p = 0; p < P; ++p) {
+      opposing[p] = pairs[p].opposing;
+      negative_opposing.insert(negative_opposing.end(), pairs[p].negatives_b.size(), pairs[p].opposing);
+    }
     const torch::Tensor opp = torch::tensor(opposing, torch::kBool).view({P, 1});
     logits = ga.mm(torch::where(opp, SwapHalves(gb), gb).t());  // Column j in pair j's orientation.
+    if (gn.defined() && gn.size(0) > 0) {
+      const torch::Tensor nopp =
+          torch::tensor(negative_opposing, torch::kBool).view({static_cast<long>(negative_opposing.size()), 1});
+      negatives = ga.mm(torch::where(nopp, SwapHalves(gn), gn).t());
+    }
   }
   logits = logits / temperature;
-  return 0.5 * (F::cross_entropy(logits, diag) + F::cross_entropy(logits.t(), diag));
+  const torch::Tensor a_to_b = negatives.defined() ? torch::cat({logits, negatives / temperature}, 1) : logits;
+  return 0.5 * (F::cross_entropy(a_to_b, diag) + F::cross_entropy(logits.t(), diag));
 }
 
 StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector<cv::Mat>& images,
               const TrainFeaturesOptions& o) {
   const long P = static_cast<long>(pairs.size());
-  const torch::Tensor input = ImagesToInput(images, o.model);  // A's then B's.
+  const torch::Tensor input = ImagesToInput(images, o.model);  // A's, B's, then hard negatives.
   const bool halves = o.model.global_head == "image_halves";
   StepLoss out;
   torch::Tensor dense_loss;
   torch::Tensor dense;
   if (!o.global_only) {
-    dense = net->Dense(input);  // [2P, C, h, w]
+    dense = net->Dense(input.slice(0, 0, 2 * P));  // [2P, C, h, w]
     const long C = dense.size(1), cells = dense.size(2) * dense.size(3);
     const torch::Tensor desc =
         F::normalize(dense, F::NormalizeFuncOptions().dim(1)).flatten(2).transpose(1, 2);  // [2P, cells, C]
@@ -267,8 +326,8 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
   }
   const torch::Tensor g = halves ? net->GlobalOfImage(input)
                                  : net->Global(o.global_through_trunk ? dense : dense.detach());
-  const torch::Tensor global_loss =
-      PlaceLoss(g.slice(0, 0, P), g.slice(0, P, 2 * P), pairs, halves, o.global_temperature);
+  const torch::Tensor global_loss = PlaceLoss(g.slice(0, 0, P), g.slice(0, P, 2 * P),
+                                              g.slice(0, 2 * P, g.size(0)), pairs, halves, o.global_temperature);
   out.total = o.global_only ? global_loss : dense_loss + o.global_weight * global_loss;
   out.global = global_loss.item<double>();
   return out;
@@ -299,6 +358,12 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, validate_every, validate_every >= 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, threads, threads >= 0 && threads <= 256);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, hard_negatives >= 0 && hard_negatives <= 64);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, bank_every, bank_every >= 1);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negative_distance_m,
+                     hard_negative_distance_m >= 0 && std::isfinite(hard_negative_distance_m));
+  if (hard_negatives > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, model.global_head == "image_halves");
   model.Check();
   if (global_only) {
     JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.global_head == "image_halves");
@@ -427,27 +492,46 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   double window_dense = 0, window_global = 0, window_absolute = 0;
   double window_cos_corresponding = 0, window_cos_other = 0;
   int window = 0;
+  DescriptorBank bank;
   for (; step < o.steps; ++step) {
     if (TrainingMustStop(stop, o.max_minutes, elapsed())) {
       summary.interrupted = true;
       break;
     }
     Rng rng(DeriveSeed(o.seed, "train-step-" + std::to_string(step)));
-    const std::vector<Pair> pairs = SamplePairs(views, o, rng, grid_cols);
+    std::vector<Pair> pairs = SamplePairs(views, o, rng, grid_cols);
+    if (o.hard_negatives > 0) {
+      if (bank.empty() || step % o.bank_every == 0) {
+        net->eval();
+        bank = ComputeBank(net, views, o.model);
+        net->train();
+      }
+      MineHardNegatives(views, bank, o, &pairs);
+    }
     std::vector<cv::Mat> images(2 * pairs.size());
+    std::vector<uint8_t> both_mirrored(pairs.size(), 0);
+    // Flips go to new images: the stored frames are shared by every step.
+    auto flipped = [](const cv::Mat& m) { cv::Mat f; cv::flip(m, f, 1); return f; };
     for (size_t p = 0; p < pairs.size(); ++p) {
-      // Flips go to new images: the stored frames are shared by every step.
-      auto flipped = [](const cv::Mat& m) { cv::Mat f; cv::flip(m, f, 1); return f; };
       cv::Mat a = views[pairs[p].view_a].rgb[pairs[p].frame_a];
       cv::Mat b = views[pairs[p].view_b].rgb[pairs[p].frame_b];
       if (pairs[p].mirror_b) b = flipped(b);
       if (o.global_only && rng.Bernoulli(0.5)) {  // Both mirrored: the halves' relation stays.
         a = flipped(a);
         b = flipped(b);
+        both_mirrored[p] = 1;
       }
       images[p] = o.augment ? AugmentPhotometric(a, rng) : a;
       images[pairs.size() + p] = o.augment ? AugmentPhotometric(b, rng) : b;
     }
+    // Hard negatives after every pair (their draws leave the pairs' as without them), each
+    // flipped as its pair's B.
+    for (size_t p = 0; p < pairs.size(); ++p)
+      for (int j : pairs[p].negatives_b) {
+        cv::Mat n = views[pairs[p].view_b].rgb[j];
+        if (pairs[p].mirror_b != static_cast<bool>(both_mirrored[p])) n = flipped(n);
+        images.push_back(o.augment ? AugmentPhotometric(n, rng) : n);
+      }
     for (auto& g : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(LearningRate(o, step));
     adam.zero_grad();

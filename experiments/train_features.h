@@ -12,7 +12,8 @@
 //  - place InfoNCE: A's global descriptor must pick B's among the batch's B (and B -> A);
 //    the other pairs of a batch lie far apart, so they are the negatives. With the
 //    image_halves head each B is compared in its pair's orientation (its halves exchanged
-//    when the pair's cameras look in opposite directions).
+//    when the pair's cameras look in opposite directions); optionally with hard negatives
+//    mined from a bank of every training frame's descriptor (hard_negatives).
 // Augmentation: brightness, contrast, saturation, gamma, noise, blur; optionally B mirrored.
 // Determinism: pair sampling and augmentation come from janus's own Rng seeded by (seed,
 // step), so a run and its resumed continuation see the same batches; libtorch's CPU
@@ -62,6 +63,16 @@ struct TrainFeaturesOptions {
   // the dense head keep what --init-from gave them, the dense loss is not computed, and both
   // images of a pair are mirrored together in half of the pairs (the halves' relation stays).
   bool global_only = false;
+  // Hard negatives for the place loss (image_halves heads): every bank_every steps the
+  // global descriptor of every training frame is computed with the current branch (the
+  // bank); each pair then adds the hard_negatives frames of B's view (same traverse, camera
+  // and condition as B) lying more than hard_negative_distance_m from A that the bank scores
+  // most similar to A, in the pair's orientation, as extra negatives of A. 0 = off (only
+  // the batch's other pairs are negatives). A resumed run recomputes the bank at its first
+  // step, so it continues exactly only when resumed at a multiple of bank_every.
+  int hard_negatives = 0;
+  int bank_every = 250;
+  double hard_negative_distance_m = 100;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   int checkpoint_every = 100;         // Steps between checkpoints.
   int threads = 0;                    // libtorch threads (0 = all cores).

@@ -159,6 +159,36 @@ TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
   EXPECT_THROW(bad.Check(), InputError);
 }
 
+TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
+  // The branch as in GlobalBranchTrainsAloneOnTopOfATrainedTensor, with 2 hard negatives per
+  // pair mined from the bank of all tiny frames (> 30 m from A; the route is 100 m): A -> B
+  // then picks among 4 + 8 candidates, so the first steps' loss lies above the 4-way one
+  // (seed 11, 2 threads: without negatives 1.57 over the first 10 steps; with them measured
+  // 2.21 over the first 10 and 1.97 over the last 10), and training still lowers it.
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "hard");
+  o.init_from = summary_->model;
+  o.model.global_head = "image_halves";
+  o.model.global_widths = {8, 16, 16, 32};
+  o.global_only = true;
+  o.hard_negatives = 2;
+  o.hard_negative_distance_m = 30;
+  o.bank_every = 20;
+  o.steps = 40;
+  const TrainSummary s = TrainFeatures(o);
+  EXPECT_EQ(s.steps, 40);
+  EXPECT_GT(s.first_loss, 1.9) << "last " << s.last_loss;
+  EXPECT_LT(s.last_loss, s.first_loss - 0.1) << "first " << s.first_loss << " last " << s.last_loss;
+  EXPECT_TRUE(LearnedModel::Load(s.model)->GlobalFromImage());
+  // Hard negatives need the image_halves head; a negative count is refused.
+  TrainFeaturesOptions bad = o;
+  bad.global_only = false;
+  bad.model.global_head = "tensor_mean";
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.hard_negatives = -1;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
 TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "resume");
   o.steps = 10;
