@@ -128,6 +128,9 @@ void RegisterTrain(CLI::App* app) {
                   "Global descriptor: tensor_mean (from the dense tensor) or image_halves (own branch on the image, "
                   "left and right halves; default tensor_mean)");
   cmd->add_option("--global-dims", o->model.global_dims, "Global descriptor length (default 256)");
+  cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
+                  "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
+                  "training batches' running mean (running_mean; default instance)");
   cmd->add_flag("--global-only", o->global_only,
                 "Train only the image_halves global branch (use with --init-from a trained model)");
   cmd->add_option("--hard-negatives", o->hard_negatives,

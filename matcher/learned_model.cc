@@ -48,8 +48,9 @@ int64_t LearnedModelInfo::NumValues() const {
   // descriptor (no bias) and weight convolutions.
   const auto& g = global_widths;
   auto stage = [](int64_t in, int64_t out) { return in * out * 9 + 2 * out; };
+  const int64_t centre = global_cell_norm == "running_mean" ? global_dims / 2 : 0;  // The running-mean buffer.
   return trunk + stage(3, g[0]) + stage(g[0], g[1]) + stage(g[1], g[2]) + stage(g[2], g[3]) + stage(g[3], g[3]) +
-         int64_t{g[3]} * (global_dims / 2) + g[3] + 1;
+         int64_t{g[3]} * (global_dims / 2) + g[3] + 1 + centre;
 }
 
 void LearnedModelInfo::Check() const {
@@ -79,6 +80,8 @@ void LearnedModelInfo::Check() const {
                            std::all_of(global_widths.begin(), global_widths.end(), [](int w) {
                              return w >= 1 && w <= 4096 && (w < 8 || w % 8 == 0);
                            }));
+    JANUS_CHECK_OPTION(LearnedModelInfo, global_cell_norm,
+                       global_cell_norm == "instance" || global_cell_norm == "running_mean");
   }
 }
 
@@ -119,8 +122,11 @@ LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
     register_module("gbody", gbody);
     gdesc = register_module(
         "gdesc", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], info.global_dims / 2, 1).bias(false)));
-    gnorm = register_module(
-        "gnorm", torch::nn::InstanceNorm2d(torch::nn::InstanceNorm2dOptions(info.global_dims / 2).affine(false)));
+    if (info.global_cell_norm == "instance")
+      gnorm = register_module(
+          "gnorm", torch::nn::InstanceNorm2d(torch::nn::InstanceNorm2dOptions(info.global_dims / 2).affine(false)));
+    else
+      gcentre = register_buffer("gcentre", torch::zeros({info.global_dims / 2}));
     gweight = register_module("gweight", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], 1, 1)));
     torch::NoGradGuard no_grad;
     for (auto& m : gbody->modules(/*include_self=*/false))
@@ -145,7 +151,17 @@ torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x) {
   namespace F = torch::nn::functional;
   // At half resolution: colours and layout, not fine texture, tell these places apart.
   const torch::Tensor f = gbody->forward(F::avg_pool2d(x, F::AvgPool2dFuncOptions(2)));
-  const torch::Tensor d = F::normalize(gnorm->forward(gdesc->forward(f)), F::NormalizeFuncOptions().dim(1));  // [B, D, h, w]
+  torch::Tensor z = gdesc->forward(f);
+  if (gnorm) {
+    z = gnorm->forward(z);
+  } else {
+    if (is_training()) {  // Running mean of the batches' cells (momentum 0.1, as batch norm).
+      torch::NoGradGuard no_grad;
+      gcentre.mul_(0.9).add_(z.detach().mean({0, 2, 3}), 0.1);
+    }
+    z = z - gcentre.view({1, -1, 1, 1});
+  }
+  const torch::Tensor d = F::normalize(z, F::NormalizeFuncOptions().dim(1));  // [B, D, h, w]
   const torch::Tensor w = F::softplus(gweight->forward(f));                                   // [B, 1, h, w]
   const long cols = d.size(3), half = cols / 2;  // An odd middle column belongs to neither half.
   auto pool = [&](long c0) {
@@ -158,9 +174,13 @@ torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x) {
 
 std::vector<torch::Tensor> LearnedNetImpl::GlobalBranchParameters() {
   std::vector<torch::Tensor> out;
-  for (torch::nn::Module* m : std::initializer_list<torch::nn::Module*>{gbody.get(), gdesc.get(), gnorm.get(), gweight.get()})
-    if (m != nullptr)
-      for (const torch::Tensor& p : m->parameters()) out.push_back(p);
+  auto add = [&](torch::nn::Module* m) {
+    for (const torch::Tensor& p : m->parameters()) out.push_back(p);
+  };
+  if (gbody) add(gbody.get());
+  if (gdesc) add(gdesc.get());
+  if (gnorm) add(gnorm.get());
+  if (gweight) add(gweight.get());
   return out;
 }
 
@@ -196,8 +216,10 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   e << YAML::Key << "stride" << YAML::Value << info_.stride;
   e << YAML::Key << "global_dims" << YAML::Value << info_.global_dims;
   e << YAML::Key << "global_head" << YAML::Value << info_.global_head;
-  if (info_.global_head == "image_halves")
+  if (info_.global_head == "image_halves") {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
+    e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
+  }
   EmitTrainingRecord(e, info_);
   e << YAML::EndMap;
   WriteFileAtomic(yaml_path, std::string(e.c_str()) + "\n");
@@ -214,6 +236,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Require("global_dims", &info.global_dims);
   map.Get("global_head", &info.global_head);  // Absent in the first models: tensor_mean.
   map.Get("global_widths", &info.global_widths);
+  map.Get("global_cell_norm", &info.global_cell_norm);  // Absent in the first image_halves models: instance.
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });

@@ -46,6 +46,13 @@ struct LearnedModelInfo {
   //                 (LearnedGlobalDescriptors).
   std::string global_head = "tensor_mean";
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves: the branch's four stride-2 stages.
+  // image_halves: how the per-cell descriptor is centred before its L2 norm:
+  //  "instance"     standardised per channel over the image's own cells (the first branch):
+  //                 the image's mean is removed, so the halves keep only how they differ;
+  //  "running_mean" the running mean of the training batches is subtracted (a buffer,
+  //                 updated in training, fixed at inference): what every image shares goes,
+  //                 each image's own colour and content stay.
+  std::string global_cell_norm = "instance";
   // Provenance (written by janus train features; free text).
   std::string janus_version;
   std::string command;                          // The exact training command.

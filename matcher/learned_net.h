@@ -35,7 +35,8 @@ struct LearnedNetImpl : torch::nn::Module {
   // image_halves branch (registered only for that head).
   torch::nn::Sequential gbody{nullptr};
   torch::nn::Conv2d gdesc{nullptr};    // 1x1: per-cell descriptor.
-  torch::nn::InstanceNorm2d gnorm{nullptr};  // Standardises it per channel over the image (no affine).
+  torch::nn::InstanceNorm2d gnorm{nullptr};  // global_cell_norm instance: per channel over the image (no affine).
+  torch::Tensor gcentre;                      // global_cell_norm running_mean: the subtracted mean.
   torch::nn::Conv2d gweight{nullptr};  // 1x1: per-cell pooling weight (softplus).
 };
 TORCH_MODULE(LearnedNet);

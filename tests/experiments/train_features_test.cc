@@ -14,6 +14,7 @@
 #include "experiments/train_features.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/learned_features.h"
+#include "matcher/learned_net.h"
 #include "matcher/parallel.h"
 #include "tests/experiments/tiny_sweep.h"
 #include "tests/test_util.h"
@@ -160,7 +161,8 @@ TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
 }
 
 TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
-  // The branch as in GlobalBranchTrainsAloneOnTopOfATrainedTensor, with 2 hard negatives per
+  // The branch as in GlobalBranchTrainsAloneOnTopOfATrainedTensor (but centred by the
+  // running mean of the batches, global_cell_norm running_mean), with 2 hard negatives per
   // pair mined from the bank of all tiny frames (> 30 m from A; the route is 100 m): A -> B
   // then picks among 4 + 8 candidates, so the first steps' loss lies above the 4-way one
   // (seed 11, 2 threads: without negatives 1.57 over the first 10 steps; with them measured
@@ -170,6 +172,7 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   o.model.global_head = "image_halves";
   o.model.global_widths = {8, 16, 16, 32};
   o.global_only = true;
+  o.model.global_cell_norm = "running_mean";
   o.hard_negatives = 2;
   o.hard_negative_distance_m = 30;
   o.bank_every = 20;
@@ -178,9 +181,21 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   EXPECT_EQ(s.steps, 40);
   EXPECT_GT(s.first_loss, 1.9) << "last " << s.last_loss;
   EXPECT_LT(s.last_loss, s.first_loss - 0.1) << "first " << s.first_loss << " last " << s.last_loss;
-  EXPECT_TRUE(LearnedModel::Load(s.model)->GlobalFromImage());
-  // Hard negatives need the image_halves head; a negative count is refused.
+  // The running mean is part of the model: it was learned (not zero) and a reloaded model
+  // gives the same descriptor.
+  const auto model = LearnedModel::Load(s.model);
+  EXPECT_TRUE(model->GlobalFromImage());
+  EXPECT_EQ(model->info().global_cell_norm, "running_mean");
+  const torch::Tensor centre = model->holder().net->gcentre;
+  ASSERT_TRUE(centre.defined());
+  EXPECT_GT(centre.abs().sum().item<double>(), 1e-3);
+  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 5);
+  EXPECT_EQ(model->GlobalOfImage(img), LearnedModel::Load(s.model)->GlobalOfImage(img));
   TrainFeaturesOptions bad = o;
+  bad.model.global_cell_norm = "batch";
+  EXPECT_THROW(bad.Check(), InputError);
+  // Hard negatives need the image_halves head; a negative count is refused.
+  bad = o;
   bad.global_only = false;
   bad.model.global_head = "tensor_mean";
   EXPECT_THROW(bad.Check(), InputError);
