@@ -96,7 +96,10 @@ std::string RecallMetric(double r) { return "recall@" + ShortestDouble(r) + "m";
 }  // namespace
 
 std::string ResolvedSweepYaml(const SweepSpec& spec) {
+  // A sweep YAML that LoadSweepSpec reads back into the same units (tested): every option
+  // written out, the cache keys of the stages as comments.
   YAML::Emitter e;
+  e << YAML::Comment("janus sweep, resolved: every option written out; `janus sweep` or `janus report` read it back");
   e << YAML::BeginMap;
   e << YAML::Key << "name" << YAML::Value << spec.name;
   e << YAML::Key << "dataset" << YAML::Value << fs::absolute(spec.dataset).string();
@@ -109,21 +112,59 @@ std::string ResolvedSweepYaml(const SweepSpec& spec) {
     e << YAML::Flow << YAML::BeginMap << YAML::Key << "traverse" << YAML::Value << q.traverse
       << YAML::Key << "camera" << YAML::Value << q.camera << YAML::EndMap;
   e << YAML::EndSeq;
-  e << YAML::Key << "features" << YAML::Value << spec.features.ConfigString();
-  e << YAML::Key << "vlad" << YAML::Value << spec.vlad.ConfigString();
+  e << YAML::Key << "features" << YAML::Value;
+  EmitFeatureExtractorOptions(e, spec.features);
+  e << YAML::Comment("key: " + spec.features.ConfigString());
+  e << YAML::Key << "vlad" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "num_clusters" << YAML::Value << spec.vlad.num_clusters;
+  e << YAML::Key << "kmeans_iterations" << YAML::Value << spec.vlad.kmeans_iterations;
+  e << YAML::Key << "max_training_locals" << YAML::Value << spec.vlad.max_training_locals;
+  e << YAML::Key << "seed" << YAML::Value << spec.vlad.seed;
+  e << YAML::Key << "intra_normalization" << YAML::Value << spec.vlad.intra_normalization;
+  e << YAML::Key << "pca_dims" << YAML::Value << spec.vlad.pca_dims;
+  e << YAML::EndMap << YAML::Comment("key: " + spec.vlad.ConfigString());
+  e << YAML::Key << "retrieval" << YAML::Value << spec.retrieval;
   e << YAML::Key << "top_n" << YAML::Value << spec.top_n;
   e << YAML::Key << "methods" << YAML::Value << YAML::Flow << spec.methods;
+  // Sources a noise_sweep made (names "<model>_<severity>", one model each, one seed) go
+  // back as that noise_sweep, so their severity columns stay; the others one by one.
+  std::vector<const NamedDepthSource*> listed, swept;
+  for (const auto& s : spec.depth_sources) (s.noise_model.empty() ? listed : swept).push_back(&s);
+  bool as_noise_sweep = !swept.empty();
+  for (const NamedDepthSource* s : swept) {
+    std::ostringstream name;
+    name << s->noise_model << "_" << s->noise_severity;
+    as_noise_sweep = as_noise_sweep && s->name == name.str() && s->options.type == "noisy" &&
+                     s->options.noisy.preset.empty() && s->options.noisy.models.size() == 1 &&
+                     s->noise_model == swept.front()->noise_model &&
+                     s->options.noisy.seed == swept.front()->options.noisy.seed &&
+                     s->options.noisy.baseline_m == DepthNoiseOptions().baseline_m;
+  }
+  if (!as_noise_sweep) listed.insert(listed.end(), swept.begin(), swept.end());
   e << YAML::Key << "depth_sources" << YAML::Value << YAML::BeginSeq;
-  for (const auto& s : spec.depth_sources)
-    e << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name
-      << YAML::Key << "resolved" << YAML::Value << s.options.Describe() << YAML::EndMap;
+  for (const NamedDepthSource* s : listed) {
+    e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s->name;
+    EmitDepthSourceOptions(e, s->options);
+    e << YAML::EndMap << YAML::Comment("key: " + s->options.Describe());
+  }
   e << YAML::EndSeq;
+  if (as_noise_sweep) {
+    std::vector<double> severities;
+    for (const NamedDepthSource* s : swept) severities.push_back(s->noise_severity);
+    e << YAML::Key << "noise_sweep" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "model" << YAML::Value << swept.front()->noise_model;
+    e << YAML::Key << "severities" << YAML::Value << YAML::Flow << severities;
+    e << YAML::Key << "seed" << YAML::Value << swept.front()->options.noisy.seed;
+    e << YAML::EndMap;
+  }
   e << YAML::Key << "depth_threshold_m" << YAML::Value << YAML::Flow << spec.depth_threshold_m;
   e << YAML::Key << "seq_len" << YAML::Value << YAML::Flow << spec.seq_len;
   e << YAML::Key << "frame_skip" << YAML::Value << YAML::Flow << spec.frame_skip;
   e << YAML::Key << "radius_m" << YAML::Value << spec.radius_m;
   e << YAML::Key << "radii_m" << YAML::Value << YAML::Flow << spec.radii_m;
   e << YAML::Key << "sample_cell_centre" << YAML::Value << spec.sample_cell_centre;
+  e << YAML::Key << "threads" << YAML::Value << spec.threads;
+  e << YAML::Key << "qualitative" << YAML::Value << spec.qualitative;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
 }

@@ -158,6 +158,43 @@ void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* o, bool 
   CheckAt(map, [&] { o->Check(); });
 }
 
+void EmitFeatureExtractorOptions(YAML::Emitter& e, const FeatureExtractorOptions& o) {
+  e << YAML::BeginMap << YAML::Key << "type" << YAML::Value << o.type;
+  e << YAML::Key << o.type << YAML::Value << YAML::BeginMap;
+  auto kv = [&](const char* key, const auto& value) { e << YAML::Key << key << YAML::Value << value; };
+  if (o.type == "builtin") {
+    const BuiltinFeatureOptions& b = o.builtin;
+    kv("channels", b.channels);
+    kv("stride", b.stride);
+    kv("working_width", b.working_width);
+    kv("pyramid_levels", b.pyramid_levels);
+    kv("orientations", b.orientations);
+    kv("filter", b.filter);
+    kv("colour", b.colour);
+    kv("colour_weight", b.colour_weight);
+    kv("seed", b.seed);
+  } else if (o.type == "dnn") {
+    const DnnFeatureOptions& d = o.dnn;
+    kv("model", d.model);
+    kv("config", d.config);
+    kv("output_layer", d.output_layer);
+    kv("input_width", d.input_width);
+    kv("input_height", d.input_height);
+    kv("scale", d.scale);
+    kv("mean_r", d.mean_r);
+    kv("mean_g", d.mean_g);
+    kv("mean_b", d.mean_b);
+    kv("swap_rb", d.swap_rb);
+    kv("stride", d.stride);
+  } else if (o.type == "npz") {
+    kv("folder", o.npz.folder);
+    kv("stride", o.npz.stride);
+  } else if (o.type == "learned") {
+    kv("model", o.learned.model);
+  }
+  e << YAML::EndMap << YAML::EndMap;
+}
+
 DenseTensor FeatureExtractor::Load(int frame) const {
   JANUS_FAILURE(Name() << " features are computed from images, not loaded");
 }

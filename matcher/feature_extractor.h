@@ -17,6 +17,10 @@
 
 #include "matcher/dense_tensor.h"
 
+namespace YAML {
+class Emitter;
+}
+
 namespace janus {
 
 class YamlMap;
@@ -85,6 +89,9 @@ struct FeatureExtractorOptions {
 // paths are relative to the current directory too).
 void ReadFeatureExtractorOptions(YamlMap& map, FeatureExtractorOptions* options,
                                  bool paths_relative_to_file = true);
+// Writes `options` as the map ReadFeatureExtractorOptions reads (type and the type's own
+// sub-map, every field), so that reading it back gives the same ConfigString.
+void EmitFeatureExtractorOptions(YAML::Emitter& e, const FeatureExtractorOptions& options);
 
 class FeatureExtractor {
  public:

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
 #include "core/options.h"
@@ -263,6 +264,19 @@ void ReadDepthNoiseOptions(YamlMap* map, DepthNoiseOptions* options) {
       throw InputError(map->Where("preset") + ": key '" + map->Path("preset") + "': " + e.what());
     throw;
   }
+}
+
+void EmitDepthNoiseOptions(YAML::Emitter& e, const DepthNoiseOptions& o) {
+  e << YAML::BeginMap;
+  if (!o.preset.empty()) e << YAML::Key << "preset" << YAML::Value << o.preset;
+  e << YAML::Key << "models" << YAML::Value << YAML::BeginSeq;
+  for (const DepthNoiseModelOptions& m : o.models)
+    e << YAML::Flow << YAML::BeginMap << YAML::Key << "type" << YAML::Value << m.type << YAML::Key << "severity"
+      << YAML::Value << m.severity << YAML::EndMap;
+  e << YAML::EndSeq;
+  e << YAML::Key << "seed" << YAML::Value << o.seed;
+  e << YAML::Key << "baseline_m" << YAML::Value << o.baseline_m;
+  e << YAML::EndMap;
 }
 
 }  // namespace janus

@@ -13,6 +13,10 @@
 
 #include <opencv2/core.hpp>
 
+namespace YAML {
+class Emitter;
+}
+
 namespace janus {
 
 class YamlMap;
@@ -87,5 +91,7 @@ cv::Mat ApplyDepthNoise(const DepthNoiseOptions& options, const DepthNoiseFrame&
 // Reads DepthNoiseOptions from YAML: keys preset, seed, baseline_m and models (a list of
 // {type, severity} maps). Errors name file:line and key.
 void ReadDepthNoiseOptions(YamlMap* map, DepthNoiseOptions* options);
+// Writes `options` as the map ReadDepthNoiseOptions reads.
+void EmitDepthNoiseOptions(YAML::Emitter& e, const DepthNoiseOptions& options);
 
 }  // namespace janus

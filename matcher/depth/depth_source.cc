@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/dataset.h"
 #include "core/error.h"
@@ -348,6 +349,44 @@ cv::Mat ReadDepthFile(const std::string& path, const ExternalDepthOptions& optio
                                << ". Violated constraint: finite and >= 0");
   }
   return depth;
+}
+
+void EmitDepthSourceOptions(YAML::Emitter& e, const DepthSourceOptions& o) {
+  e << YAML::Key << "type" << YAML::Value << o.type;
+  auto kv = [&](const char* key, const auto& value) { e << YAML::Key << key << YAML::Value << value; };
+  if (o.type == "noisy") {
+    e << YAML::Key << "noisy" << YAML::Value;
+    EmitDepthNoiseOptions(e, o.noisy);
+  } else if (o.type == "stereo") {
+    const StereoDepthOptions& s = o.stereo;
+    e << YAML::Key << "stereo" << YAML::Value << YAML::BeginMap;
+    kv("right_suffix", s.right_suffix);
+    kv("min_depth_m", s.min_depth_m);
+    kv("num_disparities", s.num_disparities);
+    kv("block_size", s.block_size);
+    kv("uniqueness_ratio", s.uniqueness_ratio);
+    kv("speckle_window_size", s.speckle_window_size);
+    kv("speckle_range", s.speckle_range);
+    kv("disp12_max_diff", s.disp12_max_diff);
+    kv("pre_filter_cap", s.pre_filter_cap);
+    e << YAML::EndMap;
+  } else if (o.type == "external") {
+    const ExternalDepthOptions& x = o.external;
+    e << YAML::Key << "external" << YAML::Value << YAML::BeginMap;
+    kv("root", x.root);
+    kv("format", x.format);
+    kv("png_scale_m", x.png_scale_m);
+    kv("npz_key", x.npz_key);
+    kv("resize", x.resize);
+    e << YAML::EndMap;
+  } else if (o.type == "learned") {
+    const LearnedDepthOptions& l = o.learned;
+    e << YAML::Key << "learned" << YAML::Value << YAML::BeginMap;
+    kv("model", l.model);
+    kv("align", l.align);
+    kv("align_max_depth_m", l.align_max_depth_m);
+    e << YAML::EndMap;
+  }
 }
 
 void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options) {

@@ -95,6 +95,9 @@ class DepthSource {
 // Reads DepthSourceOptions from YAML: type, and the maps noisy, stereo, external, learned whose keys
 // are the options' field names. Errors name file:line and key.
 void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options);
+// Writes the type and its own map (every field) into the current map of `e`: reading them
+// back with ReadDepthSourceOptions gives the same Describe().
+void EmitDepthSourceOptions(YAML::Emitter& e, const DepthSourceOptions& options);
 
 // Reads a depth map file by extension (.exr float metres, .png 16-bit x png_scale_m,
 // .npz array `npz_key`); InputError naming the file when missing, malformed or non-finite.

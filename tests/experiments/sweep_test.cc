@@ -16,6 +16,8 @@
 #include "core/dataset.h"
 #include "core/io.h"
 #include "experiments/cache.h"
+#include "experiments/figures.h"
+#include "experiments/paper.h"
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
@@ -223,6 +225,18 @@ TEST_F(SweepTest, ReportHasEveryFigureKind) {
   EXPECT_THAT(html, ::testing::HasSubstr("figures/grid_backward_night_gt_skip2_heat.png"));
   EXPECT_THAT(html, ::testing::HasSubstr("Resolved configuration"));
   EXPECT_TRUE(fs::exists(tmp.path() / "out/figures/grid_forward_summer_noisy_skip1_surface.svg"));
+  // The resolved configuration written beside the results is a sweep YAML of its own:
+  // `janus report` reads it back and writes the same report (but for the stage timings of
+  // the run, which a report alone has none of).
+  auto without_timings = [](const std::string& html) {
+    const size_t a = html.find("<h2>Stage timings"), b = html.find("<h2>Resolved configuration");
+    return a == std::string::npos || b == std::string::npos ? html : html.substr(0, a) + html.substr(b);
+  };
+  const std::string first = ReadFile(tmp.path() / "out/index.html");
+  fs::remove(tmp.path() / "out/index.html");
+  const auto report = RunJanus("-q report " + (tmp.path() / "out/sweep.resolved.yaml").string());
+  ASSERT_EQ(report.exit_code, 0) << report.err;
+  EXPECT_EQ(without_timings(ReadFile(tmp.path() / "out/index.html")), without_timings(first));
 }
 
 TEST(SweepSpecErrors, BadYamlIsOneClearErrorAndExitTwo) {
@@ -268,6 +282,62 @@ TEST(SweepSpecPaths, RelativePathsResolveAgainstTheCurrentDirectory) {
   EXPECT_EQ(spec.output, fs::path("out/sweeps/x"));
   EXPECT_EQ(spec.features.dnn.model, "../shared/models/m.cfg");
   EXPECT_EQ(spec.features.dnn.config, "m2.cfg");
+}
+
+// sweep.resolved.yaml reads back into the same sweep: the same description and the same
+// work units (keys), for every paper preset with either feature type and for a sweep with
+// every kind of depth source.
+TEST(ResolvedSweepYaml, ReadsBackIntoTheSameUnits) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "data");
+  auto round_trip = [&](const SweepSpec& spec) {
+    const fs::path yaml = tmp.path() / (spec.name + ".resolved.yaml");
+    WriteFileAtomic(yaml, ResolvedSweepYaml(spec));
+    const SweepSpec back = LoadSweepSpec(yaml);
+    EXPECT_EQ(back.Describe(), spec.Describe()) << ReadFile(yaml);
+    const auto a = PlanUnits(spec), b = PlanUnits(back);
+    ASSERT_EQ(a.size(), b.size()) << spec.name;
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].key, b[i].key) << spec.name << " unit " << i;
+    ASSERT_EQ(back.depth_sources.size(), spec.depth_sources.size());
+    for (size_t i = 0; i < spec.depth_sources.size(); ++i) {
+      EXPECT_EQ(back.depth_sources[i].name, spec.depth_sources[i].name);
+      EXPECT_EQ(back.depth_sources[i].noise_model, spec.depth_sources[i].noise_model);
+      EXPECT_EQ(back.depth_sources[i].noise_severity, spec.depth_sources[i].noise_severity);
+    }
+    EXPECT_EQ(ResolvedSweepYaml(back), ResolvedSweepYaml(spec));
+  };
+  FeatureExtractorOptions builtin;
+  builtin.builtin.channels = 64;
+  builtin.builtin.colour_weight = 0.3;
+  FeatureExtractorOptions learned;
+  learned.type = "learned";
+  for (const std::string& preset : PaperPresetNames())
+    for (const FeatureExtractorOptions* f : {&builtin, &learned})
+      round_trip(PaperPreset(preset, tmp.path() / "data", tmp.path() / "out", 2, *f));
+  SweepSpec spec = PaperPreset("depth-quality", tmp.path() / "data", tmp.path() / "out", 2, builtin);
+  spec.name = "every-source";
+  NamedDepthSource stereo{"stereo", 0, "", {}};
+  stereo.options.type = "stereo";
+  stereo.options.stereo.block_size = 7;
+  NamedDepthSource external{"ext", 0, "", {}};
+  external.options.type = "external";
+  external.options.external.root = (tmp.path() / "depth").string();
+  external.options.external.format = "png16";
+  external.options.external.png_scale_m = 0.001;
+  NamedDepthSource learned_depth{"mono", 0, "", {}};
+  learned_depth.options.type = "learned";
+  learned_depth.options.learned.align = "median";
+  NamedDepthSource noisy{"noisy", 0, "", {}};
+  noisy.options.type = "noisy";
+  noisy.options.noisy.preset = "monocular-like";
+  noisy.options.noisy.seed = 5;
+  NamedDepthSource renamed{"my_noise", 0, "", {}};
+  renamed.options.type = "noisy";
+  renamed.options.noisy.models = {{"holes", 0.25}};
+  spec.depth_sources = {stereo, external, learned_depth, noisy, renamed};
+  spec.retrieval = "vlad";
+  spec.qualitative = false;
+  round_trip(spec);
 }
 
 // The runner and the Slurm planning step take the cache keys and unit files from these:
