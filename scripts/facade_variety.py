@@ -9,9 +9,19 @@ distinct signatures, and the share of buildings whose signature occurs again mor
 --repeat-gap metres away along the route (a place that looks like another place).
 
   python3 scripts/facade_variety.py out/paper/dataset [--lateral 25] [--hue-bins 8] [--colour-only]
+
+With --matches (a `janus match` matches.csv of that dataset) and --query / --reference
+(traverse/camera), it also bins the queries by the local variety ahead of each query (distinct
+signatures among the street buildings 0 to --ahead metres ahead of it along the route, what
+its front camera sees) into terciles and prints the recall at --radius metres per bin
+beside the chance level of a random reference frame:
+
+  python3 scripts/facade_variety.py out/paper/dataset --matches matches.csv \
+      --query query_summer/front --reference reference/rear [--radius 30] [--ahead 60]
 """
 import argparse
 import colorsys
+import csv
 import json
 import math
 import sys
@@ -26,7 +36,15 @@ def main():
     ap.add_argument("--window", type=float, default=100.0)
     ap.add_argument("--colour-only", action="store_true",
                     help="signature = quantised colour alone (what a colour descriptor sees)")
+    ap.add_argument("--matches", help="matches.csv of `janus match` on this dataset: recall per variety bin")
+    ap.add_argument("--query", help="query traverse/camera of --matches")
+    ap.add_argument("--reference", help="reference traverse/camera of --matches")
+    ap.add_argument("--radius", type=float, default=30.0)
+    ap.add_argument("--ahead", type=float, default=60.0)
     a = ap.parse_args()
+    if a.matches and not (a.query and a.reference):
+        print("facade_variety: --matches needs --query and --reference (traverse/camera)", file=sys.stderr)
+        return 2
     path = a.dataset.rstrip("/") + "/world/scene.json"
     try:
         with open(path) as f:
@@ -75,6 +93,53 @@ def main():
           f"(min {min(w[1] for w in windows)}, max {max(w[1] for w in windows)})")
     print(f"buildings whose signature occurs again more than {a.repeat_gap:.0f} m away: "
           f"{repeated} of {len(inside)} ({repeated / len(inside):.2f})")
+    if a.matches:
+        return binned_recall(a, inside)
+    return 0
+
+
+def read_poses(dataset, traverse):
+    """[(distance_m, x, y)] per frame of a traverse's poses.csv."""
+    path = f"{dataset.rstrip('/')}/{traverse}/poses.csv"
+    with open(path, newline="") as f:
+        return [(float(r["distance_m"]), float(r["x"]), float(r["y"])) for r in csv.DictReader(f)]
+
+
+def binned_recall(a, inside):
+    try:
+        qt, rt = a.query.split("/")[0], a.reference.split("/")[0]
+        qposes, rposes = read_poses(a.dataset, qt), read_poses(a.dataset, rt)
+        with open(a.matches, newline="") as f:
+            matches = [(int(r["query"]), int(r["match"])) for r in csv.DictReader(f)]
+        with open(a.dataset.rstrip("/") + f"/{qt}/traverse.yaml") as f:
+            backward = any(line.split(":", 1)[1].strip() == "backward"
+                           for line in f if line.startswith("direction:"))
+    except (OSError, ValueError, KeyError, IndexError) as e:
+        print(f"facade_variety: {e}", file=sys.stderr)
+        return 2
+    step = -1.0 if backward else 1.0
+    rows = []
+    for q, m in matches:
+        if not 0 <= q < len(qposes):
+            print(f"facade_variety: {a.matches}: query {q} is not a frame of {qt}", file=sys.stderr)
+            return 2
+        d, x, y = qposes[q]
+        lo, hi = sorted((d, d + step * a.ahead))
+        variety = len(set(sig for bd, sig in inside if lo <= bd <= hi))
+        hit = 0 <= m < len(rposes) and math.hypot(rposes[m][1] - x, rposes[m][2] - y) <= a.radius
+        within = sum(1 for _, rx, ry in rposes if math.hypot(rx - x, ry - y) <= a.radius)
+        rows.append((variety, hit, within / len(rposes)))
+    rows.sort(key=lambda r: r[0])
+    n = len(rows)
+    print(f"{a.matches}: recall@{a.radius:.0f}m by distinct signatures 0-{a.ahead:.0f} m ahead of the query "
+          f"({n} queries, terciles)")
+    print("variety | queries | recall | chance")
+    for k in range(3):
+        part = rows[k * n // 3:(k + 1) * n // 3]
+        if not part:
+            continue
+        print(f"{part[0][0]}-{part[-1][0]} | {len(part)} | {sum(r[1] for r in part) / len(part):.3f} | "
+              f"{sum(r[2] for r in part) / len(part):.3f}")
     return 0
 
 
