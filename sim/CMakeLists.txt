@@ -5,7 +5,15 @@ janus_add_library(NAME janus_sim
     scene.cc
     traverse.cc
     world.cc
+    world_buildings.cc
+    world_context.cc
+    world_furniture.cc
+    world_movables.cc
     world_options.cc
+    world_road.cc
+    world_route.cc
+    world_space.cc
+    world_vegetation.cc
   PUBLIC_LINK_LIBS
     janus_core
 )
