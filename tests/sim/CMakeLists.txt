@@ -9,3 +9,11 @@ janus_add_test(NAME render_conditions_test SRCS render_conditions_test.cc LINK_L
 janus_add_test(NAME render_generate_test SRCS render_generate_test.cc LINK_LIBS janus_covisibility janus_sim)
 janus_add_test(NAME blender_render_test SRCS blender_render_test.cc LINK_LIBS janus_sim_blender janus_sim_vtk janus_sim TIMEOUT 240)
 janus_add_test(NAME world_options_hostile_test SRCS world_options_hostile_test.cc LINK_LIBS janus_sim)
+# The parts of the world builder (sim/world_*.h), on tiny worlds.
+janus_add_test(NAME world_route_test SRCS world_route_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_space_test SRCS world_space_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_road_test SRCS world_road_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_buildings_test SRCS world_buildings_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_vegetation_test SRCS world_vegetation_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_furniture_test SRCS world_furniture_test.cc LINK_LIBS janus_sim)
+janus_add_test(NAME world_movables_test SRCS world_movables_test.cc LINK_LIBS janus_sim)

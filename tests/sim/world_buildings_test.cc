@@ -1,0 +1,155 @@
+// Buildings of the world builder (sim/world_buildings.h), on tiny worlds.
+#include "sim/world_buildings.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "core/dataset.h"
+#include "sim/world_furniture.h"
+#include "sim/world_vegetation.h"
+#include "tests/sim/world_test_util.h"
+
+namespace janus::sim::worldgen {
+namespace {
+
+using Eigen::Vector2d;
+using sim::testing::OfType;
+using sim::testing::TinyWorld;
+using sim::testing::ToRoute;
+
+// The lots and the ends of a world, built alone (no road, furniture or cars).
+Scene BuildingsOnly(const WorldOptions& o) {
+  WorldContext ctx(o);
+  VegetationBuilder vegetation(ctx);
+  StreetFurnitureBuilder furniture(ctx);
+  BuildingsBuilder buildings(ctx);
+  buildings.BuildLots(vegetation, furniture);
+  buildings.BuildEnds();
+  return std::move(ctx.scene);
+}
+
+Footprint FootprintOf(const SceneObject& b) {
+  const Eigen::Matrix3d R = b.world_from_object.rotation.toRotationMatrix();
+  return {b.world_from_object.translation.head<2>(), b.size.head<2>() / 2,
+          std::atan2(R(1, 0), R(0, 0))};
+}
+
+// No building stands on the road, the kerb or (but for 5 cm) the sidewalk of the route:
+// every point of every wall, 0.25 m apart, is at least side_u - 0.05 from the centre line.
+// The crossing streets are switched off so only the route's corridor counts.
+TEST(WorldBuildings, NoWallStandsInTheStreet) {
+  for (uint64_t seed : {1, 2, 3}) {
+    WorldOptions o = TinyWorld(seed);
+    o.route.intersection_spacing_m = 0;
+    const Scene s = BuildingsOnly(o);
+    const StreetSection x(o.route);
+    const auto buildings = OfType(s, "building");
+    ASSERT_GT(buildings.size(), 10u) << "seed " << seed;
+    double closest = 1e18;
+    for (const SceneObject* b : buildings) {
+      const auto c = FootprintOf(*b).Corners();
+      for (int i = 0; i < 4; ++i) {
+        const Vector2d a = c[i], e = c[(i + 1) % 4];
+        const int n = static_cast<int>(std::ceil((e - a).norm() / 0.25));
+        for (int k = 0; k <= n; ++k) {
+          const Vector2d p = a + (e - a) * (static_cast<double>(k) / n);
+          const auto rc = ToRoute(s, p);
+          if (rc.s <= 0 || rc.s >= s.route.back().distance_m) continue;  // end buildings
+          closest = std::min(closest, std::abs(rc.u));
+        }
+      }
+    }
+    EXPECT_GE(closest, x.side_u - 0.05 - 1e-6) << "seed " << seed;
+  }
+}
+
+TEST(WorldBuildings, BuildingsDoNotOverlapEachOther) {
+  const Scene s = BuildingsOnly(TinyWorld(4));
+  const auto buildings = OfType(s, "building");
+  ASSERT_GT(buildings.size(), 10u);
+  int overlaps = 0;
+  for (size_t i = 0; i < buildings.size(); ++i)
+    for (size_t j = i + 1; j < buildings.size(); ++j) {
+      Footprint a = FootprintOf(*buildings[i]), b = FootprintOf(*buildings[j]);
+      a.half -= Vector2d::Constant(0.01);  // 1 cm tolerance for touching walls
+      b.half -= Vector2d::Constant(0.01);
+      overlaps += Overlap(a, b);
+    }
+  EXPECT_EQ(overlaps, 0);
+}
+
+TEST(WorldBuildings, CountsAreDeterministicForASeed) {
+  const auto counts = [](uint64_t seed) {
+    const Scene s = BuildingsOnly(TinyWorld(seed));
+    return std::vector<size_t>{OfType(s, "building").size(), OfType(s, "roof").size(),
+                               OfType(s, "balcony").size(), OfType(s, "fence").size(),
+                               s.objects.size()};
+  };
+  EXPECT_EQ(counts(9), counts(9));
+  EXPECT_NE(counts(9), counts(10));
+}
+
+TEST(WorldBuildings, PartsBelongToTheirBuilding) {
+  const Scene s = BuildingsOnly(TinyWorld(5));
+  std::map<int, const SceneObject*> by_id;
+  for (const auto& o : s.objects) by_id[o.instance_id] = &o;
+  int parts = 0;
+  for (const char* type : {"roof", "rooftop", "balcony", "awning"})
+    for (const SceneObject* p : OfType(s, type)) {
+      const SceneObject* b = by_id.at(static_cast<int>(p->params.at("part_of")));
+      EXPECT_EQ(b->type, "building") << type;
+      EXPECT_LT(b->instance_id, p->instance_id);
+      ++parts;
+    }
+  EXPECT_GT(parts, 0);
+  for (const SceneObject* b : OfType(s, "building")) {
+    EXPECT_GE(b->params.at("floors"), 1);
+    EXPECT_NEAR(b->params.at("floors") * b->params.at("floor_height_m"), b->size.z(), 1e-9);
+    EXPECT_EQ(b->class_id, kBuilding);
+  }
+}
+
+TEST(WorldBuildings, UrbanityIsAWaveInTheUnitInterval) {
+  WorldOptions o = TinyWorld(1);
+  WorldContext ctx(o);
+  const BuildingsBuilder wave(ctx);
+  double lo = 1, hi = 0;
+  for (double s = 0; s < 3000; s += 5) {
+    lo = std::min(lo, wave.Urbanity(s));
+    hi = std::max(hi, wave.Urbanity(s));
+  }
+  EXPECT_GE(lo, 0);
+  EXPECT_LE(hi, 1);
+  EXPECT_GT(hi - lo, 0.5);  // the route really passes centres and suburbs
+  o.density.neighbourhood_scale_m = 0;
+  WorldContext flat_ctx(o);
+  EXPECT_EQ(BuildingsBuilder(flat_ctx).Urbanity(123), 0.5);
+}
+
+TEST(WorldBuildings, ABuildingTakesItsGroundAndShrinksToFit) {
+  WorldOptions o = TinyWorld(2);
+  o.route.intersection_spacing_m = 0;
+  WorldContext ctx(o);
+  BuildingsBuilder buildings(ctx);
+  const StreetSection x(o.route);
+  // Behind the left sidewalk at the start of the route (heading east: left is +y).
+  const Vector2d front(40, x.side_u), out(0, 1);
+  ASSERT_TRUE(buildings.Building(front, out, 12, 10, 9, 0, false));
+  const SceneObject& first = ctx.scene.objects.front();
+  EXPECT_EQ(first.type, "building");
+  EXPECT_NEAR(first.size.x(), 12, 1e-12);
+  EXPECT_NEAR(first.world_from_object.translation.y(), x.side_u + 5, 1e-9);
+  const size_t n = ctx.scene.objects.size();
+  EXPECT_FALSE(buildings.Building(front, out, 12, 10, 9, 0, false));  // the ground is taken
+  EXPECT_EQ(ctx.scene.objects.size(), n);
+  // 20 m wide with its centre 15 m on would overlap it by 1 m: placed shrunk to 16 m
+  // wide (x 0.8) and 7.5 m deep (x 0.75).
+  ASSERT_TRUE(buildings.Building(front + Vector2d(15, 0), out, 20, 10, 9, 0, false));
+  EXPECT_NEAR(ctx.scene.objects[n].size.x(), 16, 1e-9);
+  EXPECT_NEAR(ctx.scene.objects[n].size.y(), 7.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace janus::sim::worldgen
