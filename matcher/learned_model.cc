@@ -157,7 +157,11 @@ torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x) {
   } else {
     if (is_training()) {  // Running mean of the batches' cells (momentum 0.1, as batch norm).
       torch::NoGradGuard no_grad;
-      gcentre.mul_(0.9).add_(z.detach().mean({0, 2, 3}), 0.1);
+      const torch::Tensor batch_mean = z.detach().mean({0, 2, 3});
+      if (gcentre.abs().sum().item<double>() == 0)  // Never updated: the first batch's mean.
+        gcentre.copy_(batch_mean);
+      else
+        gcentre.mul_(0.9).add_(batch_mean, 0.1);
     }
     z = z - gcentre.view({1, -1, 1, 1});
   }

@@ -166,7 +166,7 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   // pair mined from the bank of all tiny frames (> 30 m from A; the route is 100 m): A -> B
   // then picks among 4 + 8 candidates, so the first steps' loss lies above the 4-way one
   // (seed 11, 2 threads: without negatives 1.57 over the first 10 steps; with them measured
-  // 2.21 over the first 10 and 1.97 over the last 10), and training still lowers it.
+  // 2.38 over the first 10 and 1.94 over the last 10), and training still lowers it.
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "hard");
   o.init_from = summary_->model;
   o.model.global_head = "image_halves";
