@@ -265,11 +265,14 @@ Condition Condition::FromMap(const std::map<std::string, double>& params, const 
 void Condition::Check() const {
   JANUS_CHECK_OPTION(Condition, sun_elevation_deg,
                      sun_elevation_deg >= -90 && sun_elevation_deg <= 90);
-  JANUS_CHECK_OPTION(Condition, sun_intensity, sun_intensity >= 0);
-  JANUS_CHECK_OPTION(Condition, sky_intensity, sky_intensity >= 0);
-  JANUS_CHECK_OPTION(Condition, fog_density, fog_density >= 0);
-  JANUS_CHECK_OPTION(Condition, exposure, exposure > 0);
-  JANUS_CHECK_OPTION(Condition, sensor_noise_sigma, sensor_noise_sigma >= 0);
+  // The same ranges as the renderers' appearance (sim/render/vtk/appearance.cc), so a world
+  // the condition accepts is one every renderer draws (NaN fails every comparison).
+  JANUS_CHECK_OPTION(Condition, sun_azimuth_deg, sun_azimuth_deg >= -360 && sun_azimuth_deg <= 720);
+  JANUS_CHECK_OPTION(Condition, sun_intensity, sun_intensity >= 0 && sun_intensity <= 100);
+  JANUS_CHECK_OPTION(Condition, sky_intensity, sky_intensity >= 0 && sky_intensity <= 100);
+  JANUS_CHECK_OPTION(Condition, fog_density, fog_density >= 0 && fog_density <= 10);
+  JANUS_CHECK_OPTION(Condition, exposure, exposure >= 1e-6 && exposure <= 1e6);
+  JANUS_CHECK_OPTION(Condition, sensor_noise_sigma, sensor_noise_sigma >= 0 && sensor_noise_sigma <= 1);
   // Every fraction / colour channel in [0, 1].
   for (const auto& f : Fields()) {
     const std::string n = f.name;

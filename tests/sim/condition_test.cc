@@ -1,6 +1,8 @@
 #include "sim/condition.h"
 
 #include <gmock/gmock.h>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -119,7 +121,15 @@ TEST(Condition, BadInputErrors) {
   spec.alpha = 0.5;
   spec.overrides["fog_density"] = -1;
   EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }),
-            "Condition::fog_density = -1. Violated constraint: fog_density >= 0");
+            "Condition::fog_density = -1. Violated constraint: fog_density >= 0 && fog_density <= 10");
+  // The renderers' ranges: a NaN sun azimuth or an intensity above 100 is refused here, when
+  // the world is read, not at render time.
+  spec.overrides = {{"sun_azimuth_deg", std::nan("")}};
+  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }),
+            "Condition::sun_azimuth_deg = nan. Violated constraint: sun_azimuth_deg >= -360 && sun_azimuth_deg <= 720");
+  spec.overrides = {{"sun_intensity", 101}};
+  EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }),
+            "Condition::sun_intensity = 101. Violated constraint: sun_intensity >= 0 && sun_intensity <= 100");
   spec.overrides = {{"wetness", 2}};
   EXPECT_EQ(ErrorOf([&] { spec.Resolve(); }),
             "Condition::wetness = 2. Violated constraint: 0 <= wetness <= 1");
