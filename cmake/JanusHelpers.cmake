@@ -8,12 +8,16 @@ function(janus_add_library)
   target_compile_options(${JAL_NAME} PRIVATE -Wall -Wextra -Wno-unused-parameter)
 endfunction()
 
-# janus_add_test(NAME seq2single_test SRCS ... LINK_LIBS ...)
+# janus_add_test(NAME seq2single_test SRCS ... LINK_LIBS ... [OPENGL_LEAKS])
 # Registers the GoogleTest binary with ctest as <folder>/<name without _test>,
 # e.g. tests/matcher/seq2single_test -> matcher/seq2single. Every test links the
 # shared gtest main (tests/test_main.cc) that reseeds the RNG before each test.
+# OPENGL_LEAKS: the test (or a janus process it runs) draws with VTK in an OpenGL context;
+# Mesa's driver is unloaded at exit and leaves LeakSanitizer reports of 100-900 bytes whose
+# stacks lie wholly in that unloaded module (measured 2026-12-15, docs/reliability.md), so
+# under JANUS_SANITIZE leak detection is off for these tests; ASan and UBSan stay on.
 function(janus_add_test)
-  cmake_parse_arguments(JAT "" "NAME;TIMEOUT" "SRCS;LINK_LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(JAT "OPENGL_LEAKS" "NAME;TIMEOUT" "SRCS;LINK_LIBS;LABELS" ${ARGN})
   get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   string(REGEX REPLACE "_test$" "" short ${JAT_NAME})
   set(target ${folder}_${JAT_NAME})
@@ -24,8 +28,11 @@ function(janus_add_test)
   if(NOT JAT_TIMEOUT)
     set(JAT_TIMEOUT 300)
   endif()
-  set_tests_properties(${folder}/${short} PROPERTIES TIMEOUT ${JAT_TIMEOUT}
-    ENVIRONMENT "JANUS_SOURCE_DIR=${PROJECT_SOURCE_DIR};JANUS_BINARY=${PROJECT_BINARY_DIR}/apps/janus")
+  set(env "JANUS_SOURCE_DIR=${PROJECT_SOURCE_DIR};JANUS_BINARY=${PROJECT_BINARY_DIR}/apps/janus")
+  if(JAT_OPENGL_LEAKS AND JANUS_SANITIZE)
+    list(APPEND env "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+  endif()
+  set_tests_properties(${folder}/${short} PROPERTIES TIMEOUT ${JAT_TIMEOUT} ENVIRONMENT "${env}")
   if(JAT_LABELS)
     set_tests_properties(${folder}/${short} PROPERTIES LABELS "${JAT_LABELS}")
   endif()
