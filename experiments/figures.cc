@@ -126,37 +126,18 @@ std::string ResolvedSweepYaml(const SweepSpec& spec) {
   e << YAML::Key << "retrieval" << YAML::Value << spec.retrieval;
   e << YAML::Key << "top_n" << YAML::Value << spec.top_n;
   e << YAML::Key << "methods" << YAML::Value << YAML::Flow << spec.methods;
-  // Sources a noise_sweep made (names "<model>_<severity>", one model each, one seed) go
-  // back as that noise_sweep, so their severity columns stay; the others one by one.
-  std::vector<const NamedDepthSource*> listed, swept;
-  for (const auto& s : spec.depth_sources) (s.noise_model.empty() ? listed : swept).push_back(&s);
-  bool as_noise_sweep = !swept.empty();
-  for (const NamedDepthSource* s : swept) {
-    std::ostringstream name;
-    name << s->noise_model << "_" << s->noise_severity;
-    as_noise_sweep = as_noise_sweep && s->name == name.str() && s->options.type == "noisy" &&
-                     s->options.noisy.preset.empty() && s->options.noisy.models.size() == 1 &&
-                     s->noise_model == swept.front()->noise_model &&
-                     s->options.noisy.seed == swept.front()->options.noisy.seed &&
-                     s->options.noisy.baseline_m == DepthNoiseOptions().baseline_m;
-  }
-  if (!as_noise_sweep) listed.insert(listed.end(), swept.begin(), swept.end());
+  // Every source one by one (a noise_sweep's with the noise_model / noise_severity it gave
+  // them, which name their results), so the order and the units stay.
   e << YAML::Key << "depth_sources" << YAML::Value << YAML::BeginSeq;
-  for (const NamedDepthSource* s : listed) {
-    e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s->name;
-    EmitDepthSourceOptions(e, s->options);
-    e << YAML::EndMap << YAML::Comment("key: " + s->options.Describe());
+  for (const NamedDepthSource& s : spec.depth_sources) {
+    e << YAML::BeginMap << YAML::Key << "name" << YAML::Value << s.name;
+    if (!s.noise_model.empty())
+      e << YAML::Key << "noise_model" << YAML::Value << s.noise_model << YAML::Key << "noise_severity"
+        << YAML::Value << s.noise_severity;
+    EmitDepthSourceOptions(e, s.options);
+    e << YAML::EndMap << YAML::Comment("key: " + s.options.Describe());
   }
   e << YAML::EndSeq;
-  if (as_noise_sweep) {
-    std::vector<double> severities;
-    for (const NamedDepthSource* s : swept) severities.push_back(s->noise_severity);
-    e << YAML::Key << "noise_sweep" << YAML::Value << YAML::BeginMap;
-    e << YAML::Key << "model" << YAML::Value << swept.front()->noise_model;
-    e << YAML::Key << "severities" << YAML::Value << YAML::Flow << severities;
-    e << YAML::Key << "seed" << YAML::Value << swept.front()->options.noisy.seed;
-    e << YAML::EndMap;
-  }
   e << YAML::Key << "depth_threshold_m" << YAML::Value << YAML::Flow << spec.depth_threshold_m;
   e << YAML::Key << "seq_len" << YAML::Value << YAML::Flow << spec.seq_len;
   e << YAML::Key << "frame_skip" << YAML::Value << YAML::Flow << spec.frame_skip;

@@ -224,6 +224,9 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
         YamlMap m(ds[i], path.string(), "depth_sources[" + std::to_string(i) + "]");
         NamedDepthSource s;
         m.Require("name", &s.name);
+        // What a noise_sweep gives its sources (sweep.resolved.yaml writes them back this way).
+        m.Get("noise_model", &s.noise_model);
+        m.Get("noise_severity", &s.noise_severity);
         ReadDepthSourceOptions(&m, &s.options);
         m.Finish();
         CheckAt(m, [&] { s.options.Check(); });

@@ -338,6 +338,19 @@ TEST(ResolvedSweepYaml, ReadsBackIntoTheSameUnits) {
   spec.retrieval = "vlad";
   spec.qualitative = false;
   round_trip(spec);
+  // Noise-sweep sources before a listed one: the order (the units') and their severity
+  // columns stay.
+  SweepSpec mixed = PaperPreset("depth-noise", tmp.path() / "data", tmp.path() / "out", 2, builtin);
+  mixed.name = "mixed";
+  mixed.depth_sources.push_back(stereo);
+  const fs::path yaml = tmp.path() / "mixed.resolved.yaml";
+  WriteFileAtomic(yaml, ResolvedSweepYaml(mixed));
+  const SweepSpec back = LoadSweepSpec(yaml);
+  const auto a = PlanUnits(mixed), b = PlanUnits(back);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].key, b[i].key) << "unit " << i;
+  EXPECT_EQ(back.depth_sources.front().noise_model, "multiplicative_gaussian");
+  EXPECT_EQ(back.depth_sources.back().name, "stereo");
 }
 
 // The runner and the Slurm planning step take the cache keys and unit files from these:
