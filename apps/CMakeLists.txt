@@ -27,8 +27,8 @@ target_compile_definitions(janus PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 target_compile_options(janus PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(janus PRIVATE janus_core CLI11::CLI11)
 # Every layer library that exists is linked (they are added as the layers are built).
-foreach(lib janus_sim janus_sim_vtk janus_matcher janus_analysis janus_experiments
-        janus_depth janus_depth_quality janus_baselines janus_covisibility janus_train)
+foreach(lib janus_sim janus_sim_render janus_sim_backends janus_sim_vtk janus_sim_blender
+        janus_matcher janus_analysis janus_experiments janus_depth janus_depth_quality janus_baselines janus_covisibility janus_train janus_importers)
   if(TARGET ${lib})
     target_link_libraries(janus PRIVATE ${lib})
   endif()

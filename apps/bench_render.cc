@@ -21,7 +21,7 @@
 #include "core/error.h"
 #include "sim/condition.h"
 #include "sim/render/blender/blender_renderer.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/renderer.h"
 #include "sim/render/vtk/vtk_renderer.h"
 #include "sim/traverse.h"
 #include "sim/world.h"

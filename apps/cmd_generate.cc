@@ -13,8 +13,9 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/progress.h"
-#include "sim/render/vtk/dataset_render.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/backends.h"
+#include "sim/render/dataset_render.h"
+#include "sim/render/renderer.h"
 #include "sim/traverse.h"
 #include "sim/world.h"
 #include "sim/world_options.h"
@@ -37,7 +38,8 @@ void RunGenerate(const GenerateArgs& args) {
   // 1. Validate everything.
   sim::WorldSpec spec = sim::LoadWorldSpec(args.world_yaml);
   if (args.seed >= 0) spec.world.seed = static_cast<uint64_t>(args.seed);
-  const auto backends = sim::Renderer::Backends();
+  sim::RegisterBuiltinRenderers();
+  const auto backends = sim::RendererBackends();
   if (std::find(backends.begin(), backends.end(), args.renderer) == backends.end()) {
     std::string known;
     for (const std::string& b : backends) known += (known.empty() ? "" : ", ") + b;
@@ -60,7 +62,7 @@ void RunGenerate(const GenerateArgs& args) {
     total_frames += static_cast<long>(plans.back().poses.size() * plans.back().cameras.size());
   }
   std::unique_ptr<sim::Renderer> renderer;
-  if (!args.no_render) renderer = sim::Renderer::Create(args.renderer);  // Checks the X server.
+  if (!args.no_render) renderer = sim::CreateRenderer(args.renderer);  // Checks the X server.
 
   // 2. Write the world and the traverses, then render from what was written.
   DatasetInfo info;

@@ -14,8 +14,9 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/progress.h"
-#include "sim/render/vtk/dataset_render.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/backends.h"
+#include "sim/render/dataset_render.h"
+#include "sim/render/renderer.h"
 #include "sim/scene.h"
 
 namespace fs = std::filesystem;
@@ -72,7 +73,8 @@ void RunRender(const RenderArgs& args) {
   }
   sim::RenderOptions options;
   options.samples = args.samples;
-  auto renderer = sim::Renderer::Create(args.renderer, options);
+  sim::RegisterBuiltinRenderers();
+  auto renderer = sim::CreateRenderer(args.renderer, options);
   DatasetWriter writer(dataset.root());
   Progress progress("render", total);
   for (const auto& job : jobs) sim::RenderTraverse(*renderer, scene, job, writer, &progress);

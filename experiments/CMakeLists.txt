@@ -18,7 +18,7 @@ janus_add_library(NAME janus_experiments
     janus_covisibility
     janus_depth_quality
     janus_sim
-    janus_sim_vtk
+    janus_sim_backends
     SQLite::SQLite3
 )
 if(TARGET janus_baselines)

@@ -18,8 +18,9 @@
 #include "experiments/runner.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/parallel.h"
-#include "sim/render/vtk/dataset_render.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/backends.h"
+#include "sim/render/dataset_render.h"
+#include "sim/render/renderer.h"
 #include "sim/scene.h"
 #include "sim/traverse.h"
 #include "sim/world.h"
@@ -67,7 +68,7 @@ const std::vector<PresetInfo>& Presets() {
        "(overcast_summer) and a different (night_autumn) query."},
       {"depth-quality", "Fig. 9",
        "The d x l grid with ground-truth depth vs estimated depth (the learned monocular "
-       "network of models/janus-depth-v1, stereo SGBM on the rendered pair, the "
+       "network of models/janus-depth-v2, stereo SGBM on the rendered pair, the "
        "monocular-like noise preset), beside the depth-quality metrics of each source on the "
        "reference traverse."},
       {"depth-noise", "janus extension",
@@ -213,7 +214,7 @@ SweepSpec PaperPreset(const std::string& name, const fs::path& dataset, const fs
     mono.type = "noisy";
     mono.noisy.preset = "monocular-like";
     DepthSourceOptions learned;
-    learned.type = "learned";  // The committed models/janus-depth-v1 (docs/depth_and_baselines.md).
+    learned.type = "learned";  // The committed models/janus-depth-v2 (docs/depth_and_baselines.md).
     s.depth_sources.push_back({"learned-monocular", 0, "", learned});
     s.depth_sources.push_back({"stereo", 0, "", stereo});
     s.depth_sources.push_back({"monocular-like", 0, "", mono});
@@ -266,7 +267,8 @@ bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const fs::path& folder,
       JANUS_INPUT_ERROR(folder.string() << ": exists and is not a janus dataset; not overwriting");
     fs::remove_all(folder);  // A stale or partial dataset of ours: regenerate.
   }
-  auto renderer = sim::Renderer::Create("vtk");
+  sim::RegisterBuiltinRenderers();
+  auto renderer = sim::CreateRenderer("vtk");
   DatasetInfo info;
   info.name = name;
   info.generator = "janus paper";

@@ -31,6 +31,8 @@
 #include "matcher/learned_features.h"
 #include "matcher/retrieval.h"
 #include "matcher/seq2single.h"
+#include "sim/render/backends.h"
+#include "sim/render/renderer.h"
 
 namespace fs = std::filesystem;
 
@@ -453,7 +455,10 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
         if (grid.sequence_lengths[i] > grid.sequence_lengths[i_l]) i_l = i;
       const int q = query.num_frames() / 2;
       const MatchResult& r = result.At(static_cast<int>(i_d), static_cast<int>(i_l), 0)[q];
-      if (r.match >= 0 && std::getenv("DISPLAY")) {
+      // The figures are drawn with VTK (qualitative.cc): they need what the vtk backend needs.
+      sim::RegisterBuiltinRenderers();
+      const std::string no_vtk = sim::RendererUnavailableReason("vtk");
+      if (r.match >= 0 && no_vtk.empty()) {
         QualitativeOptions qo;
         qo.depth_threshold_m = grid.depth_thresholds_m[i_d];
         qo.sequence_length = grid.sequence_lengths[i_l];
@@ -462,7 +467,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
         WriteQualitativeFigures(sh.ref, query, q, r.match, qo,
                                 spec.output / "qualitative" / (qtc.traverse + "_" + qtc.camera));
       } else if (r.match >= 0) {
-        JANUS_LOG_WARN("qualitative figures skipped: no X server (DISPLAY unset); ./janus starts one");
+        JANUS_LOG_WARN("qualitative figures skipped: {}", no_vtk);
       }
       timer.Add("qualitative", t0, 1);
     }
@@ -475,7 +480,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
         for (int s : spec.frame_skip) {
           YAML::Node node;
           node["depth_threshold_m"] = d;
-          node["sequence_length"] = l;
+          node["seq_len"] = l;
           node["frame_skip"] = s;
           node["threads"] = sh.threads;
           YamlMap opts(node, "sweep " + spec.name + " (seq2single+layout)");

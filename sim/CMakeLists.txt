@@ -19,5 +19,5 @@ janus_add_library(NAME janus_sim
 )
 target_compile_definitions(janus_sim PRIVATE JANUS_VERSION_STRING="${PROJECT_VERSION}")
 
-add_subdirectory(render/vtk)
-add_subdirectory(render/blender)
+# Renderer interface and registry, then the backends (sim/render/CMakeLists.txt).
+add_subdirectory(render)

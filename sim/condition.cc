@@ -265,7 +265,7 @@ Condition Condition::FromMap(const std::map<std::string, double>& params, const 
 void Condition::Check() const {
   JANUS_CHECK_OPTION(Condition, sun_elevation_deg,
                      sun_elevation_deg >= -90 && sun_elevation_deg <= 90);
-  // The same ranges as the renderers' appearance (sim/render/vtk/appearance.cc), so a world
+  // The same ranges as the renderers' appearance (sim/render/appearance.cc), so a world
   // the condition accepts is one every renderer draws (NaN fails every comparison).
   JANUS_CHECK_OPTION(Condition, sun_azimuth_deg, sun_azimuth_deg >= -360 && sun_azimuth_deg <= 720);
   JANUS_CHECK_OPTION(Condition, sun_intensity, sun_intensity >= 0 && sun_intensity <= 100);

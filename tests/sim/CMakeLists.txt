@@ -1,13 +1,15 @@
 # Tests of the sim layer (janus_add_test).
-janus_add_test(NAME render_vtk_test SRCS render_vtk_test.cc LINK_LIBS janus_sim_vtk OPENGL_LEAKS)
+janus_add_test(NAME render_vtk_test SRCS render_vtk_test.cc LINK_LIBS janus_sim_backends janus_sim_vtk OPENGL_LEAKS)
+# The renderer registry (sim/render/renderer.h) with a test backend; draws nothing.
+janus_add_test(NAME render_registry_test SRCS render_registry_test.cc LINK_LIBS janus_sim_backends)
 janus_add_test(NAME scene_test SRCS scene_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME world_test SRCS world_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME traverse_test SRCS traverse_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME condition_test SRCS condition_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME world_options_test SRCS world_options_test.cc LINK_LIBS janus_sim)
-janus_add_test(NAME render_conditions_test SRCS render_conditions_test.cc LINK_LIBS janus_sim_vtk janus_sim OPENGL_LEAKS)
+janus_add_test(NAME render_conditions_test SRCS render_conditions_test.cc LINK_LIBS janus_sim_backends janus_sim OPENGL_LEAKS)
 janus_add_test(NAME render_generate_test SRCS render_generate_test.cc LINK_LIBS janus_covisibility janus_sim OPENGL_LEAKS)
-janus_add_test(NAME blender_render_test SRCS blender_render_test.cc LINK_LIBS janus_sim_blender janus_sim_vtk janus_sim TIMEOUT 240 OPENGL_LEAKS)
+janus_add_test(NAME blender_render_test SRCS blender_render_test.cc LINK_LIBS janus_sim_backends janus_sim_blender janus_sim TIMEOUT 240 OPENGL_LEAKS)
 janus_add_test(NAME world_options_hostile_test SRCS world_options_hostile_test.cc LINK_LIBS janus_sim)
 # The parts of the world builder (sim/world_*.h), on tiny worlds.
 janus_add_test(NAME world_route_test SRCS world_route_test.cc LINK_LIBS janus_sim)

@@ -14,8 +14,9 @@
 
 #include "core/dataset.h"
 #include "core/io.h"
+#include "sim/render/backends.h"
 #include "sim/render/blender/blender_renderer.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/renderer.h"
 #include "sim/scene.h"
 #include "tests/sim/render_test_util.h"
 #include "tests/test_util.h"
@@ -203,10 +204,11 @@ TEST(BlenderRendererTest, IntrinsicsMatchVtk) {
   sim::RenderOptions options;
   options.samples = 2;
   const sim::Appearance appearance;
-  auto vtk = sim::Renderer::Create("vtk", options);
+  sim::RegisterBuiltinRenderers();
+  auto vtk = sim::CreateRenderer("vtk", options);
   vtk->SetScene(scene, appearance);
   const sim::RenderResult rv = vtk->Render(cam, world_from_camera, 1);
-  auto blender = sim::Renderer::Create("blender", options);
+  auto blender = sim::CreateRenderer("blender", options);
   blender->SetScene(scene, appearance);
   const sim::RenderResult rb = blender->Render(cam, world_from_camera, 1);
   ASSERT_EQ(rb.depth.size(), cv::Size(64, 48));

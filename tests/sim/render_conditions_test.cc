@@ -5,7 +5,8 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "sim/condition.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/backends.h"
+#include "sim/render/renderer.h"
 #include "sim/traverse.h"
 #include "sim/world.h"
 #include "tests/sim/render_test_util.h"
@@ -29,7 +30,8 @@ class RenderConditionsTest : public ::testing::Test {
     rig.height = 120;
     rig.cameras = {"front", "rear"};
     plan_ = new TraversePlan(PlanTraverse(*scene_, t, rig));
-    renderer_ = Renderer::Create("vtk").release();
+    RegisterBuiltinRenderers();
+    renderer_ = CreateRenderer("vtk").release();
   }
   static void TearDownTestSuite() {
     delete renderer_;

@@ -4,7 +4,8 @@
 #include <set>
 
 #include "core/dataset.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/backends.h"
+#include "sim/render/renderer.h"
 #include "sim/render/vtk/vtk_renderer.h"
 #include "tests/sim/render_test_util.h"
 
@@ -17,7 +18,10 @@ using testing_util::LookAlongX;
 
 class RenderVtkTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { testing_util::EnsureDisplay(); }
+  static void SetUpTestSuite() {
+    testing_util::EnsureDisplay();
+    RegisterBuiltinRenderers();
+  }
   Camera camera_ = Camera::FromHorizontalFov(160, 120, 65);
 };
 
@@ -47,7 +51,7 @@ TEST_F(RenderVtkTest, WallDepthIsExact) {
   scene.seed = 3;
   // A wall whose front face is the plane x = 20, covering the whole view.
   scene.objects.push_back(Box(1, kBuilding, {20.5, 0, 10}, {1, 400, 40}, "brick"));
-  auto r = Renderer::Create("vtk");
+  auto r = CreateRenderer("vtk");
   r->SetScene(scene, Overcast());
   const RenderResult out = r->Render(camera_, LookAlongX({0, 0, 1.6}), 1);
   ASSERT_EQ(out.depth.type(), CV_32FC1);
@@ -74,7 +78,7 @@ TEST_F(RenderVtkTest, ClassIdDoesNotChangeColours) {
     scene.seed = 3;
     scene.objects.push_back(Box(1, ids[k], {20.5, 0, 10}, {1, 40, 40}, "brick"));
     scene.objects.push_back(Ground(2, kRoad, 200, "asphalt"));
-    auto r = Renderer::Create("vtk");
+    auto r = CreateRenderer("vtk");
     r->SetScene(scene, Overcast());
     const RenderResult out = r->Render(camera_, LookAlongX({0, 0, 1.6}), 1);
     rgb[k] = out.rgb;
@@ -97,7 +101,7 @@ TEST_F(RenderVtkTest, ClassIdDoesNotChangeColours) {
 TEST_F(RenderVtkTest, GroundPlaneDepthIsExact) {
   Scene scene;
   scene.objects.push_back(Ground(1, kRoad, 300, "asphalt"));
-  auto r = Renderer::Create("vtk");
+  auto r = CreateRenderer("vtk");
   r->SetScene(scene, Overcast());
   const double height = 1.6;
   const RenderResult out = r->Render(camera_, LookAlongX({0, 0, height}), 1);
@@ -126,7 +130,7 @@ TEST_F(RenderVtkTest, BoxFootprintMatchesProjection) {
   // A 2 m cube 15 m ahead, 1 m to the left: its front face projects to a known rectangle.
   Scene scene;
   scene.objects.push_back(Box(1, kCar, {16, 1, 1.6}, {2, 2, 2}, "car_paint"));
-  auto r = Renderer::Create("vtk");
+  auto r = CreateRenderer("vtk");
   r->SetScene(scene, Overcast());
   const Pose world_from_camera = LookAlongX({0, 0, 1.6});
   const RenderResult out = r->Render(camera_, world_from_camera, 1);
@@ -193,7 +197,7 @@ Scene StreetScene() {
 
 TEST_F(RenderVtkTest, LabelsAreExactClassIds) {
   const Scene scene = StreetScene();
-  auto r = Renderer::Create("vtk");
+  auto r = CreateRenderer("vtk");
   r->SetScene(scene, Overcast());
   const RenderResult out = r->Render(camera_, LookAlongX({0, 0, 1.6}), 1);
   std::set<int> allowed = {kSky};
@@ -215,12 +219,12 @@ TEST_F(RenderVtkTest, RendersAreDeterministic) {
   Appearance a = Appearance::FromParams({{"sensor_noise_sigma", 0.02}, {"overcast", 0.0}});
   RenderResult first, second;
   {
-    auto r = Renderer::Create("vtk");
+    auto r = CreateRenderer("vtk");
     r->SetScene(scene, a);
     first = r->Render(camera_, LookAlongX({0, 0, 1.6}), 5);
   }
   {
-    auto r = Renderer::Create("vtk");
+    auto r = CreateRenderer("vtk");
     r->SetScene(scene, a);
     r->Render(camera_, LookAlongX({3, 0, 1.6}), 5);  // A different view first.
     second = r->Render(camera_, LookAlongX({0, 0, 1.6}), 5);

@@ -2,9 +2,7 @@
 janus_add_library(NAME janus_sim_blender
   SRCS
     blender_renderer.cc
-  PUBLIC_LINK_LIBS janus_sim_vtk janus_core
+  PUBLIC_LINK_LIBS janus_sim_render janus_core
   PRIVATE_LINK_LIBS OpenEXR::OpenEXR)
 # The script is found in the source tree at run time (JANUS_BLENDER_SCRIPT overrides).
 target_compile_definitions(janus_sim_blender PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Renderer::Create("blender") (sim/render/vtk/vtk_renderer.cc) constructs this backend.
-target_link_libraries(janus_sim_vtk PRIVATE janus_sim_blender)

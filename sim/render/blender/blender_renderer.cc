@@ -403,8 +403,26 @@ void BlenderRenderer::RenderBatch(const std::vector<FrameRequest>& frames, const
   last_batch_.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-std::unique_ptr<Renderer> CreateBlenderRenderer(const RenderOptions& options) {
-  return std::make_unique<BlenderRenderer>(options);
+std::string BlenderUnavailableReason() {
+  const std::string exe = BlenderExecutable();
+  // The lookup posix_spawnp does: a name with a slash as is, else every PATH entry.
+  if (exe.find('/') != std::string::npos) {
+    if (access(exe.c_str(), X_OK) == 0) return "";
+  } else {
+    const char* path = std::getenv("PATH");
+    std::stringstream dirs(path ? path : "");
+    for (std::string dir; std::getline(dirs, dir, ':');)
+      if (access(((dir.empty() ? fs::path(".") : fs::path(dir)) / exe).c_str(), X_OK) == 0) return "";
+  }
+  return "blender executable '" + exe + "' not found (install blender or set JANUS_BLENDER)";
+}
+
+void RegisterBlenderRenderer() {
+  RegisterRenderer({"blender",
+                    [](const RenderOptions& options) -> std::unique_ptr<Renderer> {
+                      return std::make_unique<BlenderRenderer>(options);
+                    },
+                    BlenderUnavailableReason});
 }
 
 }  // namespace janus::sim

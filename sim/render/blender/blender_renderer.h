@@ -22,7 +22,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/renderer.h"
 
 namespace janus::sim {
 
@@ -72,8 +72,12 @@ class BlenderRenderer : public Renderer {
   BatchTimes last_batch_;
 };
 
-// The Blender backend behind Renderer::Create("blender", options).
-std::unique_ptr<Renderer> CreateBlenderRenderer(const RenderOptions& options);
+// Registers this backend as "blender" (sim/render/renderer.h); called once by
+// RegisterBuiltinRenderers() (sim/render/backends.h).
+void RegisterBlenderRenderer();
+
+// "" when the blender executable (BlenderExecutable()) is found, else why not.
+std::string BlenderUnavailableReason();
 
 // The executable and script the backend runs (after the environment overrides).
 std::string BlenderExecutable();

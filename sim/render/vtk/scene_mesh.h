@@ -13,8 +13,8 @@
 
 #include <Eigen/Core>
 
-#include "sim/render/vtk/appearance.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/appearance.h"
+#include "sim/render/renderer.h"
 #include "sim/scene.h"
 
 namespace janus::sim {

@@ -340,22 +340,19 @@ struct VtkRenderer::Impl {
   StageTimes times;
 };
 
-void RenderOptions::Check() const {
-  JANUS_CHECK_OPTION(RenderOptions, near_clip_m, near_clip_m > 0);
-  JANUS_CHECK_OPTION(RenderOptions, far_clip_m, far_clip_m > near_clip_m);
-  JANUS_CHECK_OPTION(RenderOptions, tile_size_m, tile_size_m > 0);
-  JANUS_CHECK_OPTION(RenderOptions, detail_distance_m, detail_distance_m >= 0);
-  JANUS_CHECK_OPTION(RenderOptions, max_lamp_lights, max_lamp_lights >= 0);
-  JANUS_CHECK_OPTION(RenderOptions, segments, segments >= 3);
+std::string VtkUnavailableReason() {
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display)
+    return "no X server (DISPLAY is unset). Debian's VTK 9.1 has no EGL/OSMesa: "
+           "run through ./janus (starts Xvfb) or under xvfb-run -a";
+  return "";
 }
 
 VtkRenderer::VtkRenderer(const RenderOptions& options) : impl_(std::make_unique<Impl>()) {
   options.Check();
   impl_->options = options;
-  const char* display = std::getenv("DISPLAY");
-  if (!display || !*display)
-    JANUS_FAILURE("VTK renderer: no X server (DISPLAY is unset). Debian's VTK 9.1 has no EGL/OSMesa: "
-                  "run through ./janus (starts Xvfb) or under xvfb-run -a");
+  const std::string unavailable = VtkUnavailableReason();
+  if (!unavailable.empty()) JANUS_FAILURE("VTK renderer: " << unavailable);
 }
 
 VtkRenderer::~VtkRenderer() {
@@ -466,15 +463,12 @@ RenderResult VtkRenderer::Render(const Camera& cam, const Pose& world_from_camer
   return out;
 }
 
-// The Blender backend (sim/render/blender/blender_renderer.h, library janus_sim_blender).
-std::unique_ptr<Renderer> CreateBlenderRenderer(const RenderOptions& options);
-
-std::vector<std::string> Renderer::Backends() { return {"vtk", "blender"}; }
-
-std::unique_ptr<Renderer> Renderer::Create(const std::string& name, const RenderOptions& options) {
-  if (name == "vtk") return std::make_unique<VtkRenderer>(options);
-  if (name == "blender") return CreateBlenderRenderer(options);  // sim/render/blender.
-  JANUS_INPUT_ERROR("unknown renderer '" << name << "' (known: vtk, blender)");
+void RegisterVtkRenderer() {
+  RegisterRenderer({"vtk",
+                    [](const RenderOptions& options) -> std::unique_ptr<Renderer> {
+                      return std::make_unique<VtkRenderer>(options);
+                    },
+                    VtkUnavailableReason});
 }
 
 }  // namespace janus::sim

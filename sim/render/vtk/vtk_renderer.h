@@ -14,8 +14,9 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/renderer.h"
 
 namespace janus::sim {
 
@@ -52,5 +53,12 @@ Eigen::Matrix4d ProjectionFromK(const Camera& camera, double near_m, double far_
 
 // Planar depth (metres) of a [0, 1] window depth value for that projection; 0 at the far plane.
 double LinearDepth(double zbuffer, double near_m, double far_m);
+
+// "" when VTK can render here, else why not (no X server: DISPLAY unset or empty).
+std::string VtkUnavailableReason();
+
+// Registers this backend as "vtk" (sim/render/renderer.h); called once by
+// RegisterBuiltinRenderers() (sim/render/backends.h).
+void RegisterVtkRenderer();
 
 }  // namespace janus::sim

@@ -8,7 +8,7 @@
 
 #include "core/dataset.h"
 #include "core/progress.h"
-#include "sim/render/vtk/renderer.h"
+#include "sim/render/renderer.h"
 #include "sim/scene.h"
 #include "sim/traverse.h"
 

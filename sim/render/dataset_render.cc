@@ -1,4 +1,4 @@
-#include "sim/render/vtk/dataset_render.h"
+#include "sim/render/dataset_render.h"
 
 #include <algorithm>
 #include <set>

@@ -1,4 +1,4 @@
-#include "sim/render/vtk/appearance.h"
+#include "sim/render/appearance.h"
 
 #include <algorithm>
 #include <cmath>

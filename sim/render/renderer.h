@@ -1,7 +1,7 @@
 // Renderer: (scene, camera, pose, condition) -> rgb, depth, labels.
 //
-// One interface for every backend ("vtk" here, "blender" in sim/render/blender/),
-// selected by name.
+// One interface for every backend ("vtk" in sim/render/vtk/, "blender" in
+// sim/render/blender/), selected by name through the registry at the end of this file.
 // A renderer prepares a scene once for a condition and a set of present movable groups
 // (SetScene: builds the whole pipeline), then renders any number of views (Render: only
 // the camera moves), so a traverse costs one build and N cheap frames.
@@ -18,7 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/geometry.h"
-#include "sim/render/vtk/appearance.h"
+#include "sim/render/appearance.h"
 #include "sim/scene.h"
 
 namespace janus::sim {
@@ -94,9 +94,32 @@ class Renderer {
     }
   }
 
-  // A backend by name ("vtk", "blender"); InputError naming the known backends otherwise.
-  static std::unique_ptr<Renderer> Create(const std::string& name, const RenderOptions& options = {});
-  static std::vector<std::string> Backends();
 };
+
+// A renderer backend known by name. The registry knows only the backends registered
+// (sim/render/backends.h RegisterBuiltinRenderers() registers the built-in ones).
+struct RendererBackend {
+  // Name a configuration selects it by ("vtk", "blender"), non-empty and unique.
+  std::string name;
+  // Constructs the backend (it checks `options` and its own requirements).
+  std::function<std::unique_ptr<Renderer>(const RenderOptions&)> create;
+  // "" when the backend can render here, else why not (e.g. no X server); empty
+  // function = always available.
+  std::function<std::string()> unavailable_reason;
+};
+
+// Adds `backend` to the registry (thread-safe). Registering a name twice, an empty name
+// or no create function is a bug: an internal check aborts.
+void RegisterRenderer(RendererBackend backend);
+
+// A registered backend by name; InputError naming the known backends otherwise.
+// Whether the backend can render here is checked by its constructor, not by the registry.
+std::unique_ptr<Renderer> CreateRenderer(const std::string& name, const RenderOptions& options = {});
+
+// Names of the registered backends, in registration order.
+std::vector<std::string> RendererBackends();
+
+// "" when backend `name` can render here, else why not; InputError for an unknown name.
+std::string RendererUnavailableReason(const std::string& name);
 
 }  // namespace janus::sim
