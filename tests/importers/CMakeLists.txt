@@ -1,0 +1,1 @@
+janus_add_test(NAME importers_test SRCS importers_test.cc LINK_LIBS janus_importers janus_analysis janus_core)
