@@ -314,7 +314,7 @@ void WriteOracleBound(const std::filesystem::path& folder, const OracleBoundResu
   std::map<std::string, double> chance;
   for (const auto& q : result.queries) chance[q.query] = q.chance;
   std::ostringstream cells;
-  cells << "reference,query,tensor,candidates,top_n,depth_threshold_m,sequence_length,"
+  cells << "reference,query,tensor,candidates,top_n,depth_threshold_m,seq_len,"
         << "seq2single_recall_at_" << r << "m,chance_recall_at_" << r << "m\n";
   for (const auto& c : result.cells) {
     cells << result.reference << "," << c.query << "," << c.tensor << "," << c.candidates << ","

@@ -109,7 +109,7 @@ OracleBoundResult RunOracleBound(const Dataset& dataset, const TraverseCamera& r
                                  const std::vector<TraverseCamera>& queries,
                                  const OracleBoundOptions& options);
 
-// cells.csv (query, tensor, candidates, depth_threshold_m, sequence_length,
+// cells.csv (query, tensor, candidates, depth_threshold_m, seq_len,
 // seq2single_recall_at_<r>m, chance_recall_at_<r>m) and queries.csv (one row per query
 // traverse with the fields of OracleBoundQuery), each written atomically into `folder`.
 void WriteOracleBound(const std::filesystem::path& folder, const OracleBoundResult& result,

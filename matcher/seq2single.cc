@@ -31,7 +31,7 @@ std::string Seq2SingleOptions::ConfigString() const {
 
 void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
   map.Get("depth_threshold_m", &o->depth_threshold_m);
-  map.Get("sequence_length", &o->sequence_length);
+  map.Get("seq_len", &o->sequence_length);
   map.Get("frame_skip", &o->frame_skip);
   map.Get("threads", &o->threads);
   map.Finish();

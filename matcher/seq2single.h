@@ -121,7 +121,8 @@ class Seq2SingleMatcher : public PlaceMatcher {
   KeypointDepthTable depth_;
 };
 
-// Reads Seq2SingleOptions from YAML keys depth_threshold_m, sequence_length, frame_skip, threads.
+// Reads Seq2SingleOptions from YAML keys depth_threshold_m, seq_len, frame_skip, threads
+// (the spelling of a sweep YAML; results name them d, l and skip, the paper's symbols).
 void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* options);
 
 }  // namespace janus
