@@ -34,7 +34,7 @@ void RegisterBenchDepth(CLI::App* bench) {
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = bench->add_subcommand("depth", "Frames per second of the learned monocular depth");
-  cmd->add_option("--model", a->model, "Depth model YAML (default models/janus-depth-v1.yaml)");
+  cmd->add_option("--model", a->model, "Depth model YAML (default models/janus-depth-v2.yaml)");
   AddBenchImageOptions(cmd, a.get());
   cmd->callback([a] {
     CheckBenchImageArgs(*a, "bench depth");

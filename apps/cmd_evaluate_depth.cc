@@ -258,7 +258,7 @@ void RegisterEvaluateDepth(CLI::App* app) {
   cmd->add_flag("--external-resize", args->external_resize,
                "Resize external maps of another size to the camera (nearest neighbour)");
   cmd->add_option("--model", args->model,
-                  "Depth model YAML for --source learned (default models/janus-depth-v1.yaml)");
+                  "Depth model YAML for --source learned (default models/janus-depth-v2.yaml)");
   cmd->add_option("--align", args->align,
                   "Per-frame alignment of --source learned to gt: none (default), median, robust");
   cmd->add_option("--label", args->label, "Value of the CSV's source column (default: the source type)");

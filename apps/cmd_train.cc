@@ -5,7 +5,7 @@
 //
 //   janus train features DATASET... -o models/janus-features-v1.yaml [--validation DIR]
 //                        [--steps N] [--max-minutes M] [--resume] [--seed S] ...
-//   janus train depth DATASET... -o models/janus-depth-v1.yaml [--validation DIR]
+//   janus train depth DATASET... -o models/janus-depth-v2.yaml [--validation DIR]
 //                     [--steps N] [--max-minutes M] [--resume] [--seed S] ...
 #include <cstdio>
 #include <sstream>

@@ -46,7 +46,7 @@ struct ExternalDepthOptions {
 struct LearnedDepthOptions {
   // Model YAML (its .pt beside it); a relative path that does not exist is looked up in the
   // janus source tree (the committed models/).
-  std::string model = "models/janus-depth-v1.yaml";
+  std::string model = "models/janus-depth-v2.yaml";
   // Per-frame alignment to the dataset's gt depth (needs gt; an oracle for studying metric
   // vs up-to-scale depth): "none" (the network's metric output), "median" (scale by
   // median(gt) / median(pred), the usual single-view protocol) or "robust" (the Cauchy
