@@ -139,6 +139,11 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--bank-every", o->bank_every, "Steps between recomputations of the descriptor bank (default 250)");
   cmd->add_option("--hard-negative-distance", o->hard_negative_distance_m,
                   "Hard negatives lie farther than this from A, in metres (default 100)");
+  cmd->add_option("--attention-weight", o->attention_weight,
+                  "image_halves: weight of the loss that teaches the branch's pooling weights to look at "
+                  "buildings closer than --attention-depth (GT labels and depth; default 0 = off)");
+  cmd->add_option("--attention-depth", o->attention_depth_m,
+                  "Buildings closer than this, in metres, are where the branch should look (default 30)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

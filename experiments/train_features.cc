@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -41,10 +42,14 @@ struct View {
   std::vector<Eigen::Vector3d> axis;    // Optical axis in the world.
   std::vector<cv::Mat> rgb;             // CV_8UC3 BGR.
   std::vector<cv::Mat> depth;           // CV_32FC1.
+  // CV_8UC1, 255 where the pixel shows a building closer than attention_depth_m (only with
+  // TrainFeaturesOptions::attention_weight > 0).
+  std::vector<cv::Mat> attention;
 };
 
+// attention_depth_m > 0: also the attention targets (GT labels and depth).
 std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedModelInfo& info,
-                            int threads) {
+                            int threads, double attention_depth_m) {
   std::vector<View> views;
   long total = 0;
   for (size_t d = 0; d < roots.size(); ++d) {
@@ -54,6 +59,9 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
       const std::vector<FramePose> poses = ds.ReadPoses(t);
       for (const std::string& c : ti.cameras) {
         if (!ds.HasDepth(t, c)) continue;
+        if (attention_depth_m > 0 && !ds.HasLabels(t, c))
+          JANUS_INPUT_ERROR(roots[d].string() << ": traverse " << t << ", camera " << c
+                            << " has no labels; --attention-weight needs GT labels in every training dataset");
         View v;
         v.dataset = static_cast<int>(d);
         v.traverse = t;
@@ -75,6 +83,7 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
         }
         v.rgb.resize(poses.size());
         v.depth.resize(poses.size());
+        if (attention_depth_m > 0) v.attention.resize(poses.size());
         total += static_cast<long>(poses.size());
         views.push_back(std::move(v));
       }
@@ -92,6 +101,12 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
       if (depth.size() != size) cv::resize(depth, depth, size, 0, 0, cv::INTER_NEAREST);
       v.rgb[i] = rgb;
       v.depth[i] = depth;
+      if (attention_depth_m > 0) {
+        cv::Mat labels = ds.ReadLabels(v.traverse, v.camera, static_cast<int>(i));
+        if (labels.size() != size) cv::resize(labels, labels, size, 0, 0, cv::INTER_NEAREST);
+        cv::Mat near = (depth > 0) & (depth < attention_depth_m);  // NaN compares false: not near.
+        v.attention[i] = (labels == kBuilding) & near;
+      }
       progress.Tick();
     });
   }
@@ -244,6 +259,7 @@ struct StepLoss {
   torch::Tensor total;
   double dense = 0, global = 0;
   double absolute = 0;                            // The absolute cosine loss (0 when off).
+  double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
 };
 
@@ -280,8 +296,24 @@ torch::Tensor PlaceLoss(const torch::Tensor& ga, const torch::Tensor& gb, const 
   return 0.5 * (F::cross_entropy(a_to_b, diag) + F::cross_entropy(logits.t(), diag));
 }
 
+// The attention targets of a batch at the branch's cell grid [N, 1, rows, cols]: the share of
+// each cell's pixels that are near building.
+torch::Tensor AttentionTargets(const std::vector<cv::Mat>& masks, long rows, long cols) {
+  torch::Tensor t = torch::empty({static_cast<long>(masks.size()), 1, rows, cols}, torch::kFloat32);
+  float* out = t.data_ptr<float>();
+  for (size_t i = 0; i < masks.size(); ++i) {
+    cv::Mat f, cell;
+    masks[i].convertTo(f, CV_32FC1, 1.0 / 255.0);
+    // Exact box averages over the cells the branch's strides cover (padding: the last
+    // row or column may be partial).
+    cv::resize(f, cell, cv::Size(static_cast<int>(cols), static_cast<int>(rows)), 0, 0, cv::INTER_AREA);
+    std::memcpy(out + i * rows * cols, cell.ptr<float>(), sizeof(float) * rows * cols);
+  }
+  return t;
+}
+
 StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector<cv::Mat>& images,
-              const TrainFeaturesOptions& o) {
+              const std::vector<cv::Mat>& attention, const TrainFeaturesOptions& o) {
   const long P = static_cast<long>(pairs.size());
   const torch::Tensor input = ImagesToInput(images, o.model);  // A's, B's, then hard negatives.
   const bool halves = o.model.global_head == "image_halves";
@@ -324,11 +356,19 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       dense_loss = dense_loss + o.absolute_weight * absolute;
     }
   }
-  const torch::Tensor g = halves ? net->GlobalOfImage(input)
+  torch::Tensor weight_logits;
+  const torch::Tensor g = halves ? net->GlobalOfImage(input, o.attention_weight > 0 ? &weight_logits : nullptr)
                                  : net->Global(o.global_through_trunk ? dense : dense.detach());
+  torch::Tensor attention_loss;
+  if (o.attention_weight > 0) {
+    const torch::Tensor target = AttentionTargets(attention, weight_logits.size(2), weight_logits.size(3));
+    attention_loss = F::binary_cross_entropy_with_logits(weight_logits, target);
+    out.attention = attention_loss.item<double>();
+  }
   const torch::Tensor global_loss = PlaceLoss(g.slice(0, 0, P), g.slice(0, P, 2 * P),
                                               g.slice(0, 2 * P, g.size(0)), pairs, halves, o.global_temperature);
   out.total = o.global_only ? global_loss : dense_loss + o.global_weight * global_loss;
+  if (attention_loss.defined()) out.total = out.total + o.attention_weight * attention_loss;
   out.global = global_loss.item<double>();
   return out;
 }
@@ -364,6 +404,10 @@ void TrainFeaturesOptions::Check() const {
                      hard_negative_distance_m >= 0 && std::isfinite(hard_negative_distance_m));
   if (hard_negatives > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, model.global_head == "image_halves");
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, attention_weight >= 0 && std::isfinite(attention_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
+  if (attention_weight > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.global_head == "image_halves");
   model.Check();
   if (global_only) {
     JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.global_head == "image_halves");
@@ -455,7 +499,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                           torch::optim::AdamOptions(o.learning_rate));
   if (start.step > 0) LoadOptimizerState(ckpt, adam);
 
-  const std::vector<View> views = LoadViews(o.datasets, o.model, threads);
+  const std::vector<View> views =
+      LoadViews(o.datasets, o.model, threads, o.attention_weight > 0 ? o.attention_depth_m : 0.0);
   const int grid_cols = o.model.input_width / o.model.stride;
 
   const StopOnSignal stop;
@@ -489,7 +534,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  double window_dense = 0, window_global = 0, window_absolute = 0;
+  double window_dense = 0, window_global = 0, window_absolute = 0, window_attention = 0;
   double window_cos_corresponding = 0, window_cos_other = 0;
   int window = 0;
   DescriptorBank bank;
@@ -509,17 +554,35 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       MineHardNegatives(views, bank, o, &pairs);
     }
     std::vector<cv::Mat> images(2 * pairs.size());
+    const bool attend = o.attention_weight > 0;
+    std::vector<cv::Mat> masks(attend ? 2 * pairs.size() : 0);  // Flipped as their images.
     std::vector<uint8_t> both_mirrored(pairs.size(), 0);
     // Flips go to new images: the stored frames are shared by every step.
     auto flipped = [](const cv::Mat& m) { cv::Mat f; cv::flip(m, f, 1); return f; };
     for (size_t p = 0; p < pairs.size(); ++p) {
       cv::Mat a = views[pairs[p].view_a].rgb[pairs[p].frame_a];
       cv::Mat b = views[pairs[p].view_b].rgb[pairs[p].frame_b];
-      if (pairs[p].mirror_b) b = flipped(b);
+      cv::Mat ma, mb;
+      if (attend) {
+        ma = views[pairs[p].view_a].attention[pairs[p].frame_a];
+        mb = views[pairs[p].view_b].attention[pairs[p].frame_b];
+      }
+      if (pairs[p].mirror_b) {
+        b = flipped(b);
+        if (attend) mb = flipped(mb);
+      }
       if (o.global_only && rng.Bernoulli(0.5)) {  // Both mirrored: the halves' relation stays.
         a = flipped(a);
         b = flipped(b);
+        if (attend) {
+          ma = flipped(ma);
+          mb = flipped(mb);
+        }
         both_mirrored[p] = 1;
+      }
+      if (attend) {
+        masks[p] = ma;
+        masks[pairs.size() + p] = mb;
       }
       images[p] = o.augment ? AugmentPhotometric(a, rng) : a;
       images[pairs.size() + p] = o.augment ? AugmentPhotometric(b, rng) : b;
@@ -529,21 +592,28 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     for (size_t p = 0; p < pairs.size(); ++p)
       for (int j : pairs[p].negatives_b) {
         cv::Mat n = views[pairs[p].view_b].rgb[j];
-        if (pairs[p].mirror_b != static_cast<bool>(both_mirrored[p])) n = flipped(n);
+        const bool flip = pairs[p].mirror_b != static_cast<bool>(both_mirrored[p]);
+        if (flip) n = flipped(n);
         images.push_back(o.augment ? AugmentPhotometric(n, rng) : n);
+        if (attend) {
+          const cv::Mat& m = views[pairs[p].view_b].attention[j];
+          masks.push_back(flip ? flipped(m) : m);
+        }
       }
     for (auto& g : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(LearningRate(o, step));
     adam.zero_grad();
-    StepLoss loss = Loss(net, pairs, images, o);
+    StepLoss loss = Loss(net, pairs, images, masks, o);
     loss.total.backward();
     adam.step();
-    const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute;
+    const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
+                         o.attention_weight * loss.attention;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     losses.push_back(total);
     window_dense += loss.dense;
     window_global += loss.global;
     window_absolute += loss.absolute;
+    window_attention += loss.attention;
     window_cos_corresponding += loss.cos_corresponding;
     window_cos_other += loss.cos_other;
     ++window;
@@ -556,9 +626,11 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
                      << " place " << window_global / window
                      << (o.absolute_weight > 0 ? " absolute " + std::to_string(window_absolute / window) : "")
+                     << (o.attention_weight > 0 ? " attention " + std::to_string(window_attention / window) : "")
                      << " cosine corresponding " << window_cos_corresponding / window << " other "
                      << window_cos_other / window << " lr " << LearningRate(o, step));
-      window_dense = window_global = window_absolute = window_cos_corresponding = window_cos_other = 0;
+      window_dense = window_global = window_absolute = window_attention = window_cos_corresponding =
+          window_cos_other = 0;
       window = 0;
     }
     CheckpointAndValidate(o, step, save, validate);

@@ -73,6 +73,15 @@ struct TrainFeaturesOptions {
   int hard_negatives = 0;
   int bank_every = 250;
   double hard_negative_distance_m = 100;
+  // Where the image_halves branch should look, supervised from the ground truth: the
+  // branch's per-cell pooling weight (its logit before softplus) is trained with binary
+  // cross-entropy towards the share of the cell's pixels that show a building closer than
+  // attention_depth_m (GT labels and depth), weighted by attention_weight. The near facades
+  // are what identify a place across opposing views (docs/learning.md: their colours alone
+  // find 84 % of summer queries on the validation world). 0 = off (the weight is learned
+  // from the place loss alone). Needs labels in every training dataset.
+  double attention_weight = 0;
+  double attention_depth_m = 30;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   int checkpoint_every = 100;         // Steps between checkpoints.
   int threads = 0;                    // libtorch threads (0 = all cores).

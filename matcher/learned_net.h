@@ -24,7 +24,9 @@ struct LearnedNetImpl : torch::nn::Module {
   torch::Tensor Global(const torch::Tensor& dense);
   // image_halves head: [B, 3, H, W] normalised RGB -> [B, D] = [left, right] / sqrt(2),
   // each half L2-normalised.
-  torch::Tensor GlobalOfImage(const torch::Tensor& x);
+  // weight_logits (optional): the per-cell pooling weights before softplus, [B, 1, h, w]
+  // (what --attention-weight supervises).
+  torch::Tensor GlobalOfImage(const torch::Tensor& x, torch::Tensor* weight_logits = nullptr);
   // The image_halves branch's parameters (what `janus train features --train global` trains).
   std::vector<torch::Tensor> GlobalBranchParameters();
 

@@ -1,10 +1,12 @@
 // janus train features on the tiny scene for a few seconds: the loss falls, the model and
 // checkpoint load, a resumed run continues where it stopped, the learned backend is
 // thread-count independent, and a truncated or mismatched model is a clear InputError.
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <gtest/gtest.h>
 
@@ -201,6 +203,76 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   EXPECT_THROW(bad.Check(), InputError);
   bad = o;
   bad.hard_negatives = -1;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
+// Mean pooling weight (softplus of the branch's logits) of an image_halves model on the
+// cells of the tiny scene's frames that are mostly near building (GT labels, depth < 30 m),
+// divided by the mean weight on the cells with none.
+double NearBuildingWeightRatio(const LearnedModel& model, const fs::path& dataset) {
+  const janus::Dataset ds = janus::Dataset::Open(dataset);
+  double near_sum = 0, far_sum = 0;
+  long near_n = 0, far_n = 0;
+  for (int f = 0; f < 12; ++f) {
+    const cv::Mat rgb = ds.ReadRgb("forward_summer", "front", f);
+    const cv::Mat labels = ds.ReadLabels("forward_summer", "front", f);
+    const cv::Mat depth = ds.ReadDepth("forward_summer", "front", f);
+    torch::Tensor logits;
+    {
+      torch::NoGradGuard no_grad;
+      model.holder().net->GlobalOfImage(ImagesToInput({rgb}, model.info()), &logits);
+    }
+    const long rows = logits.size(2), cols = logits.size(3);
+    cv::Mat mask = (labels == kBuilding) & (depth > 0) & (depth < 30), share;
+    mask.convertTo(mask, CV_32FC1, 1.0 / 255.0);
+    cv::resize(mask, share, cv::Size(static_cast<int>(cols), static_cast<int>(rows)), 0, 0, cv::INTER_AREA);
+    const torch::Tensor w = torch::softplus(logits)[0][0];
+    for (long y = 0; y < rows; ++y)
+      for (long x = 0; x < cols; ++x) {
+        const float s = share.at<float>(static_cast<int>(y), static_cast<int>(x));
+        const double v = w[y][x].item<double>();
+        if (s > 0.5) near_sum += v, ++near_n;
+        if (s == 0) far_sum += v, ++far_n;
+      }
+  }
+  EXPECT_GT(near_n, 0) << "no cell of the tiny frames is mostly near building";
+  EXPECT_GT(far_n, 0);
+  return (near_sum / std::max(1L, near_n)) / (far_sum / std::max(1L, far_n) + 1e-12);
+}
+
+TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
+  // The image_halves branch trained alone for 100 steps, once with the attention loss
+  // (weight 5: pooling weights toward the share of near-building pixels per cell, from GT
+  // labels and depth) and once without: with it the cells that are mostly near building
+  // must weigh clearly more than the cells with none, and more than without it (measured
+  // seed 11, 2 threads: ratio 2.92 with attention, 1.18 without; 1.79 after 40 steps).
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "attention");
+  o.init_from = summary_->model;
+  o.model.global_head = "image_halves";
+  o.model.global_widths = {8, 16, 16, 32};
+  o.model.global_cell_norm = "running_mean";
+  o.global_only = true;
+  o.steps = 100;
+  TrainFeaturesOptions plain = o;
+  plain.output = tmp_->path() / "attention-off" / "tiny-model.yaml";
+  o.attention_weight = 5;  // The tiny run is short: the attention loss weighs more than in real training.
+  const auto with = LearnedModel::Load(TrainFeatures(o).model);
+  const auto without = LearnedModel::Load(TrainFeatures(plain).model);
+  const double r_with = NearBuildingWeightRatio(*with, Dataset());
+  const double r_without = NearBuildingWeightRatio(*without, Dataset());
+  std::printf("near-building / elsewhere pooling weight: with attention %.2f, without %.2f\n", r_with, r_without);
+  EXPECT_GT(r_with, 2.0);
+  EXPECT_GT(r_with, 1.5 * r_without);
+  // Attention supervises the image_halves branch only; a negative weight is refused.
+  TrainFeaturesOptions bad = o;
+  bad.global_only = false;
+  bad.model.global_head = "tensor_mean";
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.attention_weight = -1;
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.attention_depth_m = 0;
   EXPECT_THROW(bad.Check(), InputError);
 }
 
