@@ -144,6 +144,9 @@ void RegisterTrain(CLI::App* app) {
                   "buildings closer than --attention-depth (GT labels and depth; default 0 = off)");
   cmd->add_option("--attention-depth", o->attention_depth_m,
                   "Buildings closer than this, in metres, are where the branch should look (default 30)");
+  cmd->add_flag("--attention-teacher", o->attention_teacher,
+                "With --attention-weight: pool with the GT attention in training (the learned weights, "
+                "trained towards it, are used at inference)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

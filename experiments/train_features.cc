@@ -356,12 +356,18 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       dense_loss = dense_loss + o.absolute_weight * absolute;
     }
   }
-  torch::Tensor weight_logits;
-  const torch::Tensor g = halves ? net->GlobalOfImage(input, o.attention_weight > 0 ? &weight_logits : nullptr)
-                                 : net->Global(o.global_through_trunk ? dense : dense.detach());
+  torch::Tensor weight_logits, target, teacher;
+  if (o.attention_weight > 0) {
+    const auto [rows, cols] = LearnedNetImpl::GlobalGrid(input.size(2), input.size(3));
+    target = AttentionTargets(attention, rows, cols);
+    if (o.attention_teacher) teacher = target + 0.02;
+  }
+  const torch::Tensor g =
+      halves ? net->GlobalOfImage(input, o.attention_weight > 0 ? &weight_logits : nullptr,
+                                  teacher.defined() ? &teacher : nullptr)
+             : net->Global(o.global_through_trunk ? dense : dense.detach());
   torch::Tensor attention_loss;
   if (o.attention_weight > 0) {
-    const torch::Tensor target = AttentionTargets(attention, weight_logits.size(2), weight_logits.size(3));
     attention_loss = F::binary_cross_entropy_with_logits(weight_logits, target);
     out.attention = attention_loss.item<double>();
   }
@@ -408,6 +414,7 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
   if (attention_weight > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.global_head == "image_halves");
+  if (attention_teacher) JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_teacher, attention_weight > 0);
   model.Check();
   if (global_only) {
     JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.global_head == "image_halves");

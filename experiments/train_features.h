@@ -82,6 +82,10 @@ struct TrainFeaturesOptions {
   // from the place loss alone). Needs labels in every training dataset.
   double attention_weight = 0;
   double attention_depth_m = 30;
+  // With attention_weight > 0: in training the branch pools with the ground-truth targets
+  // themselves (plus 0.02, so a half without near building still has a descriptor) rather
+  // than with its learned weights, which the attention loss still trains and inference uses.
+  bool attention_teacher = false;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   int checkpoint_every = 100;         // Steps between checkpoints.
   int threads = 0;                    // libtorch threads (0 = all cores).

@@ -147,7 +147,18 @@ torch::Tensor LearnedNetImpl::Global(const torch::Tensor& dense) {
   return F::normalize(proj->forward(norm->forward(pooled)), F::NormalizeFuncOptions().dim(1).eps(1e-12));
 }
 
-torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x, torch::Tensor* weight_logits) {
+std::pair<long, long> LearnedNetImpl::GlobalGrid(long height, long width) {
+  // Half resolution (floor), then four 3x3 stride-2 convolutions with padding 1 (ceil).
+  auto stages = [](long n) {
+    n /= 2;
+    for (int i = 0; i < 4; ++i) n = (n + 1) / 2;
+    return n;
+  };
+  return {stages(height), stages(width)};
+}
+
+torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x, torch::Tensor* weight_logits,
+                                            const torch::Tensor* pooling_weights) {
   namespace F = torch::nn::functional;
   // At half resolution: colours and layout, not fine texture, tell these places apart.
   const torch::Tensor f = gbody->forward(F::avg_pool2d(x, F::AvgPool2dFuncOptions(2)));
@@ -168,7 +179,7 @@ torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x, torch::Tenso
   const torch::Tensor d = F::normalize(z, F::NormalizeFuncOptions().dim(1));  // [B, D, h, w]
   const torch::Tensor logits = gweight->forward(f);  // [B, 1, h, w]
   if (weight_logits) *weight_logits = logits;
-  const torch::Tensor w = F::softplus(logits);
+  const torch::Tensor w = pooling_weights ? *pooling_weights : F::softplus(logits);
   const long cols = d.size(3), half = cols / 2;  // An odd middle column belongs to neither half.
   auto pool = [&](long c0) {
     const torch::Tensor ws = w.narrow(3, c0, half);

@@ -2,6 +2,7 @@
 // files that run or train it, so the rest of janus compiles without torch headers.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,7 +27,12 @@ struct LearnedNetImpl : torch::nn::Module {
   // each half L2-normalised.
   // weight_logits (optional): the per-cell pooling weights before softplus, [B, 1, h, w]
   // (what --attention-weight supervises).
-  torch::Tensor GlobalOfImage(const torch::Tensor& x, torch::Tensor* weight_logits = nullptr);
+  // pooling_weights (optional, [B, 1, h, w]): pool with these instead of the learned weights
+  // (training with the ground-truth attention, --attention-teacher).
+  torch::Tensor GlobalOfImage(const torch::Tensor& x, torch::Tensor* weight_logits = nullptr,
+                              const torch::Tensor* pooling_weights = nullptr);
+  // The image_halves branch's cell grid (rows, cols) for an input of height x width.
+  static std::pair<long, long> GlobalGrid(long height, long width);
   // The image_halves branch's parameters (what `janus train features --train global` trains).
   std::vector<torch::Tensor> GlobalBranchParameters();
 

@@ -260,9 +260,17 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   const auto without = LearnedModel::Load(TrainFeatures(plain).model);
   const double r_with = NearBuildingWeightRatio(*with, Dataset());
   const double r_without = NearBuildingWeightRatio(*without, Dataset());
-  std::printf("near-building / elsewhere pooling weight: with attention %.2f, without %.2f\n", r_with, r_without);
+  // --attention-teacher: the branch pools with the GT targets in training; its weights
+  // learn them from the attention loss alone (measured 2.80).
+  TrainFeaturesOptions taught = o;
+  taught.output = tmp_->path() / "attention-teacher" / "tiny-model.yaml";
+  taught.attention_teacher = true;
+  const double r_taught = NearBuildingWeightRatio(*LearnedModel::Load(TrainFeatures(taught).model), Dataset());
+  std::printf("near-building / elsewhere pooling weight: with attention %.2f, without %.2f, teacher %.2f\n",
+              r_with, r_without, r_taught);
   EXPECT_GT(r_with, 2.0);
   EXPECT_GT(r_with, 1.5 * r_without);
+  EXPECT_GT(r_taught, 2.0);
   // Attention supervises the image_halves branch only; a negative weight is refused.
   TrainFeaturesOptions bad = o;
   bad.global_only = false;
@@ -273,6 +281,9 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   EXPECT_THROW(bad.Check(), InputError);
   bad = o;
   bad.attention_depth_m = 0;
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = plain;  // The teacher needs the attention targets.
+  bad.attention_teacher = true;
   EXPECT_THROW(bad.Check(), InputError);
 }
 
