@@ -157,7 +157,7 @@ void RegisterMatch(CLI::App* app) {
     if (a->retrieval == "learned" && lo.features.type != "learned")
       JANUS_INPUT_ERROR("--retrieval learned needs --features learned (got --features " << lo.features.type << ")");
     if (lo.features.type == "learned" && a->retrieval != "vlad") {
-      learned = LearnedModel::Load(lo.features.learned.ResolvedModel());
+      learned = LearnedModel::Load(lo.features.Backend<LearnedFeatureOptions>().ResolvedModel());
       po.learned = learned.get();
     }
     std::optional<CachedCodebook> codebook;

@@ -7,7 +7,9 @@
 
 #include "core/options.h"
 #include "core/safe_path.h"
+#include "matcher/builtin_features.h"
 #include "matcher/feature_extractor.h"
+#include "matcher/learned_features.h"
 #include "matcher/pipeline.h"
 
 namespace janus::apps {
@@ -20,9 +22,12 @@ struct FeatureFlags {
   std::string model;              // --model (learned; default the committed model)
 
   void Add(CLI::App* cmd) {
-    cmd->add_option("--features", type, "Feature backend: builtin, learned, dnn or npz (default builtin)");
+    std::string backends;
+    for (const std::string& b : FeatureExtractorBackends()) backends += (backends.empty() ? "" : ", ") + b;
+    cmd->add_option("--features", type, "Feature backend: " + backends + " (default builtin)");
     cmd->add_option("--model", model, "Learned features: model YAML (default models/janus-features-v1.yaml)");
-    cmd->add_option("--features-config", config, "YAML file of feature options (type, builtin:, dnn:, npz:)");
+    cmd->add_option("--features-config", config,
+                    "YAML file of feature options (type, and a sub-map per backend: builtin:, dnn:, ...)");
     cmd->add_option("--channels", channels, "Builtin features: channels C (default 256)");
     cmd->add_option("--store", store, "Feature store root (default <dataset>/cache/features)");
   }
@@ -35,8 +40,8 @@ struct FeatureFlags {
     if (!config.empty() && type != "builtin" && type != o.type)
       JANUS_INPUT_ERROR("--features " << type << " contradicts type '" << o.type << "' in " << config);
     if (config.empty()) o.type = type;
-    if (channels > 0) o.builtin.channels = channels;
-    if (!model.empty()) o.learned.model = model;
+    if (channels > 0) o.Backend<BuiltinFeatureOptions>().channels = channels;
+    if (!model.empty()) o.Backend<LearnedFeatureOptions>().model = model;
     if (!store.empty()) CheckOutputFolder(store, "--store", "feature store root", /*from_file=*/false);
     o.Check();
     return o;

@@ -17,6 +17,7 @@
 #include "experiments/cache.h"
 #include "experiments/runner.h"
 #include "matcher/depth/depth_source.h"
+#include "matcher/learned_features.h"
 #include "matcher/parallel.h"
 #include "sim/render/backends.h"
 #include "sim/render/dataset_render.h"
@@ -165,8 +166,9 @@ sim::WorldSpec PaperWorld(const PaperOptions& options) {
 FeatureExtractorOptions PaperFeatures(const PaperOptions& options) {
   FeatureExtractorOptions f;
   f.type = options.features;
-  f.learned.model = options.model;
-  if (f.type == "learned") f.learned.model = f.learned.ResolvedModel();
+  LearnedFeatureOptions& learned = f.Backend<LearnedFeatureOptions>();
+  learned.model = options.model;
+  if (f.type == "learned") learned.model = learned.ResolvedModel();
   return f;
 }
 

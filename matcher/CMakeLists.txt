@@ -14,6 +14,7 @@ janus_add_library(NAME janus_matcher
     builtin_features.cc
     dense_tensor.cc
     dnn_features.cc
+    feature_backends.cc
     feature_extractor.cc
     feature_store.cc
     global_descriptor.cc

@@ -1,14 +1,63 @@
 #include "matcher/builtin_features.h"
 
 #include <cmath>
+#include <sstream>
 
 #include <Eigen/Core>
 #include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
+#include "core/options.h"
 #include "core/rng.h"
 
 namespace janus {
+
+void BuiltinFeatureOptions::Read(YamlMap& map, const std::filesystem::path&) {
+  map.Get("channels", &channels);
+  map.Get("stride", &stride);
+  map.Get("working_width", &working_width);
+  map.Get("pyramid_levels", &pyramid_levels);
+  map.Get("orientations", &orientations);
+  map.Get("filter", &filter);
+  map.Get("colour", &colour);
+  map.Get("colour_weight", &colour_weight);
+  map.Get("seed", &seed);
+}
+
+void BuiltinFeatureOptions::Emit(YAML::Emitter& e) const {
+  e << YAML::Key << "channels" << YAML::Value << channels;
+  e << YAML::Key << "stride" << YAML::Value << stride;
+  e << YAML::Key << "working_width" << YAML::Value << working_width;
+  e << YAML::Key << "pyramid_levels" << YAML::Value << pyramid_levels;
+  e << YAML::Key << "orientations" << YAML::Value << orientations;
+  e << YAML::Key << "filter" << YAML::Value << filter;
+  e << YAML::Key << "colour" << YAML::Value << colour;
+  e << YAML::Key << "colour_weight" << YAML::Value << colour_weight;
+  e << YAML::Key << "seed" << YAML::Value << seed;
+}
+
+void BuiltinFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, channels, channels >= 1);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, stride, stride >= 2);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, working_width, working_width == 0 || working_width >= 16);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, pyramid_levels, pyramid_levels >= 1 && pyramid_levels <= 6);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, orientations, orientations >= 1 && orientations <= 32);
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, filter, filter == "gabor" || filter == "dog");
+  JANUS_CHECK_OPTION(BuiltinFeatureOptions, colour_weight, colour_weight >= 0);
+}
+
+std::string BuiltinFeatureOptions::ConfigString() const {
+  std::ostringstream s;
+  s << "builtin;v1;C=" << channels << ";stride=" << stride << ";width=" << working_width
+    << ";levels=" << pyramid_levels << ";orient=" << orientations << ";filter=" << filter
+    << ";colour=" << colour << ";cw=" << colour_weight << ";seed=" << seed;
+  return s.str();
+}
+
+void RegisterBuiltinFeatures() {
+  RegisterFeatureExtractor<BuiltinFeatureOptions>();
+}
 
 namespace {
 

@@ -8,6 +8,29 @@
 
 namespace janus {
 
+class BuiltinFeatureExtractor;
+
+struct BuiltinFeatureOptions : FeatureBackendOptionsFor<BuiltinFeatureOptions, BuiltinFeatureExtractor> {
+  static constexpr const char* kBackend = "builtin";
+  int channels = 256;             // Output channels C (= keypoints per frame).
+  int stride = 16;                // Output grid stride in input pixels (640x480 -> 30x40).
+  int working_width = 320;        // Width the image is resized to before filtering; 0 = native.
+  int pyramid_levels = 4;         // Pyramid levels (each pyrDown halves the size).
+  int orientations = 8;           // Filter orientations theta = k * pi / orientations.
+  std::string filter = "gabor";   // "gabor" (29x29, lambda 4) or "dog" (derivative of Gaussian).
+  bool colour = true;             // Colour-opponent block (off automatically on greyscale input).
+  double colour_weight = 0.5;     // Weight of the colour block against the texture block.
+  unsigned long long seed = 1;    // Seed of the fixed random projection.
+
+  void Read(YamlMap& map, const std::filesystem::path& base) override;
+  void Emit(YAML::Emitter& e) const override;
+  void Check() const override;
+  std::string ConfigString() const override;  // Canonical "key=value;..." (hashed into the store key).
+};
+
+// Registers "builtin" (matcher/feature_backends.h calls it).
+void RegisterBuiltinFeatures();
+
 class BuiltinFeatureExtractor : public FeatureExtractor {
  public:
   explicit BuiltinFeatureExtractor(const BuiltinFeatureOptions& options);

@@ -1,13 +1,66 @@
 #include "matcher/dnn_features.h"
 
 #include <filesystem>
+#include <sstream>
 
 #include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
 #include "core/options.h"
 
 namespace janus {
+
+void DnnFeatureOptions::Read(YamlMap& map, const std::filesystem::path& base) {
+  ReadFeaturePath(map, "model", base, &model);
+  ReadFeaturePath(map, "config", base, &config);
+  map.Get("output_layer", &output_layer);
+  map.Get("input_width", &input_width);
+  map.Get("input_height", &input_height);
+  map.Get("scale", &scale);
+  map.Get("mean_r", &mean_r);
+  map.Get("mean_g", &mean_g);
+  map.Get("mean_b", &mean_b);
+  map.Get("swap_rb", &swap_rb);
+  map.Get("stride", &stride);
+}
+
+void DnnFeatureOptions::Emit(YAML::Emitter& e) const {
+  e << YAML::Key << "model" << YAML::Value << model;
+  e << YAML::Key << "config" << YAML::Value << config;
+  e << YAML::Key << "output_layer" << YAML::Value << output_layer;
+  e << YAML::Key << "input_width" << YAML::Value << input_width;
+  e << YAML::Key << "input_height" << YAML::Value << input_height;
+  e << YAML::Key << "scale" << YAML::Value << scale;
+  e << YAML::Key << "mean_r" << YAML::Value << mean_r;
+  e << YAML::Key << "mean_g" << YAML::Value << mean_g;
+  e << YAML::Key << "mean_b" << YAML::Value << mean_b;
+  e << YAML::Key << "swap_rb" << YAML::Value << swap_rb;
+  e << YAML::Key << "stride" << YAML::Value << stride;
+}
+
+void DnnFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(DnnFeatureOptions, model, !model.empty());
+  JANUS_CHECK_OPTION(DnnFeatureOptions, input_width, input_width >= 1);
+  JANUS_CHECK_OPTION(DnnFeatureOptions, input_height, input_height >= 1);
+  JANUS_CHECK_OPTION(DnnFeatureOptions, scale, scale > 0);
+  JANUS_CHECK_OPTION(DnnFeatureOptions, stride, stride >= 0);
+}
+
+std::string DnnFeatureOptions::ConfigString() const {
+  std::ostringstream s;
+  // v2: tensors extracted before the fix of the shared-output-buffer race in
+  // DnnFeatureExtractor::Extract (multi-threaded extraction could mix frames) must not be
+  // reused from feature stores and stage caches.
+  s << "dnn;v2;model=" << model << ";config=" << config << ";layer=" << output_layer
+    << ";in=" << input_width << "x" << input_height << ";scale=" << scale << ";mean=" << mean_r
+    << "," << mean_g << "," << mean_b << ";swap_rb=" << swap_rb << ";stride=" << stride;
+  return s.str();
+}
+
+void RegisterDnnFeatures() {
+  RegisterFeatureExtractor<DnnFeatureOptions>();
+}
 
 DnnFeatureExtractor::DnnFeatureExtractor(const DnnFeatureOptions& options) : options_(options) {
   options_.Check();

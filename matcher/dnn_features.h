@@ -10,6 +10,30 @@
 
 namespace janus {
 
+class DnnFeatureExtractor;
+
+struct DnnFeatureOptions : FeatureBackendOptionsFor<DnnFeatureOptions, DnnFeatureExtractor> {
+  static constexpr const char* kBackend = "dnn";
+  std::string model;              // Model file (.onnx, .caffemodel, .pb, .weights); required.
+  std::string config;             // Companion file (.prototxt, .pbtxt, .cfg); "" if none.
+  std::string output_layer;       // Name of the layer whose output is the tensor; "" = last.
+  int input_width = 640;          // Network input width, pixels.
+  int input_height = 480;         // Network input height, pixels.
+  double scale = 1.0 / 255.0;     // Pixel scale applied after mean subtraction.
+  double mean_r = 0, mean_g = 0, mean_b = 0;  // Mean subtracted per channel (0-255 units).
+  bool swap_rb = true;            // Feed RGB (true) or BGR (false).
+  int stride = 0;                 // Grid stride in input pixels; 0 = input_width / output cols.
+
+  // `model` and `config` given relative resolve against `base`.
+  void Read(YamlMap& map, const std::filesystem::path& base) override;
+  void Emit(YAML::Emitter& e) const override;
+  void Check() const override;
+  std::string ConfigString() const override;
+};
+
+// Registers "dnn" (matcher/feature_backends.h calls it).
+void RegisterDnnFeatures();
+
 class DnnFeatureExtractor : public FeatureExtractor {
  public:
   // Loads the network; InputError naming the file when it is missing or unreadable.

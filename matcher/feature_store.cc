@@ -191,7 +191,8 @@ fs::path ExtractTraverse(const Dataset& dataset, const std::string& traverse,
   if (std::find(info.cameras.begin(), info.cameras.end(), camera) == info.cameras.end())
     JANUS_INPUT_ERROR((dataset.root() / traverse / "traverse.yaml").string()
                       << ": traverse '" << traverse << "' has no camera '" << camera << "'");
-  if (!extractor.precomputed()) {
+  const PrecomputedTensors* precomputed = extractor.Capabilities().precomputed;
+  if (!precomputed) {
     // traverse.yaml's num_frames must match the frames on disk (more frames than declared
     // were silently ignored; fewer fail at the first missing frame).
     const fs::path rgb = dataset.root() / traverse / camera / "rgb";
@@ -206,12 +207,12 @@ fs::path ExtractTraverse(const Dataset& dataset, const std::string& traverse,
                         << " frames. Violated constraint: num_frames = the frames on disk");
   }
   FeatureStoreHeader h;
-  h.num_frames = extractor.precomputed() ? extractor.NumFrames() : info.num_frames;
+  h.num_frames = precomputed ? precomputed->NumFrames() : info.num_frames;
   h.extractor = extractor.Name();
   h.config = extractor.ConfigString();
   h.source = dataset.root().string() + ":" + traverse + "/" + camera;
   WriteFeatureStore(folder, h, [&](int f) {
-    if (extractor.precomputed()) return extractor.Load(f);
+    if (precomputed) return precomputed->Load(f);
     return extractor.Extract(dataset.ReadRgb(traverse, camera, f));
   });
   return folder;

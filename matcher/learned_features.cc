@@ -4,12 +4,43 @@
 #include <sstream>
 
 #include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
 
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/options.h"
 #include "matcher/parallel.h"
 
 namespace janus {
+
+std::string LearnedFeatureOptions::ResolvedModel() const {
+  const std::filesystem::path p(model);
+  if (p.is_absolute() || std::filesystem::exists(p)) return model;
+  const std::filesystem::path shipped = std::filesystem::path(JANUS_SOURCE_DIR) / p;
+  return std::filesystem::exists(shipped) ? shipped.string() : model;
+}
+
+void LearnedFeatureOptions::Read(YamlMap& map, const std::filesystem::path& base) {
+  ReadFeaturePath(map, "model", base, &model);
+}
+
+void LearnedFeatureOptions::Emit(YAML::Emitter& e) const { e << YAML::Key << "model" << YAML::Value << model; }
+
+void LearnedFeatureOptions::Check() const { JANUS_CHECK_OPTION(LearnedFeatureOptions, model, !model.empty()); }
+
+std::string LearnedFeatureOptions::ConfigString() const {
+  std::string id = "unreadable";
+  try {
+    const YAML::Node n = YAML::LoadFile(ResolvedModel());
+    if (n.IsMap() && n["weights_id"]) id = n["weights_id"].as<std::string>();
+  } catch (const std::exception&) {
+  }
+  return "learned;model=" + model + ";weights=" + id;
+}
+
+void RegisterLearnedFeatures() {
+  RegisterFeatureExtractor<LearnedFeatureOptions>();
+}
 
 LearnedFeatureExtractor::LearnedFeatureExtractor(const LearnedFeatureOptions& options)
     : options_(options) {

@@ -14,6 +14,29 @@
 
 namespace janus {
 
+class LearnedFeatureExtractor;
+
+struct LearnedFeatureOptions : FeatureBackendOptionsFor<LearnedFeatureOptions, LearnedFeatureExtractor> {
+  static constexpr const char* kBackend = "learned";
+  // Model description (<name>.yaml beside <name>.pt). A relative path resolves against the
+  // current directory, then against the janus source tree (the committed models/).
+  std::string model = "models/janus-features-v1.yaml";
+
+  // The model file as it will be opened (see above).
+  std::string ResolvedModel() const;
+
+  // A `model` given relative resolves against `base`.
+  void Read(YamlMap& map, const std::filesystem::path& base) override;
+  void Emit(YAML::Emitter& e) const override;
+  void Check() const override;
+  // The path and the weights' size:hash from the model YAML, so that sweep units and caches
+  // computed with other weights under the same path are never reused.
+  std::string ConfigString() const override;
+};
+
+// Registers "learned" (matcher/feature_backends.h calls it).
+void RegisterLearnedFeatures();
+
 class LearnedFeatureExtractor : public FeatureExtractor {
  public:
   // Loads the model (InputError naming the file when it is missing or mismatched). Sets

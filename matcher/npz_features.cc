@@ -2,13 +2,43 @@
 
 #include <cstdio>
 #include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
 #include "core/npz.h"
+#include "core/options.h"
 
 namespace fs = std::filesystem;
 
 namespace janus {
+
+// The folder stays as given, as it always has.
+void NpzFeatureOptions::Read(YamlMap& map, const fs::path&) {
+  map.Get("folder", &folder);
+  map.Get("stride", &stride);
+}
+
+void NpzFeatureOptions::Emit(YAML::Emitter& e) const {
+  e << YAML::Key << "folder" << YAML::Value << folder;
+  e << YAML::Key << "stride" << YAML::Value << stride;
+}
+
+void NpzFeatureOptions::Check() const {
+  JANUS_CHECK_OPTION(NpzFeatureOptions, folder, !folder.empty());
+  JANUS_CHECK_OPTION(NpzFeatureOptions, stride, stride >= 1);
+}
+
+std::string NpzFeatureOptions::ConfigString() const {
+  std::ostringstream s;
+  s << "npz;folder=" << folder << ";stride=" << stride;
+  return s.str();
+}
+
+void RegisterNpzFeatures() {
+  RegisterFeatureExtractor<NpzFeatureOptions>();
+}
 
 std::string Seq2SingleTensorName(int frame) {
   char buf[32];

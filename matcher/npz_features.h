@@ -6,13 +6,30 @@
 
 namespace janus {
 
-class NpzFeatureExtractor : public FeatureExtractor {
+class NpzFeatureExtractor;
+
+struct NpzFeatureOptions : FeatureBackendOptionsFor<NpzFeatureOptions, NpzFeatureExtractor> {
+  static constexpr const char* kBackend = "npz";
+  std::string folder;             // kpDesc_C5Tensor/<name>/ holding NNNNNNN.npz (arr_0 rows x cols x C).
+  int stride = 16;                // Grid stride the tensors were computed at.
+
+  void Read(YamlMap& map, const std::filesystem::path& base) override;
+  void Emit(YAML::Emitter& e) const override;
+  void Check() const override;
+  std::string ConfigString() const override;
+};
+
+// Registers "npz" (matcher/feature_backends.h calls it).
+void RegisterNpzFeatures();
+
+class NpzFeatureExtractor : public FeatureExtractor, public PrecomputedTensors {
  public:
   // Lists the folder; InputError if it is missing, empty or not numbered 0..N-1.
   explicit NpzFeatureExtractor(const NpzFeatureOptions& options);
   std::string Name() const override { return "npz"; }
+  FeatureExtractorCapabilities Capabilities() const override { return {this}; }
   std::string ConfigString() const override { return options_.ConfigString(); }
-  bool precomputed() const override { return true; }
+  // Failure: npz tensors are loaded by frame.
   DenseTensor Extract(const cv::Mat& image) const override;
   DenseTensor Load(int frame) const override;
   int NumFrames() const override { return num_frames_; }

@@ -21,6 +21,8 @@
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
+#include "matcher/builtin_features.h"
+#include "matcher/dnn_features.h"
 #include "matcher/feature_store.h"
 #include "matcher/keypoints.h"
 #include "matcher/place_matcher.h"
@@ -280,8 +282,8 @@ TEST(SweepSpecPaths, RelativePathsResolveAgainstTheCurrentDirectory) {
   const SweepSpec spec = LoadSweepSpec(yaml);
   EXPECT_EQ(spec.dataset, fs::path("out/paper/dataset"));
   EXPECT_EQ(spec.output, fs::path("out/sweeps/x"));
-  EXPECT_EQ(spec.features.dnn.model, "../shared/models/m.cfg");
-  EXPECT_EQ(spec.features.dnn.config, "m2.cfg");
+  EXPECT_EQ(spec.features.Backend<DnnFeatureOptions>().model, "../shared/models/m.cfg");
+  EXPECT_EQ(spec.features.Backend<DnnFeatureOptions>().config, "m2.cfg");
 }
 
 // sweep.resolved.yaml reads back into the same sweep: the same description and the same
@@ -307,8 +309,8 @@ TEST(ResolvedSweepYaml, ReadsBackIntoTheSameUnits) {
     EXPECT_EQ(ResolvedSweepYaml(back), ResolvedSweepYaml(spec));
   };
   FeatureExtractorOptions builtin;
-  builtin.builtin.channels = 64;
-  builtin.builtin.colour_weight = 0.3;
+  builtin.Backend<BuiltinFeatureOptions>().channels = 64;
+  builtin.Backend<BuiltinFeatureOptions>().colour_weight = 0.3;
   FeatureExtractorOptions learned;
   learned.type = "learned";
   for (const std::string& preset : PaperPresetNames())

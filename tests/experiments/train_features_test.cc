@@ -220,7 +220,7 @@ TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
 TEST_F(TrainFeaturesTest, LearnedBackendIsThreadCountIndependent) {
   FeatureExtractorOptions fo;
   fo.type = "learned";
-  fo.learned.model = summary_->model.string();
+  fo.Backend<LearnedFeatureOptions>().model = summary_->model.string();
   const auto extractor = FeatureExtractor::Create(fo);
   const janus::Dataset ds = janus::Dataset::Open(Dataset());
   const int n = 12;

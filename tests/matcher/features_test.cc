@@ -196,8 +196,8 @@ TEST(FeatureOptions, YamlRelativeModelPathAndTypos) {
   YamlMap map(LoadYamlFile(tmp.path() / "f.yaml"), (tmp.path() / "f.yaml").string());
   ReadFeatureExtractorOptions(map, &o);
   EXPECT_EQ(o.type, "dnn");
-  EXPECT_EQ(o.dnn.model, (tmp.path() / "models/x.onnx").string());
-  EXPECT_EQ(o.dnn.input_width, 320);
+  EXPECT_EQ(o.Backend<DnnFeatureOptions>().model, (tmp.path() / "models/x.onnx").string());
+  EXPECT_EQ(o.Backend<DnnFeatureOptions>().input_width, 320);
   WriteFileAtomic(tmp.path() / "g.yaml", "type: builtin\nbuiltin:\n  chanels: 64\n");
   FeatureExtractorOptions p;
   YamlMap bad(LoadYamlFile(tmp.path() / "g.yaml"), (tmp.path() / "g.yaml").string());

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/npz.h"
+#include "matcher/builtin_features.h"
 #include "matcher/pipeline.h"
 #include "tests/test_util.h"
 
@@ -49,7 +50,7 @@ void WriteDataset(const fs::path& root, int frames, int declared) {
 
 LoadOptions Small() {
   LoadOptions o;
-  o.features.builtin.channels = 8;
+  o.features.Backend<BuiltinFeatureOptions>().channels = 8;
   o.threads = 1;
   return o;
 }

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/rng.h"
+#include "matcher/builtin_features.h"
 #include "matcher/npz_features.h"
 #include "matcher/seq2single.h"
 #include "tests/test_util.h"
@@ -72,7 +73,7 @@ void WriteTinyDataset(const fs::path& root, int frames) {
 
 LoadOptions SmallFeatures() {
   LoadOptions o;
-  o.features.builtin.channels = 32;
+  o.features.Backend<BuiltinFeatureOptions>().channels = 32;
   return o;
 }
 
