@@ -368,6 +368,10 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
              : net->Global(o.global_through_trunk ? dense : dense.detach());
   torch::Tensor attention_loss;
   if (o.attention_weight > 0) {
+    // GlobalGrid must describe the branch: the targets were built before it ran.
+    JANUS_CHECK_MSG(weight_logits.size(2) == target.size(2) && weight_logits.size(3) == target.size(3),
+                    "attention targets " << target.size(2) << "x" << target.size(3) << " but the branch's grid is "
+                                         << weight_logits.size(2) << "x" << weight_logits.size(3));
     attention_loss = F::binary_cross_entropy_with_logits(weight_logits, target);
     out.attention = attention_loss.item<double>();
   }
