@@ -125,22 +125,23 @@ void RegisterTrain(CLI::App* app) {
                 "The place loss trains the trunk too (default: the global head only)");
   cmd->add_flag("--mirror", o->mirror, "Mirror B left-right in half of the pairs");
   cmd->add_option("--global-head", o->model.global_head,
-                  "Global descriptor: tensor_mean (from the dense tensor) or image_halves (own branch on the image, "
-                  "left and right halves; default tensor_mean)");
+                  "Global descriptor: tensor_mean (from the dense tensor), image_halves (own branch on the image, "
+                  "left and right halves) or facade_colour (own branch predicts where the near facades are; "
+                  "hue-saturation histograms of them per half, --global-dims 128; default tensor_mean)");
   cmd->add_option("--global-dims", o->model.global_dims, "Global descriptor length (default 256)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");
   cmd->add_flag("--global-only", o->global_only,
-                "Train only the image_halves global branch (use with --init-from a trained model)");
+                "Train only the global branch (image_halves, facade_colour; use with --init-from a trained model)");
   cmd->add_option("--hard-negatives", o->hard_negatives,
                   "Hard negatives per pair for the place loss, mined from a bank of every training frame's "
-                  "global descriptor (image_halves; default 0 = the batch's other pairs only)");
+                  "global descriptor (image_halves, facade_colour; default 0 = the batch's other pairs only)");
   cmd->add_option("--bank-every", o->bank_every, "Steps between recomputations of the descriptor bank (default 250)");
   cmd->add_option("--hard-negative-distance", o->hard_negative_distance_m,
                   "Hard negatives lie farther than this from A, in metres (default 100)");
   cmd->add_option("--attention-weight", o->attention_weight,
-                  "image_halves: weight of the loss that teaches the branch's pooling weights to look at "
+                  "image_halves, facade_colour: weight of the loss that teaches the branch's pooling weights to look at "
                   "buildings closer than --attention-depth (GT labels and depth; default 0 = off)");
   cmd->add_option("--attention-depth", o->attention_depth_m,
                   "Buildings closer than this, in metres, are where the branch should look (default 30)");

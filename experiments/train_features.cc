@@ -316,7 +316,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
               const std::vector<cv::Mat>& attention, const TrainFeaturesOptions& o) {
   const long P = static_cast<long>(pairs.size());
   const torch::Tensor input = ImagesToInput(images, o.model);  // A's, B's, then hard negatives.
-  const bool halves = o.model.global_head == "image_halves";
+  const bool halves = o.model.GlobalFromImage();
   StepLoss out;
   torch::Tensor dense_loss;
   torch::Tensor dense;
@@ -358,7 +358,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
   }
   torch::Tensor weight_logits, target, teacher;
   if (o.attention_weight > 0) {
-    const auto [rows, cols] = LearnedNetImpl::GlobalGrid(input.size(2), input.size(3));
+    const auto [rows, cols] = LearnedNetImpl::GlobalGrid(o.model.global_head, input.size(2), input.size(3));
     target = AttentionTargets(attention, rows, cols);
     if (o.attention_teacher) teacher = target + 0.02;
   }
@@ -377,7 +377,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
   }
   const torch::Tensor global_loss = PlaceLoss(g.slice(0, 0, P), g.slice(0, P, 2 * P),
                                               g.slice(0, 2 * P, g.size(0)), pairs, halves, o.global_temperature);
-  out.total = o.global_only ? global_loss : dense_loss + o.global_weight * global_loss;
+  out.total = o.global_only ? o.global_weight * global_loss : dense_loss + o.global_weight * global_loss;
   if (attention_loss.defined()) out.total = out.total + o.attention_weight * attention_loss;
   out.global = global_loss.item<double>();
   return out;
@@ -413,15 +413,17 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negative_distance_m,
                      hard_negative_distance_m >= 0 && std::isfinite(hard_negative_distance_m));
   if (hard_negatives > 0)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, model.global_head == "image_halves");
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, model.GlobalFromImage());
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, attention_weight >= 0 && std::isfinite(attention_weight));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
   if (attention_weight > 0)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.global_head == "image_halves");
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.GlobalFromImage());
   if (attention_teacher) JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_teacher, attention_weight > 0);
   model.Check();
   if (global_only) {
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.global_head == "image_halves");
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.GlobalFromImage());
+    // Something must train the branch: the place loss, the attention loss or both.
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight > 0 || attention_weight > 0);
     JANUS_CHECK_OPTION(TrainFeaturesOptions, mirror, !mirror);
   }
 }

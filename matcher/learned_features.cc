@@ -68,7 +68,7 @@ GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const Matc
   out.rows.resize(n, dims);
   const bool from_image = model.GlobalFromImage();
   if (from_image && traverse.dataset == nullptr)
-    JANUS_INPUT_ERROR(traverse.name << ": the learned global head (image_halves) needs the traverse's images");
+    JANUS_INPUT_ERROR(traverse.name << ": the learned global head (" << model.info().global_head << ") needs the traverse's images");
   ParallelFor(n, threads, [&](long i) {
     const std::vector<float> g =
         from_image ? model.GlobalOfImage(traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i)))

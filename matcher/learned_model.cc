@@ -25,6 +25,8 @@ namespace {
 
 constexpr const char* kFormat = "janus-learned-features";
 constexpr int kFormatVersion = 1;
+// facade_colour: hue x saturation bins per image half.
+constexpr int kHueBins = 16, kSaturationBins = 4, kFacadeColourBins = kHueBins * kSaturationBins;
 
 torch::nn::Conv2d Conv(int in, int out, int stride, int dilation = 1) {
   return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3)
@@ -42,12 +44,15 @@ int64_t LearnedModelInfo::NumValues() const {
   auto conv = [](int64_t in, int64_t out, int64_t k) { return in * out * k * k + out; };
   const int64_t trunk = conv(3, w[0], 3) + conv(w[0], w[1], 3) + conv(w[1], w[2], 3) + conv(w[2], w[2], 3) +
                         conv(w[2], w[3], 3) + conv(w[3], w[3], 3) + conv(w[3], channels, 1);
-  if (global_head != "image_halves")  // Batch norm (mean, variance, count) + linear.
+  if (global_head == "tensor_mean")  // Batch norm (mean, variance, count) + linear.
     return trunk + 2 * int64_t{channels} + 1 + int64_t{channels} * global_dims + global_dims;
   // Branch: bias-free convolutions, each with a group norm (weight + bias), then the 1x1
   // descriptor (no bias) and weight convolutions.
   const auto& g = global_widths;
   auto stage = [](int64_t in, int64_t out) { return in * out * 9 + 2 * out; };
+  if (global_head == "facade_colour")  // Five stages and the 1x1 weight; no descriptor convolution.
+    return trunk + stage(3, g[0]) + stage(g[0], g[1]) + stage(g[1], g[2]) + stage(g[2], g[3]) + stage(g[3], g[3]) +
+           g[3] + 1;
   const int64_t centre = global_cell_norm == "running_mean" ? global_dims / 2 : 0;  // The running-mean buffer.
   return trunk + stage(3, g[0]) + stage(g[0], g[1]) + stage(g[1], g[2]) + stage(g[2], g[3]) + stage(g[3], g[3]) +
          int64_t{g[3]} * (global_dims / 2) + g[3] + 1 + centre;
@@ -71,8 +76,11 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, channels, channels >= 1 && channels <= 4096);
   JANUS_CHECK_OPTION(LearnedModelInfo, stride, stride == 16);
   JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims >= 1 && global_dims <= 8192);
-  JANUS_CHECK_OPTION(LearnedModelInfo, global_head, global_head == "tensor_mean" || global_head == "image_halves");
-  if (global_head == "image_halves") {
+  JANUS_CHECK_OPTION(LearnedModelInfo, global_head,
+                     global_head == "tensor_mean" || global_head == "image_halves" || global_head == "facade_colour");
+  if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins.
+    JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims == 2 * kFacadeColourBins);
+  if (GlobalFromImage()) {
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims % 2 == 0);
     // Group norm uses min(8, width) groups: a width of 8 or more must be a multiple of 8.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_widths,
@@ -114,25 +122,38 @@ LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
       seq->push_back(torch::nn::ReLU());
     };
     gbody = torch::nn::Sequential();
+    facade_colour = info.global_head == "facade_colour";
     stage(gbody, 3, g[0], 2, 1);
     stage(gbody, g[0], g[1], 2, 1);
     stage(gbody, g[1], g[2], 2, 1);
-    stage(gbody, g[2], g[3], 2, 1);
-    stage(gbody, g[3], g[3], 1, 2);
+    if (facade_colour) {  // Stride 16 in input pixels; dilations for the context of a facade.
+      stage(gbody, g[2], g[3], 1, 2);
+      stage(gbody, g[3], g[3], 1, 4);
+    } else {
+      stage(gbody, g[2], g[3], 2, 1);
+      stage(gbody, g[3], g[3], 1, 2);
+    }
     register_module("gbody", gbody);
-    gdesc = register_module(
-        "gdesc", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], info.global_dims / 2, 1).bias(false)));
-    if (info.global_cell_norm == "instance")
-      gnorm = register_module(
-          "gnorm", torch::nn::InstanceNorm2d(torch::nn::InstanceNorm2dOptions(info.global_dims / 2).affine(false)));
-    else
-      gcentre = register_buffer("gcentre", torch::zeros({info.global_dims / 2}));
+    if (facade_colour) {
+      // Not parameters: the descriptor's colours are those of the input image before its
+      // normalisation (LearnedModelInfo mean and std).
+      rgb_mean = torch::tensor(std::vector<float>(info.mean.begin(), info.mean.end())).view({1, 3, 1, 1});
+      rgb_std = torch::tensor(std::vector<float>(info.std.begin(), info.std.end())).view({1, 3, 1, 1});
+    } else {
+      gdesc = register_module(
+          "gdesc", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], info.global_dims / 2, 1).bias(false)));
+      if (info.global_cell_norm == "instance")
+        gnorm = register_module(
+            "gnorm", torch::nn::InstanceNorm2d(torch::nn::InstanceNorm2dOptions(info.global_dims / 2).affine(false)));
+      else
+        gcentre = register_buffer("gcentre", torch::zeros({info.global_dims / 2}));
+    }
     gweight = register_module("gweight", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], 1, 1)));
     torch::NoGradGuard no_grad;
     for (auto& m : gbody->modules(/*include_self=*/false))
       if (auto* c = m->as<torch::nn::Conv2dImpl>())
         torch::nn::init::kaiming_normal_(c->weight, 0.0, torch::kFanIn, torch::kReLU);
-    torch::nn::init::kaiming_normal_(gdesc->weight, 0.0, torch::kFanIn, torch::kLinear);
+    if (gdesc) torch::nn::init::kaiming_normal_(gdesc->weight, 0.0, torch::kFanIn, torch::kLinear);
   }
 }
 
@@ -147,11 +168,13 @@ torch::Tensor LearnedNetImpl::Global(const torch::Tensor& dense) {
   return F::normalize(proj->forward(norm->forward(pooled)), F::NormalizeFuncOptions().dim(1).eps(1e-12));
 }
 
-std::pair<long, long> LearnedNetImpl::GlobalGrid(long height, long width) {
-  // Half resolution (floor), then four 3x3 stride-2 convolutions with padding 1 (ceil).
-  auto stages = [](long n) {
+std::pair<long, long> LearnedNetImpl::GlobalGrid(const std::string& global_head, long height, long width) {
+  // Half resolution (floor), then four (facade_colour: three) 3x3 stride-2 convolutions with
+  // padding 1 (ceil).
+  const int strided = global_head == "facade_colour" ? 3 : 4;
+  auto stages = [strided](long n) {
     n /= 2;
-    for (int i = 0; i < 4; ++i) n = (n + 1) / 2;
+    for (int i = 0; i < strided; ++i) n = (n + 1) / 2;
     return n;
   };
   return {stages(height), stages(width)};
@@ -161,7 +184,9 @@ torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x, torch::Tenso
                                             const torch::Tensor* pooling_weights) {
   namespace F = torch::nn::functional;
   // At half resolution: colours and layout, not fine texture, tell these places apart.
-  const torch::Tensor f = gbody->forward(F::avg_pool2d(x, F::AvgPool2dFuncOptions(2)));
+  const torch::Tensor small = F::avg_pool2d(x, F::AvgPool2dFuncOptions(2));
+  const torch::Tensor f = gbody->forward(small);
+  if (facade_colour) return FacadeColour(small, f, weight_logits, pooling_weights);
   torch::Tensor z = gdesc->forward(f);
   if (gnorm) {
     z = gnorm->forward(z);
@@ -187,6 +212,46 @@ torch::Tensor LearnedNetImpl::GlobalOfImage(const torch::Tensor& x, torch::Tenso
     return F::normalize(v, F::NormalizeFuncOptions().dim(1).eps(1e-12));
   };
   return torch::cat({pool(0), pool(cols - half)}, 1) * (1.0 / std::sqrt(2.0));
+}
+
+torch::Tensor LearnedNetImpl::FacadeColour(const torch::Tensor& small, const torch::Tensor& f,
+                                           torch::Tensor* weight_logits, const torch::Tensor* pooling_weights) {
+  namespace F = torch::nn::functional;
+  const torch::Tensor logits = gweight->forward(f);  // [B, 1, h, w]
+  if (weight_logits) *weight_logits = logits;
+  const torch::Tensor cell_weight = pooling_weights ? *pooling_weights : torch::sigmoid(logits);
+  const long rows = small.size(2), cols = small.size(3);
+  // Per pixel of the half-resolution image, bilinear between cell centres.
+  const torch::Tensor w = F::interpolate(cell_weight, F::InterpolateFuncOptions()
+                                                          .size(std::vector<int64_t>{rows, cols})
+                                                          .mode(torch::kBilinear)
+                                                          .align_corners(false));  // [B, 1, H, W]
+  // Hue and saturation of the [0, 1] RGB pixels (the HSV cone, as OpenCV's conversion).
+  const torch::Tensor rgb = (small * rgb_std + rgb_mean).clamp(0.0, 1.0).detach();
+  const torch::Tensor r = rgb.select(1, 0), g = rgb.select(1, 1), b = rgb.select(1, 2);
+  const torch::Tensor vmax = std::get<0>(rgb.max(1)), vmin = std::get<0>(rgb.min(1));
+  // Grey pixels (equal channels) have no hue: after the normalisation and its inverse their
+  // channels differ by float rounding only (about 1e-7), far below one 8-bit step (0.004).
+  const torch::Tensor delta = torch::where(vmax - vmin > 1e-4, vmax - vmin, torch::zeros_like(vmax));
+  const torch::Tensor safe = torch::where(delta > 0, delta, torch::ones_like(delta));
+  torch::Tensor hue = torch::where(vmax == r, torch::remainder((g - b) / safe, 6.0),
+                                   torch::where(vmax == g, (b - r) / safe + 2.0, (r - g) / safe + 4.0));
+  hue = torch::where(delta > 0, hue, torch::zeros_like(hue)) / 6.0;  // [0, 1)
+  const torch::Tensor saturation = torch::where(vmax > 0, delta / torch::where(vmax > 0, vmax, torch::ones_like(vmax)),
+                                                torch::zeros_like(vmax));
+  const torch::Tensor hb = (hue * kHueBins).floor().clamp(0, kHueBins - 1).to(torch::kLong);
+  const torch::Tensor sb = (saturation * kSaturationBins).floor().clamp(0, kSaturationBins - 1).to(torch::kLong);
+  const torch::Tensor bins = F::one_hot(hb * kSaturationBins + sb, kFacadeColourBins)
+                                 .to(torch::kFloat32)
+                                 .permute({0, 3, 1, 2});  // [B, bins, H, W]
+  const long half = cols / 2;  // An odd middle column belongs to neither half.
+  auto histogram = [&](long c0) {
+    const torch::Tensor ws = w.narrow(3, c0, half);
+    const torch::Tensor h = (bins.narrow(3, c0, half) * ws).sum({2, 3}) / (ws.sum({2, 3}) + 1e-6);  // [B, bins]
+    return (h + 1e-8).sqrt();  // Hellinger: the dot product of two is their Bhattacharyya coefficient.
+  };
+  const torch::Tensor left = histogram(0), right = histogram(cols - half);
+  return F::normalize(torch::cat({left, right}, 1), F::NormalizeFuncOptions().dim(1).eps(1e-12));
 }
 
 std::vector<torch::Tensor> LearnedNetImpl::GlobalBranchParameters() {
@@ -233,9 +298,9 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   e << YAML::Key << "stride" << YAML::Value << info_.stride;
   e << YAML::Key << "global_dims" << YAML::Value << info_.global_dims;
   e << YAML::Key << "global_head" << YAML::Value << info_.global_head;
-  if (info_.global_head == "image_halves") {
+  if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
-    e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
+    if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
   }
   EmitTrainingRecord(e, info_);
   e << YAML::EndMap;
@@ -292,7 +357,7 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
 
 std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
   if (GlobalFromImage())
-    JANUS_INPUT_ERROR("learned global descriptor: this model's head (image_halves) needs the image, not the tensor");
+    JANUS_INPUT_ERROR("learned global descriptor: this model's head (" << info_.global_head << ") needs the image, not the tensor");
   if (tensor.channels != info_.channels)
     JANUS_INPUT_ERROR("learned global descriptor: tensor has " << tensor.channels
                       << " channels, the model's head expects " << info_.channels);

@@ -44,8 +44,20 @@ struct LearnedModelInfo {
   //                 direction sees the street's left side on its right, so the query's halves
   //                 are exchanged when its camera looks the other way than the reference's
   //                 (LearnedGlobalDescriptors).
+  //  "facade_colour" a small convolutional branch of its own on the image (half the input
+  //                 resolution, three stride-2 stages and two dilated ones: a cell grid of
+  //                 stride 16 in input pixels) predicts per cell the probability that it
+  //                 shows a building facade closer than the training's attention depth
+  //                 (trained with binary cross-entropy on GT labels and depth,
+  //                 --attention-weight); the descriptor is, per image half, the
+  //                 hue-saturation histogram (16 hue x 4 saturation bins) of the
+  //                 half-resolution image's pixels weighted by that probability (bilinear
+  //                 between cells), square-rooted (Hellinger), [left, right] / sqrt(2):
+  //                 global_dims 128. Halves exchanged as for image_halves. The colours of
+  //                 the near facades, left and right, are what identify a place across
+  //                 opposing views (docs/learning.md); the network learns where they are.
   std::string global_head = "tensor_mean";
-  std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves: the branch's four stride-2 stages.
+  std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):
   //                 the image's mean is removed, so the halves keep only how they differ;
@@ -62,6 +74,9 @@ struct LearnedModelInfo {
   unsigned long long seed = 0;                  // Training seed.
   std::string created;                          // UTC time the file was written.
   void Check() const;
+  // True when the global descriptor is computed from the image by a branch of its own
+  // (image_halves, facade_colour), whose halves are exchanged across opposing views.
+  bool GlobalFromImage() const { return global_head != "tensor_mean"; }
   // Parameters and buffers of the network this describes (what its weights file holds, 4
   // bytes each and more); for a checked info it is at most about 1.9e8.
   int64_t NumValues() const;
@@ -90,13 +105,14 @@ class LearnedModel {
   // deterministic: libtorch runs it on one intra-op thread per call, callers parallelise
   // over frames.
   DenseTensor Extract(const cv::Mat& image) const;
-  // True when the global descriptor is computed from the image (global_head image_halves),
-  // false when from the dense tensor (tensor_mean).
-  bool GlobalFromImage() const { return info_.global_head == "image_halves"; }
+  // True when the global descriptor is computed from the image (global_head image_halves or
+  // facade_colour), false when from the dense tensor (tensor_mean).
+  bool GlobalFromImage() const { return info_.GlobalFromImage(); }
   // Global descriptor (L2-normalised, global_dims long) of a tensor from Extract
   // (tensor_mean models; InputError for image_halves ones).
   std::vector<float> Global(const TensorView& tensor) const;
-  // Global descriptor of an image (image_halves models; InputError for tensor_mean ones).
+  // Global descriptor of an image (image_halves, facade_colour models; InputError for
+  // tensor_mean ones).
   // Thread-safe and deterministic like Extract.
   std::vector<float> GlobalOfImage(const cv::Mat& image) const;
   LearnedNetHolder& holder() const { return *holder_; }

@@ -2,6 +2,7 @@
 // files that run or train it, so the rest of janus compiles without torch headers.
 #pragma once
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -31,10 +32,16 @@ struct LearnedNetImpl : torch::nn::Module {
   // (training with the ground-truth attention, --attention-teacher).
   torch::Tensor GlobalOfImage(const torch::Tensor& x, torch::Tensor* weight_logits = nullptr,
                               const torch::Tensor* pooling_weights = nullptr);
-  // The image_halves branch's cell grid (rows, cols) for an input of height x width.
-  static std::pair<long, long> GlobalGrid(long height, long width);
-  // The image_halves branch's parameters (what `janus train features --train global` trains).
+  // facade_colour head: the same signature; the descriptor is the per-half hue-saturation
+  // histogram weighted by sigmoid(weight_logits) (pooling_weights replace it, as above).
+  // The image branch's cell grid (rows, cols) for an input of height x width (global_head
+  // image_halves or facade_colour).
+  static std::pair<long, long> GlobalGrid(const std::string& global_head, long height, long width);
+  // The image branch's parameters (what `janus train features --train global` trains).
   std::vector<torch::Tensor> GlobalBranchParameters();
+  // facade_colour: the descriptor from the half-resolution input and the branch's features.
+  torch::Tensor FacadeColour(const torch::Tensor& small, const torch::Tensor& f, torch::Tensor* weight_logits,
+                             const torch::Tensor* pooling_weights);
 
   torch::nn::Sequential body{nullptr};
   torch::nn::Conv2d head{nullptr};
@@ -45,7 +52,9 @@ struct LearnedNetImpl : torch::nn::Module {
   torch::nn::Conv2d gdesc{nullptr};    // 1x1: per-cell descriptor.
   torch::nn::InstanceNorm2d gnorm{nullptr};  // global_cell_norm instance: per channel over the image (no affine).
   torch::Tensor gcentre;                      // global_cell_norm running_mean: the subtracted mean.
-  torch::nn::Conv2d gweight{nullptr};  // 1x1: per-cell pooling weight (softplus).
+  torch::nn::Conv2d gweight{nullptr};  // 1x1: per-cell pooling weight (softplus; facade_colour: sigmoid).
+  bool facade_colour = false;          // global_head facade_colour.
+  torch::Tensor rgb_mean, rgb_std;     // facade_colour: [1, 3, 1, 1], to undo the input normalisation.
 };
 TORCH_MODULE(LearnedNet);
 

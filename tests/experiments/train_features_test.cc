@@ -1,6 +1,9 @@
 // janus train features on the tiny scene for a few seconds: the loss falls, the model and
 // checkpoint load, a resumed run continues where it stopped, the learned backend is
 // thread-count independent, and a truncated or mismatched model is a clear InputError.
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -226,7 +229,9 @@ double NearBuildingWeightRatio(const LearnedModel& model, const fs::path& datase
     cv::Mat mask = (labels == kBuilding) & (depth > 0) & (depth < 30), share;
     mask.convertTo(mask, CV_32FC1, 1.0 / 255.0);
     cv::resize(mask, share, cv::Size(static_cast<int>(cols), static_cast<int>(rows)), 0, 0, cv::INTER_AREA);
-    const torch::Tensor w = torch::softplus(logits)[0][0];
+    // image_halves pools with softplus of the logits, facade_colour with their sigmoid.
+    const torch::Tensor w =
+        (model.info().global_head == "facade_colour" ? torch::sigmoid(logits) : torch::softplus(logits))[0][0];
     for (long y = 0; y < rows; ++y)
       for (long x = 0; x < cols; ++x) {
         const float s = share.at<float>(static_cast<int>(y), static_cast<int>(x));
@@ -284,6 +289,103 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   EXPECT_THROW(bad.Check(), InputError);
   bad = plain;  // The teacher needs the attention targets.
   bad.attention_teacher = true;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
+// The facade_colour histograms of an image computed independently with OpenCV: the image as
+// the net sees it (resized to the input, then halved by 2x2 averages), HSV of its [0, 1]
+// pixels, per half the 16 hue x 4 saturation histogram weighted by the cell probabilities
+// `cell` (bilinear to the pixels). Both halves' histograms (each sums to 1), left then right.
+std::vector<double> FacadeColourHistograms(const LearnedModelInfo& info, const cv::Mat& bgr, const cv::Mat& cell) {
+  cv::Mat input, small, rgb_float, hsv, weight;
+  cv::resize(bgr, input, cv::Size(info.input_width, info.input_height), 0, 0, cv::INTER_AREA);
+  input.convertTo(rgb_float, CV_32FC3, 1.0 / 255.0);
+  cv::resize(rgb_float, small, cv::Size(info.input_width / 2, info.input_height / 2), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);  // Float: H in [0, 360), S in [0, 1].
+  cv::resize(cell, weight, small.size(), 0, 0, cv::INTER_LINEAR);  // Half-pixel centres, as align_corners false.
+  std::vector<double> h(128, 0.0);
+  const int half = small.cols / 2;
+  double total[2] = {0, 0};
+  for (int y = 0; y < small.rows; ++y)
+    for (int x = 0; x < small.cols; ++x) {
+      const int side = x < half ? 0 : 1;
+      const cv::Vec3f v = hsv.at<cv::Vec3f>(y, x);
+      const int hb = std::clamp(static_cast<int>(v[0] / 360.0 * 16), 0, 15);
+      const int sb = std::clamp(static_cast<int>(v[1] * 4), 0, 3);
+      const double w = weight.at<float>(y, x);
+      h[side * 64 + hb * 4 + sb] += w;
+      total[side] += w;
+    }
+  for (int i = 0; i < 128; ++i) h[i] /= total[i / 64];
+  return h;
+}
+
+// Per half, the L1 distance between the histograms a facade_colour descriptor encodes (twice
+// its square: it is [sqrt(left), sqrt(right)] / sqrt(2)) and `expected`.
+std::array<double, 2> HistogramL1(const torch::Tensor& descriptor, const std::vector<double>& expected) {
+  std::array<double, 2> l1 = {0, 0};
+  const torch::Tensor g = descriptor.contiguous();
+  for (int i = 0; i < 128; ++i) {
+    const double v = g[i].item<double>();
+    l1[i / 64] += std::abs(2.0 * v * v - expected[i]);
+  }
+  return l1;
+}
+
+TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTheNearFacadesAre) {
+  // The facade_colour branch trained alone (v1-like tensor from the suite's run), with the
+  // attention loss only (no place loss): its cell probabilities must single out the cells
+  // that are mostly near building (measured seed 11, 2 threads: see the printout), and its
+  // descriptor must be the colour histogram an independent OpenCV computation gives.
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "facade-colour");
+  o.init_from = summary_->model;
+  o.model.global_head = "facade_colour";
+  o.model.global_dims = 128;
+  o.model.global_widths = {8, 16, 16, 32};
+  o.global_only = true;
+  o.global_weight = 0;
+  o.attention_weight = 1;
+  o.steps = 60;
+  const auto model = LearnedModel::Load(TrainFeatures(o).model);
+  EXPECT_TRUE(model->GlobalFromImage());
+  const double ratio = NearBuildingWeightRatio(*model, Dataset());
+  std::printf("facade_colour: near-building / elsewhere cell probability %.2f\n", ratio);
+  EXPECT_GT(ratio, 2.0);
+
+  const janus::Dataset ds = janus::Dataset::Open(Dataset());
+  for (int f : {0, 7}) {
+    const cv::Mat bgr = ds.ReadRgb("forward_summer", "front", f);
+    const std::vector<float> g = model->GlobalOfImage(bgr);
+    ASSERT_EQ(g.size(), 128u);
+    torch::NoGradGuard no_grad;
+    const torch::Tensor input = ImagesToInput({bgr}, model->info());
+    torch::Tensor logits;
+    const torch::Tensor learned = model->holder().net->GlobalOfImage(input, &logits)[0];
+    cv::Mat cell(static_cast<int>(logits.size(2)), static_cast<int>(logits.size(3)), CV_32FC1);
+    const torch::Tensor p = torch::sigmoid(logits)[0][0].contiguous();
+    std::memcpy(cell.ptr<float>(), p.data_ptr<float>(), sizeof(float) * p.numel());
+    const torch::Tensor ones = torch::ones_like(logits);
+    const torch::Tensor uniform = model->holder().net->GlobalOfImage(input, nullptr, &ones)[0];
+    const auto l1 = HistogramL1(learned, FacadeColourHistograms(model->info(), bgr, cell));
+    const auto l1_uniform = HistogramL1(uniform, FacadeColourHistograms(model->info(), bgr, cv::Mat::ones(cell.size(), CV_32FC1)));
+    std::printf("frame %d: L1 to OpenCV's histograms, learned weights %.4f %.4f, uniform %.4f %.4f\n", f, l1[0], l1[1],
+                l1_uniform[0], l1_uniform[1]);
+    // Tolerance: an 8-bit pixel of low saturation has a hue on a multiple of 60 / (max - min)
+    // degrees, often exactly on a bin boundary (180, 202.5, 225), which float rounding puts
+    // on either side in the two computations (measured 0.009-0.025 per half, all of it in
+    // such bins); a wrong hue, saturation, weighting or half would be off by far more.
+    for (int side = 0; side < 2; ++side) {
+      EXPECT_LT(l1[side], 0.05) << "frame " << f << " half " << side;
+      EXPECT_LT(l1_uniform[side], 0.05) << "frame " << f << " half " << side;
+    }
+  }
+  // The histogram has 2 x 64 bins: any other length is refused, as is --global-only with
+  // nothing to train.
+  TrainFeaturesOptions bad = o;
+  bad.model.global_dims = 64;
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.attention_weight = 0;
   EXPECT_THROW(bad.Check(), InputError);
 }
 
