@@ -32,7 +32,9 @@ void AddTrainHeadOptions(CLI::App* cmd, Options* o, std::vector<std::string>* da
   cmd->add_option("--checkpoint-dir", o->checkpoint_dir, "Checkpoint folder (default <output>.ckpt)");
   cmd->add_flag("--resume", o->resume, "Continue from the checkpoint");
   cmd->add_option("--init-from", o->init_from,
-                  "Start from this model's parameters where names and shapes agree");
+                  "Start from this model's parameters where names and shapes agree (repeatable: a later model "
+                  "over an earlier one)")
+      ->allow_extra_args(false);
   cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
   cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
 }
@@ -129,6 +131,9 @@ void RegisterTrain(CLI::App* app) {
                   "left and right halves) or facade_colour (own branch predicts where the near facades are; "
                   "hue-saturation histograms of them per half, --global-dims 128; default tensor_mean)");
   cmd->add_option("--global-dims", o->model.global_dims, "Global descriptor length (default 256)");
+  cmd->add_option("--global-tensor-weight", o->model.global_tensor_weight,
+                  "facade_colour: share of the similarity from a tensor_mean head of the same model (its "
+                  "dimensions follow the 128 colour bins in --global-dims; default 0 = colours only)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");

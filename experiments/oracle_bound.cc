@@ -74,10 +74,7 @@ StudyFrames LoadFrames(const Dataset& dataset, const TraverseCamera& tc, const L
     f.features[i] = model.Extract(rgb);
     if (model.GlobalFromImage()) {
       f.global[i] = model.GlobalOfImage(rgb);
-      if (exchange_halves) {
-        const size_t h = f.global[i].size() / 2;
-        std::rotate(f.global[i].begin(), f.global[i].begin() + h, f.global[i].end());
-      }
+      if (exchange_halves) model.ExchangeHalves(f.global[i].data());
     } else {
       f.global[i] = model.Global(f.features[i].View());
     }

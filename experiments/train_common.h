@@ -97,7 +97,7 @@ void AppendCsvLine(const std::filesystem::path& path, const std::string& header,
 
 // The model a run starts from: the checkpoint in `ckpt` when o.resume and there is one
 // (*start: its state), else a new one from o.model seeded by o.seed and initialised from
-// o.init_from when given. Either way the run's seed and o.model's provenance (command,
+// each of o.init_from in turn. Either way the run's seed and o.model's provenance (command,
 // worlds, janus version) go into its info. `who` starts the log lines ("train depth").
 template <class Model, class Options>
 std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::path& ckpt,
@@ -112,9 +112,9 @@ std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::pa
   } else {
     if (o.resume) TRAIN_LOG(who << ": no checkpoint in " << ckpt.string() << ", starting afresh");
     model = Model::Create(o.model, o.seed);
-    if (!o.init_from.empty()) {
-      const int n = InitFromModel(*model->holder().net, o.init_from);
-      TRAIN_LOG(who << ": initialised " << n << " tensors from " << o.init_from.string());
+    for (const std::filesystem::path& from : o.init_from) {
+      const int n = InitFromModel(*model->holder().net, from);
+      TRAIN_LOG(who << ": initialised " << n << " tensors from " << from.string());
     }
   }
   model->mutable_info().seed = o.seed;

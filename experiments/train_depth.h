@@ -31,7 +31,9 @@ struct TrainDepthOptions {
   std::filesystem::path output;       // Model YAML to write (the .pt goes beside it).
   std::filesystem::path checkpoint_dir;  // "" = <output without extension>.ckpt
   bool resume = false;                // Continue from the checkpoint in checkpoint_dir.
-  std::filesystem::path init_from;    // Start from this model's parameters ("" = none; ignored on resume).
+  // Start from these models' parameters where names and shapes agree, later ones over earlier
+  // ones (none = fresh; ignored on resume).
+  std::vector<std::filesystem::path> init_from;
   long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
   double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
   int batch = 8;                      // Images per step.

@@ -464,12 +464,7 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
       continue;
     auto q_g = globals(t, "front");
     if (model.GlobalFromImage())  // Front vs rear: the query's halves exchanged (opposing views).
-      for (Eigen::VectorXf& g : q_g) {
-        const long h = g.size() / 2;
-        const Eigen::VectorXf left = g.head(h);
-        g.head(h) = g.tail(h);
-        g.tail(h) = left;
-      }
+      for (Eigen::VectorXf& g : q_g) model.ExchangeHalves(g.data());
     const auto q_poses = ds.ReadPoses(t);
     for (size_t q = 0; q < q_g.size(); ++q) {
       int best = 0;

@@ -35,9 +35,9 @@ struct TrainFeaturesOptions {
   std::filesystem::path output;       // Model YAML to write (the .pt goes beside it).
   std::filesystem::path checkpoint_dir;  // "" = <output without extension>.ckpt
   bool resume = false;                // Continue from the checkpoint in checkpoint_dir.
-  // Start from the parameters of this model YAML where names and shapes agree (the rest
-  // freshly initialised); "" = none. Ignored when resuming.
-  std::filesystem::path init_from;
+  // Start from the parameters of these model YAMLs where names and shapes agree, a later one
+  // over an earlier one (the rest freshly initialised); none = fresh. Ignored when resuming.
+  std::vector<std::filesystem::path> init_from;
   long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
   double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
   int pairs_per_step = 8;             // Frame pairs per batch (2 images each).

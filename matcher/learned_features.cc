@@ -64,19 +64,17 @@ GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const Matc
   GlobalDescriptors out;
   out.source = traverse.name + " (learned " + model.info().global_head + ")";
   const long n = traverse.num_frames();
-  const int dims = model.info().global_dims, half = dims / 2;
+  const int dims = model.info().global_dims;
   out.rows.resize(n, dims);
   const bool from_image = model.GlobalFromImage();
   if (from_image && traverse.dataset == nullptr)
     JANUS_INPUT_ERROR(traverse.name << ": the learned global head (" << model.info().global_head << ") needs the traverse's images");
   ParallelFor(n, threads, [&](long i) {
-    const std::vector<float> g =
+    std::vector<float> g =
         from_image ? model.GlobalOfImage(traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i)))
                    : model.Global(traverse.tensors[i]);
-    for (int d = 0; d < dims; ++d) {
-      const int src = from_image && exchange_halves ? (d + half) % dims : d;
-      out.rows(i, d) = g[src];
-    }
+    if (from_image && exchange_halves) model.ExchangeHalves(g.data());
+    for (int d = 0; d < dims; ++d) out.rows(i, d) = g[d];
   });
   return out;
 }

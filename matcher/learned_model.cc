@@ -50,9 +50,13 @@ int64_t LearnedModelInfo::NumValues() const {
   // descriptor (no bias) and weight convolutions.
   const auto& g = global_widths;
   auto stage = [](int64_t in, int64_t out) { return in * out * 9 + 2 * out; };
-  if (global_head == "facade_colour")  // Five stages and the 1x1 weight; no descriptor convolution.
+  if (global_head == "facade_colour") {  // Five stages and the 1x1 weight; no descriptor convolution.
+    const int64_t tensor_dims = global_dims - 2 * kFacadeColourBins;  // The tensor_mean part, if any.
+    const int64_t tensor_head =
+        tensor_dims > 0 ? 2 * int64_t{channels} + 1 + int64_t{channels} * tensor_dims + tensor_dims : 0;
     return trunk + stage(3, g[0]) + stage(g[0], g[1]) + stage(g[1], g[2]) + stage(g[2], g[3]) + stage(g[3], g[3]) +
-           g[3] + 1;
+           g[3] + 1 + tensor_head;
+  }
   const int64_t centre = global_cell_norm == "running_mean" ? global_dims / 2 : 0;  // The running-mean buffer.
   return trunk + stage(3, g[0]) + stage(g[0], g[1]) + stage(g[1], g[2]) + stage(g[2], g[3]) + stage(g[3], g[3]) +
          int64_t{g[3]} * (global_dims / 2) + g[3] + 1 + centre;
@@ -78,8 +82,13 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims >= 1 && global_dims <= 8192);
   JANUS_CHECK_OPTION(LearnedModelInfo, global_head,
                      global_head == "tensor_mean" || global_head == "image_halves" || global_head == "facade_colour");
-  if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins.
-    JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims == 2 * kFacadeColourBins);
+  JANUS_CHECK_OPTION(LearnedModelInfo, global_tensor_weight,
+                     global_tensor_weight >= 0 && global_tensor_weight < 1 &&
+                         (global_tensor_weight == 0 || global_head == "facade_colour"));
+  if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
+    JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
+                       global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
+                                                 : global_dims > 2 * kFacadeColourBins);
   if (GlobalFromImage()) {
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims, global_dims % 2 == 0);
     // Group norm uses min(8, width) groups: a width of 8 or more must be a multiple of 8.
@@ -93,6 +102,11 @@ void LearnedModelInfo::Check() const {
   }
 }
 
+int LearnedModelInfo::HalvesDims() const {
+  if (global_head == "facade_colour") return 2 * kFacadeColourBins;
+  return global_head == "image_halves" ? global_dims : 0;
+}
+
 LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
   const auto& w = info.widths;
   body = torch::nn::Sequential(
@@ -102,11 +116,17 @@ LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
       Conv(w[2], w[3], 2), torch::nn::ReLU(), Conv(w[3], w[3], 1, 2), torch::nn::ReLU());
   register_module("body", body);
   head = register_module("head", torch::nn::Conv2d(torch::nn::Conv2dOptions(w[3], info.channels, 1)));
-  if (info.global_head == "tensor_mean") {
+  // The tensor_mean head: the whole descriptor, or its second part in a facade_colour model
+  // with a global_tensor_weight.
+  const int tensor_dims = info.global_head == "tensor_mean" ? info.global_dims
+                          : info.global_tensor_weight > 0   ? info.global_dims - info.HalvesDims()
+                                                            : 0;
+  if (tensor_dims > 0) {
     norm = register_module(
         "norm", torch::nn::BatchNorm1d(torch::nn::BatchNorm1dOptions(info.channels).affine(false)));
-    proj = register_module("proj", torch::nn::Linear(info.channels, info.global_dims));
-  } else {
+    proj = register_module("proj", torch::nn::Linear(info.channels, tensor_dims));
+  }
+  if (info.GlobalFromImage()) {
     // Its own trunk on the image (colour and layout of the near facades are what tell places
     // apart across opposing views; the dense tensor is trained to be invariant to much of it).
     const auto& g = info.global_widths;
@@ -298,6 +318,8 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   e << YAML::Key << "stride" << YAML::Value << info_.stride;
   e << YAML::Key << "global_dims" << YAML::Value << info_.global_dims;
   e << YAML::Key << "global_head" << YAML::Value << info_.global_head;
+  if (info_.global_tensor_weight > 0)
+    e << YAML::Key << "global_tensor_weight" << YAML::Value << info_.global_tensor_weight;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -318,7 +340,8 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Require("global_dims", &info.global_dims);
   map.Get("global_head", &info.global_head);  // Absent in the first models: tensor_mean.
   map.Get("global_widths", &info.global_widths);
-  map.Get("global_cell_norm", &info.global_cell_norm);  // Absent in the first image_halves models: instance.
+  map.Get("global_cell_norm", &info.global_cell_norm);
+  map.Get("global_tensor_weight", &info.global_tensor_weight);  // Absent in the first image_halves models: instance.
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
@@ -370,11 +393,22 @@ std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
   return std::vector<float>(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
 }
 
+void LearnedModel::ExchangeHalves(float* descriptor) const {
+  const int n = info_.HalvesDims();
+  std::rotate(descriptor, descriptor + n / 2, descriptor + n);
+}
+
 std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image) const {
   if (!GlobalFromImage())
     JANUS_INPUT_ERROR("learned global descriptor: this model's head (tensor_mean) is computed from the tensor");
   c10::InferenceMode guard;
-  const torch::Tensor g = holder_->net->GlobalOfImage(ImagesToInput({image}, info_)).contiguous();
+  const torch::Tensor input = ImagesToInput({image}, info_);
+  torch::Tensor g = holder_->net->GlobalOfImage(input);
+  if (info_.global_tensor_weight > 0) {  // [sqrt(1 - w) colour, sqrt(w) tensor_mean].
+    const double w = info_.global_tensor_weight;
+    g = torch::cat({g * std::sqrt(1 - w), holder_->net->Global(holder_->net->Dense(input)) * std::sqrt(w)}, 1);
+  }
+  g = g.contiguous();
   return std::vector<float>(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
 }
 

@@ -57,6 +57,13 @@ struct LearnedModelInfo {
   //                 the near facades, left and right, are what identify a place across
   //                 opposing views (docs/learning.md); the network learns where they are.
   std::string global_head = "tensor_mean";
+  // facade_colour: the share of the descriptor's similarity that comes from a tensor_mean head
+  // of the same model (the dense tensor's mean, standardised, projected: janus-features-v1's
+  // head), the rest from the colours: the descriptor is [sqrt(1 - w) colour (128),
+  // sqrt(w) tensor_mean (global_dims - 128)], so the cosine of two is
+  // (1 - w) cos(colour) + w cos(tensor_mean). 0 = colours only (global_dims 128). The colours
+  // identify a place by day, the tensor holds up better at night (docs/learning.md).
+  double global_tensor_weight = 0;
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):
@@ -77,6 +84,10 @@ struct LearnedModelInfo {
   // True when the global descriptor is computed from the image by a branch of its own
   // (image_halves, facade_colour), whose halves are exchanged across opposing views.
   bool GlobalFromImage() const { return global_head != "tensor_mean"; }
+  // How many leading dimensions of the global descriptor are [left half, right half] (what is
+  // exchanged across opposing views): global_dims for image_halves, the 128 colour bins for
+  // facade_colour, 0 for tensor_mean.
+  int HalvesDims() const;
   // Parameters and buffers of the network this describes (what its weights file holds, 4
   // bytes each and more); for a checked info it is at most about 1.9e8.
   int64_t NumValues() const;
@@ -115,6 +126,10 @@ class LearnedModel {
   // tensor_mean ones).
   // Thread-safe and deterministic like Extract.
   std::vector<float> GlobalOfImage(const cv::Mat& image) const;
+  // Exchanges the left and right halves of a global descriptor in place (its first
+  // info().HalvesDims() values): what a view from the opposite direction would give for the
+  // same place. `descriptor` holds info().global_dims values; a no-op for tensor_mean models.
+  void ExchangeHalves(float* descriptor) const;
   LearnedNetHolder& holder() const { return *holder_; }
 
  private:

@@ -112,7 +112,7 @@ TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
   // loss falls, the dense tensor stays exactly the initial model's, and the head gives
   // mirrored-halves descriptors of the image.
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "global");
-  o.init_from = summary_->model;
+  o.init_from = {summary_->model};
   o.model.global_head = "image_halves";
   o.model.global_widths = {8, 16, 16, 32};
   o.global_only = true;
@@ -173,7 +173,7 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   // (seed 11, 2 threads: without negatives 1.57 over the first 10 steps; with them measured
   // 2.38 over the first 10 and 1.94 over the last 10), and training still lowers it.
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "hard");
-  o.init_from = summary_->model;
+  o.init_from = {summary_->model};
   o.model.global_head = "image_halves";
   o.model.global_widths = {8, 16, 16, 32};
   o.global_only = true;
@@ -252,7 +252,7 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   // must weigh clearly more than the cells with none, and more than without it (measured
   // seed 11, 2 threads: ratio 2.92 with attention, 1.18 without; 1.79 after 40 steps).
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "attention");
-  o.init_from = summary_->model;
+  o.init_from = {summary_->model};
   o.model.global_head = "image_halves";
   o.model.global_widths = {8, 16, 16, 32};
   o.model.global_cell_norm = "running_mean";
@@ -338,7 +338,7 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   // that are mostly near building (measured seed 11, 2 threads: see the printout), and its
   // descriptor must be the colour histogram an independent OpenCV computation gives.
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "facade-colour");
-  o.init_from = summary_->model;
+  o.init_from = {summary_->model};
   o.model.global_head = "facade_colour";
   o.model.global_dims = 128;
   o.model.global_widths = {8, 16, 16, 32};
@@ -379,9 +379,53 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
       EXPECT_LT(l1_uniform[side], 0.05) << "frame " << f << " half " << side;
     }
   }
+  // global_tensor_weight 0.5: the same branch beside the tensor_mean head of the suite's
+  // model (both copied by --init-from, one step of the branch): the descriptor is
+  // [sqrt(0.5) colour, sqrt(0.5) tensor_mean], the tensor part exactly the first model's
+  // descriptor, and exchanging halves touches the colour part only.
+  TrainFeaturesOptions fused = o;
+  fused.output = tmp_->path() / "facade-colour-fused" / "tiny-model.yaml";
+  fused.init_from = {summary_->model, o.output};
+  fused.model.global_tensor_weight = 0.5;
+  fused.model.global_dims = 128 + TinyModel().global_dims;
+  fused.steps = 1;
+  const auto fused_model = LearnedModel::Load(TrainFeatures(fused).model);
+  const auto tensor_model = LearnedModel::Load(summary_->model);
+  {
+    const cv::Mat bgr = ds.ReadRgb("forward_summer", "front", 3);
+    std::vector<float> g = fused_model->GlobalOfImage(bgr);
+    ASSERT_EQ(g.size(), static_cast<size_t>(fused.model.global_dims));
+    const std::vector<float> t = tensor_model->Global(tensor_model->Extract(bgr).View());
+    torch::NoGradGuard no_grad;
+    const torch::Tensor colour = fused_model->holder().net->GlobalOfImage(ImagesToInput({bgr}, fused_model->info()))[0];
+    double norm = 0;
+    for (size_t i = 0; i < g.size(); ++i) norm += g[i] * g[i];
+    EXPECT_NEAR(norm, 1.0, 1e-5);
+    for (int i = 0; i < 128; ++i) EXPECT_NEAR(g[i], std::sqrt(0.5) * colour[i].item<float>(), 1e-6) << i;
+    for (size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(g[128 + i], std::sqrt(0.5) * t[i], 1e-5) << i;
+    const std::vector<float> before = g;
+    fused_model->ExchangeHalves(g.data());
+    for (int i = 0; i < 64; ++i) {
+      EXPECT_EQ(g[i], before[64 + i]);
+      EXPECT_EQ(g[64 + i], before[i]);
+    }
+    for (size_t i = 128; i < g.size(); ++i) EXPECT_EQ(g[i], before[i]);
+  }
+  TrainFeaturesOptions bad = fused;
+  bad.model.global_dims = 128;  // No room for the tensor part.
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.model.global_head = "image_halves";  // The weight belongs to facade_colour.
+  bad.model.global_dims = 128;
+  bad.model.global_tensor_weight = 0.5;
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = fused;
+  bad.model.global_tensor_weight = 1;  // Then there is no colour: use tensor_mean.
+  EXPECT_THROW(bad.Check(), InputError);
+
   // The histogram has 2 x 64 bins: any other length is refused, as is --global-only with
   // nothing to train.
-  TrainFeaturesOptions bad = o;
+  bad = o;
   bad.model.global_dims = 64;
   EXPECT_THROW(bad.Check(), InputError);
   bad = o;
