@@ -1,6 +1,8 @@
 // janus bench features: frames per second of a feature backend at a given image size on
 // seeded synthetic images, extracted the way the feature store does (frames in parallel
-// over `threads` workers).
+// over `threads` workers); for the learned backend also its model's global descriptor
+// (what top-N retrieval computes per frame; from the image for image_halves and
+// facade_colour heads).
 #include <chrono>
 #include <cstdio>
 
@@ -12,6 +14,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "matcher/feature_extractor.h"
+#include "matcher/learned_features.h"
 #include "matcher/parallel.h"
 
 namespace janus::apps {
@@ -36,6 +39,21 @@ void RegisterBenchFeatures(CLI::App* bench) {
       if (t < 1 || t > 256) JANUS_INPUT_ERROR("bench features: --threads values must be in [1, 256]");
       const auto t0 = std::chrono::steady_clock::now();
       ParallelFor(a->frames, t, [&](long i) { extractor->Extract(images[i % images.size()]); });
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("  %d thread(s): %.1f frames/s (%.2f ms per frame)\n", t, a->frames / s, 1000 * s / a->frames);
+    }
+    const auto* learned = dynamic_cast<const LearnedFeatureExtractor*>(extractor.get());
+    if (learned == nullptr) return;
+    const LearnedModel& model = learned->model();
+    auto global = [&](const cv::Mat& image) {
+      return model.GlobalFromImage() ? model.GlobalOfImage(image) : model.Global(model.Extract(image).View());
+    };
+    global(images[0]);
+    std::printf("bench features: global descriptor (%s head, %d values; tensor_mean includes the tensor)\n",
+                model.info().global_head.c_str(), model.info().global_dims);
+    for (int t : a->threads) {
+      const auto t0 = std::chrono::steady_clock::now();
+      ParallelFor(a->frames, t, [&](long i) { global(images[i % images.size()]); });
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("  %d thread(s): %.1f frames/s (%.2f ms per frame)\n", t, a->frames / s, 1000 * s / a->frames);
     }
