@@ -45,15 +45,19 @@ void RegisterBenchFeatures(CLI::App* bench) {
     const auto* learned = dynamic_cast<const LearnedFeatureExtractor*>(extractor.get());
     if (learned == nullptr) return;
     const LearnedModel& model = learned->model();
-    auto global = [&](const cv::Mat& image) {
-      return model.GlobalFromImage() ? model.GlobalOfImage(image) : model.Global(model.Extract(image).View());
+    // Given each image's tensor, as top-N retrieval is (the tensors are in the feature store).
+    std::vector<DenseTensor> tensors;
+    for (const cv::Mat& image : images) tensors.push_back(model.Extract(image));
+    auto global = [&](long i) {
+      const TensorView view = tensors[i % images.size()].View();
+      return model.GlobalFromImage() ? model.GlobalOfImage(images[i % images.size()], &view) : model.Global(view);
     };
-    global(images[0]);
-    std::printf("bench features: global descriptor (%s head, %d values; tensor_mean includes the tensor)\n",
+    global(0);
+    std::printf("bench features: global descriptor given the tensor (%s head, %d values)\n",
                 model.info().global_head.c_str(), model.info().global_dims);
     for (int t : a->threads) {
       const auto t0 = std::chrono::steady_clock::now();
-      ParallelFor(a->frames, t, [&](long i) { global(images[i % images.size()]); });
+      ParallelFor(a->frames, t, [&](long i) { global(i); });
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("  %d thread(s): %.1f frames/s (%.2f ms per frame)\n", t, a->frames / s, 1000 * s / a->frames);
     }

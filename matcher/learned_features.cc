@@ -71,7 +71,8 @@ GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const Matc
     JANUS_INPUT_ERROR(traverse.name << ": the learned global head (" << model.info().global_head << ") needs the traverse's images");
   ParallelFor(n, threads, [&](long i) {
     std::vector<float> g =
-        from_image ? model.GlobalOfImage(traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i)))
+        from_image ? model.GlobalOfImage(traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i)),
+                                         &traverse.tensors[i])  // This model's tensors, as for tensor_mean.
                    : model.Global(traverse.tensors[i]);
     if (from_image && exchange_halves) model.ExchangeHalves(g.data());
     for (int d = 0; d < dims; ++d) out.rows(i, d) = g[d];

@@ -381,14 +381,18 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
 std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
   if (GlobalFromImage())
     JANUS_INPUT_ERROR("learned global descriptor: this model's head (" << info_.global_head << ") needs the image, not the tensor");
+  return TensorMean(tensor);
+}
+
+std::vector<float> LearnedModel::TensorMean(const TensorView& tensor) const {
   if (tensor.channels != info_.channels)
     JANUS_INPUT_ERROR("learned global descriptor: tensor has " << tensor.channels
                       << " channels, the model's head expects " << info_.channels);
-  c10::InferenceMode guard;
   const torch::Tensor t =
       torch::from_blob(const_cast<float*>(tensor.data), {1, tensor.rows, tensor.cols, tensor.channels},
                        torch::kFloat32)
           .permute({0, 3, 1, 2});
+  c10::InferenceMode guard;
   const torch::Tensor g = holder_->net->Global(t).contiguous();
   return std::vector<float>(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
 }
@@ -398,18 +402,26 @@ void LearnedModel::ExchangeHalves(float* descriptor) const {
   std::rotate(descriptor, descriptor + n / 2, descriptor + n);
 }
 
-std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image) const {
+std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const TensorView* tensor) const {
   if (!GlobalFromImage())
     JANUS_INPUT_ERROR("learned global descriptor: this model's head (tensor_mean) is computed from the tensor");
   c10::InferenceMode guard;
   const torch::Tensor input = ImagesToInput({image}, info_);
-  torch::Tensor g = holder_->net->GlobalOfImage(input);
+  const torch::Tensor g = holder_->net->GlobalOfImage(input).contiguous();
+  std::vector<float> out(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
   if (info_.global_tensor_weight > 0) {  // [sqrt(1 - w) colour, sqrt(w) tensor_mean].
-    const double w = info_.global_tensor_weight;
-    g = torch::cat({g * std::sqrt(1 - w), holder_->net->Global(holder_->net->Dense(input)) * std::sqrt(w)}, 1);
+    const float w = static_cast<float>(info_.global_tensor_weight);
+    std::vector<float> t;
+    if (tensor) {
+      t = TensorMean(*tensor);
+    } else {
+      const torch::Tensor dense = holder_->net->Global(holder_->net->Dense(input)).contiguous();
+      t.assign(dense.data_ptr<float>(), dense.data_ptr<float>() + dense.numel());
+    }
+    for (float& v : out) v *= std::sqrt(1 - w);
+    for (float v : t) out.push_back(v * std::sqrt(w));
   }
-  g = g.contiguous();
-  return std::vector<float>(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
+  return out;
 }
 
 }  // namespace janus

@@ -98,6 +98,7 @@ std::string LearnedWeightsId(const std::string& bytes);
 
 class LearnedNetHolder;  // Owns the torch module (learned_net.h).
 
+
 class LearnedModel {
  public:
   ~LearnedModel();
@@ -125,7 +126,9 @@ class LearnedModel {
   // Global descriptor of an image (image_halves, facade_colour models; InputError for
   // tensor_mean ones).
   // Thread-safe and deterministic like Extract.
-  std::vector<float> GlobalOfImage(const cv::Mat& image) const;
+  // With a global_tensor_weight the tensor_mean part needs the image's dense tensor: `tensor`
+  // when given (Extract of the same image: the result is identical), else computed here.
+  std::vector<float> GlobalOfImage(const cv::Mat& image, const TensorView* tensor = nullptr) const;
   // Exchanges the left and right halves of a global descriptor in place (its first
   // info().HalvesDims() values): what a view from the opposite direction would give for the
   // same place. `descriptor` holds info().global_dims values; a no-op for tensor_mean models.
@@ -134,6 +137,8 @@ class LearnedModel {
 
  private:
   LearnedModel() = default;
+  // The tensor_mean head on a tensor from Extract (whatever global_head says).
+  std::vector<float> TensorMean(const TensorView& tensor) const;
   LearnedModelInfo info_;
   std::unique_ptr<LearnedNetHolder> holder_;
   std::string weights_id_;

@@ -403,6 +403,13 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
     EXPECT_NEAR(norm, 1.0, 1e-5);
     for (int i = 0; i < 128; ++i) EXPECT_NEAR(g[i], std::sqrt(0.5) * colour[i].item<float>(), 1e-6) << i;
     for (size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(g[128 + i], std::sqrt(0.5) * t[i], 1e-5) << i;
+    // Given the image's tensor (what the pipeline does: it has them) the tensor part is not
+    // recomputed; the result is the same (float rounding of the strided copy aside).
+    const DenseTensor fused_tensor = fused_model->Extract(bgr);
+    const TensorView view = fused_tensor.View();
+    const std::vector<float> from_tensor = fused_model->GlobalOfImage(bgr, &view);
+    ASSERT_EQ(from_tensor.size(), g.size());
+    for (size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(from_tensor[i], g[i], 1e-6) << i;
     const std::vector<float> before = g;
     fused_model->ExchangeHalves(g.data());
     for (int i = 0; i < 64; ++i) {
