@@ -73,7 +73,8 @@ StudyFrames LoadFrames(const Dataset& dataset, const TraverseCamera& tc, const L
     const cv::Mat rgb = dataset.ReadRgb(tc.traverse, tc.camera, frame);
     f.features[i] = model.Extract(rgb);
     if (model.GlobalFromImage()) {
-      f.global[i] = model.GlobalOfImage(rgb);
+      const TensorView tensor = f.features[i].View();  // A fused head's tensor part: no second trunk pass.
+      f.global[i] = model.GlobalOfImage(rgb, &tensor);
       if (exchange_halves) model.ExchangeHalves(f.global[i].data());
     } else {
       f.global[i] = model.Global(f.features[i].View());

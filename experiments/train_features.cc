@@ -420,6 +420,13 @@ void TrainFeaturesOptions::Check() const {
     JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.GlobalFromImage());
   if (attention_teacher) JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_teacher, attention_weight > 0);
   model.Check();
+  // A fused facade_colour head's tensor_mean part is no loss's business here (the losses see
+  // the colour part only): it must come trained from --init-from and stay as it is, which
+  // --global-only guarantees (the trunk and that head are frozen).
+  if (model.global_tensor_weight > 0) {
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, global_only);
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, init_from, !init_from.empty());
+  }
   if (global_only) {
     JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.GlobalFromImage());
     // Something must train the branch: the place loss, the attention loss or both.

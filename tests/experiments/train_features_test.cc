@@ -429,6 +429,15 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   bad = fused;
   bad.model.global_tensor_weight = 1;  // Then there is no colour: use tensor_mean.
   EXPECT_THROW(bad.Check(), InputError);
+  // The tensor part is trained by no loss of this run: it must come from --init-from and
+  // stay frozen (--global-only).
+  bad = fused;
+  bad.init_from.clear();
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = fused;
+  bad.global_only = false;
+  EXPECT_THROW(bad.Check(), InputError);
+  EXPECT_NO_THROW(fused.Check());
 
   // The histogram has 2 x 64 bins: any other length is refused, as is --global-only with
   // nothing to train.
