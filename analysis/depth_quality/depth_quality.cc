@@ -13,14 +13,22 @@
 namespace janus {
 namespace {
 
-// (scale * p + shift - g) / g
-struct RelativeAlignmentResidual {
-  RelativeAlignmentResidual(double pred, double gt) : pred_(pred), gt_(gt) {}
-  template <typename T>
-  bool operator()(const T* scale, const T* shift, T* residual) const {
-    residual[0] = (scale[0] * T(pred_) + shift[0] - T(gt_)) / T(gt_);
+// (scale * p + shift - g) / g, with its analytic Jacobian (p / g, 1 / g): one of these per
+// pixel, so the evaluation cost of each one is the cost of the fit.
+class RelativeAlignmentCost : public ceres::SizedCostFunction<1, 1, 1> {
+ public:
+  RelativeAlignmentCost(double pred, double gt) : pred_(pred), gt_(gt) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    residuals[0] = (parameters[0][0] * pred_ + parameters[1][0] - gt_) / gt_;
+    if (jacobians != nullptr) {
+      if (jacobians[0] != nullptr) jacobians[0][0] = pred_ / gt_;
+      if (jacobians[1] != nullptr) jacobians[1][0] = 1.0 / gt_;
+    }
     return true;
   }
+
+ private:
   double pred_, gt_;
 };
 
@@ -132,15 +140,17 @@ DepthAlignment AlignDepth(const cv::Mat& pred, const cv::Mat& gt,
   if (p.size() < 2) return a;
 
   double scale = Median(g) / Median(p), shift = 0;
+  // One problem for every round: only the loss scale changes (shared by all residuals).
+  ceres::LossFunctionWrapper loss(nullptr, ceres::TAKE_OWNERSHIP);
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (size_t i = 0; i < p.size(); ++i)
+    problem.AddResidualBlock(new RelativeAlignmentCost(p[i], g[i]), &loss, &scale, &shift);
   auto solve = [&](double cauchy_scale, ceres::Solver::Summary* summary) {
-    ceres::Problem problem;
-    for (size_t i = 0; i < p.size(); ++i)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<RelativeAlignmentResidual, 1, 1, 1>(
-              new RelativeAlignmentResidual(p[i], g[i])),
-          new ceres::CauchyLoss(cauchy_scale), &scale, &shift);
+    loss.Reset(new ceres::CauchyLoss(cauchy_scale), ceres::TAKE_OWNERSHIP);
     ceres::Solver::Options solver;
-    solver.linear_solver_type = ceres::DENSE_QR;
+    solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     solver.max_num_iterations = options.max_iterations;
     solver.num_threads = 1;  // Deterministic and cheap: two parameters.
     solver.function_tolerance = 1e-12;
