@@ -12,6 +12,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
 #include "core/options.h"
 #include "core/safe_path.h"
@@ -128,6 +129,10 @@ TraverseInfo Dataset::ReadTraverse(const std::string& traverse) const {
     params.Get(k, &v);
     t.condition_params[k] = v;
   }
+  map.Get("condition_from", &t.condition_from);
+  map.Get("condition_to", &t.condition_to);
+  const bool has_alpha = map.Has("condition_alpha");
+  map.Get("condition_alpha", &t.condition_alpha);
   map.Get("direction", &t.direction);
   map.Get("frame_spacing_m", &t.frame_spacing_m);
   map.Require("num_frames", &t.num_frames);
@@ -148,6 +153,19 @@ TraverseInfo Dataset::ReadTraverse(const std::string& traverse) const {
   }
   if (!t.condition.empty())
     CheckSafeName(t.condition, map.Where("condition") + ": key 'condition'", "condition name");
+  if (t.condition_from.empty() != t.condition_to.empty() ||
+      t.condition_from.empty() == has_alpha)
+    map.Fail(t.condition_from.empty() && t.condition_to.empty() ? "condition_alpha" : "condition_from",
+             "condition_from, condition_to and condition_alpha come together (an interpolated "
+             "condition) or not at all");
+  if (!t.condition_from.empty()) {
+    CheckSafeName(t.condition_from, map.Where("condition_from") + ": key 'condition_from'",
+                  "condition name");
+    CheckSafeName(t.condition_to, map.Where("condition_to") + ": key 'condition_to'",
+                  "condition name");
+    if (!(t.condition_alpha >= 0 && t.condition_alpha <= 1))
+      map.Fail("condition_alpha", "must be in [0, 1]");
+  }
   if (t.direction != "forward" && t.direction != "backward" && t.direction != "unknown")
     map.Fail("direction", "must be forward, backward or unknown, got '" + t.direction + "'");
   return t;
@@ -323,6 +341,11 @@ void DatasetWriter::WriteTraverse(const TraverseInfo& t) const {
   e << YAML::Key << "condition_params" << YAML::Value << YAML::BeginMap;
   for (const auto& [k, v] : t.condition_params) e << YAML::Key << k << YAML::Value << Num(v);
   e << YAML::EndMap;
+  if (!t.condition_from.empty()) {
+    e << YAML::Key << "condition_from" << YAML::Value << t.condition_from;
+    e << YAML::Key << "condition_to" << YAML::Value << t.condition_to;
+    e << YAML::Key << "condition_alpha" << YAML::Value << ShortestDouble(t.condition_alpha);
+  }
   e << YAML::Key << "direction" << YAML::Value << t.direction;
   e << YAML::Key << "frame_spacing_m" << YAML::Value << Num(t.frame_spacing_m);
   e << YAML::Key << "num_frames" << YAML::Value << t.num_frames;

@@ -58,6 +58,10 @@ struct TraverseInfo {
   std::string name;                    // Folder name.
   std::string condition;               // Condition name (preset or interpolation).
   std::map<std::string, double> condition_params;  // All named condition parameters.
+  // An interpolated condition (sim/condition.h Interpolate): the two presets and the degree
+  // alpha in [0, 1] (0 = condition_from). Empty condition_from: not an interpolation.
+  std::string condition_from, condition_to;
+  double condition_alpha = 0;
   std::string direction = "forward";   // "forward", "backward" or "unknown" (imports).
   double frame_spacing_m = 0;          // Metres between frames; 0 when unknown.
   int num_frames = 0;                  // Number of frames.

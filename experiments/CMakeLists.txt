@@ -19,11 +19,9 @@ janus_add_library(NAME janus_experiments
     janus_depth_quality
     janus_sim
     janus_sim_backends
+    janus_baselines
     SQLite::SQLite3
 )
-if(TARGET janus_baselines)
-  target_link_libraries(janus_experiments PUBLIC janus_baselines)
-endif()
 # qualitative.cc renders the topo-metric figure offscreen with VTK.
 target_link_libraries(janus_experiments PRIVATE VTK::CommonCore VTK::CommonDataModel
   VTK::RenderingCore VTK::RenderingOpenGL2)

@@ -85,7 +85,8 @@ const std::vector<PresetInfo>& Presets() {
 std::string DatasetKey(const sim::Scene& scene, const std::vector<sim::TraversePlan>& plans,
                        const sim::RigOptions& rig) {
   std::ostringstream k;
-  k << "janus " << kVersion << ";scene=" << ContentHash(sim::SceneToJson(scene))
+  // layout=2: traverse.yaml names an interpolated condition's presets and alpha.
+  k << "janus " << kVersion << ";layout=2;scene=" << ContentHash(sim::SceneToJson(scene))
     << ";rig=" << rig.width << "x" << rig.height << "," << rig.hfov_deg;
   for (const auto& p : plans) {
     k << ";" << p.info.name << ":" << p.info.condition << ":" << p.poses.size() << ":";

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
-#include <regex>
 #include <sstream>
 
 #include "analysis/ground_truth.h"
@@ -23,6 +22,7 @@
 #include "experiments/cache.h"
 #include "experiments/figures.h"
 #include "experiments/qualitative.h"
+#include "matcher/baselines/lostx.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/feature_store.h"
 #include "matcher/keypoints.h"
@@ -358,15 +358,10 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       {"sweep", spec.name},          {"ref_traverse", spec.reference.traverse},
       {"ref_camera", spec.reference.camera}, {"query_traverse", qtc.traverse},
       {"query_camera", qtc.camera},  {"condition", qinfo.condition}};
-  // Interpolated conditions are named "<from>_to_<to>_<alpha>" (sim/condition.h).
-  {
-    static const std::regex kInterpolated("^(.+)_to_(.+)_([0-9.]+)$");
-    std::smatch m;
-    if (std::regex_match(qinfo.condition, m, kInterpolated)) {
-      base["condition_from"] = m[1];
-      base["condition_to"] = m[2];
-      base["alpha"] = ShortestDouble(std::strtod(m[3].str().c_str(), nullptr));
-    }
+  if (!qinfo.condition_from.empty()) {  // An interpolated condition (sim/condition.h).
+    base["condition_from"] = qinfo.condition_from;
+    base["condition_to"] = qinfo.condition_to;
+    base["alpha"] = ShortestDouble(qinfo.condition_alpha);
   }
   EvaluationOptions eopt;
   eopt.radius_m = spec.radius_m;
@@ -478,15 +473,14 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     for (double d : spec.depth_threshold_m)
       for (int l : spec.seq_len)
         for (int s : spec.frame_skip) {
-          YAML::Node node;
-          node["depth_threshold_m"] = d;
-          node["seq_len"] = l;
-          node["frame_skip"] = s;
-          node["threads"] = sh.threads;
-          YamlMap opts(node, "sweep " + spec.name + " (seq2single+layout)");
-          auto matcher = CreatePlaceMatcher("seq2single+layout", &opts);
-          matcher->Prepare(context);
-          const auto results = MatchAll(*matcher, context, sh.threads);
+          Seq2SingleLayoutOptions lo;
+          lo.seq2single.depth_threshold_m = d;
+          lo.seq2single.sequence_length = l;
+          lo.seq2single.frame_skip = s;
+          lo.seq2single.threads = sh.threads;
+          Seq2SingleLayoutMatcher matcher(lo);
+          matcher.Prepare(context);
+          const auto results = MatchAll(matcher, context, sh.threads);
           const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
           auto params = src_params;
           params["method"] = "seq2single+layout";

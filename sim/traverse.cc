@@ -187,6 +187,11 @@ TraversePlan PlanTraverse(const Scene& scene, const TraverseOptions& t, const Ri
   info.name = t.name;
   info.condition = plan.condition.name;
   info.condition_params = plan.condition.ToMap();
+  if (!t.condition.from.empty()) {
+    info.condition_from = t.condition.from;
+    info.condition_to = t.condition.to;
+    info.condition_alpha = t.condition.alpha;
+  }
   info.direction = t.direction;
   info.frame_spacing_m = t.frame_spacing_m;
   info.num_frames = n;

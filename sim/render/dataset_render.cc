@@ -1,8 +1,14 @@
 #include "sim/render/dataset_render.h"
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "core/csv.h"
 #include "core/error.h"
@@ -56,6 +62,80 @@ TraverseRenderJob ReadRenderJob(const Dataset& dataset, const Scene& scene,
   return job;
 }
 
+namespace {
+
+// A bounded queue of rendered frames and the one thread that writes them. Push blocks
+// while `kMaxQueued` frames wait; the first write error is rethrown by the next Push or by
+// Finish (then no more frames are written).
+class FrameWriteQueue {
+ public:
+  using WriteFn = std::function<void(size_t, RenderResult&&)>;
+  explicit FrameWriteQueue(WriteFn write) : write_(std::move(write)), thread_([this] { Run(); }) {}
+  ~FrameWriteQueue() {
+    Stop();  // After an exception in the renderer: written frames stay, the rest is dropped.
+  }
+  void Push(size_t i, RenderResult&& r) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    space_.wait(lock, [&] { return queue_.size() < kMaxQueued || error_; });
+    if (error_) std::rethrow_exception(error_);
+    queue_.emplace_back(i, std::move(r));
+    ready_.notify_one();
+  }
+  void Finish() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+      ready_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  static constexpr size_t kMaxQueued = 4;
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+      queue_.clear();
+      ready_.notify_one();
+    }
+    if (thread_.joinable()) thread_.join();
+  }
+  void Run() {
+    for (;;) {
+      std::pair<size_t, RenderResult> item;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+        if (queue_.empty()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+        space_.notify_one();
+      }
+      try {
+        write_(item.first, std::move(item.second));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = std::current_exception();
+        queue_.clear();
+        space_.notify_all();
+        return;
+      }
+    }
+  }
+
+  WriteFn write_;
+  std::mutex mutex_;
+  std::condition_variable ready_, space_;
+  std::deque<std::pair<size_t, RenderResult>> queue_;
+  bool done_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // Last: started once the members it uses exist.
+};
+
+}  // namespace
+
 void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRenderJob& job,
                     const DatasetWriter& writer, Progress* progress) {
   const Appearance appearance =
@@ -78,7 +158,10 @@ void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRender
       targets.push_back({&cam, pose.frame});
     }
   }
-  renderer.RenderBatch(requests, [&](size_t i, RenderResult&& r) {
+  // Encoding and writing a frame (PNG, EXR, PNG, each fsync'ed) costs about as much as
+  // rendering it: one writer thread does it while the renderer draws the next frames.
+  // Files are the same whatever the interleaving (each is written atomically on its own).
+  FrameWriteQueue queue([&](size_t i, RenderResult&& r) {
     const std::string& camera = targets[i].first->name;
     const int frame = targets[i].second;
     writer.WriteRgb(job.info.name, camera, frame, r.rgb);
@@ -86,6 +169,8 @@ void RenderTraverse(Renderer& renderer, const Scene& scene, const TraverseRender
     writer.WriteLabels(job.info.name, camera, frame, r.labels);
     if (progress) progress->Tick();
   });
+  renderer.RenderBatch(requests, [&](size_t i, RenderResult&& r) { queue.Push(i, std::move(r)); });
+  queue.Finish();
 }
 
 void WriteGeneratedDataset(const Scene& scene, const std::vector<TraversePlan>& plans,

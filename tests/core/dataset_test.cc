@@ -195,5 +195,52 @@ TEST(Dataset, MalformedPosesNameTheLine) {
   }
 }
 
+// An interpolated condition names its presets and degree in traverse.yaml (the sweep's
+// condition_from / condition_to / alpha columns come from here, not from the name).
+TEST(Dataset, InterpolatedConditionRoundTripsAndComesWhole) {
+  TempDir tmp;
+  Fixture f = MakeFixture();
+  f.traverse.condition = "overcast_autumn_to_night_autumn_0.33";
+  f.traverse.condition_from = "overcast_autumn";
+  f.traverse.condition_to = "night_autumn";
+  f.traverse.condition_alpha = 1.0 / 3.0;
+  WriteFixture(f, tmp.path());
+  TraverseInfo t = Dataset::Open(tmp.path()).ReadTraverse("t0");
+  EXPECT_EQ(t.condition_from, "overcast_autumn");
+  EXPECT_EQ(t.condition_to, "night_autumn");
+  EXPECT_EQ(t.condition_alpha, 1.0 / 3.0);  // Shortest round-trip text: exact.
+
+  // A plain condition has none of the keys.
+  WriteFixture(MakeFixture(), tmp.path());
+  t = Dataset::Open(tmp.path()).ReadTraverse("t0");
+  EXPECT_TRUE(t.condition_from.empty());
+  EXPECT_EQ(ReadFile(tmp.path() / "t0/traverse.yaml").find("condition_alpha"), std::string::npos);
+
+  // Partial, unsafe or out-of-range: InputError naming the file and the key.
+  WriteFixture(f, tmp.path());
+  const auto yaml = tmp.path() / "t0/traverse.yaml";
+  const std::string good = ReadFile(yaml);
+  auto refused = [&](const std::string& from, const std::string& to, const std::string& key) {
+    std::string s = good;
+    const size_t at = s.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    s.replace(at, from.size(), to);
+    WriteFileAtomic(yaml, s);
+    try {
+      Dataset::Open(tmp.path()).ReadTraverse("t0");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("traverse.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find(key), std::string::npos) << what;
+    }
+  };
+  refused("condition_to: night_autumn\n", "", "condition_from");
+  refused("condition_alpha: 0.3333333333333333\n", "", "condition_from");
+  refused("condition_alpha: 0.3333333333333333", "condition_alpha: 1.5", "condition_alpha");
+  refused("condition_alpha: 0.3333333333333333", "condition_alpha: .nan", "condition_alpha");
+  refused("condition_to: night_autumn", "condition_to: \"a`id`\"", "condition_to");
+}
+
 }  // namespace
 }  // namespace janus
