@@ -211,6 +211,23 @@ struct BadWorld {
   const char* message;  // Expected in the error.
 };
 
+// Frames are written on a thread beside the renderer: a write that fails there still ends
+// the run with exit 1 and one line naming the file, and leaves no temporary behind.
+TEST_F(RenderGenerateTest, AFrameWriteThatFailsEndsTheRun) {
+  TempDir tmp;
+  const fs::path copy = tmp.path() / "copy";
+  fs::copy(A(), copy, fs::copy_options::recursive);
+  const fs::path depth = copy / "bwd" / "rear" / "depth";
+  fs::remove_all(depth);
+  std::ofstream(depth) << "a file where the depth folder goes\n";
+  const auto r = RunJanus("-q render " + copy.string() + " --traverse bwd --camera rear");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr(depth.string()));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  for (const auto& e : fs::recursive_directory_iterator(copy))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
 TEST(RenderGenerateBadInput, ExitsTwoAndWritesNothing) {
   testing_util::EnsureDisplay();
   const std::vector<BadWorld> cases = {
