@@ -85,21 +85,33 @@ std::vector<T> ReadArray(const fs::path& path, const char* dtype, std::vector<si
   const std::string bytes = ReadFile(path);
   const size_t nl = bytes.find('\n');
   if (nl == std::string::npos) JANUS_INPUT_ERROR(path.string() << ": not a janus array");
+  // A cache may come with a downloaded dataset (cache/stages): the header is outside data.
   std::istringstream h(bytes.substr(0, nl));
   std::string magic, type;
-  size_t dims = 0;
+  long long dims = -1;
   h >> magic >> type >> dims;
   if (magic != "janus-array" || type != dtype)
     JANUS_INPUT_ERROR(path.string() << ": not a janus " << dtype << " array");
-  shape->assign(dims, 0);
+  if (!h || dims < 0 || dims > 8)
+    JANUS_INPUT_ERROR(path.string() << ": janus array header: dimensions must be 0..8");
+  shape->assign(static_cast<size_t>(dims), 0);
+  const size_t data_bytes = bytes.size() - nl - 1;
   size_t n = 1;
+  bool overflow = false;
   for (auto& s : *shape) {
-    h >> s;
-    n *= s;
+    long long v = -1;
+    h >> v;
+    if (!h || v < 0)
+      JANUS_INPUT_ERROR(path.string() << ": janus array header: every extent must be an integer >= 0");
+    s = static_cast<size_t>(v);
+    overflow = overflow || __builtin_mul_overflow(n, s, &n);
   }
-  if (bytes.size() - nl - 1 != n * sizeof(T))
-    JANUS_INPUT_ERROR(path.string() << ": truncated array (expected " << n * sizeof(T)
-                                    << " bytes of data, found " << bytes.size() - nl - 1 << ")");
+  std::string rest;
+  if (h >> rest) JANUS_INPUT_ERROR(path.string() << ": janus array header: unexpected '" << rest << "'");
+  if (overflow) JANUS_INPUT_ERROR(path.string() << ": janus array header: the extents' product overflows");
+  if (n > data_bytes / sizeof(T) || data_bytes != n * sizeof(T))
+    JANUS_INPUT_ERROR(path.string() << ": truncated array (expected " << n << " values of "
+                                    << sizeof(T) << " bytes, found " << data_bytes << " bytes of data)");
   std::vector<T> out(n);
   std::memcpy(out.data(), bytes.data() + nl + 1, n * sizeof(T));
   return out;

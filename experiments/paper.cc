@@ -285,6 +285,8 @@ bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const fs::path& folder,
 
 namespace {
 
+constexpr int kPaperAlignmentPoints = 5000;
+
 // Depth quality of the estimated sources against gt on the reference (rear) camera.
 std::vector<std::vector<std::string>> DepthQualityTable(const SweepSpec& spec,
                                                         const fs::path& out_dir, int threads) {
@@ -294,6 +296,11 @@ std::vector<std::vector<std::string>> DepthQualityTable(const SweepSpec& spec,
   const std::string& c = spec.reference.camera;
   const int frames = dataset.ReadTraverse(t).num_frames;
   DepthQualityOptions qopt;
+  // The per-frame scale-and-shift fit (two parameters) on at most this many pixels on a
+  // regular stride: within 0.4 % in scale and 3 cm in shift of the fit on 20 000 (paper
+  // world, monocular-like source, ten frames) at a quarter of the cost, which was the
+  // largest share of the job after rendering (docs/performance.md).
+  qopt.alignment.max_points = kPaperAlignmentPoints;
   for (const auto& src : spec.depth_sources) {
     if (src.options.type == "gt") continue;
     auto source = DepthSource::Create(src.options);
@@ -390,7 +397,9 @@ PaperSummary RunPaper(const PaperOptions& options) {
       if (!table.empty()) {
         index.Paragraph("Depth quality of each estimated source against ground truth on the "
                         "reference (rear) camera, raw and after a robust scale-and-shift "
-                        "alignment (Ceres, Cauchy loss), per depth band:");
+                        "alignment (Ceres, Cauchy loss, fitted per frame on at most " +
+                        std::to_string(kPaperAlignmentPoints) +
+                        " pixels on a regular stride), per depth band:");
         index.Table(table.front(), {table.begin() + 1, table.end()});
       }
     }

@@ -1,0 +1,145 @@
+// The paper job's presets and world (experiments/paper.h), directly: each preset is the
+// sweep the docs describe (docs/experiments.md), the paper world holds the traverses the
+// presets name, and a bad preset or scale is an InputError naming it.
+#include "experiments/paper.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "core/error.h"
+#include "tests/test_util.h"
+
+namespace janus::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+const std::vector<int> kSeqLens = {1, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24};
+
+std::vector<std::string> QueryTraverses(const SweepSpec& s) {
+  std::vector<std::string> q;
+  for (const auto& t : s.queries) q.push_back(t.traverse);
+  return q;
+}
+
+std::vector<double> DGrid() {
+  std::vector<double> d;
+  for (int v = 5; v <= 100; v += 5) d.push_back(v);
+  return d;
+}
+
+TEST(PaperPresets, TheSevenInReportOrder) {
+  EXPECT_THAT(PaperPresetNames(),
+              ElementsAre("compare", "grid-similar", "grid-different", "camera-speed",
+                          "depth-quality", "depth-noise", "appearance-change"));
+}
+
+TEST(PaperPresets, EachIsTheSweepTheDocsDescribe) {
+  const fs::path ds = "/data/paper", out = "/out";
+  for (const auto& name : PaperPresetNames()) {
+    SCOPED_TRACE(name);
+    const SweepSpec s = PaperPreset(name, ds, out, 3);
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.dataset, ds);
+    EXPECT_EQ(s.output, out / name);
+    EXPECT_EQ(s.threads, 3);
+    // Opposing viewpoints: the rear camera of the reference against front cameras.
+    EXPECT_EQ(s.reference.traverse, "reference");
+    EXPECT_EQ(s.reference.camera, "rear");
+    for (const auto& q : s.queries) EXPECT_EQ(q.camera, "front") << q.traverse;
+    EXPECT_EQ(s.top_n, 5);
+    EXPECT_EQ(s.radius_m, 30);
+    EXPECT_FALSE(s.depth_sources.empty());
+  }
+  const SweepSpec compare = PaperPreset("compare", ds, out, 0);
+  EXPECT_THAT(QueryTraverses(compare),
+              ElementsAre("query_autumn", "query_summer", "query_winter", "query_night"));
+  EXPECT_THAT(compare.methods, ElementsAre("vlad_top1", "lostx", "lostx_no_layout", "seq2single"));
+  EXPECT_THAT(compare.depth_threshold_m, ElementsAre(10, 50));
+  EXPECT_THAT(compare.seq_len, ElementsAre(1, 12));
+
+  for (const char* grid : {"grid-similar", "grid-different"}) {
+    const SweepSpec g = PaperPreset(grid, ds, out, 0);
+    EXPECT_EQ(g.depth_threshold_m, DGrid()) << grid;
+    EXPECT_EQ(g.seq_len, kSeqLens) << grid;
+    EXPECT_THAT(g.methods, ElementsAre("seq2single")) << grid;
+  }
+  EXPECT_THAT(QueryTraverses(PaperPreset("grid-similar", ds, out, 0)),
+              ElementsAre("query_autumn", "query_summer"));
+  EXPECT_THAT(QueryTraverses(PaperPreset("grid-different", ds, out, 0)),
+              ElementsAre("query_winter", "query_night"));
+  EXPECT_THAT(PaperPreset("camera-speed", ds, out, 0).frame_skip, ElementsAre(1, 2, 4));
+
+  const SweepSpec dq = PaperPreset("depth-quality", ds, out, 0);
+  std::vector<std::string> sources;
+  for (const auto& d : dq.depth_sources) sources.push_back(d.name + ":" + d.options.type);
+  EXPECT_THAT(sources, ElementsAre("gt:gt", "learned-monocular:learned", "stereo:stereo",
+                                   "monocular-like:noisy"));
+
+  const SweepSpec noise = PaperPreset("depth-noise", ds, out, 0);
+  std::vector<double> severities;
+  for (const auto& d : noise.depth_sources) {
+    EXPECT_EQ(d.options.type, "noisy");
+    EXPECT_EQ(d.noise_model, "multiplicative_gaussian");
+    severities.push_back(d.noise_severity);
+  }
+  EXPECT_THAT(severities, ElementsAre(0.0, 0.05, 0.1, 0.2, 0.3, 0.5));
+
+  const SweepSpec alpha = PaperPreset("appearance-change", ds, out, 0);
+  EXPECT_THAT(QueryTraverses(alpha),
+              ElementsAre("query_autumn", "alpha_night_025", "alpha_night_050", "alpha_night_075",
+                          "query_night", "alpha_winter_025", "alpha_winter_050",
+                          "alpha_winter_075", "query_winter"));
+}
+
+TEST(PaperPresets, UnknownPresetOrScaleIsAnInputErrorNamingIt) {
+  try {
+    PaperPreset("grid-similr", "/d", "/o", 0);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("grid-similr"));
+  }
+  PaperOptions o;
+  o.presets = {"compare", "nope"};
+  EXPECT_THROW(o.Check(), InputError);
+  o.presets = {};
+  o.scale = "huge";
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+// Every traverse a preset queries exists in the paper world, forward, front camera; the
+// interpolations say what they interpolate (traverse.yaml's condition_from / to / alpha).
+TEST(PaperWorld, HoldsEveryTraverseThePresetsName) {
+  PaperOptions o;
+  o.scale = "tiny";
+  o.scenes_dir = testing_util::SourceDir() / "scenes";
+  const sim::WorldSpec w = PaperWorld(o);
+  std::map<std::string, const sim::TraverseOptions*> by_name;
+  for (const auto& t : w.traverses) by_name[t.name] = &t;
+  ASSERT_TRUE(by_name.count("reference"));
+  EXPECT_THAT(by_name["reference"]->cameras, ElementsAre("rear", "rear_right"));
+  EXPECT_EQ(by_name["reference"]->condition.preset, "overcast_autumn");
+  EXPECT_EQ(by_name["reference"]->scene_change_fraction, 0.0);
+  for (const auto& name : PaperPresetNames())
+    for (const auto& q : PaperPreset(name, "/d", "/o", 0).queries) {
+      ASSERT_TRUE(by_name.count(q.traverse)) << name << ": " << q.traverse;
+      const sim::TraverseOptions& t = *by_name[q.traverse];
+      EXPECT_EQ(t.direction, "forward") << q.traverse;
+      EXPECT_THAT(t.cameras, ElementsAre("front")) << q.traverse;
+      EXPECT_EQ(t.scene_change_fraction, 0.3) << q.traverse;
+    }
+  const sim::TraverseOptions& half = *by_name.at("alpha_winter_050");
+  EXPECT_EQ(half.condition.from, "overcast_autumn");
+  EXPECT_EQ(half.condition.to, "dawn_winter");
+  EXPECT_EQ(half.condition.alpha, 0.5);
+  EXPECT_EQ(by_name.at("alpha_night_075")->condition.to, "night_autumn");
+  EXPECT_EQ(by_name.at("alpha_night_075")->condition.alpha, 0.75);
+}
+
+}  // namespace
+}  // namespace janus::experiments
