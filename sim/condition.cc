@@ -5,61 +5,58 @@
 #include <functional>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/options.h"
 
 namespace janus::sim {
 
+// Sorted by name (ToMap order = std::map order). The ranges are the renderers' too
+// (sim/render/appearance.cc reads through this table), so a condition the world accepts
+// is one every renderer draws.
+const std::vector<ConditionParameter>& ConditionParameters() {
+  static const std::vector<ConditionParameter> parameters = {
+    {"bare_trees", &Condition::bare_trees, 0, 1},
+    {"exposure", &Condition::exposure, 1e-6, 1e6},
+    {"fog_color_b", &Condition::fog_color_b, 0, 1},
+    {"fog_color_g", &Condition::fog_color_g, 0, 1},
+    {"fog_color_r", &Condition::fog_color_r, 0, 1},
+    {"fog_density", &Condition::fog_density, 0, 10},
+    {"foliage_color_b", &Condition::foliage_color_b, 0, 1},
+    {"foliage_color_g", &Condition::foliage_color_g, 0, 1},
+    {"foliage_color_r", &Condition::foliage_color_r, 0, 1},
+    {"foliage_density", &Condition::foliage_density, 0, 1},
+    {"grass_color_b", &Condition::grass_color_b, 0, 1},
+    {"grass_color_g", &Condition::grass_color_g, 0, 1},
+    {"grass_color_r", &Condition::grass_color_r, 0, 1},
+    {"headlights", &Condition::headlights, 0, 1},
+    {"horizon_color_b", &Condition::horizon_color_b, 0, 1},
+    {"horizon_color_g", &Condition::horizon_color_g, 0, 1},
+    {"horizon_color_r", &Condition::horizon_color_r, 0, 1},
+    {"lit_windows_fraction", &Condition::lit_windows_fraction, 0, 1},
+    {"night", &Condition::night, 0, 1},
+    {"overcast", &Condition::overcast, 0, 1},
+    {"rain", &Condition::rain, 0, 1},
+    {"sensor_noise_sigma", &Condition::sensor_noise_sigma, 0, 1},
+    {"sky_color_b", &Condition::sky_color_b, 0, 1},
+    {"sky_color_g", &Condition::sky_color_g, 0, 1},
+    {"sky_color_r", &Condition::sky_color_r, 0, 1},
+    {"sky_intensity", &Condition::sky_intensity, 0, 100},
+    {"snow_cover", &Condition::snow_cover, 0, 1},
+    {"street_lamps", &Condition::street_lamps, 0, 1},
+    {"sun_azimuth_deg", &Condition::sun_azimuth_deg, -360, 720},
+    {"sun_color_b", &Condition::sun_color_b, 0, 1},
+    {"sun_color_g", &Condition::sun_color_g, 0, 1},
+    {"sun_color_r", &Condition::sun_color_r, 0, 1},
+    {"sun_elevation_deg", &Condition::sun_elevation_deg, -90, 90},
+    {"sun_intensity", &Condition::sun_intensity, 0, 100},
+    {"wetness", &Condition::wetness, 0, 1},
+  };
+  return parameters;
+}
+
 namespace {
 
-struct Field {
-  const char* name;
-  double Condition::*member;
-};
-
-// Sorted by name (ToMap order = std::map order).
-const std::vector<Field>& Fields() {
-  static const std::vector<Field> fields = [] {
-    std::vector<Field> f = {
-        {"bare_trees", &Condition::bare_trees},
-        {"exposure", &Condition::exposure},
-        {"fog_color_b", &Condition::fog_color_b},
-        {"fog_color_g", &Condition::fog_color_g},
-        {"fog_color_r", &Condition::fog_color_r},
-        {"fog_density", &Condition::fog_density},
-        {"foliage_color_b", &Condition::foliage_color_b},
-        {"foliage_color_g", &Condition::foliage_color_g},
-        {"foliage_color_r", &Condition::foliage_color_r},
-        {"foliage_density", &Condition::foliage_density},
-        {"grass_color_b", &Condition::grass_color_b},
-        {"grass_color_g", &Condition::grass_color_g},
-        {"grass_color_r", &Condition::grass_color_r},
-        {"headlights", &Condition::headlights},
-        {"horizon_color_b", &Condition::horizon_color_b},
-        {"horizon_color_g", &Condition::horizon_color_g},
-        {"horizon_color_r", &Condition::horizon_color_r},
-        {"lit_windows_fraction", &Condition::lit_windows_fraction},
-        {"night", &Condition::night},
-        {"overcast", &Condition::overcast},
-        {"rain", &Condition::rain},
-        {"sensor_noise_sigma", &Condition::sensor_noise_sigma},
-        {"sky_color_b", &Condition::sky_color_b},
-        {"sky_color_g", &Condition::sky_color_g},
-        {"sky_color_r", &Condition::sky_color_r},
-        {"sky_intensity", &Condition::sky_intensity},
-        {"snow_cover", &Condition::snow_cover},
-        {"street_lamps", &Condition::street_lamps},
-        {"sun_azimuth_deg", &Condition::sun_azimuth_deg},
-        {"sun_color_b", &Condition::sun_color_b},
-        {"sun_color_g", &Condition::sun_color_g},
-        {"sun_color_r", &Condition::sun_color_r},
-        {"sun_elevation_deg", &Condition::sun_elevation_deg},
-        {"sun_intensity", &Condition::sun_intensity},
-        {"wetness", &Condition::wetness},
-    };
-    return f;
-  }();
-  return fields;
-}
+const std::vector<ConditionParameter>& Fields() { return ConditionParameters(); }
 
 void SetRgb(double* r, double* g, double* b, double vr, double vg, double vb) {
   *r = vr;
@@ -263,25 +260,16 @@ Condition Condition::FromMap(const std::map<std::string, double>& params, const 
 }
 
 void Condition::Check() const {
-  JANUS_CHECK_OPTION(Condition, sun_elevation_deg,
-                     sun_elevation_deg >= -90 && sun_elevation_deg <= 90);
-  // The same ranges as the renderers' appearance (sim/render/appearance.cc), so a world
-  // the condition accepts is one every renderer draws (NaN fails every comparison).
-  JANUS_CHECK_OPTION(Condition, sun_azimuth_deg, sun_azimuth_deg >= -360 && sun_azimuth_deg <= 720);
-  JANUS_CHECK_OPTION(Condition, sun_intensity, sun_intensity >= 0 && sun_intensity <= 100);
-  JANUS_CHECK_OPTION(Condition, sky_intensity, sky_intensity >= 0 && sky_intensity <= 100);
-  JANUS_CHECK_OPTION(Condition, fog_density, fog_density >= 0 && fog_density <= 10);
-  JANUS_CHECK_OPTION(Condition, exposure, exposure >= 1e-6 && exposure <= 1e6);
-  JANUS_CHECK_OPTION(Condition, sensor_noise_sigma, sensor_noise_sigma >= 0 && sensor_noise_sigma <= 1);
-  // Every fraction / colour channel in [0, 1].
   for (const auto& f : Fields()) {
-    const std::string n = f.name;
-    if (n == "sun_elevation_deg" || n == "sun_azimuth_deg" || n == "sun_intensity" ||
-        n == "sky_intensity" || n == "fog_density" || n == "exposure" || n == "sensor_noise_sigma")
-      continue;
-    const double v = this->*f.member;
-    if (!(v >= 0 && v <= 1))
-      throw OptionViolation("Condition", n, internal::OptionValueString(v), "0 <= " + n + " <= 1");
+    const double v = this->*f.member;  // NaN fails every comparison.
+    if (!(v >= f.min && v <= f.max)) {
+      const std::string n = f.name;
+      const std::string constraint =
+          f.min == 0 && f.max == 1
+              ? "0 <= " + n + " <= 1"
+              : n + " >= " + ShortestDouble(f.min) + " && " + n + " <= " + ShortestDouble(f.max);
+      throw OptionViolation("Condition", n, internal::OptionValueString(v), constraint);
+    }
   }
 }
 

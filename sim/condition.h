@@ -54,6 +54,18 @@ struct Condition {
   void Check() const;
 };
 
+// One appearance parameter: its name in traverse.yaml's condition_params, its field and
+// its valid range [min, max]. The one definition of the appearance model: Condition::Check,
+// ToMap / FromMap, Interpolate and the renderers (sim/render/appearance.h
+// Appearance::FromParams / FromCondition) all go through this table.
+struct ConditionParameter {
+  const char* name;
+  double Condition::*member;
+  double min, max;
+};
+// Every parameter, sorted by name (ToMap() order).
+const std::vector<ConditionParameter>& ConditionParameters();
+
 // Names of every numeric parameter, in ToMap() order.
 const std::vector<std::string>& ConditionParameterNames();
 // Names of the presets.

@@ -10,28 +10,6 @@
 namespace janus::sim {
 namespace {
 
-double Get(const ConditionParams& p, const std::string& key, double def) {
-  auto it = p.find(key);
-  return it == p.end() ? def : it->second;
-}
-
-void CheckRange(const std::string& source, const std::string& key, double v, double lo, double hi) {
-  if (!std::isfinite(v) || v < lo || v > hi)
-    JANUS_INPUT_ERROR(source << ": condition parameter '" << key << "' = " << v
-                             << " is outside [" << lo << ", " << hi << "]");
-}
-
-Eigen::Vector3d GetColor(const ConditionParams& p, const std::string& source,
-                         const std::string& key, const Eigen::Vector3d& def) {
-  Eigen::Vector3d c = def;
-  const char* suffix[3] = {"_r", "_g", "_b"};
-  for (int i = 0; i < 3; ++i) {
-    c[i] = Get(p, key + suffix[i], def[i]);
-    CheckRange(source, key + suffix[i], c[i], 0, 1);
-  }
-  return c;
-}
-
 Eigen::Vector3d Lerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double t) {
   return a + (b - a) * t;
 }
@@ -59,35 +37,46 @@ const std::vector<float>& NormalTable() {
 }  // namespace
 
 Appearance Appearance::FromParams(const ConditionParams& p, const std::string& source) {
-  Appearance a;
-  auto num = [&](const char* key, double* v, double lo, double hi) {
-    *v = Get(p, key, *v);
-    CheckRange(source, key, *v, lo, hi);
-  };
-  num("sun_elevation_deg", &a.sun_elevation_deg, -90, 90);
-  num("sun_azimuth_deg", &a.sun_azimuth_deg, -360, 720);
-  num("sun_intensity", &a.sun_intensity, 0, 100);
-  a.sun_color = GetColor(p, source, "sun_color", a.sun_color);
-  num("sky_intensity", &a.sky_intensity, 0, 100);
-  a.sky_color = GetColor(p, source, "sky_color", a.sky_color);
-  a.horizon_color = GetColor(p, source, "horizon_color", a.horizon_color);
-  num("overcast", &a.overcast, 0, 1);
-  num("fog_density", &a.fog_density, 0, 10);
-  a.fog_color = GetColor(p, source, "fog_color", a.fog_color);
-  num("rain", &a.rain, 0, 1);
-  num("wetness", &a.wetness, 0, 1);
-  a.foliage_color = GetColor(p, source, "foliage_color", a.foliage_color);
-  num("foliage_density", &a.foliage_density, 0, 1);
-  num("bare_trees", &a.bare_trees, 0, 1);
-  a.grass_color = GetColor(p, source, "grass_color", a.grass_color);
-  num("snow_cover", &a.snow_cover, 0, 1);
-  num("night", &a.night, 0, 1);
-  num("street_lamps", &a.street_lamps, 0, 1);
-  num("lit_windows_fraction", &a.lit_windows_fraction, 0, 1);
-  num("headlights", &a.headlights, 0, 1);
-  num("exposure", &a.exposure, 1e-6, 1e6);
-  num("sensor_noise_sigma", &a.sensor_noise_sigma, 0, 1);
-  return a;
+  // The parameters, their defaults and ranges are Condition's (sim/condition.h).
+  Condition c;
+  for (const ConditionParameter& q : ConditionParameters()) {
+    const auto it = p.find(q.name);
+    if (it != p.end()) c.*q.member = it->second;
+    const double v = c.*q.member;
+    if (!std::isfinite(v) || v < q.min || v > q.max)
+      JANUS_INPUT_ERROR(source << ": condition parameter '" << q.name << "' = " << v
+                               << " is outside [" << q.min << ", " << q.max << "]");
+  }
+  return FromCondition(c);
+}
+
+Appearance Appearance::FromCondition(const Condition& c) { return Appearance(c); }
+
+Appearance::Appearance(const Condition& c) {
+  Appearance& a = *this;
+  a.sun_elevation_deg = c.sun_elevation_deg;
+  a.sun_azimuth_deg = c.sun_azimuth_deg;
+  a.sun_intensity = c.sun_intensity;
+  a.sun_color = {c.sun_color_r, c.sun_color_g, c.sun_color_b};
+  a.sky_intensity = c.sky_intensity;
+  a.sky_color = {c.sky_color_r, c.sky_color_g, c.sky_color_b};
+  a.horizon_color = {c.horizon_color_r, c.horizon_color_g, c.horizon_color_b};
+  a.overcast = c.overcast;
+  a.fog_density = c.fog_density;
+  a.fog_color = {c.fog_color_r, c.fog_color_g, c.fog_color_b};
+  a.rain = c.rain;
+  a.wetness = c.wetness;
+  a.foliage_color = {c.foliage_color_r, c.foliage_color_g, c.foliage_color_b};
+  a.foliage_density = c.foliage_density;
+  a.bare_trees = c.bare_trees;
+  a.grass_color = {c.grass_color_r, c.grass_color_g, c.grass_color_b};
+  a.snow_cover = c.snow_cover;
+  a.night = c.night;
+  a.street_lamps = c.street_lamps;
+  a.lit_windows_fraction = c.lit_windows_fraction;
+  a.headlights = c.headlights;
+  a.exposure = c.exposure;
+  a.sensor_noise_sigma = c.sensor_noise_sigma;
 }
 
 Eigen::Vector3d Appearance::SunDirection() const {

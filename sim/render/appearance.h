@@ -13,39 +13,52 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "sim/condition.h"
+
 namespace janus::sim {
 
 using ConditionParams = std::map<std::string, double>;
 
+// The render-side form of a Condition (colours as vectors); every field comes from
+// Condition's parameters by FromCondition, whose ranges and defaults are Condition's.
 struct Appearance {
-  // Names and defaults follow sim/condition.h (Condition::ToMap()).
-  double sun_elevation_deg = 45;      // Degrees above the horizon (< 0: no direct sun).
-  double sun_azimuth_deg = 180;       // Degrees clockwise from north (world +y), 90 = east.
-  double sun_intensity = 1.0;         // Direct light strength, >= 0.
-  Eigen::Vector3d sun_color{1.0, 0.97, 0.92};        // sun_color_r/g/b.
-  double sky_intensity = 1.0;         // Diffuse sky light / sky brightness, >= 0.
-  Eigen::Vector3d sky_color{0.55, 0.7, 0.95};        // sky_color_r/g/b: zenith.
-  Eigen::Vector3d horizon_color{0.8, 0.85, 0.92};    // horizon_color_r/g/b.
+  Appearance() : Appearance(Condition()) {}  // Condition's defaults (overcast summer's fields).
+  explicit Appearance(const Condition& condition);  // = FromCondition(condition).
+
+  // Every field is set by the constructor from a Condition (the zeros only make a field
+  // that the constructor forgot visible to tests/sim/appearance_test.cc).
+  double sun_elevation_deg = 0;       // Degrees above the horizon (< 0: no direct sun).
+  double sun_azimuth_deg = 0;         // Degrees clockwise from north (world +y), 90 = east.
+  double sun_intensity = 0;           // Direct light strength, >= 0.
+  Eigen::Vector3d sun_color = Eigen::Vector3d::Zero(); // sun_color_r/g/b.
+  double sky_intensity = 0;           // Diffuse sky light / sky brightness, >= 0.
+  Eigen::Vector3d sky_color = Eigen::Vector3d::Zero(); // sky_color_r/g/b: zenith.
+  Eigen::Vector3d horizon_color = Eigen::Vector3d::Zero(); // horizon_color_r/g/b.
   double overcast = 0;                // [0, 1]: 1 = diffuse light only.
   double fog_density = 0;             // >= 0, 1/m: attenuation exp(-k d).
-  Eigen::Vector3d fog_color{0.75, 0.77, 0.8};        // fog_color_r/g/b: airlight.
+  Eigen::Vector3d fog_color = Eigen::Vector3d::Zero(); // fog_color_r/g/b: airlight.
   double rain = 0;                    // [0, 1]: falling rain (streaks, haze).
   double wetness = 0;                 // [0, 1]: darker, more specular surfaces.
-  Eigen::Vector3d foliage_color{0.2, 0.42, 0.12};    // foliage_color_r/g/b: leaves.
-  double foliage_density = 1.0;       // [0, 1]: fraction of leaves on deciduous trees.
+  Eigen::Vector3d foliage_color = Eigen::Vector3d::Zero(); // foliage_color_r/g/b: leaves.
+  double foliage_density = 0;         // [0, 1]: fraction of leaves on deciduous trees.
   double bare_trees = 0;              // [0, 1]: fraction of deciduous trees without leaves.
-  Eigen::Vector3d grass_color{0.25, 0.45, 0.15};     // grass_color_r/g/b.
+  Eigen::Vector3d grass_color = Eigen::Vector3d::Zero(); // grass_color_r/g/b.
   double snow_cover = 0;              // [0, 1]: snow on upward surfaces.
   double night = 0;                   // [0, 1]: 1 = full night.
   double street_lamps = 0;            // [0, 1]: street lamp intensity.
   double lit_windows_fraction = 0;    // [0, 1]: fraction of windows lit.
   double headlights = 0;              // [0, 1]: the vehicle's headlight cone.
-  double exposure = 1;                // > 0: exposure multiplier.
-  double sensor_noise_sigma = 0.005;  // >= 0: sensor noise, fraction of full scale.
+  double exposure = 0;                // > 0: exposure multiplier.
+  double sensor_noise_sigma = 0;      // >= 0: sensor noise, fraction of full scale.
 
-  // Reads every known name from `params` (missing names keep the defaults above, unknown
-  // names are ignored; `source` names the file in messages).
+  // Reads every parameter of sim/condition.h ConditionParameters() from `params` (missing
+  // names keep Condition's defaults, unknown names are ignored; a value outside the
+  // parameter's range is an InputError "<source>: condition parameter 'k' = v is outside
+  // [min, max]").
   static Appearance FromParams(const ConditionParams& params, const std::string& source = "condition");
+  // Every parameter of `condition`, field by field (tests/sim/condition_test.cc checks that
+  // each one reaches the Appearance).
+  static Appearance FromCondition(const Condition& condition);
 
   // Direction towards the sun, world frame (x east, y north, z up), unit length.
   Eigen::Vector3d SunDirection() const;

@@ -6,6 +6,8 @@ janus_add_test(NAME scene_test SRCS scene_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME world_test SRCS world_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME traverse_test SRCS traverse_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME condition_test SRCS condition_test.cc LINK_LIBS janus_sim)
+# One appearance model: every condition parameter reaches the Appearance, the Blender job and script.
+janus_add_test(NAME appearance_test SRCS appearance_test.cc LINK_LIBS janus_sim_render janus_sim_blender janus_sim)
 janus_add_test(NAME world_options_test SRCS world_options_test.cc LINK_LIBS janus_sim)
 janus_add_test(NAME render_conditions_test SRCS render_conditions_test.cc LINK_LIBS janus_sim_backends janus_sim OPENGL_LEAKS)
 janus_add_test(NAME render_generate_test SRCS render_generate_test.cc LINK_LIBS janus_covisibility janus_sim OPENGL_LEAKS)

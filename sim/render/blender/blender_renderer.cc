@@ -56,7 +56,9 @@ std::string JsonPose(const Pose& p) {
   return s.str();
 }
 
-std::string AppearanceJson(const Appearance& a) {
+}  // namespace
+
+std::string BlenderAppearanceJson(const Appearance& a) {
   std::ostringstream s;
   auto num = [&](const char* k, double v) { s << JsonString(k) << ":" << JsonNumber(v) << ","; };
   auto vec = [&](const char* k, const Eigen::Vector3d& v) { s << JsonString(k) << ":" << JsonVec(v) << ","; };
@@ -86,6 +88,8 @@ std::string AppearanceJson(const Appearance& a) {
   s << JsonString("sensor_noise_sigma") << ":" << JsonNumber(a.sensor_noise_sigma) << "}";
   return s.str();
 }
+
+namespace {
 
 // A private temporary folder, removed with everything in it.
 class TempFolder {
@@ -322,7 +326,7 @@ void BlenderRenderer::RenderBatch(const std::vector<FrameRequest>& frames, const
 
   std::ostringstream job;
   job << "{\"scene_json\":" << JsonString(scene_path.string()) << ",\n";
-  job << "\"appearance\":" << AppearanceJson(appearance_) << ",\n";
+  job << "\"appearance\":" << BlenderAppearanceJson(appearance_) << ",\n";
   job << "\"present_groups\":";
   if (present_) {
     job << "[";

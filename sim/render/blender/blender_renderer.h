@@ -26,6 +26,11 @@
 
 namespace janus::sim {
 
+// The "appearance" object of the Blender job: every Appearance field under its name (colours
+// as [r, g, b]), read by render_scene.py (tests/sim/appearance_test.cc checks that every
+// condition parameter reaches it).
+std::string BlenderAppearanceJson(const Appearance& appearance);
+
 struct BlenderOptions {
   // Light bounces of the rgb pass (Cycles max_bounces), >= 0.
   int max_bounces = 4;
