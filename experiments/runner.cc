@@ -27,6 +27,7 @@
 #include "matcher/feature_store.h"
 #include "matcher/keypoints.h"
 #include "matcher/parallel.h"
+#include "matcher/pipeline.h"
 #include "matcher/place_matcher.h"
 #include "matcher/learned_features.h"
 #include "matcher/retrieval.h"
@@ -169,14 +170,9 @@ GlobalDescriptors EncodeShared(const Shared& sh, const MatchTraverse& traverse, 
 
 MatchTraverse TraverseFromStore(const FeatureStore& store, const Dataset& dataset,
                                 const TraverseCamera& tc, int threads) {
-  MatchTraverse t;
-  t.name = dataset.root().string() + ":" + tc.traverse + "/" + tc.camera;
-  for (int f = 0; f < store.num_frames(); ++f) t.tensors.push_back(store.Frame(f));
-  ComputeAllKeypoints(&t, threads);
-  t.dataset = &dataset;
-  t.traverse = tc.traverse;
-  t.camera = tc.camera;
-  return t;
+  return MatchTraverseFromStore(store, dataset, tc.traverse, tc.camera,
+                                dataset.root().string() + ":" + tc.traverse + "/" + tc.camera,
+                                threads);
 }
 
 std::vector<std::vector<float>> KeypointDepthsFor(Shared& sh, const NamedDepthSource& src,

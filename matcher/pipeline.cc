@@ -57,6 +57,19 @@ std::string TinyGridWarning(const TensorView& t, const std::string& what) {
   return s.str();
 }
 
+MatchTraverse MatchTraverseFromStore(const FeatureStore& store, const Dataset& dataset,
+                                     const std::string& traverse, const std::string& camera,
+                                     const std::string& name, int threads) {
+  MatchTraverse t;
+  t.name = name;
+  for (int f = 0; f < store.num_frames(); ++f) t.tensors.push_back(store.Frame(f));
+  ComputeAllKeypoints(&t, threads);
+  t.dataset = &dataset;
+  t.traverse = traverse;
+  t.camera = camera;
+  return t;
+}
+
 std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const LoadOptions& o) {
   auto t = std::make_unique<LoadedTraverse>();
   t->source = src;
@@ -134,11 +147,8 @@ std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& src, const Lo
   const fs::path folder = ExtractTraverse(*t->dataset, src.traverse, src.camera, *extractor, root,
                                           o.overwrite_features);
   t->store = FeatureStore::Open(folder);
-  for (int f = 0; f < t->store->num_frames(); ++f) t->match.tensors.push_back(t->store->Frame(f));
-  t->match.dataset = t->dataset.get();
-  t->match.traverse = src.traverse;
-  t->match.camera = src.camera;
-  ComputeAllKeypoints(&t->match, o.threads);
+  t->match = MatchTraverseFromStore(*t->store, *t->dataset, src.traverse, src.camera,
+                                    t->match.name, o.threads);
   if (!t->match.tensors.empty()) {
     const std::string w = TinyGridWarning(t->match.tensors[0], t->match.name);
     if (!w.empty()) {

@@ -60,6 +60,13 @@ constexpr int kMinGridCells = 64;
 // (H / s) x (W / s) of the dataset's images whatever the extractor's working size.
 std::string TinyGridWarning(const TensorView& tensor, const std::string& what);
 
+// The MatchTraverse of a feature store's frames (memory-mapped; `store` must outlive it), with
+// keypoints, and the dataset provenance (traverse, camera) matchers that need labels use.
+// The one place a traverse is rebuilt from the store (LoadTraverse, the sweep runner).
+MatchTraverse MatchTraverseFromStore(const FeatureStore& store, const Dataset& dataset,
+                                     const std::string& traverse, const std::string& camera,
+                                     const std::string& name, int threads);
+
 // Loads a traverse; InputError for a missing folder/frame, tensors of different shapes or a
 // depth map of the wrong size.
 std::unique_ptr<LoadedTraverse> LoadTraverse(const TraverseSource& source, const LoadOptions& options);
