@@ -13,23 +13,18 @@
 #include "core/logging.h"
 #include "core/safe_path.h"
 #include "experiments/cache.h"
-#include "matcher/baselines/lostx.h"
 #include "matcher/seq2single.h"
 
 namespace janus::apps {
 
 namespace {
 
-// The matcher named `name`; seq2single and seq2single+layout take --seq-len, --frame-skip and
-// --depth-threshold.
+// The matcher named `name`; a sequence matcher (seq2single, seq2single+layout: its
+// Capabilities().uses_sequence) takes --seq-len, --frame-skip and --depth-threshold.
 std::unique_ptr<PlaceMatcher> MakeMatcher(const std::string& name, const Seq2SingleOptions& s2s) {
-  const std::string canonical = CanonicalPlaceMatcherName(name);
-  if (canonical == "seq2single") return std::make_unique<Seq2SingleMatcher>(s2s);
-  if (canonical == "seq2single+layout") {
-    Seq2SingleLayoutOptions o;
-    o.seq2single = s2s;
-    return std::make_unique<Seq2SingleLayoutMatcher>(o);
-  }
+  if (IsSequenceMatcher(name))
+    return CreateSequenceMatcher(name, {s2s.depth_threshold_m, s2s.sequence_length,
+                                        s2s.frame_skip, s2s.threads});
   return CreatePlaceMatcher(name);
 }
 

@@ -159,6 +159,7 @@ std::string ChanceNote(const RowIndex& index, const TraverseCamera& q, const std
 fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                           const std::vector<StageTiming>& timings) {
   CheckSweepOutput(spec);
+  RegisterBaselinePlaceMatchers();  // IsSequenceMatcher asks the registry.
   const fs::path out = spec.output;
   const fs::path fig = out / "figures";
   fs::create_directories(fig);
@@ -198,7 +199,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
       plot.series.push_back(s);
     };
     for (const auto& m : spec.methods) {
-      if (m == "seq2single" || m == "seq2single+layout") continue;
+      if (IsSequenceMatcher(m)) continue;  // Their cells below.
       // vlad_top1 is the retrieval's top-1: with learned retrieval it is the learned head's.
       const std::string label = MethodName(m) == "vlad_top1" && spec.ResolvedRetrieval() == "learned"
                                     ? "learned global top-1 (vlad_top1)"
@@ -209,8 +210,9 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     if (!std::isnan(index.Value({{"method", "chance"}, {"query_traverse", q.traverse},
                                  {"query_camera", q.camera}}, grid_metric)))
       add("chance (random reference frame)", {{"method", "chance"}});
-    for (const std::string m : {"seq2single", "seq2single+layout"}) {
-      if (std::find(spec.methods.begin(), spec.methods.end(), m) == spec.methods.end()) continue;
+    for (const std::string& method : spec.methods) {
+      if (!IsSequenceMatcher(method)) continue;
+      const std::string m = MethodName(method);
       for (const auto& src : sources) {
         if (small_grid) {
           for (double d : spec.depth_threshold_m)

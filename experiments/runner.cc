@@ -22,7 +22,7 @@
 #include "experiments/cache.h"
 #include "experiments/figures.h"
 #include "experiments/qualitative.h"
-#include "matcher/baselines/lostx.h"
+#include "matcher/baselines/baselines.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/feature_store.h"
 #include "matcher/keypoints.h"
@@ -373,7 +373,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     sh.ref.keypoint_depth_m.clear();  // These methods never see a depth source.
     t0 = Clock::now();
     for (const auto& method : spec.methods) {
-      if (method == "seq2single" || method == "seq2single+layout") continue;
+      if (IsSequenceMatcher(method)) continue;  // Evaluated per grid cell below.
       auto matcher = CreatePlaceMatcher(method);
       matcher->Prepare(context);
       const auto results = MatchAll(*matcher, context, sh.threads);
@@ -395,11 +395,16 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     timer.Add("baselines", t0, query.num_frames());
   }
 
-  const bool want_s2s = std::find(spec.methods.begin(), spec.methods.end(), "seq2single") !=
-                        spec.methods.end();
-  const bool want_layout = std::find(spec.methods.begin(), spec.methods.end(),
-                                     "seq2single+layout") != spec.methods.end();
-  if (!want_s2s && !want_layout) return rows;
+  // seq2single itself is evaluated from the distances computed once per unit (EvaluateGrid);
+  // any other sequence matcher is built per cell through the registry.
+  bool want_s2s = false;
+  std::vector<std::string> per_cell;
+  for (const auto& method : spec.methods) {
+    if (!IsSequenceMatcher(method)) continue;
+    if (CanonicalPlaceMatcherName(method) == "seq2single") want_s2s = true;
+    else per_cell.push_back(method);
+  }
+  if (!want_s2s && per_cell.empty()) return rows;
 
   // Depth of the reference keypoints for this source, then the whole grid.
   sh.ref.keypoint_depth_m = KeypointDepthsFor(sh, src, timer);
@@ -464,29 +469,26 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     }
   }
 
-  if (want_layout) {
+  for (const auto& method : per_cell) {
     t0 = Clock::now();
+    std::string name;
     for (double d : spec.depth_threshold_m)
       for (int l : spec.seq_len)
         for (int s : spec.frame_skip) {
-          Seq2SingleLayoutOptions lo;
-          lo.seq2single.depth_threshold_m = d;
-          lo.seq2single.sequence_length = l;
-          lo.seq2single.frame_skip = s;
-          lo.seq2single.threads = sh.threads;
-          Seq2SingleLayoutMatcher matcher(lo);
-          matcher.Prepare(context);
-          const auto results = MatchAll(matcher, context, sh.threads);
+          auto matcher = CreateSequenceMatcher(method, {d, l, s, sh.threads});
+          name = matcher->Name();
+          matcher->Prepare(context);
+          const auto results = MatchAll(*matcher, context, sh.threads);
           const Metrics m = Evaluate(ToQueryMatches(results, wide), gt, eopt);
           auto params = src_params;
-          params["method"] = "seq2single+layout";
+          params["method"] = name;
           params["d"] = ShortestDouble(d);
           params["l"] = ShortestDouble(l);
           params["skip"] = ShortestDouble(s);
           AddMetricRows(params, m, spec, false, &rows);
           ++*cells;
         }
-    timer.Add("seq2single+layout", t0, 0);
+    timer.Add(name, t0, 0);
   }
   return rows;
 }
@@ -579,7 +581,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
       auto source = DepthSource::Create(s.options);
       source->Validate(*sh.dataset, spec.reference.traverse, spec.reference.camera);
     }
-    for (const auto& m : spec.methods) (void)CreatePlaceMatcher(m == "seq2single+layout" ? "seq2single" : m);
+    RegisterBaselinePlaceMatchers();
+    for (const auto& m : spec.methods) (void)CreatePlaceMatcher(m);
 
     // This shard's units that are not finished yet.
     std::vector<const WorkUnit*> todo;

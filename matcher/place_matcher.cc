@@ -51,9 +51,22 @@ std::map<std::string, std::string>& Aliases() {
   static std::map<std::string, std::string> aliases;
   return aliases;
 }
+std::map<std::string, SequenceMatcherFactory>& SequenceRegistry() {
+  static std::map<std::string, SequenceMatcherFactory> registry;
+  return registry;
+}
 std::mutex& RegistryMutex() {
   static std::mutex m;
   return m;
+}
+
+Seq2SingleOptions Seq2SingleCell(const SequenceCell& cell) {
+  Seq2SingleOptions o;
+  o.depth_threshold_m = cell.depth_threshold_m;
+  o.sequence_length = cell.sequence_length;
+  o.frame_skip = cell.frame_skip;
+  o.threads = cell.threads;
+  return o;
 }
 
 void RegisterBuiltinPlaceMatchers() {
@@ -68,6 +81,9 @@ void RegisterBuiltinPlaceMatchers() {
       }
       return std::make_unique<Seq2SingleMatcher>(o);
     };
+    SequenceRegistry()["seq2single"] = [](const SequenceCell& cell) -> std::unique_ptr<PlaceMatcher> {
+      return std::make_unique<Seq2SingleMatcher>(Seq2SingleCell(cell));
+    };
   });
 }
 
@@ -77,6 +93,29 @@ void RegisterPlaceMatcher(const std::string& name, PlaceMatcherFactory factory) 
   RegisterBuiltinPlaceMatchers();
   std::lock_guard<std::mutex> lock(RegistryMutex());
   Registry()[name] = std::move(factory);
+}
+
+void RegisterSequenceMatcher(const std::string& name, SequenceMatcherFactory factory) {
+  RegisterBuiltinPlaceMatchers();
+  std::lock_guard<std::mutex> lock(RegistryMutex());
+  SequenceRegistry()[name] = std::move(factory);
+}
+
+std::unique_ptr<PlaceMatcher> CreateSequenceMatcher(const std::string& name, const SequenceCell& cell) {
+  const std::string canonical = CanonicalPlaceMatcherName(name);
+  SequenceMatcherFactory factory;
+  {
+    std::lock_guard<std::mutex> lock(RegistryMutex());
+    auto it = SequenceRegistry().find(canonical);
+    if (it == SequenceRegistry().end())
+      JANUS_INPUT_ERROR("place matcher '" << name << "' is not evaluated over a d x l x s grid");
+    factory = it->second;
+  }
+  return factory(cell);
+}
+
+bool IsSequenceMatcher(const std::string& name) {
+  return CreatePlaceMatcher(name)->Capabilities().uses_sequence;
 }
 
 std::vector<std::string> PlaceMatcherNames() {

@@ -96,6 +96,23 @@ std::string CanonicalPlaceMatcherName(const std::string& name);
 // --help texts.
 std::string PlaceMatcherHelp();
 
+// The sequence parameters of one cell of a sweep's d x l x s grid.
+struct SequenceCell {
+  double depth_threshold_m = 20;  // d
+  int sequence_length = 12;       // l
+  int frame_skip = 1;             // s
+  int threads = 0;
+};
+// A matcher whose Capabilities().uses_sequence is evaluated by sweeps once per grid cell;
+// it registers how to build itself for a cell from typed parameters (no YAML).
+using SequenceMatcherFactory = std::function<std::unique_ptr<PlaceMatcher>(const SequenceCell& cell)>;
+void RegisterSequenceMatcher(const std::string& name, SequenceMatcherFactory factory);
+// The matcher `name` for one grid cell; InputError if `name` (or its alias) registered no
+// cell factory.
+std::unique_ptr<PlaceMatcher> CreateSequenceMatcher(const std::string& name, const SequenceCell& cell);
+// Capabilities().uses_sequence of the registered matcher `name` (or its alias).
+bool IsSequenceMatcher(const std::string& name);
+
 // InputError naming the matcher, the traverse and what is missing when the data cannot give
 // what `matcher` needs (label maps of both sides; a null dataset = seq2single folders, which
 // have no labels). Cheap: reads no frame.

@@ -218,6 +218,40 @@ TEST_F(SweepTest, ShardsMergeToTheResultsOfOneRun) {
   EXPECT_EQ(ReadFile(tmp.path() / "one/out/results.sqlite"), ReadFile(tmp.path() / "sh/out/results.sqlite"));
 }
 
+// A sequence matcher other than seq2single (seq2single+layout) is built per grid cell through
+// the registry: one row per (query, depth source, d, l, skip), its own scores.
+TEST_F(SweepTest, OtherSequenceMatchersAreEvaluatedPerCell) {
+  TempDir tmp;
+  const fs::path spec = WriteSpec(tmp.path(), (tmp.path() / "out").string());
+  std::string yaml = ReadFile(spec);
+  const std::string methods = "methods: [seq2single, netvlad_top1]";
+  ASSERT_NE(yaml.find(methods), std::string::npos);
+  yaml.replace(yaml.find(methods), methods.size(), "methods: [seq2single+layout, seq2single]");
+  WriteFileAtomic(spec, yaml);
+  const auto r = RunJanus("-q sweep " + spec.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::map<std::string, double> layout, plain;
+  for (const ResultRow& row : ReadResultsDb(tmp.path() / "out/results.sqlite")) {
+    if (row.metric != "recall@10m") continue;
+    const auto& p = row.params;
+    const auto method = p.find("method");
+    if (method == p.end() || !p.count("d")) continue;
+    const std::string cell = p.at("query_traverse") + "/" + p.at("depth_source") + "/d" + p.at("d") +
+                             "/l" + p.at("l") + "/s" + p.at("skip");
+    if (method->second == "seq2single+layout") layout[cell] = row.value;
+    if (method->second == "seq2single") plain[cell] = row.value;
+  }
+  EXPECT_EQ(layout.size(), 2u * 2 * 3 * 3 * 2);  // queries x sources x d x l x skip
+  EXPECT_EQ(plain.size(), layout.size());
+  int differ = 0;
+  for (const auto& [cell, v] : layout) {
+    EXPECT_GE(v, 0.0) << cell;
+    EXPECT_LE(v, 1.0) << cell;
+    differ += plain.count(cell) && plain.at(cell) != v;
+  }
+  EXPECT_GT(differ, 0) << "the layout check changed no cell: it was not evaluated";
+}
+
 TEST_F(SweepTest, ReportHasEveryFigureKind) {
   TempDir tmp;
   const fs::path spec = WriteSpec(tmp.path(), (tmp.path() / "out").string());

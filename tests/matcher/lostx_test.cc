@@ -5,9 +5,11 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/options.h"
 #include "matcher/baselines/baselines.h"
 #include "tests/test_util.h"
 
@@ -249,6 +251,30 @@ TEST_F(LostXMatcherTest, NetVladTop1AndRegistry) {
   for (const char* name : {"lostx", "lostx_no_layout", "seq2single+layout"})
     EXPECT_EQ(CreatePlaceMatcher(name)->Name(), name);
   EXPECT_THROW(CreatePlaceMatcher("lost-x"), InputError);
+}
+
+// Sequence matchers are built per grid cell from typed parameters: the same configuration
+// as from their YAML options; the others have no cell factory.
+TEST_F(LostXMatcherTest, SequenceMatchersPerGridCell) {
+  RegisterBaselinePlaceMatchers();
+  for (const char* name : {"seq2single", "seq2single+layout"}) {
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(IsSequenceMatcher(name));
+    const auto cell = CreateSequenceMatcher(name, {35, 6, 2, 1});
+    EXPECT_EQ(cell->Name(), name);
+    YAML::Node node;
+    node["depth_threshold_m"] = 35;
+    node["seq_len"] = 6;
+    node["frame_skip"] = 2;
+    node["threads"] = 1;
+    YamlMap opts(node, "cell.yaml");
+    EXPECT_EQ(cell->ConfigString(), CreatePlaceMatcher(name, &opts)->ConfigString());
+    EXPECT_NE(cell->ConfigString(), CreateSequenceMatcher(name, {35, 12, 2, 1})->ConfigString());
+  }
+  for (const char* name : {"vlad_top1", "netvlad_top1", "lostx", "lostx_no_layout"}) {
+    EXPECT_FALSE(IsSequenceMatcher(name)) << name;
+    EXPECT_THROW(CreateSequenceMatcher(name, {}), InputError) << name;
+  }
 }
 
 // The VLAD top-1 baseline is named for what it is, the old name stays an
