@@ -21,10 +21,6 @@ namespace fs = std::filesystem;
 namespace janus::experiments {
 namespace {
 
-using analysis::GridPlot;
-using analysis::HtmlReport;
-using analysis::LinePlot;
-using analysis::Series;
 using Params = std::map<std::string, std::string>;
 
 // The name a method's results are stored under (the runner stores matcher->Name():
@@ -248,7 +244,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
       }
     }
     const std::string stem = "recall_radius_" + Slug(q.traverse + "_" + q.camera);
-    analysis::PlotLines(plot, fig / stem);
+    PlotLines(plot, fig / stem);
     report.Figure(out, "figures/" + stem, plot.title);
     for (const auto& s : plot.series) {
       double at = std::nan("");
@@ -287,11 +283,11 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           }
           const std::string stem = "grid_" + Slug(q.traverse + "_" + src.name + "_skip" +
                                                   std::to_string(sk));
-          analysis::PlotHeatmap(g, fig / (stem + "_heat"));
-          analysis::PlotSurface(g, fig / (stem + "_surface"));
+          PlotHeatmap(g, fig / (stem + "_heat"));
+          PlotSurface(g, fig / (stem + "_surface"));
           report.Figure(out, "figures/" + stem + "_heat", g.title + " (best cell boxed)");
           report.Figure(out, "figures/" + stem + "_surface", g.title + " (surface)");
-          const auto best = analysis::BestCell(g);
+          const auto best = BestCell(g);
           if (best.first >= 0)
             table.push_back({q.traverse, src.name, std::to_string(sk) + "x",
                              g.ytics[best.first], g.xtics[best.second],
@@ -334,7 +330,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           }
           const std::string stem = "noise_" + Slug(q.traverse + "_l" + std::to_string(l) +
                                                    "_skip" + std::to_string(sk));
-          analysis::PlotHeatmap(g, fig / stem);
+          PlotHeatmap(g, fig / stem);
           report.Figure(out, "figures/" + stem, g.title);
         }
   }
@@ -390,7 +386,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
             g.values.push_back(row);
           }
           const std::string stem = "alpha_" + Slug(to + "_l" + std::to_string(l) + "_" + src.name);
-          analysis::PlotHeatmap(g, fig / stem);
+          PlotHeatmap(g, fig / stem);
           report.Figure(out, "figures/" + stem, g.title);
         }
     }

@@ -346,7 +346,7 @@ PaperSummary RunPaper(const PaperOptions& options) {
 
   std::vector<std::string> presets = options.presets;
   if (presets.empty()) presets = PaperPresetNames();
-  analysis::HtmlReport index("janus: Look No Deeper (Garg et al., ICRA 2019) reproduced on "
+  HtmlReport index("janus: Look No Deeper (Garg et al., ICRA 2019) reproduced on "
                              "rendered data, scale '" + options.scale + "'");
   const Dataset ds = Dataset::Open(dataset);
   index.Paragraph("World: " + world.source + " (seed " + std::to_string(world.world.seed) +

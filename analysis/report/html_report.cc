@@ -6,7 +6,7 @@
 
 namespace fs = std::filesystem;
 
-namespace janus::analysis {
+namespace janus {
 
 std::string HtmlReport::Escape(const std::string& s) {
   std::string out;
@@ -71,4 +71,4 @@ void HtmlReport::Write(const fs::path& path) const {
   WriteFileAtomic(path, s.str());
 }
 
-}  // namespace janus::analysis
+}  // namespace janus

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace janus::analysis {
+namespace janus {
 
 class HtmlReport {
  public:
@@ -30,4 +30,4 @@ class HtmlReport {
   std::string body_;
 };
 
-}  // namespace janus::analysis
+}  // namespace janus

@@ -16,7 +16,7 @@
 
 namespace fs = std::filesystem;
 
-namespace janus::analysis {
+namespace janus {
 namespace {
 
 // A string for gnuplot as a single-quoted literal, so it is data gnuplot cannot evaluate:
@@ -269,4 +269,4 @@ void PlotSurface(const GridPlot& g, const fs::path& stem, const PlotFormats& for
   Render(data.str(), body.str(), stem, formats, 800, 600);
 }
 
-}  // namespace janus::analysis
+}  // namespace janus

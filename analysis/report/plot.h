@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace janus::analysis {
+namespace janus {
 
 struct Series {
   std::string title;       // Legend entry.
@@ -63,4 +63,4 @@ std::pair<int, int> BestCell(const GridPlot& grid);
 // plot.cc): titles and labels are data, never commands.
 void RunGnuplot(const std::string& script, const std::filesystem::path& work_dir = {});
 
-}  // namespace janus::analysis
+}  // namespace janus

@@ -11,7 +11,7 @@
 #include "core/io.h"
 #include "tests/test_util.h"
 
-namespace janus::analysis {
+namespace janus {
 namespace {
 
 namespace fs = std::filesystem;
@@ -124,4 +124,4 @@ TEST(Plot, GnuplotScriptLivesInTheOutputFolderAndIsRemoved) {
 }
 
 }  // namespace
-}  // namespace janus::analysis
+}  // namespace janus
