@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/dataset.h"
 #include "core/rng.h"
 
 namespace fs = std::filesystem;
@@ -22,6 +23,22 @@ TempDir::TempDir() {
 TempDir::~TempDir() {
   std::error_code ec;
   fs::remove_all(path_, ec);
+}
+
+void WriteDatasetHeader(const fs::path& root, const std::string& traverse, int frames,
+                        const std::string& name, const std::string& condition,
+                        const std::vector<std::string>& cameras) {
+  DatasetWriter w(root);
+  DatasetInfo info;
+  info.name = name;
+  info.traverses = {traverse};
+  w.WriteInfo(info);
+  TraverseInfo t;
+  t.name = traverse;
+  t.condition = condition;
+  t.num_frames = frames;
+  t.cameras = cameras;
+  w.WriteTraverse(t);
 }
 
 std::string JanusBinary() {

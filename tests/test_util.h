@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace janus::testing_util {
 
@@ -23,6 +24,13 @@ std::string JanusBinary();
 std::filesystem::path SourceDir();
 // ../shared next to the repository root, or "" when absent.
 std::filesystem::path SharedDir();
+
+// Writes dataset.yaml (dataset `name`, the one traverse) and <traverse>/traverse.yaml
+// (`frames` frames declared, `cameras`, `condition`; "" = none) at `root`: the header of
+// the small hand-made datasets of the tests, which then write their own poses and frames.
+void WriteDatasetHeader(const std::filesystem::path& root, const std::string& traverse, int frames,
+                        const std::string& name = "", const std::string& condition = "",
+                        const std::vector<std::string>& cameras = {"front"});
 
 struct CommandResult {
   int exit_code = -1;

@@ -28,17 +28,8 @@ using ::testing::HasSubstr;
 
 // A one-traverse, one-camera, two-frame 16 x 12 dataset at `root`.
 void WriteTiny(const fs::path& root) {
+  testing_util::WriteDatasetHeader(root, "t0", 2, "tiny", "overcast_summer");
   DatasetWriter w(root);
-  DatasetInfo info;
-  info.name = "tiny";
-  info.traverses = {"t0"};
-  w.WriteInfo(info);
-  TraverseInfo t;
-  t.name = "t0";
-  t.condition = "overcast_summer";
-  t.num_frames = 2;
-  t.cameras = {"front"};
-  w.WriteTraverse(t);
   std::vector<FramePose> poses(2);
   poses[1].frame = 1;
   w.WritePoses("t0", poses);

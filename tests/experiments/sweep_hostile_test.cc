@@ -158,17 +158,7 @@ TEST(SweepHostile, WhatASweepWritesStaysInItsOutput) {
 TEST(SweepHostile, FeatureStoreFoldersStayInTheirStore) {
   TempDir tmp;
   const fs::path data = tmp.path() / "data";
-  DatasetWriter w(data);
-  DatasetInfo info;
-  info.name = "tiny";
-  info.traverses = {"t0"};
-  w.WriteInfo(info);
-  TraverseInfo t;
-  t.name = "t0";
-  t.condition = "overcast_summer";
-  t.num_frames = 1;
-  t.cameras = {"front"};
-  w.WriteTraverse(t);
+  testing_util::WriteDatasetHeader(data, "t0", 1, "tiny", "overcast_summer");
   const Dataset ds = Dataset::Open(data);
   const auto extractor = FeatureExtractor::Create(FeatureExtractorOptions{});
   const fs::path store = tmp.path() / "store";

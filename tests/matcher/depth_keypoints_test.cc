@@ -23,15 +23,8 @@ cv::Mat GtDepth(int frame) {
 
 TEST(KeypointDepthSource, GtAndNoisyDepthsAtTheKeypoints) {
   TempDir tmp;
+  testing_util::WriteDatasetHeader(tmp.path(), "t0", kFrames);
   DatasetWriter w(tmp.path());
-  DatasetInfo info;
-  info.traverses = {"t0"};
-  w.WriteInfo(info);
-  TraverseInfo t;
-  t.name = "t0";
-  t.num_frames = kFrames;
-  t.cameras = {"front"};
-  w.WriteTraverse(t);
   MountedCamera cam;
   cam.name = "front";
   cam.camera = Camera::FromHorizontalFov(kW, kH, 65);

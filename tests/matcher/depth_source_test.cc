@@ -34,16 +34,8 @@ cv::Mat GtDepth(int frame) {
 }
 
 void WriteDataset(const fs::path& root) {
+  testing_util::WriteDatasetHeader(root, "t0", kFrames, "depth_source_test");
   DatasetWriter w(root);
-  DatasetInfo info;
-  info.name = "depth_source_test";
-  info.traverses = {"t0"};
-  w.WriteInfo(info);
-  TraverseInfo t;
-  t.name = "t0";
-  t.num_frames = kFrames;
-  t.cameras = {"front"};
-  w.WriteTraverse(t);
   std::vector<FramePose> poses(kFrames);
   for (int i = 0; i < kFrames; ++i) {
     poses[i].frame = i;

@@ -297,15 +297,7 @@ TEST_F(LostXMatcherTest, HonestNamesAndCapabilities) {
   EXPECT_NE(help.find("netvlad_top1: old name of vlad_top1"), std::string::npos) << help;
   // A dataset without label maps: lostx is refused by the capability check, seq2single is not.
   testing_util::TempDir tmp;
-  DatasetWriter w(tmp.path() / "ds");
-  DatasetInfo info;
-  info.traverses = {"a"};
-  w.WriteInfo(info);
-  TraverseInfo ti;
-  ti.name = "a";
-  ti.num_frames = 1;
-  ti.cameras = {"front"};
-  w.WriteTraverse(ti);
+  testing_util::WriteDatasetHeader(tmp.path() / "ds", "a", 1);
   const Dataset ds = Dataset::Open(tmp.path() / "ds");
   try {
     CheckCapabilities(*CreatePlaceMatcher("lostx"), &ds, "a", "front", "a", "front");

@@ -23,16 +23,8 @@ using ::testing::HasSubstr;
 
 // Traverse "a", camera front, `frames` 64 x 48 frames with depth, `declared` in traverse.yaml.
 void WriteDataset(const fs::path& root, int frames, int declared) {
+  testing_util::WriteDatasetHeader(root, "a", declared, "tiny");
   DatasetWriter w(root);
-  DatasetInfo info;
-  info.name = "tiny";
-  info.traverses = {"a"};
-  w.WriteInfo(info);
-  TraverseInfo ti;
-  ti.name = "a";
-  ti.num_frames = declared;
-  ti.cameras = {"front"};
-  w.WriteTraverse(ti);
   MountedCamera mc;
   mc.name = "front";
   mc.camera = Camera::FromHorizontalFov(64, 48, 90);
