@@ -66,13 +66,15 @@ namespace {
 
 // A bounded queue of rendered frames and the one thread that writes them. Push blocks
 // while `kMaxQueued` frames wait; the first write error is rethrown by the next Push or by
-// Finish (then no more frames are written).
+// Finish (no frame is written after it).
 class FrameWriteQueue {
  public:
   using WriteFn = std::function<void(size_t, RenderResult&&)>;
   explicit FrameWriteQueue(WriteFn write) : write_(std::move(write)), thread_([this] { Run(); }) {}
   ~FrameWriteQueue() {
-    Stop();  // After an exception in the renderer: written frames stay, the rest is dropped.
+    // After an exception in the renderer: the frames it handed over are still written (as
+    // without the queue); a write error then is dropped, the renderer's exception wins.
+    Finish(/*rethrow=*/false);
   }
   void Push(size_t i, RenderResult&& r) {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -81,27 +83,19 @@ class FrameWriteQueue {
     queue_.emplace_back(i, std::move(r));
     ready_.notify_one();
   }
-  void Finish() {
+  // Writes what is queued, stops the thread, rethrows the first write error.
+  void Finish(bool rethrow = true) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       done_ = true;
       ready_.notify_one();
     }
     if (thread_.joinable()) thread_.join();
-    if (error_) std::rethrow_exception(error_);
+    if (rethrow && error_) std::rethrow_exception(error_);
   }
 
  private:
   static constexpr size_t kMaxQueued = 4;
-  void Stop() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_ = true;
-      queue_.clear();
-      ready_.notify_one();
-    }
-    if (thread_.joinable()) thread_.join();
-  }
   void Run() {
     for (;;) {
       std::pair<size_t, RenderResult> item;
