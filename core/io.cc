@@ -308,6 +308,13 @@ void CheckExrHeader(const fs::path& path) {
 }
 }  // namespace
 
+char* ExrSliceBase(float* data, int min_x, int min_y, int width) {
+  const uint64_t offset = static_cast<uint64_t>(static_cast<int64_t>(min_x)) * sizeof(float) +
+                          static_cast<uint64_t>(static_cast<int64_t>(min_y)) *
+                              (sizeof(float) * static_cast<uint64_t>(width));
+  return reinterpret_cast<char*>(reinterpret_cast<uintptr_t>(data) - offset);
+}
+
 cv::Mat ReadDepthExr(const fs::path& path) {
   if (!fs::exists(path)) JANUS_INPUT_ERROR(path.string() << ": depth file is missing");
   CheckRegularFileIfExists(path);
@@ -336,8 +343,7 @@ cv::Mat ReadDepthExr(const fs::path& path) {
                                       << count);
     cv::Mat d(h, w, CV_32FC1);
     Imf::FrameBuffer fb;
-    char* base = reinterpret_cast<char*>(d.ptr<float>()) -
-                 (dw.min.x + static_cast<long>(dw.min.y) * w) * sizeof(float);
+    char* base = ExrSliceBase(d.ptr<float>(), dw.min.x, dw.min.y, w);
     fb.insert(name, Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * w));
     file.setFrameBuffer(fb);
     file.readPixels(dw.min.y, dw.max.y);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -52,5 +53,11 @@ void WriteDepthExr(const std::filesystem::path& path, const cv::Mat& depth_m);
 // Reads a single-channel float EXR depth map (any channel name); InputError naming the
 // file on a missing/truncated file, a multi-channel image or a non-finite value.
 cv::Mat ReadDepthExr(const std::filesystem::path& path);
+
+// The base pointer OpenEXR's Imf::Slice wants for a row-major float image `data` of `width`
+// columns holding the data window whose corner is (min_x, min_y): data - (min_x + min_y *
+// width) floats, computed in modular integer arithmetic, never as out-of-bounds pointer
+// arithmetic (a data window with a negative corner made that undefined: found by fuzz/image).
+char* ExrSliceBase(float* data, int min_x, int min_y, int width);
 
 }  // namespace janus

@@ -265,5 +265,36 @@ TEST(DatasetHostile, ExrContentInAnImageFrameGetsTheHeaderWalk) {
                         "bytes. Violated constraint: within the file (126 bytes)"));
 }
 
+// Found by fuzz/image under UBSan (session 10): an EXR whose data window starts at y = -9 made
+// the Imf::Slice base pointer arithmetic overflow (undefined behaviour: `data - offset` with
+// the offset wrapped to unsigned). ExrSliceBase computes it in modular integer arithmetic;
+// the depth reads into a map the size of the data window, every pixel in place.
+TEST(DatasetHostile, ExrWithANegativeDataWindowCornerReads) {
+  const std::string seed = ReadFile(testing_util::SourceDir() /
+                                    "fuzz/corpus/image/regression-exr-negative-data-window.seed");
+  TempDir tmp;
+  WriteFileAtomic(tmp.path() / "d.exr", seed.substr(1));  // byte 0 selects the reader
+  std::string error;
+  cv::Mat d;
+  try {
+    d = ReadDepthExr(tmp.path() / "d.exr");
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  if (error.empty()) {
+    EXPECT_EQ(d.cols, 8);   // data window x 0..7
+    EXPECT_EQ(d.rows, 15);  // y -9..5
+  } else {
+    EXPECT_THAT(error, HasSubstr("d.exr"));
+  }
+  // The base: (min_x + min_y * width) floats before the data, whatever the signs.
+  std::vector<float> buf(8 * 15);
+  float* data = buf.data();
+  auto addr = [](const void* p) { return reinterpret_cast<uintptr_t>(p); };
+  EXPECT_EQ(addr(ExrSliceBase(data, 0, -9, 8)), addr(data) + 9 * 8 * sizeof(float));
+  EXPECT_EQ(addr(ExrSliceBase(data, 3, 2, 8)), addr(data) - (3 + 2 * 8) * sizeof(float));
+  EXPECT_EQ(addr(ExrSliceBase(data, 0, 0, 8)), addr(data));
+}
+
 }  // namespace
 }  // namespace janus

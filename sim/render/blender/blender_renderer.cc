@@ -233,8 +233,7 @@ std::map<std::string, cv::Mat> ReadExrChannels(const fs::path& path) {
     for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it) {
       cv::Mat& m = out[it.name()];
       m.create(h, w, CV_32FC1);
-      char* base = reinterpret_cast<char*>(m.ptr<float>(0)) -
-                   (static_cast<ptrdiff_t>(dw.min.x) + static_cast<ptrdiff_t>(dw.min.y) * w) * sizeof(float);
+      char* base = ExrSliceBase(m.ptr<float>(0), dw.min.x, dw.min.y, w);
       fb.insert(it.name(), Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * w));
     }
     file.setFrameBuffer(fb);
