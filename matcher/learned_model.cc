@@ -340,8 +340,8 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Require("global_dims", &info.global_dims);
   map.Get("global_head", &info.global_head);  // Absent in the first models: tensor_mean.
   map.Get("global_widths", &info.global_widths);
-  map.Get("global_cell_norm", &info.global_cell_norm);
-  map.Get("global_tensor_weight", &info.global_tensor_weight);  // Absent in the first image_halves models: instance.
+  map.Get("global_cell_norm", &info.global_cell_norm);  // Absent in the first image_halves models: instance.
+  map.Get("global_tensor_weight", &info.global_tensor_weight);  // Absent: 0 (colours only or no facade_colour head).
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });

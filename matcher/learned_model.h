@@ -98,7 +98,6 @@ std::string LearnedWeightsId(const std::string& bytes);
 
 class LearnedNetHolder;  // Owns the torch module (learned_net.h).
 
-
 class LearnedModel {
  public:
   ~LearnedModel();

@@ -60,15 +60,6 @@ std::mutex& RegistryMutex() {
   return m;
 }
 
-Seq2SingleOptions Seq2SingleCell(const SequenceCell& cell) {
-  Seq2SingleOptions o;
-  o.depth_threshold_m = cell.depth_threshold_m;
-  o.sequence_length = cell.sequence_length;
-  o.frame_skip = cell.frame_skip;
-  o.threads = cell.threads;
-  return o;
-}
-
 void RegisterBuiltinPlaceMatchers() {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -82,7 +73,7 @@ void RegisterBuiltinPlaceMatchers() {
       return std::make_unique<Seq2SingleMatcher>(o);
     };
     SequenceRegistry()["seq2single"] = [](const SequenceCell& cell) -> std::unique_ptr<PlaceMatcher> {
-      return std::make_unique<Seq2SingleMatcher>(Seq2SingleCell(cell));
+      return std::make_unique<Seq2SingleMatcher>(Seq2SingleOptionsOf(cell));
     };
   });
 }

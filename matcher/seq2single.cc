@@ -38,6 +38,15 @@ void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
   CheckAt(map, [&] { o->Check(); });
 }
 
+Seq2SingleOptions Seq2SingleOptionsOf(const SequenceCell& cell) {
+  Seq2SingleOptions o;
+  o.depth_threshold_m = cell.depth_threshold_m;
+  o.sequence_length = cell.sequence_length;
+  o.frame_skip = cell.frame_skip;
+  o.threads = cell.threads;
+  return o;
+}
+
 std::vector<int> SequenceOffsets(int l, int s) {
   JANUS_CHECK(l >= 1 && s >= 1 && l <= kMaxSequenceLength && s <= kMaxFrameSkip);
   std::vector<int> out;

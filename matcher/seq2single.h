@@ -37,6 +37,9 @@ struct Seq2SingleOptions {
   std::string ConfigString() const;
 };
 
+// The options of one grid cell (d, l, s, threads), for the sequence matchers' cell factories.
+Seq2SingleOptions Seq2SingleOptionsOf(const SequenceCell& cell);
+
 // Offsets j * s, j in [-floor(l/2), ceil(l/2)), in increasing j order.
 std::vector<int> SequenceOffsets(int sequence_length, int frame_skip);
 

@@ -48,10 +48,7 @@ void RegisterBaselinePlaceMatchers() {
     });
     RegisterSequenceMatcher("seq2single+layout", [](const SequenceCell& cell) -> std::unique_ptr<PlaceMatcher> {
       Seq2SingleLayoutOptions o;
-      o.seq2single.depth_threshold_m = cell.depth_threshold_m;
-      o.seq2single.sequence_length = cell.sequence_length;
-      o.seq2single.frame_skip = cell.frame_skip;
-      o.seq2single.threads = cell.threads;
+      o.seq2single = Seq2SingleOptionsOf(cell);
       return std::make_unique<Seq2SingleLayoutMatcher>(o);
     });
   });
