@@ -26,11 +26,7 @@ void CorrespondenceOptions::Check() const {
 CorrespondenceResult CellCorrespondences(const CovisibilityView& a, const CovisibilityView& b,
                                          const CorrespondenceOptions& options) {
   options.Check();
-  CheckCovisibilityView(a, "correspondences", "A");
-  CheckCovisibilityView(b, "correspondences", "B");
-  const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
-  const Eigen::Matrix3d R = b_from_a.rotation.toRotationMatrix();
-  const Eigen::Vector3d t = b_from_a.translation;
+  const ViewPairMotion b_from_a = CheckedViewPairMotion(a, b, "correspondences");
   const int s = options.stride;
   CorrespondenceResult r;
   r.cols_a = a.camera.width / s;
@@ -45,7 +41,7 @@ CorrespondenceResult CellCorrespondences(const CovisibilityView& a, const Covisi
       if (z == 0 || (options.max_depth_m > 0 && z > options.max_depth_m)) continue;
       ++r.sampled;
       const Eigen::Vector2d pa(u + 0.5, v + 0.5);
-      const Eigen::Vector3d p_b = R * a.camera.Backproject(pa, z) + t;
+      const Eigen::Vector3d p_b = b_from_a.R * a.camera.Backproject(pa, z) + b_from_a.t;
       if (p_b.z() <= 1e-6) {
         ++r.outside;
         continue;

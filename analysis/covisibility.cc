@@ -14,6 +14,13 @@ void CheckCovisibilityView(const CovisibilityView& v, const char* what, const ch
                            << v.camera.height);
 }
 
+ViewPairMotion CheckedViewPairMotion(const CovisibilityView& a, const CovisibilityView& b, const char* what) {
+  CheckCovisibilityView(a, what, "A");
+  CheckCovisibilityView(b, what, "B");
+  const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
+  return {b_from_a.rotation.toRotationMatrix(), b_from_a.translation};
+}
+
 void CovisibilityOptions::Check() const {
   JANUS_CHECK_OPTION(CovisibilityOptions, depth_rel_tolerance, depth_rel_tolerance > 0);
   JANUS_CHECK_OPTION(CovisibilityOptions, stride, stride >= 1);
@@ -22,12 +29,7 @@ void CovisibilityOptions::Check() const {
 CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityView& b,
                                 const CovisibilityOptions& options) {
   options.Check();
-  CheckCovisibilityView(a, "covisibility", "A");
-  CheckCovisibilityView(b, "covisibility", "B");
-  // b_from_a maps points of A's camera frame into B's camera frame.
-  const Pose b_from_a = b.world_from_camera.Inverse() * a.world_from_camera;
-  const Eigen::Matrix3d R = b_from_a.rotation.toRotationMatrix();
-  const Eigen::Vector3d t = b_from_a.translation;
+  const ViewPairMotion b_from_a = CheckedViewPairMotion(a, b, "covisibility");
   const Camera& ca = a.camera;
   const Camera& cb = b.camera;
   CovisibilityResult r;
@@ -40,7 +42,7 @@ CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityVie
       if (z == 0) continue;
       ++r.valid;
       const Eigen::Vector3d p_a = ca.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), z);
-      const Eigen::Vector3d p_b = R * p_a + t;
+      const Eigen::Vector3d p_b = b_from_a.R * p_a + b_from_a.t;
       if (p_b.z() <= 1e-6) {
         ++r.outside;
         continue;

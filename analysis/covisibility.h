@@ -38,6 +38,14 @@ struct CovisibilityView {
 // camera's size.
 void CheckCovisibilityView(const CovisibilityView& view, const char* what, const char* which);
 
+// The motion that maps points of A's camera frame into B's (b_from_a = B^-1 A) as a rotation
+// matrix and a translation, after checking both views (CheckCovisibilityView, "A" and "B").
+struct ViewPairMotion {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+};
+ViewPairMotion CheckedViewPairMotion(const CovisibilityView& a, const CovisibilityView& b, const char* what);
+
 struct CovisibilityResult {
   double fraction = 0;    // visible / valid (0 when A has no valid pixel).
   long valid = 0;         // Sampled pixels of A with depth > 0.

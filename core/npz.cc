@@ -224,13 +224,8 @@ NpyArray ParseNpy(const std::string& b, const std::string& what) {
   return a;
 }
 
-std::string SerializeNpy(const NpyArray& a) {
-  std::ostringstream h;
-  h << "{'descr': '" << (a.dtype == "u1" || a.dtype == "i1" || a.dtype == "b1" ? "|" : "<")
-    << a.dtype << "', 'fortran_order': False, 'shape': (";
-  for (size_t i = 0; i < a.shape.size(); ++i) h << a.shape[i] << (a.shape.size() == 1 || i + 1 < a.shape.size() ? "," : "") << (i + 1 < a.shape.size() ? " " : "");
-  h << "), }";
-  std::string header = h.str();
+std::string NpyHeaderBytes(const std::string& dict) {
+  std::string header = dict;
   const size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header.push_back('\n');
@@ -239,7 +234,16 @@ std::string SerializeNpy(const NpyArray& a) {
   out.push_back(0);
   out.push_back(static_cast<char>(header.size() & 0xff));
   out.push_back(static_cast<char>((header.size() >> 8) & 0xff));
-  out += header;
+  return out + header;
+}
+
+std::string SerializeNpy(const NpyArray& a) {
+  std::ostringstream h;
+  h << "{'descr': '" << (a.dtype == "u1" || a.dtype == "i1" || a.dtype == "b1" ? "|" : "<")
+    << a.dtype << "', 'fortran_order': False, 'shape': (";
+  for (size_t i = 0; i < a.shape.size(); ++i) h << a.shape[i] << (a.shape.size() == 1 || i + 1 < a.shape.size() ? "," : "") << (i + 1 < a.shape.size() ? " " : "");
+  h << "), }";
+  std::string out = NpyHeaderBytes(h.str());
   out.append(reinterpret_cast<const char*>(a.bytes.data()), a.bytes.size());
   return out;
 }

@@ -35,6 +35,10 @@ struct NpyArray {
 // Parses .npy bytes; `what` names the source in errors.
 NpyArray ParseNpy(const std::string& bytes, const std::string& what);
 std::string SerializeNpy(const NpyArray& array);
+// The .npy preamble of a header dict (e.g. "{'descr': '<f4', 'fortran_order': False,
+// 'shape': (3,), }"): magic, version 1.0, header length, the dict padded with spaces and a
+// newline to a multiple of 64 bytes. What SerializeNpy writes before the data.
+std::string NpyHeaderBytes(const std::string& dict);
 
 NpyArray ReadNpy(const std::filesystem::path& path);
 void WriteNpy(const std::filesystem::path& path, const NpyArray& array);

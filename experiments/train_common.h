@@ -5,6 +5,7 @@
 // matcher/torch_model_file.h.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <algorithm>
 #include <functional>
@@ -123,6 +124,26 @@ std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::pa
   model->mutable_info().janus_version = o.model.janus_version;
   return model;
 }
+
+// What a training loop keeps beside its model and optimiser: the SIGINT/SIGTERM watch, the
+// wall clock of this run, the CSV logs in the checkpoint folder (created here), the total
+// loss of every step and the summary it returns (first_step = where it starts).
+template <class Summary>
+struct TrainingLoopState {
+  TrainingLoopState(const std::filesystem::path& ckpt, long first_step)
+      : log_csv(ckpt / "train_log.csv"), val_csv(ckpt / "validation.csv") {
+    std::filesystem::create_directories(ckpt);
+    summary.first_step = first_step;
+  }
+  // Seconds since this run started.
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+  const StopOnSignal stop;
+  const std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  const std::filesystem::path log_csv;  // One line every few steps: the losses.
+  const std::filesystem::path val_csv;  // One line per validation.
+  std::vector<double> losses;
+  Summary summary;
+};
 
 // True when the loop must stop before its next step: SIGINT/SIGTERM, or max_minutes (> 0)
 // of wall time spent.

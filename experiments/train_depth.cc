@@ -20,7 +20,6 @@ namespace fs = std::filesystem;
 namespace janus::experiments {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr int kSkyLabel = 1;  // dataset.yaml's label of the sky (depth 0 in the renderings).
 
 // One frame at the model's input size: the image and its target, per pixel the gt depth in
@@ -251,22 +250,15 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
     for (const FrameRef& f : pick) val_gt.push_back(vds.ReadDepth(f.traverse, f.camera, f.frame));
   }
 
-  const StopOnSignal stop;
-  TrainDepthSummary summary;
-  summary.first_step = start.step;
-  const auto t0 = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
-  const fs::path log_csv = ckpt / "train_log.csv";
-  const fs::path val_csv = ckpt / "validation.csv";
-  fs::create_directories(ckpt);
-  std::vector<double> losses;
+  TrainingLoopState<TrainDepthSummary> run(ckpt, start.step);
+  auto elapsed = [&] { return run.elapsed(); };
   auto validate = [&](long step) {
     if (val_samples.empty()) return;
     net->eval();
     DepthValidationPoint v = Validate(*model, val_samples, val_gt, o.validation_max_depth_m);
     net->train();
     v.step = step;
-    summary.validation.push_back(v);
+    run.summary.validation.push_back(v);
     TRAIN_LOG("train depth: step " << step << " validation (" << v.frames << " frames, gt <= "
               << o.validation_max_depth_m << " m, median-scaled): abs_rel " << v.abs_rel << " delta1 "
               << v.delta1 << " (day " << v.abs_rel_day << " / " << v.delta1_day << ", night "
@@ -275,7 +267,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
     l << step << "," << v.abs_rel << "," << v.rmse << "," << v.delta1 << "," << v.abs_rel_day << ","
       << v.delta1_day << "," << v.abs_rel_night << "," << v.delta1_night << "," << v.abs_rel_metric << ","
       << v.frames;
-    AppendCsvLine(val_csv,
+    AppendCsvLine(run.val_csv,
                   "step,abs_rel,rmse,delta1,abs_rel_day,delta1_day,abs_rel_night,delta1_night,abs_rel_metric,frames",
                   l.str());
   };
@@ -288,8 +280,8 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
   double w_si = 0, w_far = 0, w_smooth = 0;
   int window = 0;
   for (; step < o.steps; ++step) {
-    if (TrainingMustStop(stop, o.max_minutes, elapsed())) {
-      summary.interrupted = true;
+    if (TrainingMustStop(run.stop, o.max_minutes, elapsed())) {
+      run.summary.interrupted = true;
       break;
     }
     Rng rng(DeriveSeed(o.seed, "train-depth-step-" + std::to_string(step)));
@@ -308,7 +300,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
     adam.step();
     const double total = loss.si + o.far_weight * loss.far + o.smoothness_weight * loss.smooth;
     if (!std::isfinite(total)) JANUS_FAILURE("train depth: loss is " << total << " at step " << step);
-    losses.push_back(total);
+    run.losses.push_back(total);
     w_si += loss.si;
     w_far += loss.far;
     w_smooth += loss.smooth;
@@ -319,7 +311,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
       std::ostringstream l;
       l << step + 1 << "," << w_si / window << "," << w_far / window << "," << w_smooth / window << "," << lr
         << "," << start.seconds + elapsed();
-      AppendCsvLine(log_csv, "step,scale_invariant,far_hinge,smoothness,learning_rate,seconds", l.str());
+      AppendCsvLine(run.log_csv, "step,scale_invariant,far_hinge,smoothness,learning_rate,seconds", l.str());
       TRAIN_LOG("train depth: step " << step + 1 << "/" << o.steps << " si " << w_si / window << " far "
                 << w_far / window << " smooth " << w_smooth / window << " lr " << lr);
       w_si = w_far = w_smooth = 0;
@@ -328,8 +320,8 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
     CheckpointAndValidate(o, step, save, validate);
   }
   progress.Finish();
-  FinishTraining(o, step, *model, losses, save, validate, elapsed, &summary);
-  return summary;
+  FinishTraining(o, step, *model, run.losses, save, validate, elapsed, &run.summary);
+  return run.summary;
 }
 
 }  // namespace janus::experiments

@@ -21,21 +21,12 @@
 #include <string>
 #include <vector>
 
+#include "experiments/train_run.h"
 #include "matcher/depth/depth_model.h"
 
 namespace janus::experiments {
 
-struct TrainDepthOptions {
-  std::vector<std::filesystem::path> datasets;  // Training datasets (rendered from scenes/train).
-  std::filesystem::path validation;   // Held-out training-side dataset ("" = none).
-  std::filesystem::path output;       // Model YAML to write (the .pt goes beside it).
-  std::filesystem::path checkpoint_dir;  // "" = <output without extension>.ckpt
-  bool resume = false;                // Continue from the checkpoint in checkpoint_dir.
-  // Start from these models' parameters where names and shapes agree, later ones over earlier
-  // ones (none = fresh; ignored on resume).
-  std::vector<std::filesystem::path> init_from;
-  long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
-  double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
+struct TrainDepthOptions : TrainRunOptions {
   int batch = 8;                      // Images per step.
   double learning_rate = 1e-3;        // Adam, cosine decay to 1 % after 5 % warm-up.
   double si_lambda = 0.5;             // Lambda of the scale-invariant loss (0 = plain log L2, 1 = fully scale-invariant).
@@ -46,9 +37,6 @@ struct TrainDepthOptions {
   int validate_every = 500;           // Steps between validations (0 = only at the end).
   int validation_frames = 200;        // Frames of the validation dataset, evenly spaced.
   double validation_max_depth_m = 50; // Validation metrics on gt in (0, this], after median scaling.
-  int checkpoint_every = 100;         // Steps between checkpoints.
-  int threads = 0;                    // libtorch threads (0 = all cores).
-  unsigned long long seed = 1;        // Seed of initialisation, sampling and augmentation.
   DepthModelInfo model;               // Architecture; provenance is filled in here.
   void Check() const;
 };
@@ -63,16 +51,7 @@ struct DepthValidationPoint {
   int frames = 0;
 };
 
-struct TrainDepthSummary {
-  long first_step = 0;        // 0, or where a resumed run started.
-  long steps = 0;             // Step reached.
-  double first_loss = 0;      // Mean total loss of the first 10 steps of this run.
-  double last_loss = 0;       // Mean total loss of the last 10 steps of this run.
-  double seconds = 0;         // Wall time of this run.
-  bool interrupted = false;   // Stopped by SIGINT/SIGTERM or max_minutes.
-  std::vector<DepthValidationPoint> validation;
-  std::filesystem::path model;  // The written model YAML.
-};
+using TrainDepthSummary = TrainRunSummary<DepthValidationPoint>;
 
 TrainDepthSummary TrainDepth(const TrainDepthOptions& options);
 

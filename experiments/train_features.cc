@@ -30,7 +30,6 @@ namespace F = torch::nn::functional;
 namespace janus::experiments {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 // One camera of one traverse, every frame in memory.
 struct View {
@@ -518,16 +517,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       LoadViews(o.datasets, o.model, threads, o.attention_weight > 0 ? o.attention_depth_m : 0.0);
   const int grid_cols = o.model.input_width / o.model.stride;
 
-  const StopOnSignal stop;
-
-  TrainSummary summary;
-  summary.first_step = start.step;
-  const auto t0 = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
-  const fs::path log_csv = ckpt / "train_log.csv";
-  const fs::path val_csv = ckpt / "validation.csv";
-  fs::create_directories(ckpt);
-  std::vector<double> losses;
+  TrainingLoopState<TrainSummary> run(ckpt, start.step);
+  auto elapsed = [&] { return run.elapsed(); };
   auto validate = [&](long step) {
     if (o.validation.empty()) return;
     net->eval();
@@ -535,13 +526,13 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     net->train();
     ValidationPoint p = v;
     p.step = step;
-    summary.validation.push_back(p);
+    run.summary.validation.push_back(p);
     TRAIN_LOG("train: step " << step << " validation (" << v.queries << " opposing-view queries): "
                    << "global top-1 within 30 m " << v.recall_at_30m << ", within 60 m " << v.recall_at_60m
                    << " (chance " << v.chance_at_60m << ")");
     std::ostringstream l;
     l << step << "," << v.recall_at_30m << "," << v.recall_at_60m << "," << v.chance_at_60m << "," << v.queries;
-    AppendCsvLine(val_csv, "step,global_top1_within_30m,global_top1_within_60m,chance_within_60m,queries", l.str());
+    AppendCsvLine(run.val_csv, "step,global_top1_within_30m,global_top1_within_60m,chance_within_60m,queries", l.str());
   };
   auto save = [&](long step) {
     SaveTrainingCheckpoint(*model, ckpt, adam, step, [&] { return start.seconds + elapsed(); });
@@ -554,8 +545,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   int window = 0;
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
-    if (TrainingMustStop(stop, o.max_minutes, elapsed())) {
-      summary.interrupted = true;
+    if (TrainingMustStop(run.stop, o.max_minutes, elapsed())) {
+      run.summary.interrupted = true;
       break;
     }
     Rng rng(DeriveSeed(o.seed, "train-step-" + std::to_string(step)));
@@ -624,7 +615,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
                          o.attention_weight * loss.attention;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
-    losses.push_back(total);
+    run.losses.push_back(total);
     window_dense += loss.dense;
     window_global += loss.global;
     window_absolute += loss.absolute;
@@ -637,7 +628,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       std::ostringstream l;
       l << step + 1 << "," << window_dense / window << "," << window_global / window << ","
         << LearningRate(o, step) << "," << start.seconds + elapsed();
-      AppendCsvLine(log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
+      AppendCsvLine(run.log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
                      << " place " << window_global / window
                      << (o.absolute_weight > 0 ? " absolute " + std::to_string(window_absolute / window) : "")
@@ -651,8 +642,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     CheckpointAndValidate(o, step, save, validate);
   }
   progress.Finish();
-  FinishTraining(o, step, *model, losses, save, validate, elapsed, &summary);
-  return summary;
+  FinishTraining(o, step, *model, run.losses, save, validate, elapsed, &run.summary);
+  return run.summary;
 }
 
 }  // namespace janus::experiments

@@ -25,21 +25,12 @@
 #include <string>
 #include <vector>
 
+#include "experiments/train_run.h"
 #include "matcher/learned_model.h"
 
 namespace janus::experiments {
 
-struct TrainFeaturesOptions {
-  std::vector<std::filesystem::path> datasets;  // Training datasets (rendered from scenes/train).
-  std::filesystem::path validation;   // Held-out training-side dataset for validation recall ("" = none).
-  std::filesystem::path output;       // Model YAML to write (the .pt goes beside it).
-  std::filesystem::path checkpoint_dir;  // "" = <output without extension>.ckpt
-  bool resume = false;                // Continue from the checkpoint in checkpoint_dir.
-  // Start from the parameters of these model YAMLs where names and shapes agree, a later one
-  // over an earlier one (the rest freshly initialised); none = fresh. Ignored when resuming.
-  std::vector<std::filesystem::path> init_from;
-  long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
-  double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
+struct TrainFeaturesOptions : TrainRunOptions {
   int pairs_per_step = 8;             // Frame pairs per batch (2 images each).
   int correspondences_per_pair = 64;  // Cells of A sampled per pair for the dense loss.
   int min_correspondences = 16;       // A pair needs at least this many correspondences.
@@ -87,9 +78,6 @@ struct TrainFeaturesOptions {
   // than with its learned weights, which the attention loss still trains and inference uses.
   bool attention_teacher = false;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
-  int checkpoint_every = 100;         // Steps between checkpoints.
-  int threads = 0;                    // libtorch threads (0 = all cores).
-  unsigned long long seed = 1;        // Seed of initialisation, sampling and augmentation.
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;
 };
@@ -102,16 +90,7 @@ struct ValidationPoint {
   int queries = 0;
 };
 
-struct TrainSummary {
-  long first_step = 0;        // 0, or where a resumed run started.
-  long steps = 0;             // Step reached.
-  double first_loss = 0;      // Mean loss of the first 10 steps of this run.
-  double last_loss = 0;       // Mean loss of the last 10 steps of this run.
-  double seconds = 0;         // Wall time of this run.
-  bool interrupted = false;   // Stopped by SIGINT/SIGTERM or max_minutes.
-  std::vector<ValidationPoint> validation;
-  std::filesystem::path model;  // The written model YAML.
-};
+using TrainSummary = TrainRunSummary<ValidationPoint>;
 
 TrainSummary TrainFeatures(const TrainFeaturesOptions& options);
 

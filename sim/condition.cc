@@ -1,5 +1,6 @@
 #include "sim/condition.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -74,6 +75,20 @@ Condition Overcast(double sky) {
   SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 0.82, 0.83, 0.85);
   return c;
 }
+// A sun low over the horizon (dawn, sunset): its elevation, azimuth, intensity and colour,
+// the sky's intensity and colour, the horizon's colour (RGB in [0, 1]).
+Condition LowSun(double elevation_deg, double azimuth_deg, double sun_intensity, const std::array<double, 3>& sun,
+                 double sky_intensity, const std::array<double, 3>& sky, const std::array<double, 3>& horizon) {
+  Condition c;
+  c.sun_elevation_deg = elevation_deg;
+  c.sun_azimuth_deg = azimuth_deg;
+  c.sun_intensity = sun_intensity;
+  SetRgb(&c.sun_color_r, &c.sun_color_g, &c.sun_color_b, sun[0], sun[1], sun[2]);
+  c.sky_intensity = sky_intensity;
+  SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, sky[0], sky[1], sky[2]);
+  SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, horizon[0], horizon[1], horizon[2]);
+  return c;
+}
 void Autumn(Condition* c) {
   SetRgb(&c->foliage_color_r, &c->foliage_color_g, &c->foliage_color_b, 0.62, 0.36, 0.10);
   SetRgb(&c->grass_color_r, &c->grass_color_g, &c->grass_color_b, 0.32, 0.38, 0.16);
@@ -127,14 +142,7 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
        }},
       {"dawn_winter",
        [] {
-         Condition c;
-         c.sun_elevation_deg = 4;
-         c.sun_azimuth_deg = 125;
-         c.sun_intensity = 0.55;
-         SetRgb(&c.sun_color_r, &c.sun_color_g, &c.sun_color_b, 1.0, 0.62, 0.38);
-         c.sky_intensity = 0.45;
-         SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.45, 0.52, 0.72);
-         SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 0.95, 0.72, 0.55);
+         Condition c = LowSun(4, 125, 0.55, {1.0, 0.62, 0.38}, 0.45, {0.45, 0.52, 0.72}, {0.95, 0.72, 0.55});
          c.overcast = 0.2;
          c.fog_density = 0.004;
          SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.85, 0.75, 0.7);
@@ -165,14 +173,7 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
        }},
       {"sunset",
        [] {
-         Condition c;
-         c.sun_elevation_deg = 3;
-         c.sun_azimuth_deg = 265;
-         c.sun_intensity = 0.7;
-         SetRgb(&c.sun_color_r, &c.sun_color_g, &c.sun_color_b, 1.0, 0.5, 0.22);
-         c.sky_intensity = 0.55;
-         SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.40, 0.42, 0.65);
-         SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 1.0, 0.58, 0.35);
+         Condition c = LowSun(3, 265, 0.7, {1.0, 0.5, 0.22}, 0.55, {0.40, 0.42, 0.65}, {1.0, 0.58, 0.35});
          c.street_lamps = 0.4;
          c.lit_windows_fraction = 0.15;
          c.exposure = 1.3;

@@ -7,7 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/dataset.h"
+#include "core/error.h"
 #include "core/rng.h"
 
 namespace fs = std::filesystem;
@@ -41,6 +44,19 @@ void WriteDatasetHeader(const fs::path& root, const std::string& traverse, int f
   w.WriteTraverse(t);
 }
 
+void WriteFrontTraverse(DatasetWriter& w, const std::string& traverse, int frames, const Camera* camera) {
+  TraverseInfo t;
+  t.name = traverse;
+  t.num_frames = frames;
+  t.cameras = {"front"};
+  w.WriteTraverse(t);
+  if (!camera) return;
+  MountedCamera mc;
+  mc.name = "front";
+  mc.camera = *camera;
+  w.WriteCalib(traverse, mc);
+}
+
 std::string JanusBinary() {
   const char* b = std::getenv("JANUS_BINARY");
   return b ? b : "janus";
@@ -72,6 +88,26 @@ CommandResult RunJanus(const std::string& args) {
   r.out = slurp(out);
   r.err = slurp(err);
   return r;
+}
+
+std::string InputErrorOf(const std::function<void()>& f, const std::string& none) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return none;
+}
+
+cv::Mat RandomDiscs(uint64_t seed, int w, int h, int min_radius, int max_radius) {
+  Rng rng(seed);
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(90, 120, 150));
+  for (int i = 0; i < 25; ++i) {
+    const cv::Point p(rng.UniformInt(0, w), rng.UniformInt(0, h));
+    cv::circle(img, p, rng.UniformInt(min_radius, max_radius),
+               cv::Scalar(rng.UniformInt(0, 255), rng.UniformInt(0, 255), rng.UniformInt(0, 255)), cv::FILLED);
+  }
+  return img;
 }
 
 }  // namespace janus::testing_util

@@ -1,9 +1,18 @@
 // Helpers shared by tests: temporary folders, running the janus binary, locating ../shared.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace janus {
+class DatasetWriter;
+struct Camera;
+}  // namespace janus
 
 namespace janus::testing_util {
 
@@ -31,6 +40,19 @@ std::filesystem::path SharedDir();
 void WriteDatasetHeader(const std::filesystem::path& root, const std::string& traverse, int frames,
                         const std::string& name = "", const std::string& condition = "",
                         const std::vector<std::string>& cameras = {"front"});
+
+// The message of the InputError that `f` throws, or `none` when it throws none (any other
+// exception propagates): what the hostile-input tests match a file, key and constraint in.
+std::string InputErrorOf(const std::function<void()>& f, const std::string& none = "");
+
+// A w x h BGR image of 25 random filled discs (radius `min_radius` to `max_radius` pixels,
+// random colours) on a blue-grey ground, the same for the same seed: a textured stand-in
+// for a place, distinct per seed.
+cv::Mat RandomDiscs(uint64_t seed, int w, int h, int min_radius, int max_radius);
+
+// Writes <traverse>/traverse.yaml through `w`: `frames` frames, the one camera "front", and
+// with a `camera` its calib.yaml (mounted at the vehicle origin).
+void WriteFrontTraverse(DatasetWriter& w, const std::string& traverse, int frames, const Camera* camera = nullptr);
 
 struct CommandResult {
   int exit_code = -1;

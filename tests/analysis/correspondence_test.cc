@@ -16,15 +16,7 @@ using testing_util::LookAlongX;
 
 // Depth map of the plane y = wall_y (world; a facade beside the street) for any camera.
 cv::Mat FacadeDepth(const Camera& c, const Pose& world_from_camera, double wall_y) {
-  cv::Mat d(c.height, c.width, CV_32FC1);
-  const Eigen::Matrix3d R = world_from_camera.rotation.toRotationMatrix();
-  for (int v = 0; v < c.height; ++v)
-    for (int u = 0; u < c.width; ++u) {
-      const Eigen::Vector3d ray_w = R * c.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), 1.0);
-      const double s = (wall_y - world_from_camera.translation.y()) / ray_w.y();
-      d.at<float>(v, u) = (std::abs(ray_w.y()) > 1e-9 && s > 0 && s < 500) ? static_cast<float>(s) : 0.0f;
-    }
-  return d;
+  return testing_util::PlaneDepth(c, world_from_camera, 1, wall_y, 500);
 }
 
 class CorrespondenceTest : public ::testing::Test {

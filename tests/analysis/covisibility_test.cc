@@ -12,18 +12,9 @@ namespace {
 
 using testing_util::LookAlongX;
 
-// Depth map of the plane x = wall_x (world) seen by a camera looking along +x.
+// Depth map of the plane x = wall_x (world) for any camera.
 cv::Mat WallDepth(const Camera& c, const Pose& world_from_camera, double wall_x) {
-  cv::Mat d(c.height, c.width, CV_32FC1);
-  const Eigen::Matrix3d R = world_from_camera.rotation.toRotationMatrix();
-  for (int v = 0; v < c.height; ++v)
-    for (int u = 0; u < c.width; ++u) {
-      const Eigen::Vector3d ray_c = c.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), 1.0);
-      const Eigen::Vector3d ray_w = R * ray_c;
-      const double s = (wall_x - world_from_camera.translation.x()) / ray_w.x();
-      d.at<float>(v, u) = s > 0 ? static_cast<float>(s) : 0.0f;  // Planar z = s (ray z = 1).
-    }
-  return d;
+  return testing_util::PlaneDepth(c, world_from_camera, 0, wall_x);
 }
 
 class CovisibilityTest : public ::testing::Test {

@@ -23,16 +23,7 @@ using testing_util::TempDir;
 
 // A random scene of coloured discs; image i of both sides shows scene i (the query a
 // darkened copy), so query i is the place of reference i.
-cv::Mat Scene(uint64_t seed, int w, int h) {
-  Rng rng(seed);
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(90, 120, 150));
-  for (int i = 0; i < 25; ++i) {
-    const cv::Point p(rng.UniformInt(0, w), rng.UniformInt(0, h));
-    cv::circle(img, p, rng.UniformInt(std::max(2, w / 40), std::max(3, w / 6)),
-               cv::Scalar(rng.UniformInt(0, 255), rng.UniformInt(0, 255), rng.UniformInt(0, 255)), cv::FILLED);
-  }
-  return img;
-}
+cv::Mat Scene(uint64_t seed, int w, int h) { return testing_util::RandomDiscs(seed, w, h, std::max(2, w / 40), std::max(3, w / 6)); }
 
 // SRC/ref and SRC/query with `n` images named like the corridor dataset (0000000.jpg, ...).
 fs::path WriteFolders(const fs::path& src, int n, int w, int h, const std::string& ext = ".jpg") {
@@ -229,15 +220,8 @@ TEST(RealData, NoDepthIsRecorded) {
   info.traverses = {"a", "b"};
   w.WriteInfo(info);
   for (const std::string t : {"a", "b"}) {
-    TraverseInfo ti;
-    ti.name = t;
-    ti.num_frames = 4;
-    ti.cameras = {"front"};
-    w.WriteTraverse(ti);
-    MountedCamera mc;
-    mc.name = "front";
-    mc.camera = Camera::FromHorizontalFov(160, 128, 90);
-    w.WriteCalib(t, mc);
+    const Camera camera = Camera::FromHorizontalFov(160, 128, 90);
+    testing_util::WriteFrontTraverse(w, t, 4, &camera);
     for (int f = 0; f < 4; ++f) {
       w.WriteRgb(t, "front", f, Scene(f, 160, 128));
       w.WriteDepth(t, "front", f, cv::Mat(128, 160, CV_32FC1, cv::Scalar(5)));

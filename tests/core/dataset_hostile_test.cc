@@ -44,13 +44,12 @@ void WriteTiny(const fs::path& root) {
   }
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+std::string ErrorOf(const std::function<void()>& f) { return testing_util::InputErrorOf(f); }
+
+// Writes fuzz/corpus/image/<seed> as the file `to`, without its first byte (which selects
+// the fuzz target's reader): a regression input of fuzz/image as the reader meets it.
+void WriteImageRegressionSeed(const std::string& seed, const fs::path& to) {
+  WriteFileAtomic(to, ReadFile(testing_util::SourceDir() / "fuzz/corpus/image" / seed).substr(1));
 }
 
 void Replace(const fs::path& file, const std::string& from, const std::string& to) {
@@ -224,10 +223,8 @@ TEST(DatasetHostile, StaleTemporariesOfKilledRunsAreCleanedByTheNextWrite) {
 // huge size made OpenEXR allocate and clear it inside Imf::InputFile (libFuzzer timeout).
 // Regression: refused from the header walk, fast.
 TEST(DatasetHostile, ExrAttributeLargerThanTheFileIsRefused) {
-  const std::string seed = ReadFile(testing_util::SourceDir() /
-                                    "fuzz/corpus/image/regression-exr-huge-attribute.seed");
   TempDir tmp;
-  WriteFileAtomic(tmp.path() / "d.exr", seed.substr(1));  // byte 0 selects the reader
+  WriteImageRegressionSeed("regression-exr-huge-attribute.seed", tmp.path() / "d.exr");
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_THAT(ErrorOf([&] { ReadDepthExr(tmp.path() / "d.exr"); }),
               HasSubstr("Violated constraint: within the file"));
@@ -242,10 +239,8 @@ TEST(DatasetHostile, ExrAttributeLargerThanTheFileIsRefused) {
 // attribute of 1.6 GB it allocated (a 12 s timeout under ASan); the header walk skipped
 // the 36 bytes and saw a well-formed header. Fixed-size types must declare their size.
 TEST(DatasetHostile, ExrFixedSizeAttributeOfAnotherSizeIsRefused) {
-  const std::string seed = ReadFile(testing_util::SourceDir() /
-                                    "fuzz/corpus/image/regression-exr-compression-size.seed");
   TempDir tmp;
-  WriteFileAtomic(tmp.path() / "d.exr", seed.substr(1));  // byte 0 selects the reader
+  WriteImageRegressionSeed("regression-exr-compression-size.seed", tmp.path() / "d.exr");
   EXPECT_THAT(ErrorOf([&] { ReadDepthExr(tmp.path() / "d.exr"); }),
               HasSubstr("OpenEXR attribute 'compression' of type compression declares 36 bytes. "
                         "Violated constraint: 1 bytes"));
@@ -256,10 +251,8 @@ TEST(DatasetHostile, ExrFixedSizeAttributeOfAnotherSizeIsRefused) {
 // decodes OpenEXR content whatever the file is called, past the walk of ReadDepthExr;
 // ReadImage now walks an EXR's header too.
 TEST(DatasetHostile, ExrContentInAnImageFrameGetsTheHeaderWalk) {
-  const std::string seed = ReadFile(testing_util::SourceDir() /
-                                    "fuzz/corpus/image/regression-exr-as-png-frame.seed");
   TempDir tmp;
-  WriteFileAtomic(tmp.path() / "0000.png", seed.substr(1));  // byte 0 selects the reader
+  WriteImageRegressionSeed("regression-exr-as-png-frame.seed", tmp.path() / "0000.png");
   EXPECT_THAT(ErrorOf([&] { ReadImage(tmp.path() / "0000.png", cv::IMREAD_COLOR); }),
               HasSubstr("0000.png: OpenEXR attribute 'compresspressiopr' declares 791609344 "
                         "bytes. Violated constraint: within the file (126 bytes)"));
@@ -270,10 +263,8 @@ TEST(DatasetHostile, ExrContentInAnImageFrameGetsTheHeaderWalk) {
 // the offset wrapped to unsigned). ExrSliceBase computes it in modular integer arithmetic;
 // the depth reads into a map the size of the data window, every pixel in place.
 TEST(DatasetHostile, ExrWithANegativeDataWindowCornerReads) {
-  const std::string seed = ReadFile(testing_util::SourceDir() /
-                                    "fuzz/corpus/image/regression-exr-negative-data-window.seed");
   TempDir tmp;
-  WriteFileAtomic(tmp.path() / "d.exr", seed.substr(1));  // byte 0 selects the reader
+  WriteImageRegressionSeed("regression-exr-negative-data-window.seed", tmp.path() / "d.exr");
   std::string error;
   cv::Mat d;
   try {

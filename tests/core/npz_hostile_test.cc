@@ -25,18 +25,6 @@ void Put16(std::string& s, uint16_t v) { s.append(reinterpret_cast<const char*>(
 void Put32(std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
 void Put64(std::string& s, uint64_t v) { s.append(reinterpret_cast<const char*>(&v), 8); }
 
-std::string NpyHeader(const std::string& dict) {
-  std::string h = dict;
-  h.append((64 - (10 + h.size() + 1) % 64) % 64, ' ');
-  h.push_back('\n');
-  std::string out = "\x93NUMPY";
-  out.push_back(1);
-  out.push_back(0);
-  out.push_back(static_cast<char>(h.size()));
-  out.push_back(0);
-  return out + h;
-}
-
 std::string RawDeflate(const std::string& in) {
   z_stream z{};
   deflateInit2(&z, 9, Z_DEFLATED, -MAX_WBITS, 9, Z_DEFAULT_STRATEGY);
@@ -113,7 +101,7 @@ Entry Stored(const std::string& npy) {
 }
 
 std::string FloatNpy(int n) {
-  return NpyHeader("{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(n) +
+  return NpyHeaderBytes("{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(n) +
                    ",), }") +
          std::string(4 * n, '\0');
 }
@@ -189,10 +177,10 @@ TEST(NpzHostile, ShortZip64ExtraFieldIsNotReadPastItsEnd) {
 
 TEST(NpzHostile, ShapeProductOverflowIsRefused) {
   const std::string npy =
-      NpyHeader("{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 2), }");
+      NpyHeaderBytes("{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 2), }");
   EXPECT_THAT(ErrorOf(BuildZip({Stored(npy)})), HasSubstr("overflows"));
   EXPECT_THROW(ParseNpy(npy, "x.npy"), InputError);
-  EXPECT_THROW(ParseNpy(NpyHeader("{'descr': '<f4', 'fortran_order': False, 'shape': "
+  EXPECT_THROW(ParseNpy(NpyHeaderBytes("{'descr': '<f4', 'fortran_order': False, 'shape': "
                                   "(99999999999999999999,), }"),
                         "x.npy"),
                InputError);
@@ -201,7 +189,7 @@ TEST(NpzHostile, ShapeProductOverflowIsRefused) {
 TEST(NpzHostile, UnknownDtypeDescrIsAnError) {
   for (const char* d : {"<f4xyz", "<f3", "<c8", "<U10", "<M8", "|V4", "<f"}) {
     const std::string npy =
-        NpyHeader(std::string("{'descr': '") + d + "', 'fortran_order': False, 'shape': (1,), }") +
+        NpyHeaderBytes(std::string("{'descr': '") + d + "', 'fortran_order': False, 'shape': (1,), }") +
         std::string(16, '\0');
     EXPECT_THROW(ParseNpy(npy, "x.npy"), InputError) << d;
   }

@@ -51,21 +51,9 @@ TEST(Npz, RoundTripStoredAndDeflated) {
   EXPECT_EQ(ReadNpy(npy).ToFloat(), f);
 }
 
-std::string Header(const std::string& dict) {
-  std::string h = dict;
-  h.append((64 - (10 + h.size() + 1) % 64) % 64, ' ');
-  h.push_back('\n');
-  std::string out = "\x93NUMPY";
-  out.push_back(1);
-  out.push_back(0);
-  out.push_back(static_cast<char>(h.size()));
-  out.push_back(0);
-  return out + h;
-}
-
 TEST(Npz, PickledObjectsAndOddLayoutsAreRefused) {
   // An object array as numpy writes it with allow_pickle: '|O' then a pickle stream.
-  const std::string obj = Header("{'descr': '|O', 'fortran_order': False, 'shape': (1,), }") +
+  const std::string obj = NpyHeaderBytes("{'descr': '|O', 'fortran_order': False, 'shape': (1,), }") +
                           "\x80\x04\x95\x05\x00\x00\x00\x00\x00\x00\x00]\x94.";
   try {
     ParseNpy(obj, "evil.npy");
@@ -80,9 +68,9 @@ TEST(Npz, PickledObjectsAndOddLayoutsAreRefused) {
   pickled.bytes = {0x80, 0x04, 0x5d, 0x2e};
   WriteNpz(tmp.path() / "obj.npz", {{"arr_0", pickled}}, true);
   EXPECT_THROW(ReadNpz(tmp.path() / "obj.npz"), InputError);
-  EXPECT_THROW(ParseNpy(Header("{'descr': '>f4', 'fortran_order': False, 'shape': (1,), }") + "abcd", "be"), InputError);
-  EXPECT_THROW(ParseNpy(Header("{'descr': '<f4', 'fortran_order': True, 'shape': (1,), }") + "abcd", "f"), InputError);
-  EXPECT_THROW(ParseNpy(Header("{'descr': '<f4', 'fortran_order': False, 'shape': (4,), }") + "abcd", "short"), InputError);
+  EXPECT_THROW(ParseNpy(NpyHeaderBytes("{'descr': '>f4', 'fortran_order': False, 'shape': (1,), }") + "abcd", "be"), InputError);
+  EXPECT_THROW(ParseNpy(NpyHeaderBytes("{'descr': '<f4', 'fortran_order': True, 'shape': (1,), }") + "abcd", "f"), InputError);
+  EXPECT_THROW(ParseNpy(NpyHeaderBytes("{'descr': '<f4', 'fortran_order': False, 'shape': (4,), }") + "abcd", "short"), InputError);
   EXPECT_THROW(ParseNpy("garbage", "g"), InputError);
   WriteFileAtomic(tmp.path() / "trunc.npz", std::string(kNumpyStyleNpz, 200));
   EXPECT_THROW(ReadNpz(tmp.path() / "trunc.npz"), InputError);

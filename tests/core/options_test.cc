@@ -1,4 +1,5 @@
 #include "core/options.h"
+#include "tests/test_util.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -33,12 +34,7 @@ ExampleOptions Load(const std::string& yaml) {
 }
 
 std::string ErrorOf(const std::string& yaml) {
-  try {
-    Load(yaml);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return testing_util::InputErrorOf([&] { Load(yaml); });
 }
 
 TEST(Options, ReadsValues) {

@@ -66,12 +66,16 @@ TEST(DepthNoise, MultiplicativeGaussianRelativeErrorHasSigma) {
   }
 }
 
+// 400 x 500 depth of two bands of constant depth: 10 m (left half) and 30 m (right half).
+cv::Mat NearAndFarBands() {
+  cv::Mat gt(400, 500, CV_32FC1, cv::Scalar(30.0f));
+  gt.colRange(0, 250).setTo(10.0f);
+  return gt;
+}
+
 TEST(DepthNoise, DisparityGaussianHasSigmaInDisparityAndGrowsWithDepthSquared) {
   const double sigma = 0.5, fb = kFrame.focal_px * kFrame.baseline_m;
-  // Two bands of constant depth: 10 m and 30 m.
-  cv::Mat gt(400, 500, CV_32FC1);
-  for (int r = 0; r < gt.rows; ++r)
-    for (int c = 0; c < gt.cols; ++c) gt.at<float>(r, c) = c < 250 ? 10.0f : 30.0f;
+  const cv::Mat gt = NearAndFarBands();
   cv::Mat d = gt.clone();
   ApplyDepthNoiseModel(Model("disparity_gaussian", sigma), kFrame, 3, &d);
   std::vector<double> disp_err, near_err, far_err;
@@ -90,9 +94,7 @@ TEST(DepthNoise, DisparityGaussianHasSigmaInDisparityAndGrowsWithDepthSquared) {
 
 TEST(DepthNoise, InverseDepthGaussianHasSigmaInInverseDepth) {
   const double sigma = 0.004;  // 1/m
-  cv::Mat gt(400, 500, CV_32FC1);
-  for (int r = 0; r < gt.rows; ++r)
-    for (int c = 0; c < gt.cols; ++c) gt.at<float>(r, c) = c < 250 ? 10.0f : 30.0f;
+  const cv::Mat gt = NearAndFarBands();
   cv::Mat d = gt.clone();
   ApplyDepthNoiseModel(Model("inverse_depth_gaussian", sigma), kFrame, 5, &d);
   std::vector<double> inv_err, near_rel, far_rel;

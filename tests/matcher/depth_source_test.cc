@@ -62,14 +62,7 @@ class DepthSourceTest : public ::testing::Test {
   TempDir tmp_;
 };
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string ErrorOf(const std::function<void()>& fn) { return testing_util::InputErrorOf(fn); }
 
 TEST_F(DepthSourceTest, GtReturnsTheDatasetDepth) {
   const Dataset ds = Dataset::Open(root());

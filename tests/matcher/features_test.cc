@@ -275,16 +275,22 @@ TEST(FeatureStore, ExtractOnceReuseAndMap) {
   EXPECT_THROW(ExtractTraverse(ds, "t0", "front", ex, root, true), InputError);
 }
 
+// Saves a freshly initialised learned model of the smallest useful size (32 x 32 input,
+// 2-wide stages, 4 channels and global dims) as `yaml` (+ its .pt).
+void SaveSmallestModel(const std::filesystem::path& yaml) {
+  LearnedModelInfo info;
+  info.input_width = info.input_height = 32;
+  info.widths = {2, 2, 2, 2};
+  info.channels = info.global_dims = 4;
+  LearnedModel::Create(info, 1)->Save(yaml);
+}
+
 // A model YAML whose weights pass the size:hash check but which describes a far larger
 // network (here four 4096-wide stages: 3 GB of parameters for a file of a few KB) is refused
 // before the network is built; out-of-range normalisation is refused at the key.
 TEST(LearnedModelFile, DescriptionLargerThanItsWeightsIsRefusedBeforeAllocating) {
   TempDir tmp;
-  LearnedModelInfo info;
-  info.input_width = info.input_height = 32;
-  info.widths = {2, 2, 2, 2};
-  info.channels = info.global_dims = 4;
-  LearnedModel::Create(info, 1)->Save(tmp.path() / "m.yaml");
+  SaveSmallestModel(tmp.path() / "m.yaml");
   ASSERT_NO_THROW(LearnedModel::Load(tmp.path() / "m.yaml"));
   const std::string yaml = ReadFile(tmp.path() / "m.yaml");
   auto error_with = [&](const std::string& from, const std::string& to) -> std::string {
@@ -317,11 +323,7 @@ TEST(LearnedModelFile, DescriptionLargerThanItsWeightsIsRefusedBeforeAllocating)
 // byte, 1, is the target's mode: weights beside a YAML with their own size:hash).
 TEST(LearnedModelFile, CorruptArchiveCodeIsInputError) {
   TempDir tmp;
-  LearnedModelInfo info;
-  info.input_width = info.input_height = 32;
-  info.widths = {2, 2, 2, 2};
-  info.channels = info.global_dims = 4;
-  LearnedModel::Create(info, 1)->Save(tmp.path() / "m.yaml");
+  SaveSmallestModel(tmp.path() / "m.yaml");
   const std::string seed =
       ReadFile(testing_util::SourceDir() / "fuzz/corpus/model/regression-jit-error-report.seed");
   ASSERT_EQ(seed[0], 1);

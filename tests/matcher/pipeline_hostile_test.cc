@@ -47,14 +47,7 @@ LoadOptions Small() {
   return o;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string ErrorOf(const std::function<void()>& f) { return testing_util::InputErrorOf(f); }
 
 TEST(PipelineHostile, NumFramesMustMatchTheFramesOnDisk) {
   TempDir tmp;

@@ -24,16 +24,7 @@ namespace fs = std::filesystem;
 using testing_util::RunJanus;
 using testing_util::TempDir;
 
-cv::Mat Scene(uint64_t seed, int w, int h) {
-  Rng rng(seed);
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(90, 120, 150));
-  for (int i = 0; i < 25; ++i) {
-    const cv::Point p(rng.UniformInt(0, w), rng.UniformInt(0, h));
-    cv::circle(img, p, rng.UniformInt(4, 30),
-               cv::Scalar(rng.UniformInt(0, 255), rng.UniformInt(0, 255), rng.UniformInt(0, 255)), cv::FILLED);
-  }
-  return img;
-}
+cv::Mat Scene(uint64_t seed, int w, int h) { return testing_util::RandomDiscs(seed, w, h, 4, 30); }
 
 // A dataset with traverses "a" and "b" (b = a's images slightly darkened), front camera,
 // 160x128 images, depth = 1 + x / 10 metres, poses 2 m apart along x.
@@ -44,15 +35,8 @@ void WriteTinyDataset(const fs::path& root, int frames) {
   info.traverses = {"a", "b"};
   w.WriteInfo(info);
   for (const std::string t : {"a", "b"}) {
-    TraverseInfo ti;
-    ti.name = t;
-    ti.num_frames = frames;
-    ti.cameras = {"front"};
-    w.WriteTraverse(ti);
-    MountedCamera mc;
-    mc.name = "front";
-    mc.camera = Camera::FromHorizontalFov(160, 128, 90);
-    w.WriteCalib(t, mc);
+    const Camera camera = Camera::FromHorizontalFov(160, 128, 90);
+    testing_util::WriteFrontTraverse(w, t, frames, &camera);
     std::vector<FramePose> poses;
     for (int f = 0; f < frames; ++f) {
       cv::Mat img = Scene(50 + f, 160, 128);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/test_util.h"
 
 namespace janus::sim {
 namespace {
@@ -97,14 +98,7 @@ TEST(Condition, InterpolationIsMonotonicInAlpha) {
               0.5 * (a.sun_elevation_deg + b.sun_elevation_deg), 1e-12);
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+std::string ErrorOf(const std::function<void()>& f) { return testing_util::InputErrorOf(f, "no error"); }
 
 TEST(Condition, BadInputErrors) {
   EXPECT_EQ(

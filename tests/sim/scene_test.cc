@@ -109,12 +109,7 @@ TEST(Scene, WriteAndReadFile) {
 }
 
 std::string ErrorOf(const std::string& json) {
-  try {
-    SceneFromJson(json, "bad.json");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing_util::InputErrorOf([&] { SceneFromJson(json, "bad.json"); }, "no error");
 }
 
 TEST(Scene, BadJsonNamesThePlace) {

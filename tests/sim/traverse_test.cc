@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "sim/world.h"
+#include "tests/test_util.h"
 
 namespace janus::sim {
 namespace {
@@ -235,12 +236,7 @@ TEST(Traverse, SceneChangeFlipsTheConfiguredFractionOfGroups) {
 }
 
 std::string ErrorOf(const TraverseOptions& t) {
-  try {
-    PlanTraverse(World(), t, RigOptions());
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing_util::InputErrorOf([&] { PlanTraverse(World(), t, RigOptions()); }, "no error");
 }
 
 TEST(Traverse, BadOptionsAreInputErrors) {

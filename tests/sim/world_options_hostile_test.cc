@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "sim/world_options.h"
+#include "tests/test_util.h"
 
 namespace janus::sim {
 namespace {
@@ -12,12 +13,7 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string ErrorOf(const std::string& yaml) {
-  try {
-    LoadWorldSpecFromString(yaml, "w.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return testing_util::InputErrorOf([&] { LoadWorldSpecFromString(yaml, "w.yaml"); });
 }
 
 TEST(WorldOptionsHostile, TraverseNamesThatEscapeTheOutputAreRefused) {

@@ -14,12 +14,7 @@ namespace {
 using ::testing::HasSubstr;
 
 std::string ErrorOf(const std::string& yaml) {
-  try {
-    LoadWorldSpecFromString(yaml, "w.yaml");
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
+  return testing_util::InputErrorOf([&] { LoadWorldSpecFromString(yaml, "w.yaml"); }, "no error");
 }
 
 TEST(WorldOptions, LoadsEveryKey) {
