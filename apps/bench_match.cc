@@ -137,7 +137,7 @@ void RegisterBenchMatch(CLI::App* bench) {
 
     Seq2SingleOptions o;
     o.depth_threshold_m = a->depth_threshold;
-    o.sequence_length = a->seq_len;
+    o.seq_len = a->seq_len;
     Seq2SingleMatcher matcher(o);
     MatchContext ctx{&ref, &query, &retrieval};
     const int threads = ResolveThreads(a->threads);
@@ -160,7 +160,7 @@ void RegisterBenchMatch(CLI::App* bench) {
     for (int q = 0; q < ns; ++q)
       for (size_t n = 0; n < retrieval.candidates[q].size(); ++n) {
         const double s = StraightforwardScore(query.tensors[q], ref.tensors, ref.keypoint_depth_m,
-                                              retrieval.candidates[q][n], o.depth_threshold_m, o.sequence_length, 1);
+                                              retrieval.candidates[q][n], o.depth_threshold_m, o.seq_len, 1);
         max_diff = std::max(max_diff, std::abs(s - r1[q].scores[n]));
       }
     const double sf_ms = (Now() - t1) * 1000 / ns;
@@ -170,7 +170,7 @@ void RegisterBenchMatch(CLI::App* bench) {
 
     // The sweep form: dist once, then a 10 x 12 x 3 grid.
     WindowSpec w;
-    w.max_sequence_length = 12;
+    w.max_seq_len = 12;
     w.frame_skips = {1, 2, 4};
     t1 = Now();
     std::vector<QueryDistances> dists(nq);
@@ -180,7 +180,7 @@ void RegisterBenchMatch(CLI::App* bench) {
     const double dist_ms = (Now() - t1) * 1000 / nq;
     GridSpec grid;
     grid.depth_thresholds_m = {5, 10, 15, 20, 25, 30, 35, 40, 50, 1e9};
-    for (int l = 1; l <= 12; ++l) grid.sequence_lengths.push_back(l);
+    for (int l = 1; l <= 12; ++l) grid.seq_lens.push_back(l);
     grid.frame_skips = {1, 2, 4};
     t1 = Now();
     const GridResult g = EvaluateGrid(dists, FlattenDepths(ref), nref, grid, threads);

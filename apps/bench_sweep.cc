@@ -83,17 +83,17 @@ void RegisterBenchSweep(CLI::App* bench) {
     const KeypointDepthTable depth = FlattenDepths(ref);
     GridSpec cell, grid;
     cell.depth_thresholds_m = {50};
-    cell.sequence_lengths = {2 * a->l_values};
+    cell.seq_lens = {2 * a->l_values};
     cell.frame_skips = {1};
     for (int i = 1; i <= a->d_values; ++i) grid.depth_thresholds_m.push_back(10.0 * i);
-    for (int i = 1; i <= a->l_values; ++i) grid.sequence_lengths.push_back(2 * i);
+    for (int i = 1; i <= a->l_values; ++i) grid.seq_lens.push_back(2 * i);
     grid.frame_skips = {1};
 
     auto run = [&](const GridSpec& g, double* dist_s, double* eval_s) {
       double best_d = 1e30, best_e = 1e30;
       for (int rep = 0; rep < a->repeats; ++rep) {
         WindowSpec w;
-        w.max_sequence_length = *std::max_element(g.sequence_lengths.begin(), g.sequence_lengths.end());
+        w.max_seq_len = *std::max_element(g.seq_lens.begin(), g.seq_lens.end());
         w.frame_skips = g.frame_skips;
         auto t0 = std::chrono::steady_clock::now();
         std::vector<QueryDistances> dist(a->queries);
@@ -104,7 +104,7 @@ void RegisterBenchSweep(CLI::App* bench) {
         t0 = std::chrono::steady_clock::now();
         const GridResult r = EvaluateGrid(dist, depth, a->ref_frames, g, a->threads);
         best_e = std::min(best_e, Seconds(t0));
-        JANUS_CHECK(r.cells.size() == g.depth_thresholds_m.size() * g.sequence_lengths.size());
+        JANUS_CHECK(r.cells.size() == g.depth_thresholds_m.size() * g.seq_lens.size());
       }
       *dist_s = best_d;
       *eval_s = best_e;

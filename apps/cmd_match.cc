@@ -23,7 +23,7 @@ namespace {
 // Capabilities().uses_sequence) takes --seq-len, --frame-skip and --depth-threshold.
 std::unique_ptr<PlaceMatcher> MakeMatcher(const std::string& name, const Seq2SingleOptions& s2s) {
   if (IsSequenceMatcher(name))
-    return CreateSequenceMatcher(name, {s2s.depth_threshold_m, s2s.sequence_length,
+    return CreateSequenceMatcher(name, {s2s.depth_threshold_m, s2s.seq_len,
                                         s2s.frame_skip, s2s.threads});
   return CreatePlaceMatcher(name);
 }
@@ -85,7 +85,7 @@ void RegisterMatch(CLI::App* app) {
                   "Global descriptor for top-N: vlad, learned (the learned model's head; needs "
                   "--features learned) or auto (learned with learned features, else vlad)")
       ->check(CLI::IsMember({"auto", "vlad", "learned"}));
-  cmd->add_option("--seq-len", a->s2s.sequence_length, "Sequence length l (default 12; 1 = single image)");
+  cmd->add_option("--seq-len", a->s2s.seq_len, "Sequence length l (default 12; 1 = single image)");
   cmd->add_option("--frame-skip", a->s2s.frame_skip, "Frame skip s (default 1)");
   cmd->add_option("--depth-threshold", a->s2s.depth_threshold_m, "Depth threshold d, metres (default 20)");
   cmd->add_flag("--cell-centre-depth", a->centre, "Sample keypoint depth at the cell centre");

@@ -8,6 +8,7 @@ janus_add_library(NAME janus_experiments
     results_db.cc
     runner.cc
     slurm.cc
+    stages.cc
     sweep_spec.cc
   PUBLIC_LINK_LIBS
     janus_core

@@ -200,7 +200,7 @@ void OracleBoundOptions::Check() const {
   positive(radius_m, "radius_m");
   positive(repeat_radius_m, "repeat_radius_m");
   if (top_n < 1) JANUS_INPUT_ERROR("oracle bound: top_n must be >= 1, got " << top_n);
-  GridSpec grid{depth_thresholds_m, sequence_lengths, {1}};
+  GridSpec grid{depth_thresholds_m, seq_lens, {1}};
   grid.Check();
   if (threads < 0) JANUS_INPUT_ERROR("oracle bound: threads must be >= 0, got " << threads);
 }
@@ -218,8 +218,8 @@ OracleBoundResult RunOracleBound(const Dataset& dataset, const TraverseCamera& r
   result.reference = reference.traverse + "/" + reference.camera;
   const StudyFrames ref = LoadFrames(dataset, reference, *model, code, options, false);
   const int nr = ref.size();
-  GridSpec grid{options.depth_thresholds_m, options.sequence_lengths, {1}};
-  const int max_l = *std::max_element(options.sequence_lengths.begin(), options.sequence_lengths.end());
+  GridSpec grid{options.depth_thresholds_m, options.seq_lens, {1}};
+  const int max_l = *std::max_element(options.seq_lens.begin(), options.seq_lens.end());
   for (const TraverseCamera& tc : queries) {
     const bool exchange = model->GlobalFromImage() &&
                           CamerasLookOpposite(dataset, reference.traverse, reference.camera,
@@ -284,7 +284,7 @@ OracleBoundResult RunOracleBound(const Dataset& dataset, const TraverseCamera& r
         });
         const GridResult g = EvaluateGrid(dist, depth, nr, grid, options.threads);
         for (size_t id = 0; id < grid.depth_thresholds_m.size(); ++id) {
-          for (size_t il = 0; il < grid.sequence_lengths.size(); ++il) {
+          for (size_t il = 0; il < grid.seq_lens.size(); ++il) {
             const auto& decisions = g.At(static_cast<int>(id), static_cast<int>(il), 0);
             double correct = 0;
             for (int qi = 0; qi < q.size(); ++qi)
@@ -294,7 +294,7 @@ OracleBoundResult RunOracleBound(const Dataset& dataset, const TraverseCamera& r
             cell.tensor = tensor_names[variant];
             cell.candidates = set == 0 ? "global_top_n" : "all";
             cell.depth_threshold_m = grid.depth_thresholds_m[id];
-            cell.sequence_length = grid.sequence_lengths[il];
+            cell.seq_len = grid.seq_lens[il];
             cell.recall = correct / std::max(1, q.size());
             result.cells.push_back(cell);
           }
@@ -317,7 +317,7 @@ void WriteOracleBound(const std::filesystem::path& folder, const OracleBoundResu
   for (const auto& c : result.cells) {
     cells << result.reference << "," << c.query << "," << c.tensor << "," << c.candidates << ","
           << (c.candidates == "all" ? std::string("all") : std::to_string(options.top_n)) << ","
-          << FormatDepth(c.depth_threshold_m) << "," << c.sequence_length << ","
+          << FormatDepth(c.depth_threshold_m) << "," << c.seq_len << ","
           << ShortestDouble(c.recall) << "," << ShortestDouble(chance[c.query]) << "\n";
   }
   WriteFileAtomic(folder / "cells.csv", cells.str());
@@ -355,7 +355,7 @@ std::string OracleBoundSummary(const OracleBoundResult& result, const OracleBoun
             best = &c;
         if (best)
           s << "  " << Fixed3(best->recall) << " (d=" << FormatDepth(best->depth_threshold_m)
-            << ", l=" << best->sequence_length << ")";
+            << ", l=" << best->seq_len << ")";
       }
       s << "\n";
     }

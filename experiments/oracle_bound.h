@@ -62,7 +62,7 @@ struct OracleBoundOptions {
   double repeat_radius_m = 2;         // Keypoints within this (3D) count as the same surface.
   std::vector<double> depth_thresholds_m = {5, 10, 15, 20, 25, 30, 40, 60,
                                             std::numeric_limits<double>::infinity()};
-  std::vector<int> sequence_lengths = {1, 2, 4, 6, 8, 10, 12, 16, 22};
+  std::vector<int> seq_lens = {1, 2, 4, 6, 8, 10, 12, 16, 22};
   unsigned long long seed = 1;        // Seed of the oracle code.
   int threads = 0;                    // 0 = all cores; results do not depend on it.
   void Check() const;
@@ -74,7 +74,7 @@ struct OracleBoundCell {
   std::string tensor;       // "features", "features_keypoints" or "oracle"
   std::string candidates;   // "global_top_n" or "all"
   double depth_threshold_m = 0;
-  int sequence_length = 1;
+  int seq_len = 1;
   double recall = 0;        // seq2single recall at radius_m
 };
 

@@ -22,6 +22,7 @@
 #include "experiments/cache.h"
 #include "experiments/figures.h"
 #include "experiments/qualitative.h"
+#include "experiments/stages.h"
 #include "matcher/baselines/baselines.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/feature_store.h"
@@ -219,12 +220,12 @@ std::vector<QueryDistances> DistancesFor(Shared& sh, const MatchTraverse& query,
                                          Timer& timer) {
   const SweepSpec& spec = *sh.spec;
   WindowSpec windows;
-  windows.max_sequence_length = *std::max_element(spec.seq_len.begin(), spec.seq_len.end());
+  windows.max_seq_len = *std::max_element(spec.seq_len.begin(), spec.seq_len.end());
   windows.frame_skips = spec.frame_skip;
   std::ostringstream key;
   key << "dist;ref=" << sh.ref_store->folder().string() << ";query=" << query_store.string()
       << ";vlad=" << sh.vlad_key << ";top_n=" << spec.top_n
-      << ";max_l=" << windows.max_sequence_length << ";skips=";
+      << ";max_l=" << windows.max_seq_len << ";skips=";
   for (int s : windows.frame_skips) key << s << ",";
   const int Q = query.num_frames();
   const auto t0 = Clock::now();
@@ -334,11 +335,8 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   const bool exchange = sh.learned != nullptr && sh.learned->GlobalFromImage() &&
                         CamerasLookOpposite(dataset, spec.reference.traverse, spec.reference.camera, dataset,
                                             qtc.traverse, qtc.camera);
-  const std::string gkey = GlobalStageKey(qfolder, sh.vlad_key, exchange);
-  const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
-    SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, query, exchange));
-  });
-  const GlobalDescriptors qglobal = LoadGlobalDescriptors(gentry / "global.npz");
+  const GlobalDescriptors qglobal =
+      GlobalStage(sh.cache, qfolder, sh.vlad_key, exchange, [&] { return EncodeShared(sh, query, exchange); });
   RetrievalOptions ropt;
   ropt.top_n = spec.top_n;
   const Retrieval retrieval = RetrieveTopN(sh.ref_global, qglobal, ropt);
@@ -420,19 +418,19 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     t0 = Clock::now();
     GridSpec grid;
     grid.depth_thresholds_m = spec.depth_threshold_m;
-    grid.sequence_lengths = spec.seq_len;
+    grid.seq_lens = spec.seq_len;
     grid.frame_skips = spec.frame_skip;
     const GridResult result = EvaluateGrid(distances, FlattenDepths(sh.ref), sh.ref.num_frames(),
                                            grid, sh.threads);
     for (size_t i_d = 0; i_d < grid.depth_thresholds_m.size(); ++i_d)
-      for (size_t i_l = 0; i_l < grid.sequence_lengths.size(); ++i_l)
+      for (size_t i_l = 0; i_l < grid.seq_lens.size(); ++i_l)
         for (size_t i_s = 0; i_s < grid.frame_skips.size(); ++i_s) {
           const auto matches = ToQueryMatches(result.At(i_d, i_l, i_s), wide);
           const Metrics m = Evaluate(matches, gt, eopt);
           auto params = src_params;
           params["method"] = "seq2single";
           params["d"] = ShortestDouble(grid.depth_thresholds_m[i_d]);
-          params["l"] = ShortestDouble(grid.sequence_lengths[i_l]);
+          params["l"] = ShortestDouble(grid.seq_lens[i_l]);
           params["skip"] = ShortestDouble(grid.frame_skips[i_s]);
           AddMetricRows(params, m, spec, false, &rows);
           AddOffsetRows(params, matches, gt, &rows);
@@ -447,8 +445,8 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       for (size_t i = 0; i < grid.depth_thresholds_m.size(); ++i)
         if (std::abs(grid.depth_thresholds_m[i] - 50) < std::abs(grid.depth_thresholds_m[i_d] - 50))
           i_d = i;
-      for (size_t i = 0; i < grid.sequence_lengths.size(); ++i)
-        if (grid.sequence_lengths[i] > grid.sequence_lengths[i_l]) i_l = i;
+      for (size_t i = 0; i < grid.seq_lens.size(); ++i)
+        if (grid.seq_lens[i] > grid.seq_lens[i_l]) i_l = i;
       const int q = query.num_frames() / 2;
       const MatchResult& r = result.At(static_cast<int>(i_d), static_cast<int>(i_l), 0)[q];
       // The figures are drawn with VTK (qualitative.cc): they need what the vtk backend needs.
@@ -457,7 +455,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       if (r.match >= 0 && no_vtk.empty()) {
         QualitativeOptions qo;
         qo.depth_threshold_m = grid.depth_thresholds_m[i_d];
-        qo.sequence_length = grid.sequence_lengths[i_l];
+        qo.seq_len = grid.seq_lens[i_l];
         qo.frame_skip = grid.frame_skips[0];
         fs::create_directories(spec.output / "qualitative");
         WriteQualitativeFigures(sh.ref, query, q, r.match, qo,
@@ -497,16 +495,6 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
 
 fs::path UnitPath(const SweepSpec& spec, const WorkUnit& unit) {
   return spec.output / "units" / (ContentHash(unit.key) + ".rows");
-}
-
-std::string VladStageKey(const fs::path& ref_store, const VladOptions& vlad) {
-  return "vlad;store=" + ref_store.string() + ";" + vlad.ConfigString();
-}
-
-std::string GlobalStageKey(const fs::path& store, const std::string& retrieval_key,
-                           bool halves_exchanged) {
-  return "global;store=" + store.string() + ";vlad=" + retrieval_key +
-         (halves_exchanged ? ";halves_exchanged" : "");
 }
 
 std::vector<WorkUnit> PlanUnits(const SweepSpec& spec) {
@@ -617,17 +605,9 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
         sh.learned = &dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).model();
         sh.vlad_key = "learned-global;" + sh.extractor->ConfigString();
       } else {
-        sh.vlad_key = VladStageKey(ref_folder, spec.vlad);
-        const fs::path ventry = sh.cache.GetOrBuild("vlad", sh.vlad_key, [&](const fs::path& tmp) {
-          Vlad::Train(sh.ref.tensors, spec.vlad).Save(tmp / "vlad.npz");
-        });
-        sh.vlad = std::make_unique<Vlad>(Vlad::Load(ventry / "vlad.npz", spec.vlad));
+        sh.vlad = std::make_unique<Vlad>(VladStage(sh.cache, ref_folder, sh.ref.tensors, spec.vlad, &sh.vlad_key));
       }
-      const std::string gkey = GlobalStageKey(ref_folder, sh.vlad_key);
-      const fs::path gentry = sh.cache.GetOrBuild("global", gkey, [&](const fs::path& tmp) {
-        SaveGlobalDescriptors(tmp / "global.npz", EncodeShared(sh, sh.ref));
-      });
-      sh.ref_global = LoadGlobalDescriptors(gentry / "global.npz");
+      sh.ref_global = GlobalStage(sh.cache, ref_folder, sh.vlad_key, false, [&] { return EncodeShared(sh, sh.ref); });
       timer.Add("vlad", t0, sh.ref.num_frames());
 
       Progress progress("sweep " + spec.name + " units", static_cast<long>(todo.size()));

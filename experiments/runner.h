@@ -63,16 +63,6 @@ std::vector<WorkUnit> PlanUnits(const SweepSpec& spec);
 // The file a finished unit's rows are in: <output>/units/<hash of its key>.rows.
 std::filesystem::path UnitPath(const SweepSpec& spec, const WorkUnit& unit);
 
-// Stage-cache keys (experiments/cache.h) of the shared stages, defined once for the runner
-// and the Slurm planning step:
-// the VLAD codebook trained on the reference feature store `ref_store` ("vlad" stage; also
-// the retrieval's part of every global and distance key);
-std::string VladStageKey(const std::filesystem::path& ref_store, const VladOptions& vlad);
-// the global descriptors of the traverse in `store` under that retrieval ("global" stage),
-// with the image halves exchanged for a learned image_halves head and opposing cameras.
-std::string GlobalStageKey(const std::filesystem::path& store, const std::string& retrieval_key,
-                           bool halves_exchanged = false);
-
 // Runs (this shard of) the sweep. InputError for bad input before anything is written.
 SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options);
 

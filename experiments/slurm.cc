@@ -19,6 +19,7 @@
 #include "core/options.h"
 #include "experiments/cache.h"
 #include "experiments/runner.h"
+#include "experiments/stages.h"
 #include "matcher/feature_store.h"
 #include "matcher/global_descriptor.h"
 
@@ -105,17 +106,14 @@ void PlanningStep(const SweepSpec& spec) {
   auto ref_store = FeatureStore::Open(ref_folder);
   std::vector<TensorView> ref_tensors;
   for (int f = 0; f < ref_store->num_frames(); ++f) ref_tensors.push_back(ref_store->Frame(f));
-  const std::string vlad_key = VladStageKey(ref_folder, spec.vlad);
-  const fs::path ventry = cache.GetOrBuild("vlad", vlad_key, [&](const fs::path& tmp) {
-    Vlad::Train(ref_tensors, spec.vlad).Save(tmp / "vlad.npz");
-  });
-  const Vlad vlad = Vlad::Load(ventry / "vlad.npz", spec.vlad);
+  std::string vlad_key;
+  const Vlad vlad = VladStage(cache, ref_folder, ref_tensors, spec.vlad, &vlad_key);
   auto encode = [&](const fs::path& folder) {
-    cache.GetOrBuild("global", GlobalStageKey(folder, vlad_key), [&](const fs::path& tmp) {
+    GlobalStage(cache, folder, vlad_key, false, [&] {
       auto store = FeatureStore::Open(folder);
       std::vector<TensorView> tensors;
       for (int f = 0; f < store->num_frames(); ++f) tensors.push_back(store->Frame(f));
-      SaveGlobalDescriptors(tmp / "global.npz", EncodeAll(vlad, tensors));
+      return EncodeAll(vlad, tensors);
     });
   };
   encode(ref_folder);

@@ -105,9 +105,9 @@ void SweepSpec::Check() const {
       throw OptionViolation("SweepSpec", "depth_threshold_m", internal::OptionValueString(d),
                             "depth_threshold_m <= 1e6");
   for (int l : seq_len)
-    if (l > kMaxSequenceLength)
+    if (l > kMaxSeqLen)
       throw OptionViolation("SweepSpec", "seq_len", std::to_string(l),
-                            "seq_len <= " + std::to_string(kMaxSequenceLength));
+                            "seq_len <= " + std::to_string(kMaxSeqLen));
   for (int s : frame_skip)
     if (s > kMaxFrameSkip)
       throw OptionViolation("SweepSpec", "frame_skip", std::to_string(s),

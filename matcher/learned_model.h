@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "matcher/dense_tensor.h"
+#include "matcher/torch_model.h"
 
 namespace janus {
 
@@ -98,20 +99,14 @@ std::string LearnedWeightsId(const std::string& bytes);
 
 class LearnedNetHolder;  // Owns the torch module (learned_net.h).
 
-class LearnedModel {
+class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
  public:
   ~LearnedModel();
-  // A freshly initialised model (seeded).
+  // Create (freshly initialised, seeded), Load, Save: as matcher/torch_model.h says.
   static std::unique_ptr<LearnedModel> Create(const LearnedModelInfo& info, uint64_t seed);
-  // Loads <name>.yaml and the weights it names. InputError naming the file on any problem.
   static std::unique_ptr<LearnedModel> Load(const std::filesystem::path& yaml_path);
-  // Writes <yaml_path> and <stem>.pt beside it, each atomically (weights first).
   void Save(const std::filesystem::path& yaml_path) const;
-  // The size + hash of the weights as recorded in the YAML ("" before Save/Load).
-  const std::string& weights_id() const { return weights_id_; }
 
-  const LearnedModelInfo& info() const { return info_; }
-  LearnedModelInfo& mutable_info() { return info_; }
   // Dense tensor of an image (CV_8UC3 BGR or CV_8UC1). Thread-safe (inference only);
   // deterministic: libtorch runs it on one intra-op thread per call, callers parallelise
   // over frames.
@@ -132,15 +127,11 @@ class LearnedModel {
   // info().HalvesDims() values): what a view from the opposite direction would give for the
   // same place. `descriptor` holds info().global_dims values; a no-op for tensor_mean models.
   void ExchangeHalves(float* descriptor) const;
-  LearnedNetHolder& holder() const { return *holder_; }
 
  private:
   LearnedModel() = default;
   // The tensor_mean head on a tensor from Extract (whatever global_head says).
   std::vector<float> TensorMean(const TensorView& tensor) const;
-  LearnedModelInfo info_;
-  std::unique_ptr<LearnedNetHolder> holder_;
-  std::string weights_id_;
 };
 
 }  // namespace janus

@@ -17,21 +17,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void Seq2SingleOptions::Check() const {
   JANUS_CHECK_OPTION(Seq2SingleOptions, depth_threshold_m, depth_threshold_m > 0);
-  JANUS_CHECK_OPTION(Seq2SingleOptions, sequence_length,
-                     sequence_length >= 1 && sequence_length <= kMaxSequenceLength);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, seq_len,
+                     seq_len >= 1 && seq_len <= kMaxSeqLen);
   JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1 && frame_skip <= kMaxFrameSkip);
   JANUS_CHECK_OPTION(Seq2SingleOptions, threads, threads >= 0);
 }
 
 std::string Seq2SingleOptions::ConfigString() const {
   std::ostringstream s;
-  s << "seq2single;d=" << depth_threshold_m << ";l=" << sequence_length << ";s=" << frame_skip;
+  s << "seq2single;d=" << depth_threshold_m << ";l=" << seq_len << ";s=" << frame_skip;
   return s.str();
 }
 
 void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
   map.Get("depth_threshold_m", &o->depth_threshold_m);
-  map.Get("seq_len", &o->sequence_length);
+  map.Get("seq_len", &o->seq_len);
   map.Get("frame_skip", &o->frame_skip);
   map.Get("threads", &o->threads);
   map.Finish();
@@ -41,14 +41,14 @@ void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
 Seq2SingleOptions Seq2SingleOptionsOf(const SequenceCell& cell) {
   Seq2SingleOptions o;
   o.depth_threshold_m = cell.depth_threshold_m;
-  o.sequence_length = cell.sequence_length;
+  o.seq_len = cell.seq_len;
   o.frame_skip = cell.frame_skip;
   o.threads = cell.threads;
   return o;
 }
 
 std::vector<int> SequenceOffsets(int l, int s) {
-  JANUS_CHECK(l >= 1 && s >= 1 && l <= kMaxSequenceLength && s <= kMaxFrameSkip);
+  JANUS_CHECK(l >= 1 && s >= 1 && l <= kMaxSeqLen && s <= kMaxFrameSkip);
   std::vector<int> out;
   for (int j = -(l / 2); j < (l + 1) / 2; ++j) out.push_back(j * s);  // |j * s| <= 5e7
   return out;
@@ -72,7 +72,7 @@ QueryDistances ComputeDistances(const MatchTraverse& ref, const MatchTraverse& q
   const int nref = ref.num_frames();
   std::vector<int> offsets;
   for (int s : windows.frame_skips) {
-    const auto o = SequenceOffsets(windows.max_sequence_length, s);
+    const auto o = SequenceOffsets(windows.max_seq_len, s);
     offsets.insert(offsets.end(), o.begin(), o.end());
   }
   for (int r : candidates) {
@@ -152,10 +152,10 @@ double ScoreCandidate(const QueryDistances& qd, int r, const KeypointDepthTable&
 
 void GridSpec::Check() const {
   JANUS_CHECK_OPTION(GridSpec, depth_thresholds_m.size(), !depth_thresholds_m.empty());
-  JANUS_CHECK_OPTION(GridSpec, sequence_lengths.size(), !sequence_lengths.empty());
+  JANUS_CHECK_OPTION(GridSpec, seq_lens.size(), !seq_lens.empty());
   JANUS_CHECK_OPTION(GridSpec, frame_skips.size(), !frame_skips.empty());
   for (double d : depth_thresholds_m) JANUS_CHECK_OPTION(GridSpec, d, d > 0);
-  for (int l : sequence_lengths) JANUS_CHECK_OPTION(GridSpec, l, l >= 1 && l <= kMaxSequenceLength);
+  for (int l : seq_lens) JANUS_CHECK_OPTION(GridSpec, l, l >= 1 && l <= kMaxSeqLen);
   for (int s : frame_skips) JANUS_CHECK_OPTION(GridSpec, s, s >= 1 && s <= kMaxFrameSkip);
 }
 
@@ -165,10 +165,10 @@ GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
   grid.Check();
   GridResult result;
   result.spec = grid;
-  const size_t D = grid.depth_thresholds_m.size(), L = grid.sequence_lengths.size(),
+  const size_t D = grid.depth_thresholds_m.size(), L = grid.seq_lens.size(),
                S = grid.frame_skips.size();
   result.cells.assign(D * L * S, std::vector<MatchResult>(distances.size()));
-  const int lmax = *std::max_element(grid.sequence_lengths.begin(), grid.sequence_lengths.end());
+  const int lmax = *std::max_element(grid.seq_lens.begin(), grid.seq_lens.end());
   ParallelFor(static_cast<long>(distances.size()), threads, [&](long qi) {
     const QueryDistances& qd = distances[qi];
     const int C = qd.channels;
@@ -194,7 +194,7 @@ GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
               m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d);
             }
             for (size_t il = 0; il < L; ++il)
-              if (grid.sequence_lengths[il] == l) scores[(id * L + il) * S + is][n] = m.Mean();
+              if (grid.seq_lens[il] == l) scores[(id * L + il) * S + is][n] = m.Mean();
           }
         }
       }
@@ -215,14 +215,14 @@ void Seq2SingleMatcher::Prepare(const MatchContext& context) {
 
 std::vector<double> Seq2SingleMatcher::Score(int query, const std::vector<int>& candidates) const {
   WindowSpec w;
-  w.max_sequence_length = options_.sequence_length;
+  w.max_seq_len = options_.seq_len;
   w.frame_skips = {options_.frame_skip};
   const QueryDistances qd = ComputeDistances(*context_.reference, *context_.query, query,
                                              candidates, w, options_.depth_threshold_m);
   std::vector<double> scores(candidates.size());
   for (size_t n = 0; n < candidates.size(); ++n)
     scores[n] = ScoreCandidate(qd, candidates[n], depth_, context_.reference->num_frames(),
-                               options_.depth_threshold_m, options_.sequence_length,
+                               options_.depth_threshold_m, options_.seq_len,
                                options_.frame_skip);
   return scores;
 }

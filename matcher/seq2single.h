@@ -25,12 +25,12 @@ namespace janus {
 
 // Bounds of the sequence axes (a configuration asking for more is refused): windows of
 // up to 10 000 frames at skips of up to 10 000 frames keep every offset within int.
-inline constexpr int kMaxSequenceLength = 10000;
+inline constexpr int kMaxSeqLen = 10000;
 inline constexpr int kMaxFrameSkip = 10000;
 
 struct Seq2SingleOptions {
   double depth_threshold_m = 20;  // d: keep reference keypoints with 0 < depth < d (inf = no filter).
-  int sequence_length = 12;       // l: reference frames per sequence (1 = single image).
+  int seq_len = 12;       // l: reference frames per sequence (1 = single image).
   int frame_skip = 1;             // s: spacing of the sequence's reference frames (1, 2, 4, ...).
   int threads = 0;                // Worker threads (0 = all cores); results do not depend on it.
   void Check() const;
@@ -41,7 +41,7 @@ struct Seq2SingleOptions {
 Seq2SingleOptions Seq2SingleOptionsOf(const SequenceCell& cell);
 
 // Offsets j * s, j in [-floor(l/2), ceil(l/2)), in increasing j order.
-std::vector<int> SequenceOffsets(int sequence_length, int frame_skip);
+std::vector<int> SequenceOffsets(int seq_len, int frame_skip);
 
 // dist[f][k] of one query for the union of its candidates' widest windows.
 struct QueryDistances {
@@ -54,9 +54,9 @@ struct QueryDistances {
   int RowOf(int frame) const;
 };
 
-// The windows to precompute: all offsets of every (l <= max_sequence_length, s in frame_skips).
+// The windows to precompute: all offsets of every (l <= max_seq_len, s in frame_skips).
 struct WindowSpec {
-  int max_sequence_length = 12;
+  int max_seq_len = 12;
   std::vector<int> frame_skips = {1};
 };
 
@@ -77,13 +77,13 @@ KeypointDepthTable FlattenDepths(const MatchTraverse& reference);
 // Score of candidate `candidate` from precomputed distances (s, l must lie within the
 // WindowSpec used for `qd`; +inf when no keypoint is kept).
 double ScoreCandidate(const QueryDistances& qd, int candidate, const KeypointDepthTable& depth,
-                      int num_reference_frames, double depth_threshold_m, int sequence_length,
+                      int num_reference_frames, double depth_threshold_m, int seq_len,
                       int frame_skip);
 
 // A characterisation grid of one depth source.
 struct GridSpec {
   std::vector<double> depth_thresholds_m;  // d values.
-  std::vector<int> sequence_lengths;       // l values (any order).
+  std::vector<int> seq_lens;       // l values (any order).
   std::vector<int> frame_skips;            // s values.
   void Check() const;
 };
@@ -93,7 +93,7 @@ struct GridResult {
   GridSpec spec;
   std::vector<std::vector<MatchResult>> cells;
   const std::vector<MatchResult>& At(int i_d, int i_l, int i_s) const {
-    return cells[(static_cast<size_t>(i_d) * spec.sequence_lengths.size() + i_l) *
+    return cells[(static_cast<size_t>(i_d) * spec.seq_lens.size() + i_l) *
                      spec.frame_skips.size() + i_s];
   }
 };

@@ -19,6 +19,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "matcher/torch_model.h"
+
 namespace janus {
 
 struct DepthModelInfo {
@@ -44,33 +46,23 @@ struct DepthModelInfo {
 
 class DepthNetHolder;  // Owns the torch module (depth_net.h).
 
-class DepthModel {
+class DepthModel : public TorchModelFile<DepthModelInfo, DepthNetHolder> {
  public:
   ~DepthModel();
-  // A freshly initialised model (seeded).
+  // Create (freshly initialised, seeded), Load, Save: as matcher/torch_model.h says.
   static std::unique_ptr<DepthModel> Create(const DepthModelInfo& info, uint64_t seed);
-  // Loads <name>.yaml and the weights it names. InputError naming the file on any problem.
   static std::unique_ptr<DepthModel> Load(const std::filesystem::path& yaml_path);
-  // Writes <yaml_path> and <stem>.pt beside it, each atomically (weights first).
   void Save(const std::filesystem::path& yaml_path) const;
-  // The size + hash of the weights as recorded in the YAML ("" before Save/Load).
-  const std::string& weights_id() const { return weights_id_; }
 
-  const DepthModelInfo& info() const { return info_; }
-  DepthModelInfo& mutable_info() { return info_; }
   // Depth in metres (CV_32FC1, planar z, every pixel in [min_depth_m, max_depth_m]) of an
   // image (CV_8UC3 BGR or CV_8UC1) at the image's size: the net runs at the input size and
   // its log depth is resized bilinearly. Thread-safe (inference only) and deterministic:
   // the caller fixes libtorch's intra-op threads (the learned depth source sets one and
   // parallelises over frames).
   cv::Mat Predict(const cv::Mat& image) const;
-  DepthNetHolder& holder() const { return *holder_; }
 
  private:
   DepthModel() = default;
-  DepthModelInfo info_;
-  std::unique_ptr<DepthNetHolder> holder_;
-  std::string weights_id_;
 };
 
 // Sets libtorch's intra-op threads to one (process-wide), so that each Predict runs on the

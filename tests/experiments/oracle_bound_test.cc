@@ -137,7 +137,7 @@ TEST_F(OracleBoundTest, PerfectFeatureLocalisesOpposingQueriesFarAboveChance) {
   o.radius_m = 15;
   o.top_n = 3;
   o.depth_thresholds_m = {5, 10, std::numeric_limits<double>::infinity()};
-  o.sequence_lengths = {1, 4};
+  o.seq_lens = {1, 4};
   o.threads = 2;
   const OracleBoundResult r =
       RunOracleBound(ds, {"forward_summer", "rear"},

@@ -94,10 +94,10 @@ TEST(SweepHostile, Seq2SingleOptionsBoundTheSkipSoOffsetsFitInt) {
   o.frame_skip = 2147483647;
   EXPECT_THROW(o.Check(), InputError);
   o.frame_skip = kMaxFrameSkip;
-  o.sequence_length = kMaxSequenceLength;
+  o.seq_len = kMaxSeqLen;
   EXPECT_NO_THROW(o.Check());
-  const auto offsets = SequenceOffsets(kMaxSequenceLength, kMaxFrameSkip);
-  EXPECT_EQ(offsets.front(), -(kMaxSequenceLength / 2) * kMaxFrameSkip);
+  const auto offsets = SequenceOffsets(kMaxSeqLen, kMaxFrameSkip);
+  EXPECT_EQ(offsets.front(), -(kMaxSeqLen / 2) * kMaxFrameSkip);
 }
 
 // A sweep YAML's `output:` follows the rule of names in a dataset: it may not climb with

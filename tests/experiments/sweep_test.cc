@@ -20,6 +20,7 @@
 #include "experiments/paper.h"
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
+#include "experiments/stages.h"
 #include "experiments/sweep_spec.h"
 #include "matcher/builtin_features.h"
 #include "matcher/dnn_features.h"
@@ -112,7 +113,7 @@ TEST_F(SweepTest, EveryCellEqualsADirectComputation) {
         for (int s : spec.frame_skip) {
           Seq2SingleOptions o;
           o.depth_threshold_m = d;
-          o.sequence_length = l;
+          o.seq_len = l;
           o.frame_skip = s;
           o.threads = 1;
           Seq2SingleMatcher matcher(o);

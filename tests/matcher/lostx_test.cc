@@ -209,7 +209,7 @@ TEST_F(LostXMatcherTest, MissingLabelsAreAnInputError) {
 TEST_F(LostXMatcherTest, Seq2SingleLayoutUsesTheSequenceMinimumKeypoints) {
   // Single image: mean distance times the layout score of the reference frame itself.
   Seq2SingleLayoutOptions o;
-  o.seq2single.sequence_length = 1;
+  o.seq2single.seq_len = 1;
   o.seq2single.threads = 1;
   Seq2SingleLayoutMatcher m(o);
   m.Prepare(Context());
@@ -231,7 +231,7 @@ TEST_F(LostXMatcherTest, Seq2SingleLayoutUsesTheSequenceMinimumKeypoints) {
   EXPECT_GT(s[1], 1e-4);
   // l = 3 around frame 1 covers frames 0, 1, 2; per channel the minimum distance is tied
   // between them (same descriptors) and the earliest frame, 0, provides the layout: agree.
-  o.seq2single.sequence_length = 3;
+  o.seq2single.seq_len = 3;
   Seq2SingleLayoutMatcher m3(o);
   m3.Prepare(Context());
   EXPECT_NEAR(m3.Score(0, {1})[0], 0.0, 1e-6);

@@ -77,7 +77,7 @@ TEST(Pipeline, DatasetTraverseDepthsAndMatching) {
     EXPECT_FLOAT_EQ(ref->match.keypoint_depth_m[3][k], 1 + std::floor(kp.Col(k) * 160.0 / kp.cols) / 10.f);
   const auto query = LoadTraverse(qb, SmallFeatures());
   Seq2SingleOptions so;
-  so.sequence_length = 3;
+  so.seq_len = 3;
   so.depth_threshold_m = 100;
   Seq2SingleMatcher m(so);
   PipelineOptions po;

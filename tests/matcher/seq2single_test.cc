@@ -130,7 +130,7 @@ TEST(Seq2Single, MatcherFindsTheCopiedFrameAndIsThreadInvariant) {
   retrieval.distances = {{0, 0, 0}, {0, 0, 0}};
   Seq2SingleOptions o;
   o.depth_threshold_m = kInf;
-  o.sequence_length = 1;
+  o.seq_len = 1;
   Seq2SingleMatcher m(o);
   MatchContext ctx{&ref, &query, &retrieval};
   auto r1 = MatchAll(m, ctx, 1);
@@ -142,7 +142,7 @@ TEST(Seq2Single, MatcherFindsTheCopiedFrameAndIsThreadInvariant) {
   ref.keypoint_depth_m.assign(20, std::vector<float>(16));
   for (auto& d : ref.keypoint_depth_m)
     for (auto& v : d) v = static_cast<float>(rng.Uniform(0, 40));
-  o.sequence_length = 5;
+  o.seq_len = 5;
   o.depth_threshold_m = 20;
   Seq2SingleMatcher m5(o);
   auto a = MatchAll(m5, ctx, 1);
@@ -164,10 +164,10 @@ TEST(Seq2Single, GridEqualsCellByCellEvaluation) {
   const KeypointDepthTable depth = FlattenDepths(ref);
   GridSpec grid;
   grid.depth_thresholds_m = {5, 15, 30, 60};
-  grid.sequence_lengths = {1, 2, 3, 6, 12};
+  grid.seq_lens = {1, 2, 3, 6, 12};
   grid.frame_skips = {1, 2, 4};
   WindowSpec w;
-  w.max_sequence_length = 12;
+  w.max_seq_len = 12;
   w.frame_skips = grid.frame_skips;
   std::vector<QueryDistances> dists;
   for (int q = 0; q < 6; ++q) {
@@ -183,7 +183,7 @@ TEST(Seq2Single, GridEqualsCellByCellEvaluation) {
           for (size_t n = 0; n < dists[q].candidates.size(); ++n) {
             const double s = ScoreCandidate(dists[q], dists[q].candidates[n], depth, 30,
                                             grid.depth_thresholds_m[id],
-                                            grid.sequence_lengths[il], grid.frame_skips[is]);
+                                            grid.seq_lens[il], grid.frame_skips[is]);
             EXPECT_EQ(cell.scores[n], s);
           }
         }
