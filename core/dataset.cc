@@ -198,11 +198,13 @@ std::vector<FramePose> Dataset::ReadPoses(const std::string& traverse) const {
                                         << SplitFields(header)[i] << "' = '" << f[i]
                                         << "' is not a finite number");
     }
-    FramePose p;
-    p.frame = static_cast<int>(v[0]);
-    if (p.frame != static_cast<int>(poses.size()))
+    // Compared as a double before any conversion: a frame beyond int's range (found by
+    // fuzz/dataset under UBSan) or a fraction such as 1.5 is out of order, not a wrapped int.
+    if (v[0] != static_cast<double>(poses.size()))
       JANUS_INPUT_ERROR(file.string() << ":" << lineno << ": frame " << f[0]
                                       << " out of order (expected " << poses.size() << ")");
+    FramePose p;
+    p.frame = static_cast<int>(poses.size());
     p.t = v[1];
     p.distance_m = v[2];
     p.world_from_vehicle.translation = {v[3], v[4], v[5]};

@@ -173,6 +173,29 @@ TEST(DatasetHostile, PosesMustHaveOneRowPerFrame) {
               HasSubstr("2 rows, but"));
 }
 
+// Found by fuzz/dataset under UBSan (session 11): a poses.csv frame number beyond int's range
+// (1.1e125) was converted to int before the order check (undefined behaviour); a fraction
+// such as 1.5 was truncated to 1 and accepted. Both are out of order now, named by line.
+TEST(DatasetHostile, PoseFrameNumbersBeyondIntOrFractionalAreOutOfOrder) {
+  const std::string header = "frame,t,distance_m,x,y,z,qw,qx,qy,qz,gps_x,gps_y\n";
+  const std::string row0 = "0,0,0,0,0,0,1,0,0,0,0,0\n";
+  for (const std::string& bad : {std::string(125, '1') + "0", std::string("1.5"), std::string("-1")}) {
+    TempDir tmp;
+    WriteTiny(tmp.path());
+    WriteFileAtomic(tmp.path() / "t0/poses.csv", header + row0 + bad + ",1,5,5,0,0,1,0,0,0,5,0\n");
+    EXPECT_THAT(ErrorOf([&] { Dataset::Open(tmp.path()).ReadPoses("t0"); }),
+                HasSubstr("poses.csv:3: frame " + bad + " out of order (expected 1)"))
+        << bad;
+  }
+  // The fuzz input itself (its first byte selects poses.csv in the target).
+  const std::string seed =
+      ReadFile(testing_util::SourceDir() / "fuzz/corpus/dataset/regression-poses-frame-beyond-int.seed");
+  TempDir tmp;
+  WriteTiny(tmp.path());
+  WriteFileAtomic(tmp.path() / "t0/poses.csv", seed.substr(1));
+  EXPECT_THAT(ErrorOf([&] { Dataset::Open(tmp.path()).ReadPoses("t0"); }), HasSubstr("out of order (expected 0)"));
+}
+
 TEST(DatasetHostile, HugePngHeaderIsRefusedBeforeDecoding) {
   TempDir tmp;
   WriteImage(tmp.path() / "a.png", cv::Mat(12, 16, CV_8UC3, cv::Scalar(1, 2, 3)));
