@@ -17,7 +17,7 @@ namespace janus::experiments {
 
 struct QualitativeOptions {
   double depth_threshold_m = 50;  // d of the depth filter shown.
-  int seq_len = 12;       // l: reference frames shown around the match.
+  int seq_len = 12;               // l: reference frames shown around the match.
   int frame_skip = 1;             // s.
   int thumb_width = 200;          // Width of each image in the strip, pixels.
 };

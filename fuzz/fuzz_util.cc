@@ -2,7 +2,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-
 #include <fstream>
 
 #include "fuzz/fuzz_target.h"

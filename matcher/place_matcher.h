@@ -99,7 +99,7 @@ std::string PlaceMatcherHelp();
 // The sequence parameters of one cell of a sweep's d x l x s grid.
 struct SequenceCell {
   double depth_threshold_m = 20;  // d
-  int seq_len = 12;       // l
+  int seq_len = 12;               // l
   int frame_skip = 1;             // s
   int threads = 0;
 };

@@ -17,8 +17,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void Seq2SingleOptions::Check() const {
   JANUS_CHECK_OPTION(Seq2SingleOptions, depth_threshold_m, depth_threshold_m > 0);
-  JANUS_CHECK_OPTION(Seq2SingleOptions, seq_len,
-                     seq_len >= 1 && seq_len <= kMaxSeqLen);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, seq_len, seq_len >= 1 && seq_len <= kMaxSeqLen);
   JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1 && frame_skip <= kMaxFrameSkip);
   JANUS_CHECK_OPTION(Seq2SingleOptions, threads, threads >= 0);
 }

@@ -30,7 +30,7 @@ inline constexpr int kMaxFrameSkip = 10000;
 
 struct Seq2SingleOptions {
   double depth_threshold_m = 20;  // d: keep reference keypoints with 0 < depth < d (inf = no filter).
-  int seq_len = 12;       // l: reference frames per sequence (1 = single image).
+  int seq_len = 12;               // l: reference frames per sequence (1 = single image).
   int frame_skip = 1;             // s: spacing of the sequence's reference frames (1, 2, 4, ...).
   int threads = 0;                // Worker threads (0 = all cores); results do not depend on it.
   void Check() const;
@@ -83,7 +83,7 @@ double ScoreCandidate(const QueryDistances& qd, int candidate, const KeypointDep
 // A characterisation grid of one depth source.
 struct GridSpec {
   std::vector<double> depth_thresholds_m;  // d values.
-  std::vector<int> seq_lens;       // l values (any order).
+  std::vector<int> seq_lens;               // l values (any order).
   std::vector<int> frame_skips;            // s values.
   void Check() const;
 };

@@ -57,7 +57,7 @@ struct Condition {
 // One appearance parameter: its name in traverse.yaml's condition_params, its field and
 // its valid range [min, max]. The one definition of the appearance model: Condition::Check,
 // ToMap / FromMap, Interpolate and the renderers (sim/render/appearance.h
-// Appearance::FromParams / FromCondition) all go through this table.
+// Appearance::FromParams and its Condition constructor) all go through this table.
 struct ConditionParameter {
   const char* name;
   double Condition::*member;

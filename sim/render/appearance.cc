@@ -47,10 +47,8 @@ Appearance Appearance::FromParams(const ConditionParams& p, const std::string& s
       JANUS_INPUT_ERROR(source << ": condition parameter '" << q.name << "' = " << v
                                << " is outside [" << q.min << ", " << q.max << "]");
   }
-  return FromCondition(c);
+  return Appearance(c);
 }
-
-Appearance Appearance::FromCondition(const Condition& c) { return Appearance(c); }
 
 Appearance::Appearance(const Condition& c) {
   Appearance& a = *this;

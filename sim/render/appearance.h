@@ -20,10 +20,12 @@ namespace janus::sim {
 using ConditionParams = std::map<std::string, double>;
 
 // The render-side form of a Condition (colours as vectors); every field comes from
-// Condition's parameters by FromCondition, whose ranges and defaults are Condition's.
+// Condition's parameters, whose ranges and defaults are Condition's.
 struct Appearance {
   Appearance() : Appearance(Condition()) {}  // Condition's defaults (overcast summer's fields).
-  explicit Appearance(const Condition& condition);  // = FromCondition(condition).
+  // Every parameter of `condition`, field by field (tests/sim/appearance_test.cc checks that
+  // each one reaches the Appearance).
+  explicit Appearance(const Condition& condition);
 
   // Every field is set by the constructor from a Condition (the zeros only make a field
   // that the constructor forgot visible to tests/sim/appearance_test.cc).
@@ -56,9 +58,6 @@ struct Appearance {
   // parameter's range is an InputError "<source>: condition parameter 'k' = v is outside
   // [min, max]").
   static Appearance FromParams(const ConditionParams& params, const std::string& source = "condition");
-  // Every parameter of `condition`, field by field (tests/sim/condition_test.cc checks that
-  // each one reaches the Appearance).
-  static Appearance FromCondition(const Condition& condition);
 
   // Direction towards the sun, world frame (x east, y north, z up), unit length.
   Eigen::Vector3d SunDirection() const;

@@ -9,6 +9,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -283,24 +287,32 @@ TEST(DatasetHostile, ExrContentInAnImageFrameGetsTheHeaderWalk) {
 
 // Found by fuzz/image under UBSan (session 10): an EXR whose data window starts at y = -9 made
 // the Imf::Slice base pointer arithmetic overflow (undefined behaviour: `data - offset` with
-// the offset wrapped to unsigned). ExrSliceBase computes it in modular integer arithmetic;
-// the depth reads into a map the size of the data window, every pixel in place.
+// the offset wrapped to unsigned). ExrSliceBase computes it in modular integer arithmetic.
+// The fuzz input's pixel data is corrupt (an InputError naming the file, no crash); a valid
+// EXR whose data window has negative corners reads into a map the size of that window,
+// every pixel in place.
 TEST(DatasetHostile, ExrWithANegativeDataWindowCornerReads) {
   TempDir tmp;
   WriteImageRegressionSeed("regression-exr-negative-data-window.seed", tmp.path() / "d.exr");
-  std::string error;
-  cv::Mat d;
-  try {
-    d = ReadDepthExr(tmp.path() / "d.exr");
-  } catch (const InputError& e) {
-    error = e.what();
+  EXPECT_THAT(ErrorOf([&] { ReadDepthExr(tmp.path() / "d.exr"); }),
+              HasSubstr("d.exr: cannot read OpenEXR depth"));
+  {
+    const int w = 8, h = 15;  // data window x -3..4, y -9..5
+    Imf::Header header(Imath::Box2i({-3, -9}, {4, 5}), Imath::Box2i({-3, -9}, {4, 5}));
+    header.channels().insert("Y", Imf::Channel(Imf::FLOAT));
+    std::vector<float> pixels(w * h);
+    for (int i = 0; i < w * h; ++i) pixels[i] = static_cast<float>(i);  // row-major from the corner
+    Imf::OutputFile file((tmp.path() / "neg.exr").c_str(), header);
+    Imf::FrameBuffer fb;
+    fb.insert("Y", Imf::Slice(Imf::FLOAT, ExrSliceBase(pixels.data(), -3, -9, w), sizeof(float), sizeof(float) * w));
+    file.setFrameBuffer(fb);
+    file.writePixels(h);
   }
-  if (error.empty()) {
-    EXPECT_EQ(d.cols, 8);   // data window x 0..7
-    EXPECT_EQ(d.rows, 15);  // y -9..5
-  } else {
-    EXPECT_THAT(error, HasSubstr("d.exr"));
-  }
+  const cv::Mat d = ReadDepthExr(tmp.path() / "neg.exr");
+  ASSERT_EQ(d.cols, 8);
+  ASSERT_EQ(d.rows, 15);
+  for (int r = 0; r < 15; ++r)
+    for (int c = 0; c < 8; ++c) ASSERT_EQ(d.at<float>(r, c), static_cast<float>(r * 8 + c)) << r << "," << c;
   // The base: (min_x + min_y * width) floats before the data, whatever the signs.
   std::vector<float> buf(8 * 15);
   float* data = buf.data();

@@ -56,7 +56,8 @@ double Perturbed(const ConditionParameter& q, double current) {
 }
 
 TEST(Appearance, DefaultIsTheDefaultCondition) {
-  EXPECT_EQ(Values(Appearance()), Values(Appearance::FromCondition(Condition())));
+  // No parameter given: every field is Condition's default (the default constructor is
+  // Appearance(Condition()) by definition).
   EXPECT_EQ(Values(Appearance::FromParams({})), Values(Appearance()));
   EXPECT_EQ(ConditionParameters().size(), ConditionParameterNames().size());
   EXPECT_EQ(Values(Appearance()).size(), ConditionParameters().size());  // One field each.
@@ -72,14 +73,14 @@ TEST(Appearance, EveryConditionParameterReachesEveryRenderer) {
   // sun's position (VTK draws sky_color as the zenith of its gradient sky).
   const std::set<std::string> not_in_blender = {"sky_color"};
   const Condition base;
-  const std::vector<double> base_values = Values(Appearance::FromCondition(base));
-  const std::string base_json = BlenderAppearanceJson(Appearance::FromCondition(base));
+  const std::vector<double> base_values = Values(Appearance(base));
+  const std::string base_json = BlenderAppearanceJson(Appearance(base));
   for (const ConditionParameter& q : ConditionParameters()) {
     SCOPED_TRACE(q.name);
     Condition c = base;
     c.*q.member = Perturbed(q, base.*q.member);
     ASSERT_NO_THROW(c.Check());
-    const Appearance a = Appearance::FromCondition(c);
+    const Appearance a = Appearance(c);
     EXPECT_NE(Values(a), base_values) << "the Appearance does not carry it";
     EXPECT_EQ(Values(Appearance::FromParams(c.ToMap(), "t.yaml")), Values(a))
         << "traverse.yaml's condition_params and the Condition disagree";
