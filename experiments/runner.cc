@@ -178,39 +178,10 @@ MatchTraverse TraverseFromStore(const FeatureStore& store, const Dataset& datase
 
 std::vector<std::vector<float>> KeypointDepthsFor(Shared& sh, const NamedDepthSource& src,
                                                   Timer& timer) {
-  const SweepSpec& spec = *sh.spec;
-  const std::string key = "kpdepth;store=" + sh.ref_store->folder().string() +
-                          ";source=" + src.options.Describe() +
-                          ";cell_centre=" + std::to_string(spec.sample_cell_centre);
-  const int F = sh.ref.num_frames();
-  const int C = sh.ref.tensors.empty() ? 0 : sh.ref.tensors[0].channels;
   const auto t0 = Clock::now();
-  const fs::path entry = sh.cache.GetOrBuild("kpdepth", key, [&](const fs::path& tmp) {
-    auto source = DepthSource::Create(src.options);
-    source->Validate(*sh.dataset, spec.reference.traverse, spec.reference.camera);
-    std::vector<float> table(static_cast<size_t>(F) * C, 0.f);
-    KeypointDepthOptions kopt;
-    kopt.sample_cell_centre = spec.sample_cell_centre;
-    Progress progress("depth " + src.name, F);
-    ParallelFor(F, sh.threads, [&](long f) {
-      const cv::Mat depth =
-          source->Depth(*sh.dataset, spec.reference.traverse, spec.reference.camera, f);
-      const auto d = KeypointDepths(sh.ref.keypoints[f], depth, kopt,
-                                    sh.dataset->DepthPath(spec.reference.traverse,
-                                                          spec.reference.camera, f).string(),
-                                    cv::Size(sh.ref_calib.camera.width, sh.ref_calib.camera.height));
-      std::copy(d.begin(), d.end(), table.begin() + static_cast<size_t>(f) * C);
-      progress.Tick();
-    });
-    WriteFloatArray(tmp / "depth.f32", {static_cast<size_t>(F), static_cast<size_t>(C)}, table);
-  });
-  std::vector<size_t> shape;
-  const std::vector<float> table = ReadFloatArray(entry / "depth.f32", &shape);
-  timer.Add("depth", t0, F);
-  std::vector<std::vector<float>> out(F);
-  for (int f = 0; f < F; ++f)
-    out[f].assign(table.begin() + static_cast<size_t>(f) * C,
-                  table.begin() + static_cast<size_t>(f + 1) * C);
+  auto out = KeypointDepthStage(sh.cache, sh.ref_store->folder(), src, sh.spec->sample_cell_centre, *sh.dataset,
+                                sh.spec->reference, sh.ref, sh.ref_calib, sh.threads);
+  timer.Add("depth", t0, sh.ref.num_frames());
   return out;
 }
 
@@ -222,57 +193,10 @@ std::vector<QueryDistances> DistancesFor(Shared& sh, const MatchTraverse& query,
   WindowSpec windows;
   windows.max_seq_len = *std::max_element(spec.seq_len.begin(), spec.seq_len.end());
   windows.frame_skips = spec.frame_skip;
-  std::ostringstream key;
-  key << "dist;ref=" << sh.ref_store->folder().string() << ";query=" << query_store.string()
-      << ";vlad=" << sh.vlad_key << ";top_n=" << spec.top_n
-      << ";max_l=" << windows.max_seq_len << ";skips=";
-  for (int s : windows.frame_skips) key << s << ",";
-  const int Q = query.num_frames();
   const auto t0 = Clock::now();
-  const fs::path entry = sh.cache.GetOrBuild("dist", key.str(), [&](const fs::path& tmp) {
-    std::vector<QueryDistances> all(Q);
-    Progress progress("distances", Q);
-    ParallelFor(Q, sh.threads, [&](long q) {
-      all[q] = ComputeDistances(sh.ref, query, q, retrieval.candidates[q], windows);
-      progress.Tick();
-    });
-    // CSR layout: per query, candidates and frames (ints), dist (floats).
-    std::vector<int> header, ints;
-    std::vector<float> floats;
-    for (const auto& qd : all) {
-      header.push_back(static_cast<int>(qd.candidates.size()));
-      header.push_back(static_cast<int>(qd.frames.size()));
-      header.push_back(qd.channels);
-      ints.insert(ints.end(), qd.candidates.begin(), qd.candidates.end());
-      ints.insert(ints.end(), qd.frames.begin(), qd.frames.end());
-      floats.insert(floats.end(), qd.dist.begin(), qd.dist.end());
-    }
-    WriteIntArray(tmp / "header.i32", {header.size()}, header);
-    WriteIntArray(tmp / "index.i32", {ints.size()}, ints);
-    WriteFloatArray(tmp / "dist.f32", {floats.size()}, floats);
-  });
-  std::vector<size_t> shape;
-  const auto header = ReadIntArray(entry / "header.i32", &shape);
-  const auto ints = ReadIntArray(entry / "index.i32", &shape);
-  const auto floats = ReadFloatArray(entry / "dist.f32", &shape);
-  if (header.size() != static_cast<size_t>(3 * Q))
-    JANUS_FAILURE(entry.string() << ": cached distances do not match the query traverse");
-  std::vector<QueryDistances> all(Q);
-  size_t pi = 0, pf = 0;
-  for (int q = 0; q < Q; ++q) {
-    QueryDistances& qd = all[q];
-    qd.query = q;
-    const int n = header[3 * q], nf = header[3 * q + 1];
-    qd.channels = header[3 * q + 2];
-    qd.candidates.assign(ints.begin() + pi, ints.begin() + pi + n);
-    pi += n;
-    qd.frames.assign(ints.begin() + pi, ints.begin() + pi + nf);
-    pi += nf;
-    const size_t nd = static_cast<size_t>(nf) * qd.channels;
-    qd.dist.assign(floats.begin() + pf, floats.begin() + pf + nd);
-    pf += nd;
-  }
-  timer.Add("distances", t0, Q);
+  auto all = DistancesStage(sh.cache, sh.ref_store->folder(), query_store, sh.vlad_key, spec.top_n, windows, sh.ref,
+                            query, retrieval, sh.threads);
+  timer.Add("distances", t0, query.num_frames());
   return all;
 }
 

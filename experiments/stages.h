@@ -1,7 +1,7 @@
-// The retrieval stages a sweep shares between its units, each a function of its inputs and
-// the stage cache (experiments/cache.h) that owns its cache key: the runner and the Slurm
-// planning step call these, and no other code builds their keys. (The per-unit stages,
-// keypoint depths and distances, are the runner's alone: experiments/runner.cc.)
+// The stages of a sweep, each a function of its inputs and the stage cache
+// (experiments/cache.h) that owns its cache key: the retrieval stages a sweep shares between
+// its units (vlad, global; the runner and the Slurm planning step call them) and the
+// per-unit stages (kpdepth, dist; the runner). No other code builds their keys.
 #pragma once
 
 #include <filesystem>
@@ -9,9 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "core/dataset.h"
 #include "experiments/cache.h"
+#include "experiments/sweep_spec.h"
 #include "matcher/dense_tensor.h"
 #include "matcher/global_descriptor.h"
+#include "matcher/retrieval.h"
+#include "matcher/seq2single.h"
 
 namespace janus::experiments {
 
@@ -29,9 +33,31 @@ GlobalDescriptors GlobalStage(StageCache& cache, const std::filesystem::path& st
                               const std::string& retrieval_key, bool halves_exchanged,
                               const std::function<GlobalDescriptors()>& encode);
 
-// The two stages' cache keys (exposed for their tests).
+// Stage "kpdepth": the depth of every reference keypoint (`ref`'s keypoints, the traverse
+// camera `reference` of `dataset`, whose feature store is `ref_store`) from the depth source
+// `source`, [frame][channel] in metres (0 where the source has none).
+std::vector<std::vector<float>> KeypointDepthStage(StageCache& cache, const std::filesystem::path& ref_store,
+                                                   const NamedDepthSource& source, bool sample_cell_centre,
+                                                   const Dataset& dataset, const TraverseCamera& reference,
+                                                   const MatchTraverse& ref, const MountedCamera& ref_calib,
+                                                   int threads);
+
+// Stage "dist": seq2single's per-query distances (matcher/seq2single.h ComputeDistances) of
+// every query frame against its retrieved candidates over the widest window `windows`
+// allows, under the retrieval `retrieval_key` with `top_n` candidates.
+std::vector<QueryDistances> DistancesStage(StageCache& cache, const std::filesystem::path& ref_store,
+                                           const std::filesystem::path& query_store,
+                                           const std::string& retrieval_key, int top_n, const WindowSpec& windows,
+                                           const MatchTraverse& ref, const MatchTraverse& query,
+                                           const Retrieval& retrieval, int threads);
+
+// The stages' cache keys (exposed for their tests).
 std::string VladStageKey(const std::filesystem::path& ref_store, const VladOptions& vlad);
 std::string GlobalStageKey(const std::filesystem::path& store, const std::string& retrieval_key,
                            bool halves_exchanged = false);
+std::string KeypointDepthStageKey(const std::filesystem::path& ref_store, const NamedDepthSource& source,
+                                  bool sample_cell_centre);
+std::string DistancesStageKey(const std::filesystem::path& ref_store, const std::filesystem::path& query_store,
+                              const std::string& retrieval_key, int top_n, const WindowSpec& windows);
 
 }  // namespace janus::experiments

@@ -390,7 +390,8 @@ TEST(ResolvedSweepYaml, ReadsBackIntoTheSameUnits) {
   EXPECT_EQ(back.depth_sources.back().name, "stereo");
 }
 
-// The runner and the Slurm planning step take the cache keys and unit files from these:
+// The runner and the Slurm planning step take the cache keys and unit files from these
+// (experiments/stages.h):
 // their text is what finds earlier runs' cache entries, so it stays as it was.
 TEST(StageKeys, OneDefinitionOfTheSharedKeysAndUnitFiles) {
   VladOptions vlad;
@@ -398,6 +399,14 @@ TEST(StageKeys, OneDefinitionOfTheSharedKeysAndUnitFiles) {
             "vlad;store=/d/cache/features/f1;" + vlad.ConfigString());
   EXPECT_EQ(GlobalStageKey("/d/cache/features/f2", "K"), "global;store=/d/cache/features/f2;vlad=K");
   EXPECT_EQ(GlobalStageKey("/s", "K", /*halves_exchanged=*/true), "global;store=/s;vlad=K;halves_exchanged");
+  NamedDepthSource gt;
+  gt.name = "gt";
+  EXPECT_EQ(KeypointDepthStageKey("/s", gt, false), "kpdepth;store=/s;source=" + gt.options.Describe() + ";cell_centre=0");
+  EXPECT_EQ(KeypointDepthStageKey("/s", gt, true), "kpdepth;store=/s;source=" + gt.options.Describe() + ";cell_centre=1");
+  WindowSpec windows;
+  windows.max_seq_len = 12;
+  windows.frame_skips = {1, 3};
+  EXPECT_EQ(DistancesStageKey("/r", "/q", "K", 5, windows), "dist;ref=/r;query=/q;vlad=K;top_n=5;max_l=12;skips=1,3,");
   SweepSpec spec;
   spec.output = "/out/sweep";
   WorkUnit unit;
