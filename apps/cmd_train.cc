@@ -153,6 +153,20 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_flag("--attention-teacher", o->attention_teacher,
                 "With --attention-weight: pool with the GT attention in training (the learned weights, "
                 "trained towards it, are used at inference)");
+  cmd->add_option("--max-pair-distance", o->max_pair_distance_m,
+                  "A pair's camera centres lie at most this far apart, in metres (default 60)");
+  cmd->add_option("--frame-weight", o->frame_weight,
+                  "Weight of the frame loss on the dense tensor: A's mean best cosine to its B's cells closer than "
+                  "--frame-depth must beat that to frames of B's view --frame-negative-min to --frame-negative-max "
+                  "from A (seq2single's decision; default 0 = off)");
+  cmd->add_option("--frame-negatives", o->frame_negatives, "Frame loss: negatives per pair from B's view (default 3)");
+  cmd->add_option("--frame-depth", o->frame_depth_m,
+                  "Frame loss: reference cells closer than this, in metres, are matched (default 30)");
+  cmd->add_option("--frame-negative-min", o->frame_negative_min_m,
+                  "Frame loss: negatives lie at least this far from A, in metres (default 60)");
+  cmd->add_option("--frame-negative-max", o->frame_negative_max_m,
+                  "Frame loss: negatives lie at most this far from A, in metres (default 150)");
+  cmd->add_option("--frame-temperature", o->frame_temperature, "Frame loss: InfoNCE temperature (default 0.02)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -20,6 +21,7 @@
 #include "core/options.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "experiments/frame_loss.h"
 #include "experiments/train_common.h"
 #include "matcher/learned_net.h"
 #include "matcher/parallel.h"
@@ -119,7 +121,58 @@ struct Pair {
   bool opposing = true;  // The cameras look in opposite directions.
   std::vector<int64_t> cells_a, cells_b;
   std::vector<int> negatives_b;  // Hard negatives of A: frames of view_b (TrainFeaturesOptions::hard_negatives).
+  std::vector<int> frame_negatives_b;  // Frames of view_b for the frame loss (TrainFeaturesOptions::frame_weight).
 };
+
+// Picks each pair's frame negatives: frames of B's view between frame_negative_min_m and
+// frame_negative_max_m from A, drawn with rng (none where the view has no such frame).
+void SampleFrameNegatives(const std::vector<View>& views, const TrainFeaturesOptions& o, Rng& rng,
+                          std::vector<Pair>* pairs) {
+  for (Pair& p : *pairs) {
+    const View& A = views[p.view_a];
+    const View& B = views[p.view_b];
+    std::vector<int> frames;
+    for (size_t j = 0; j < B.centre.size(); ++j) {
+      const double d = (B.centre[j] - A.centre[p.frame_a]).norm();
+      if (d >= o.frame_negative_min_m && d <= o.frame_negative_max_m) frames.push_back(static_cast<int>(j));
+    }
+    const int k = std::min<int>(o.frame_negatives, static_cast<int>(frames.size()));
+    for (int i = 0; i < k; ++i) {
+      std::swap(frames[i], frames[rng.UniformInt(i, static_cast<int>(frames.size()) - 1)]);
+      p.frame_negatives_b.push_back(frames[i]);
+    }
+  }
+}
+
+FrameBatch MakeFrameBatch(const std::vector<View>& views, const std::vector<Pair>& pairs,
+                          const std::vector<uint8_t>& b_flipped, const TrainFeaturesOptions& o) {
+  struct Ref { int view, frame; bool flipped; };
+  std::vector<Ref> refs;
+  for (size_t p = 0; p < pairs.size(); ++p) refs.push_back({pairs[p].view_b, pairs[p].frame_b, b_flipped[p] != 0});
+  for (size_t p = 0; p < pairs.size(); ++p)
+    for (int j : pairs[p].frame_negatives_b) refs.push_back({pairs[p].view_b, j, b_flipped[p] != 0});
+  const long P = static_cast<long>(pairs.size()), X = static_cast<long>(refs.size());
+  const int cells = (o.model.input_height / o.model.stride) * (o.model.input_width / o.model.stride);
+  FrameBatch fb;
+  fb.negatives = X - P;
+  fb.near = torch::empty({X, cells}, torch::kBool);
+  for (long x = 0; x < X; ++x) {
+    const std::vector<uint8_t> n =
+        NearCells(views[refs[x].view].depth[refs[x].frame], o.model.stride, refs[x].flipped, o.frame_depth_m);
+    JANUS_CHECK(static_cast<int>(n.size()) == cells);
+    for (int c = 0; c < cells; ++c) fb.near[x][c] = n[c] != 0;
+  }
+  fb.valid = torch::empty({P, X}, torch::kBool);
+  for (long p = 0; p < P; ++p) {
+    const Eigen::Vector3d& a = views[pairs[p].view_a].centre[pairs[p].frame_a];
+    for (long x = 0; x < X; ++x) {
+      const View& v = views[refs[x].view];
+      const bool same_dataset = v.dataset == views[pairs[p].view_a].dataset;
+      fb.valid[p][x] = x == p || !same_dataset || (v.centre[refs[x].frame] - a).norm() >= o.frame_negative_min_m;
+    }
+  }
+  return fb;
+}
 
 // The global descriptor of every training frame in its own orientation, [frames, D] per
 // view, from the branch as it was when computed (hard-negative mining).
@@ -258,6 +311,7 @@ struct StepLoss {
   torch::Tensor total;
   double dense = 0, global = 0;
   double absolute = 0;                            // The absolute cosine loss (0 when off).
+  double frame = 0;                               // The frame loss (0 when off).
   double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
 };
@@ -312,18 +366,27 @@ torch::Tensor AttentionTargets(const std::vector<cv::Mat>& masks, long rows, lon
 }
 
 StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector<cv::Mat>& images,
-              const std::vector<cv::Mat>& attention, const TrainFeaturesOptions& o) {
+              const std::vector<cv::Mat>& attention, const TrainFeaturesOptions& o,
+              const FrameBatch* frames = nullptr) {
   const long P = static_cast<long>(pairs.size());
-  const torch::Tensor input = ImagesToInput(images, o.model);  // A's, B's, then hard negatives.
+  // A's, B's, the hard negatives, then the frame negatives.
+  const torch::Tensor all_input = ImagesToInput(images, o.model);
+  const long frame_negatives = frames ? frames->negatives : 0;
+  const torch::Tensor input = all_input.slice(0, 0, all_input.size(0) - frame_negatives);
   const bool halves = o.model.GlobalFromImage();
   StepLoss out;
   torch::Tensor dense_loss;
   torch::Tensor dense;
   if (!o.global_only) {
-    dense = net->Dense(input.slice(0, 0, 2 * P));  // [2P, C, h, w]
+    torch::Tensor dense_input = input.slice(0, 0, 2 * P);
+    if (frame_negatives > 0)
+      dense_input = torch::cat({dense_input, all_input.slice(0, input.size(0), all_input.size(0))});
+    const torch::Tensor dense_all = net->Dense(dense_input);  // [2P + N, C, h, w]
+    dense = dense_all.slice(0, 0, 2 * P);
     const long C = dense.size(1), cells = dense.size(2) * dense.size(3);
-    const torch::Tensor desc =
-        F::normalize(dense, F::NormalizeFuncOptions().dim(1)).flatten(2).transpose(1, 2);  // [2P, cells, C]
+    const torch::Tensor desc_all =
+        F::normalize(dense_all, F::NormalizeFuncOptions().dim(1)).flatten(2).transpose(1, 2);  // [2P + N, cells, C]
+    const torch::Tensor desc = desc_all.slice(0, 0, 2 * P);
     const torch::Tensor bank_a = desc.slice(0, 0, P).reshape({P * cells, C});
     const torch::Tensor bank_b = desc.slice(0, P, 2 * P).reshape({P * cells, C});
     std::vector<torch::Tensor> logits, targets;
@@ -353,6 +416,11 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       const torch::Tensor absolute = (1 - positive).pow(2).mean() + (cosine.pow(2) * other).sum() / other_count;
       out.absolute = absolute.item<double>();
       dense_loss = dense_loss + o.absolute_weight * absolute;
+    }
+    if (frames) {
+      const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame_temperature);
+      out.frame = frame.item<double>();
+      dense_loss = dense_loss + o.frame_weight * frame;
     }
   }
   torch::Tensor weight_logits, target, teacher;
@@ -414,6 +482,15 @@ void TrainFeaturesOptions::Check() const {
   if (hard_negatives > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, model.GlobalFromImage());
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, attention_weight >= 0 && std::isfinite(attention_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, frame_weight >= 0 && std::isfinite(frame_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negatives, frame_negatives >= 0 && frame_negatives <= 64);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_depth_m, frame_depth_m > 0 && std::isfinite(frame_depth_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negative_min_m,
+                     frame_negative_min_m >= 0 && std::isfinite(frame_negative_min_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negative_max_m,
+                     frame_negative_max_m >= frame_negative_min_m && std::isfinite(frame_negative_max_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_temperature, frame_temperature > 0 && frame_temperature <= 10);
+  if (frame_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, !global_only);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
   if (attention_weight > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.GlobalFromImage());
@@ -540,7 +617,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  double window_dense = 0, window_global = 0, window_absolute = 0, window_attention = 0;
+  double window_dense = 0, window_global = 0, window_absolute = 0, window_attention = 0, window_frame = 0;
   double window_cos_corresponding = 0, window_cos_other = 0;
   int window = 0;
   DescriptorBank bank;
@@ -606,20 +683,36 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
           masks.push_back(flip ? flipped(m) : m);
         }
       }
+    // Frame negatives last (their draws leave everything before as without them), each
+    // flipped as its pair's B.
+    std::unique_ptr<FrameBatch> frames;
+    if (o.frame_weight > 0) {
+      SampleFrameNegatives(views, o, rng, &pairs);
+      std::vector<uint8_t> b_flipped(pairs.size());
+      for (size_t p = 0; p < pairs.size(); ++p) b_flipped[p] = pairs[p].mirror_b != static_cast<bool>(both_mirrored[p]);
+      for (size_t p = 0; p < pairs.size(); ++p)
+        for (int j : pairs[p].frame_negatives_b) {
+          cv::Mat n = views[pairs[p].view_b].rgb[j];
+          if (b_flipped[p]) n = flipped(n);
+          images.push_back(o.augment ? AugmentPhotometric(n, rng) : n);
+        }
+      frames = std::make_unique<FrameBatch>(MakeFrameBatch(views, pairs, b_flipped, o));
+    }
     for (auto& g : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(LearningRate(o, step));
     adam.zero_grad();
-    StepLoss loss = Loss(net, pairs, images, masks, o);
+    StepLoss loss = Loss(net, pairs, images, masks, o, frames.get());
     loss.total.backward();
     adam.step();
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
-                         o.attention_weight * loss.attention;
+                         o.attention_weight * loss.attention + o.frame_weight * loss.frame;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
     window_dense += loss.dense;
     window_global += loss.global;
     window_absolute += loss.absolute;
     window_attention += loss.attention;
+    window_frame += loss.frame;
     window_cos_corresponding += loss.cos_corresponding;
     window_cos_other += loss.cos_other;
     ++window;
@@ -628,14 +721,19 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       std::ostringstream l;
       l << step + 1 << "," << window_dense / window << "," << window_global / window << ","
         << LearningRate(o, step) << "," << start.seconds + elapsed();
-      AppendCsvLine(run.log_csv, "step,dense_infonce,place_infonce,learning_rate,seconds", l.str());
+      if (o.frame_weight > 0) l << "," << window_frame / window;
+      AppendCsvLine(run.log_csv,
+                    std::string("step,dense_infonce,place_infonce,learning_rate,seconds") +
+                        (o.frame_weight > 0 ? ",frame_infonce" : ""),
+                    l.str());
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
                      << " place " << window_global / window
                      << (o.absolute_weight > 0 ? " absolute " + std::to_string(window_absolute / window) : "")
                      << (o.attention_weight > 0 ? " attention " + std::to_string(window_attention / window) : "")
+                     << (o.frame_weight > 0 ? " frame " + std::to_string(window_frame / window) : "")
                      << " cosine corresponding " << window_cos_corresponding / window << " other "
                      << window_cos_other / window << " lr " << LearningRate(o, step));
-      window_dense = window_global = window_absolute = window_attention = window_cos_corresponding =
+      window_dense = window_global = window_absolute = window_attention = window_frame = window_cos_corresponding =
           window_cos_other = 0;
       window = 0;
     }

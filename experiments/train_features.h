@@ -77,6 +77,22 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // themselves (plus 0.02, so a half without near building still has a descriptor) rather
   // than with its learned weights, which the attention loss still trains and inference uses.
   bool attention_teacher = false;
+  // Frame loss on the dense tensor: seq2single's own decision, trained. A's score against a
+  // reference frame X is the mean over A's cells of the highest cosine to X's cells closer
+  // than frame_depth_m (GT depth at the cell centre: the depth filter); A must score its
+  // pair's B above frame_negatives other frames of B's view (same traverse, camera and
+  // condition) lying frame_negative_min_m to frame_negative_max_m from A, and above the
+  // batch's other B's at least frame_negative_min_m away (InfoNCE at frame_temperature,
+  // weighted by frame_weight). The cell InfoNCE ranks single cells among thousands; what
+  // seq2single needs is that the right frame's nearest cells beat those of the frames
+  // around it, which is what this trains. 0 = off. Use with max_pair_distance_m below
+  // frame_negative_min_m.
+  double frame_weight = 0;
+  int frame_negatives = 3;
+  double frame_depth_m = 30;
+  double frame_negative_min_m = 60;
+  double frame_negative_max_m = 150;
+  double frame_temperature = 0.02;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;

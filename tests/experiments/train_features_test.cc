@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +17,7 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "experiments/frame_loss.h"
 #include "experiments/train_features.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/learned_features.h"
@@ -446,6 +448,116 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   EXPECT_THROW(bad.Check(), InputError);
   bad = o;
   bad.attention_weight = 0;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
+TEST(FrameLoss, NearCellsAreTheCellsWhoseCentreIsCloserThanTheThreshold) {
+  // 2 x 3 cells of 16 px; the centre pixels (8 + 16 r, 8 + 16 c) carry the depths, the rest 99.
+  cv::Mat depth(32, 48, CV_32FC1, cv::Scalar(99));
+  const float centre[2][3] = {{5, 29.9f, 30}, {std::nanf(""), 1, 2}};
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 3; ++c) depth.at<float>(8 + 16 * r, 8 + 16 * c) = centre[r][c];
+  EXPECT_EQ(NearCells(depth, 16, false, 30), (std::vector<uint8_t>{1, 1, 0, 0, 1, 1}));
+  EXPECT_EQ(NearCells(depth, 16, true, 30), (std::vector<uint8_t>{0, 1, 1, 1, 1, 0}));  // Columns mirrored.
+  // Fewer than 4 near cells (threshold 2: only the 1 m cell): every cell with a finite positive depth.
+  EXPECT_EQ(NearCells(depth, 16, false, 2), (std::vector<uint8_t>{1, 1, 1, 0, 1, 1}));
+  depth.at<float>(8, 8) = depth.at<float>(8, 24) = depth.at<float>(8, 40) = -1;
+  depth.at<float>(24, 24) = std::numeric_limits<float>::infinity();
+  // One finite positive cell left (2 m): every cell.
+  EXPECT_EQ(NearCells(depth, 16, false, 30), std::vector<uint8_t>(6, 1));
+}
+
+TEST(FrameLoss, IsTheCrossEntropyOfMeanBestCosinesOverTheValidFrames) {
+  // P = 2 queries, 2 cells each, C = 3; references B_0, B_1 and one negative N, 2 cells each.
+  // A_0's cells e0, e1; B_0 holds e0 and e1 (score 1); B_1 holds e2 twice (score 0); N holds
+  // e0 at a near cell and e1 at a cell that is not near (score (1 + 0) / 2 = 0.5).
+  // A_1's cells e2, e2: B_1 scores 1, B_0 0, N 0.
+  auto e = [](int i) { torch::Tensor v = torch::zeros({3}); v[i] = 1; return v; };
+  const torch::Tensor desc = torch::stack({torch::stack({e(0), e(1)}), torch::stack({e(2), e(2)}),    // A_0, A_1
+                                           torch::stack({e(0), e(1)}), torch::stack({e(2), e(2)}),    // B_0, B_1
+                                           torch::stack({e(0), e(1)})})                                // N
+                                 .requires_grad_(true);
+  FrameBatch batch;
+  batch.negatives = 1;
+  batch.near = torch::tensor({1, 1, 1, 1, 1, 0}, torch::kBool).view({3, 2});
+  batch.valid = torch::ones({2, 3}, torch::kBool);
+  const double t = 0.5;
+  auto expected = [&](std::vector<double> scores, std::vector<bool> valid) {
+    double z = 0;
+    for (size_t i = 0; i < scores.size(); ++i)
+      if (valid[i]) z += std::exp(scores[i] / t);
+    return -(scores[0] / t - std::log(z));  // Column 0 is the row's positive here.
+  };
+  // Row 0: positive B_0 (1) against B_1 (0) and N (0.5); row 1: positive B_1 (1) against B_0 (0) and N (0).
+  const double want = 0.5 * (expected({1, 0, 0.5}, {true, true, true}) + expected({1, 0, 0}, {true, true, true}));
+  torch::Tensor loss = FrameLoss(desc, batch, t);
+  EXPECT_NEAR(loss.item<double>(), want, 1e-5);
+  loss.backward();
+  EXPECT_GT(desc.grad().abs().sum().item<double>(), 0);  // The loss reaches the descriptors.
+  // An invalid column (too close to A to be a negative) does not count.
+  batch.valid[0][2] = false;
+  EXPECT_NEAR(FrameLoss(desc, batch, t).item<double>(),
+              0.5 * (expected({1, 0, 0.5}, {true, true, false}) + expected({1, 0, 0}, {true, true, true})), 1e-5);
+  // Every reference alike: the loss is the log of the valid candidates.
+  const torch::Tensor same = torch::stack(std::vector<torch::Tensor>(5, torch::stack({e(0), e(1)})));
+  batch.valid = torch::ones({2, 3}, torch::kBool);
+  batch.near = torch::ones({3, 2}, torch::kBool);
+  EXPECT_NEAR(FrameLoss(same, batch, t).item<double>(), std::log(3.0), 1e-5);
+}
+
+// The frame_infonce column of a training log (one value per 25 steps).
+std::vector<double> FrameLossColumn(const fs::path& log_csv) {
+  std::ifstream log(log_csv);
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "step,dense_infonce,place_infonce,learning_rate,seconds,frame_infonce");
+  std::vector<double> values;
+  while (std::getline(log, line)) values.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  return values;
+}
+
+TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
+  // The frame loss on the tiny route (100 m): pairs within 20 m, 2 negatives each 40-100 m
+  // from A, on top of the first test's trunk. The tiny scene is too short and repetitive for
+  // it to learn much in seconds (measured, seed 11, 2 threads: 1.98 / 1.86 / 1.82 over steps
+  // 1-25 / 26-50 / 51-75, against ln 12 = 2.48 for all 12 candidates valid); what this checks
+  // is that it is computed, logged and within its range, and that it changes the weights.
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "frame");
+  o.init_from = {summary_->model};  // A random trunk gives every cell the same vector (cosine 0.9995).
+  o.max_pair_distance_m = 20;
+  o.frame_weight = 3;
+  o.frame_negatives = 2;
+  o.frame_negative_min_m = 40;
+  o.frame_negative_max_m = 100;
+  o.steps = 75;
+  const TrainSummary s = TrainFeatures(o);
+  EXPECT_EQ(s.steps, 75);
+  const std::vector<double> frame = FrameLossColumn(tmp_->path() / "frame" / "tiny-model.ckpt" / "train_log.csv");
+  ASSERT_EQ(frame.size(), 3u);
+  for (double f : frame) {
+    EXPECT_GT(f, 0.5);               // 4 B's + 8 negatives at most, some too close to count.
+    EXPECT_LT(f, std::log(12.0) + 1e-6);
+  }
+  // The same run without the frame loss ends with other weights.
+  TrainFeaturesOptions off = o;
+  off.output = tmp_->path() / "frame-off" / "tiny-model.yaml";
+  off.frame_weight = 0;
+  const TrainSummary s_off = TrainFeatures(off);
+  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
+  const DenseTensor with = LearnedModel::Load(s.model)->Extract(img);
+  const DenseTensor without = LearnedModel::Load(s_off.model)->Extract(img);
+  double diff = 0;
+  for (size_t i = 0; i < with.data.size(); ++i) diff += std::abs(with.data[i] - without.data[i]);
+  EXPECT_GT(diff / with.data.size(), 1e-4);
+  // Out-of-range options are refused.
+  TrainFeaturesOptions bad = o;
+  bad.frame_negative_max_m = 30;  // Below the minimum.
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.frame_depth_m = 0;
+  EXPECT_THROW(bad.Check(), InputError);
+  bad = o;
+  bad.frame_weight = std::nan("");
   EXPECT_THROW(bad.Check(), InputError);
 }
 
