@@ -255,141 +255,160 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
   }
   report.Table({"query", "method / cell (chance: a random reference frame)", grid_metric}, best_rows);
 
-  // 2. d x l grids per (query, source, skip).
-  if (spec.depth_threshold_m.size() > 2 && spec.seq_len.size() > 2 &&
-      std::find(spec.methods.begin(), spec.methods.end(), "seq2single") != spec.methods.end()) {
+  // Sections 2-4 draw every sequence matcher of the sweep (seq2single's figures keep the
+  // names they always had; another matcher's carry its name).
+  std::vector<std::string> sequence_methods;
+  for (const std::string& m : spec.methods)
+    if (IsSequenceMatcher(m)) sequence_methods.push_back(MethodName(m));
+  auto stem_prefix = [](const std::string& m) { return m == "seq2single" ? std::string() : Slug(m) + "_"; };
+  auto title_prefix = [](const std::string& m) { return m == "seq2single" ? std::string() : m + ", "; };
+
+  // 2. d x l grids per (method, query, source, skip).
+  if (spec.depth_threshold_m.size() > 2 && spec.seq_len.size() > 2 && !sequence_methods.empty()) {
     report.Section("Characterisation grids: " + grid_metric + " over d x l");
     std::vector<std::vector<std::string>> table;
-    for (const auto& q : spec.queries)
-      for (const auto& src : sources)
-        for (int sk : spec.frame_skip) {
-          GridPlot g;
-          g.title = grid_metric + ": " + q.traverse + " vs " + spec.reference.traverse + ", " +
-                    src.name + ", skip " + std::to_string(sk) + "x" + ChanceNote(index, q, grid_metric);
-          g.xlabel = "sequence length l (frames)";
-          g.ylabel = "depth threshold d (m)";
-          g.zlabel = "recall";
-          for (int l : spec.seq_len) g.xtics.push_back(std::to_string(l));
-          for (double d : spec.depth_threshold_m) {
-            g.ytics.push_back(ShortestDouble(d));
-            std::vector<double> row;
-            for (int l : spec.seq_len)
-              row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
-                                         {"query_camera", q.camera}, {"depth_source", src.name},
-                                         {"d", ShortestDouble(d)}, {"l", std::to_string(l)},
-                                         {"skip", std::to_string(sk)}},
-                                        grid_metric));
-            g.values.push_back(row);
+    for (const std::string& method : sequence_methods)
+      for (const auto& q : spec.queries)
+        for (const auto& src : sources)
+          for (int sk : spec.frame_skip) {
+            GridPlot g;
+            g.title = grid_metric + ": " + title_prefix(method) + q.traverse + " vs " + spec.reference.traverse + ", " +
+                      src.name + ", skip " + std::to_string(sk) + "x" + ChanceNote(index, q, grid_metric);
+            g.xlabel = "sequence length l (frames)";
+            g.ylabel = "depth threshold d (m)";
+            g.zlabel = "recall";
+            for (int l : spec.seq_len) g.xtics.push_back(std::to_string(l));
+            for (double d : spec.depth_threshold_m) {
+              g.ytics.push_back(ShortestDouble(d));
+              std::vector<double> row;
+              for (int l : spec.seq_len)
+                row.push_back(index.Value({{"method", method},
+                                           {"query_traverse", q.traverse},
+                                           {"query_camera", q.camera},
+                                           {"depth_source", src.name},
+                                           {"d", ShortestDouble(d)},
+                                           {"l", std::to_string(l)},
+                                           {"skip", std::to_string(sk)}},
+                                          grid_metric));
+              g.values.push_back(row);
+            }
+            const std::string stem =
+                "grid_" + stem_prefix(method) + Slug(q.traverse + "_" + src.name + "_skip" + std::to_string(sk));
+            PlotHeatmap(g, fig / (stem + "_heat"));
+            PlotSurface(g, fig / (stem + "_surface"));
+            report.Figure(out, "figures/" + stem + "_heat", g.title + " (best cell boxed)");
+            report.Figure(out, "figures/" + stem + "_surface", g.title + " (surface)");
+            const auto best = BestCell(g);
+            if (best.first >= 0)
+              table.push_back(
+                  {title_prefix(method) + q.traverse, src.name, std::to_string(sk) + "x", g.ytics[best.first],
+                   g.xtics[best.second], Fixed(g.values[best.first][best.second]), Fixed(g.values[0][0]),
+                   Fixed(index.Value({{"method", "chance"}, {"query_traverse", q.traverse}, {"query_camera", q.camera}},
+                                     grid_metric))});
           }
-          const std::string stem = "grid_" + Slug(q.traverse + "_" + src.name + "_skip" +
-                                                  std::to_string(sk));
-          PlotHeatmap(g, fig / (stem + "_heat"));
-          PlotSurface(g, fig / (stem + "_surface"));
-          report.Figure(out, "figures/" + stem + "_heat", g.title + " (best cell boxed)");
-          report.Figure(out, "figures/" + stem + "_surface", g.title + " (surface)");
-          const auto best = BestCell(g);
-          if (best.first >= 0)
-            table.push_back({q.traverse, src.name, std::to_string(sk) + "x",
-                             g.ytics[best.first], g.xtics[best.second],
-                             Fixed(g.values[best.first][best.second]),
-                             Fixed(g.values[0][0]),
-                             Fixed(index.Value({{"method", "chance"}, {"query_traverse", q.traverse},
-                                                {"query_camera", q.camera}}, grid_metric))});
-        }
-    report.Table({"query", "depth source", "skip", "best d (m)", "best l", "best " + grid_metric,
-                  "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0]),
-                  "chance"},
-                 table);
+    report.Table(
+        {"query", "depth source", "skip", "best d (m)", "best l", "best " + grid_metric,
+         "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0]), "chance"},
+        table);
   }
 
   // 3. Noise severity x d.
   std::vector<const NamedDepthSource*> noisy;
   for (const auto& s : sources)
     if (!s.noise_model.empty()) noisy.push_back(&s);
-  if (noisy.size() > 1) {
+  if (noisy.size() > 1 && !sequence_methods.empty()) {
     report.Section("Depth noise: " + grid_metric + " over noise severity x d");
-    for (const auto& q : spec.queries)
-      for (int l : spec.seq_len)
-        for (int sk : spec.frame_skip) {
-          GridPlot g;
-          g.title = grid_metric + ": " + q.traverse + ", " + noisy[0]->noise_model + ", l=" +
-                    std::to_string(l) + ", skip " + std::to_string(sk) + "x" + ChanceNote(index, q, grid_metric);
-          g.xlabel = "noise severity (" + noisy[0]->noise_model + ")";
-          g.ylabel = "depth threshold d (m)";
-          g.zlabel = "recall";
-          for (const auto* s : noisy) g.xtics.push_back(ShortestDouble(s->noise_severity));
-          for (double d : spec.depth_threshold_m) {
-            g.ytics.push_back(ShortestDouble(d));
-            std::vector<double> row;
-            for (const auto* s : noisy)
-              row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
-                                         {"depth_source", s->name}, {"d", ShortestDouble(d)},
-                                         {"l", std::to_string(l)}, {"skip", std::to_string(sk)}},
-                                        grid_metric));
-            g.values.push_back(row);
+    for (const std::string& method : sequence_methods)
+      for (const auto& q : spec.queries)
+        for (int l : spec.seq_len)
+          for (int sk : spec.frame_skip) {
+            GridPlot g;
+            g.title = grid_metric + ": " + title_prefix(method) + q.traverse + ", " + noisy[0]->noise_model +
+                      ", l=" + std::to_string(l) + ", skip " + std::to_string(sk) + "x" +
+                      ChanceNote(index, q, grid_metric);
+            g.xlabel = "noise severity (" + noisy[0]->noise_model + ")";
+            g.ylabel = "depth threshold d (m)";
+            g.zlabel = "recall";
+            for (const auto* s : noisy) g.xtics.push_back(ShortestDouble(s->noise_severity));
+            for (double d : spec.depth_threshold_m) {
+              g.ytics.push_back(ShortestDouble(d));
+              std::vector<double> row;
+              for (const auto* s : noisy)
+                row.push_back(index.Value({{"method", method},
+                                           {"query_traverse", q.traverse},
+                                           {"depth_source", s->name},
+                                           {"d", ShortestDouble(d)},
+                                           {"l", std::to_string(l)},
+                                           {"skip", std::to_string(sk)}},
+                                          grid_metric));
+              g.values.push_back(row);
+            }
+            const std::string stem = "noise_" + stem_prefix(method) +
+                                     Slug(q.traverse + "_l" + std::to_string(l) + "_skip" + std::to_string(sk));
+            PlotHeatmap(g, fig / stem);
+            report.Figure(out, "figures/" + stem, g.title);
           }
-          const std::string stem = "noise_" + Slug(q.traverse + "_l" + std::to_string(l) +
-                                                   "_skip" + std::to_string(sk));
-          PlotHeatmap(g, fig / stem);
-          report.Figure(out, "figures/" + stem, g.title);
-        }
   }
 
   // 4. Appearance degree alpha x d.
   const auto alpha_to = index.Distinct("condition_to", [](const ResultRow& r) {
     return r.params.count("alpha") > 0;
   });
-  if (!alpha_to.empty()) {
+  if (!alpha_to.empty() && !sequence_methods.empty()) {
     report.Section("Appearance change: " + grid_metric + " over alpha x d");
-    for (const auto& to : alpha_to) {
-      // Query traverses of this interpolation, ordered by alpha.
-      std::vector<std::pair<double, TraverseCamera>> qs;
-      for (const auto& q : spec.queries) {
+    for (const std::string& method : sequence_methods)
+      for (const auto& to : alpha_to) {
+        // Query traverses of this interpolation, ordered by alpha.
+        std::vector<std::pair<double, TraverseCamera>> qs;
+        for (const auto& q : spec.queries) {
+          for (const auto& r : rows)
+            if (Get(r.params, "query_traverse") == q.traverse && Get(r.params, "condition_to") == to &&
+                r.params.count("alpha")) {
+              qs.push_back({std::strtod(r.params.at("alpha").c_str(), nullptr), q});
+              break;
+            }
+        }
+        // The endpoints: queries in the plain `from` (alpha 0) and `to` (alpha 1) presets.
+        std::string from;
         for (const auto& r : rows)
-          if (Get(r.params, "query_traverse") == q.traverse && Get(r.params, "condition_to") == to &&
-              r.params.count("alpha")) {
-            qs.push_back({std::strtod(r.params.at("alpha").c_str(), nullptr), q});
-            break;
+          if (Get(r.params, "condition_to") == to) from = Get(r.params, "condition_from");
+        for (const auto& q : spec.queries)
+          for (const auto& r : rows)
+            if (Get(r.params, "query_traverse") == q.traverse && !r.params.count("alpha")) {
+              const std::string c = Get(r.params, "condition");
+              if (c == from) qs.push_back({0.0, q});
+              if (c == to) qs.push_back({1.0, q});
+              break;
+            }
+        std::sort(qs.begin(), qs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        for (const auto& src : sources)
+          for (int l : spec.seq_len) {
+            GridPlot g;
+            g.title = grid_metric + ": " + title_prefix(method) + "toward " + to + ", l=" + std::to_string(l) + ", " +
+                      src.name;
+            g.xlabel = "appearance change alpha";
+            g.ylabel = "depth threshold d (m)";
+            g.zlabel = "recall";
+            for (const auto& [a, q] : qs) g.xtics.push_back(ShortestDouble(a));
+            for (double d : spec.depth_threshold_m) {
+              g.ytics.push_back(ShortestDouble(d));
+              std::vector<double> row;
+              for (const auto& [a, q] : qs)
+                row.push_back(index.Value({{"method", method},
+                                           {"query_traverse", q.traverse},
+                                           {"depth_source", src.name},
+                                           {"d", ShortestDouble(d)},
+                                           {"l", std::to_string(l)},
+                                           {"skip", std::to_string(spec.frame_skip[0])}},
+                                          grid_metric));
+              g.values.push_back(row);
+            }
+            const std::string stem =
+                "alpha_" + stem_prefix(method) + Slug(to + "_l" + std::to_string(l) + "_" + src.name);
+            PlotHeatmap(g, fig / stem);
+            report.Figure(out, "figures/" + stem, g.title);
           }
       }
-      // The endpoints: queries in the plain `from` (alpha 0) and `to` (alpha 1) presets.
-      std::string from;
-      for (const auto& r : rows)
-        if (Get(r.params, "condition_to") == to) from = Get(r.params, "condition_from");
-      for (const auto& q : spec.queries)
-        for (const auto& r : rows)
-          if (Get(r.params, "query_traverse") == q.traverse && !r.params.count("alpha")) {
-            const std::string c = Get(r.params, "condition");
-            if (c == from) qs.push_back({0.0, q});
-            if (c == to) qs.push_back({1.0, q});
-            break;
-          }
-      std::sort(qs.begin(), qs.end(),
-                [](const auto& a, const auto& b) { return a.first < b.first; });
-      for (const auto& src : sources)
-        for (int l : spec.seq_len) {
-          GridPlot g;
-          g.title = grid_metric + ": toward " + to + ", l=" + std::to_string(l) + ", " + src.name;
-          g.xlabel = "appearance change alpha";
-          g.ylabel = "depth threshold d (m)";
-          g.zlabel = "recall";
-          for (const auto& [a, q] : qs) g.xtics.push_back(ShortestDouble(a));
-          for (double d : spec.depth_threshold_m) {
-            g.ytics.push_back(ShortestDouble(d));
-            std::vector<double> row;
-            for (const auto& [a, q] : qs)
-              row.push_back(index.Value({{"method", "seq2single"}, {"query_traverse", q.traverse},
-                                         {"depth_source", src.name}, {"d", ShortestDouble(d)},
-                                         {"l", std::to_string(l)},
-                                         {"skip", std::to_string(spec.frame_skip[0])}},
-                                        grid_metric));
-            g.values.push_back(row);
-          }
-          const std::string stem = "alpha_" + Slug(to + "_l" + std::to_string(l) + "_" + src.name);
-          PlotHeatmap(g, fig / stem);
-          report.Figure(out, "figures/" + stem, g.title);
-        }
-    }
   }
 
   // 5. Retrieval recall@N.

@@ -88,6 +88,31 @@ TEST(SweepFigures, RecallCurvesAndGridsCarryTheChanceLevelAndTheRowsNumbers) {
                               "<td>0.101</td><td>0.040</td>"));
 }
 
+TEST(SweepFigures, EverySequenceMatcherGetsItsOwnGrid) {
+  // seq2single+layout (another registered sequence matcher) beside seq2single: its cells
+  // 0.3 + seq2single's, so its best cell is the same (d = 50, l = 12) at 0.812.
+  testing_util::TempDir tmp;
+  SweepSpec spec = Spec(tmp.path() / "out");
+  spec.methods.push_back("seq2single+layout");
+  std::vector<ResultRow> rows = Rows(spec, true);
+  for (const ResultRow& r : Rows(spec, false))
+    if (r.params.at("method") == "seq2single") {
+      ResultRow other = r;
+      other.params["method"] = "seq2single+layout";
+      other.value += 0.3;
+      rows.push_back(other);
+    }
+  const std::string html = ReadFile(WriteSweepReport(spec, rows, {}));
+  const fs::path fig = spec.output / "figures";
+  EXPECT_TRUE(IsPng(fig / "grid_q1_gt_skip1_heat.png"));  // seq2single's names as they were.
+  EXPECT_TRUE(IsPng(fig / "grid_seq2single_layout_q1_gt_skip1_heat.png"));
+  EXPECT_TRUE(IsPng(fig / "grid_seq2single_layout_q1_gt_skip1_surface.png"));
+  EXPECT_THAT(html, HasSubstr("recall@30m: seq2single+layout, q1 vs ref, gt, skip 1x (chance 0.040)"));
+  EXPECT_THAT(html, HasSubstr("<td>seq2single+layout, q1</td><td>gt</td><td>1x</td><td>50</td><td>12</td>"
+                              "<td>0.812</td><td>0.401</td><td>0.040</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>q1</td><td>gt</td><td>1x</td><td>50</td><td>12</td><td>0.512</td>"));
+}
+
 TEST(SweepFigures, NoChanceRowsNoChanceCurve) {
   testing_util::TempDir tmp;
   const SweepSpec spec = Spec(tmp.path() / "out");
