@@ -155,22 +155,23 @@ FrameBatch MakeFrameBatch(const std::vector<View>& views, const std::vector<Pair
   const int cells = (o.model.input_height / o.model.stride) * (o.model.input_width / o.model.stride);
   FrameBatch fb;
   fb.negatives = X - P;
-  fb.near = torch::empty({X, cells}, torch::kBool);
+  std::vector<uint8_t> near, valid;
   for (long x = 0; x < X; ++x) {
     const std::vector<uint8_t> n =
         NearCells(views[refs[x].view].depth[refs[x].frame], o.model.stride, refs[x].flipped, o.frame_depth_m);
     JANUS_CHECK(static_cast<int>(n.size()) == cells);
-    for (int c = 0; c < cells; ++c) fb.near[x][c] = n[c] != 0;
+    near.insert(near.end(), n.begin(), n.end());
   }
-  fb.valid = torch::empty({P, X}, torch::kBool);
   for (long p = 0; p < P; ++p) {
     const Eigen::Vector3d& a = views[pairs[p].view_a].centre[pairs[p].frame_a];
     for (long x = 0; x < X; ++x) {
       const View& v = views[refs[x].view];
       const bool same_dataset = v.dataset == views[pairs[p].view_a].dataset;
-      fb.valid[p][x] = x == p || !same_dataset || (v.centre[refs[x].frame] - a).norm() >= o.frame_negative_min_m;
+      valid.push_back(x == p || !same_dataset || (v.centre[refs[x].frame] - a).norm() >= o.frame_negative_min_m);
     }
   }
+  fb.near = torch::tensor(near, torch::kUInt8).view({X, cells}).to(torch::kBool);
+  fb.valid = torch::tensor(valid, torch::kUInt8).view({P, X}).to(torch::kBool);
   return fb;
 }
 
