@@ -13,7 +13,10 @@
 //    the other pairs of a batch lie far apart, so they are the negatives. With the
 //    image_halves head each B is compared in its pair's orientation (its halves exchanged
 //    when the pair's cameras look in opposite directions); optionally with hard negatives
-//    mined from a bank of every training frame's descriptor (hard_negatives).
+//    mined from a bank of every training frame's descriptor (hard_negatives);
+//  - optionally the frame loss (frame_weight, experiments/frame_loss.h): seq2single's
+//    decision, A's pair's B against other frames of B's view, by the mean best cosine of A's
+//    cells to each frame's near cells.
 // Augmentation: brightness, contrast, saturation, gamma, noise, blur; optionally B mirrored.
 // Determinism: pair sampling and augmentation come from janus's own Rng seeded by (seed,
 // step), so a run and its resumed continuation see the same batches; libtorch's CPU
