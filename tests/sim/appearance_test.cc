@@ -1,4 +1,4 @@
-// One appearance model (issue 15 item 3): sim/condition.h's ConditionParameters() is the one
+// One appearance model: sim/condition.h's ConditionParameters() is the one
 // table of names, fields and ranges. Every parameter must reach what the renderers draw
 // from: the Appearance (VTK and the shared post-process read nothing else), the Blender
 // job's "appearance" object and the Blender script. A new Condition field that some
