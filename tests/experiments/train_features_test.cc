@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <limits>
 
 #include <opencv2/core.hpp>
@@ -550,15 +551,16 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   for (size_t i = 0; i < with.data.size(); ++i) diff += std::abs(with.data[i] - without.data[i]);
   EXPECT_GT(diff / with.data.size(), 1e-4);
   // Out-of-range options are refused.
-  TrainFeaturesOptions bad = o;
-  bad.frame_negative_max_m = 30;  // Below the minimum.
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.frame_depth_m = 0;
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.frame_weight = std::nan("");
-  EXPECT_THROW(bad.Check(), InputError);
+  const std::vector<std::function<void(TrainFeaturesOptions&)>> breakers = {
+      [](TrainFeaturesOptions& b) { b.frame_negative_max_m = 30; },  // Below the minimum.
+      [](TrainFeaturesOptions& b) { b.frame_depth_m = 0; },
+      [](TrainFeaturesOptions& b) { b.frame_weight = std::nan(""); },
+      [](TrainFeaturesOptions& b) { b.frame_temperature = 0; }};
+  for (const auto& breaks : breakers) {
+    TrainFeaturesOptions bad = o;
+    breaks(bad);
+    EXPECT_THROW(bad.Check(), InputError);
+  }
 }
 
 TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
