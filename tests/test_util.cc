@@ -72,10 +72,19 @@ fs::path SharedDir() {
   return fs::is_directory(p) ? p : fs::path();
 }
 
+std::string JanusCommand(const std::string& args) {
+  std::istringstream words(args);
+  std::string w;
+  while (words >> w && w[0] == '-') {
+  }
+  const bool draws = w == "generate" || w == "render" || w == "sweep" || w == "paper";
+  return (draws ? "env ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 " : "") + JanusBinary() + " " + args;
+}
+
 CommandResult RunJanus(const std::string& args) {
   TempDir tmp;
   const fs::path out = tmp.path() / "out", err = tmp.path() / "err";
-  const std::string cmd = JanusBinary() + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = JanusCommand(args) + " >" + out.string() + " 2>" + err.string();
   CommandResult r;
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

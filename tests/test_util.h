@@ -61,5 +61,13 @@ struct CommandResult {
 };
 // Runs `janus <args>` (args are passed to /bin/sh, quote as needed).
 CommandResult RunJanus(const std::string& args);
+// The shell command line of `janus <args>`: the binary, and for the subcommands that draw
+// with VTK in an OpenGL context (generate, render, sweep, paper) `env ASAN_OPTIONS=...` with
+// leak detection off before it (so that `exec` takes it too). Mesa's driver is unloaded at
+// exit and leaves LeakSanitizer reports whose stacks lie wholly in that unloaded module
+// (cmake/JanusHelpers.cmake OPENGL_LEAKS, docs/reliability.md): this way only those children
+// go unchecked for leaks under a sanitizer build, not the test or its other janus
+// processes. (Without sanitizers nothing reads the variable.)
+std::string JanusCommand(const std::string& args);
 
 }  // namespace janus::testing_util

@@ -128,9 +128,8 @@ std::map<std::string, std::string> Files(const fs::path& root) {
 testing_util::CommandResult RunJanusWithFileSizeLimit(int kib, const std::string& args) {
   TempDir tmp;
   const fs::path out = tmp.path() / "out", err = tmp.path() / "err";
-  const std::string cmd = "ulimit -f " + std::to_string(kib) + " && exec " +
-                          testing_util::JanusBinary() + " " + args + " >" + out.string() + " 2>" +
-                          err.string();
+  const std::string cmd = "ulimit -f " + std::to_string(kib) + " && exec " + testing_util::JanusCommand(args) +
+                          " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   testing_util::CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
