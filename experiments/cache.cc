@@ -76,7 +76,7 @@ void WriteArray(const fs::path& path, const char* dtype, const std::vector<size_
   for (size_t s : shape) h << " " << s;
   h << "\n";
   std::string bytes = h.str();
-  bytes.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(T));
+  if (!data.empty()) bytes.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(T));
   WriteFileAtomic(path, bytes);
 }
 
@@ -113,7 +113,7 @@ std::vector<T> ReadArray(const fs::path& path, const char* dtype, std::vector<si
     JANUS_INPUT_ERROR(path.string() << ": truncated array (expected " << n << " values of "
                                     << sizeof(T) << " bytes, found " << data_bytes << " bytes of data)");
   std::vector<T> out(n);
-  std::memcpy(out.data(), bytes.data() + nl + 1, n * sizeof(T));
+  if (n > 0) std::memcpy(out.data(), bytes.data() + nl + 1, n * sizeof(T));  // An empty vector's data() may be null.
   return out;
 }
 
