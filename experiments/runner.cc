@@ -26,7 +26,6 @@
 #include "matcher/baselines/baselines.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/feature_store.h"
-#include "matcher/keypoints.h"
 #include "matcher/parallel.h"
 #include "matcher/pipeline.h"
 #include "matcher/place_matcher.h"
