@@ -143,6 +143,18 @@ int InitFromModel(torch::nn::Module& module, const fs::path& init_from) {
   return CopyMatching(module, archive);
 }
 
+void LossWindow::Add(std::initializer_list<double> values) {
+  JANUS_CHECK(values.size() == sums_.size());
+  size_t i = 0;
+  for (double v : values) sums_[i++] += v;
+  ++steps_;
+}
+
+void LossWindow::Reset() {
+  std::fill(sums_.begin(), sums_.end(), 0.0);
+  steps_ = 0;
+}
+
 void AppendCsvLine(const fs::path& path, const std::string& header, const std::string& line) {
   const bool fresh = !fs::exists(path);
   std::ofstream f(path, std::ios::app);

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -86,6 +87,21 @@ void SetAdamLearningRate(torch::optim::Adam& adam, double lr);
 // Copies the parameters of the model whose YAML is `init_from` (its .pt beside it) into
 // `module` where names and shapes agree; returns how many tensors were copied.
 int InitFromModel(torch::nn::Module& module, const std::filesystem::path& init_from);
+
+// Running sums of a training run's loss terms over the steps since the last log line (every
+// 25 steps: a row of train_log.csv and a progress message), in the order the trainer names
+// them: Add one value per term each step, Mean(term) since the last Reset.
+class LossWindow {
+ public:
+  explicit LossWindow(size_t terms) : sums_(terms, 0.0) {}
+  void Add(std::initializer_list<double> values);
+  double Mean(size_t term) const { return sums_.at(term) / steps_; }
+  void Reset();
+
+ private:
+  std::vector<double> sums_;
+  int steps_ = 0;
+};
 
 // Appends one line to a CSV, writing the header first when the file is new.
 void AppendCsvLine(const std::filesystem::path& path, const std::string& header, const std::string& line);

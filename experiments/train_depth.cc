@@ -277,8 +277,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
 
   Progress progress("train depth (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  double w_si = 0, w_far = 0, w_smooth = 0;
-  int window = 0;
+  LossWindow window(3);  // scale-invariant, far hinge, smoothness
   for (; step < o.steps; ++step) {
     if (TrainingMustStop(run.stop, o.max_minutes, elapsed())) {
       run.summary.interrupted = true;
@@ -301,21 +300,17 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
     const double total = loss.si + o.far_weight * loss.far + o.smoothness_weight * loss.smooth;
     if (!std::isfinite(total)) JANUS_FAILURE("train depth: loss is " << total << " at step " << step);
     run.losses.push_back(total);
-    w_si += loss.si;
-    w_far += loss.far;
-    w_smooth += loss.smooth;
-    ++window;
+    window.Add({loss.si, loss.far, loss.smooth});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       const double lr = WarmupCosineLearningRate(o.learning_rate, o.steps, step);
       std::ostringstream l;
-      l << step + 1 << "," << w_si / window << "," << w_far / window << "," << w_smooth / window << "," << lr
-        << "," << start.seconds + elapsed();
+      l << step + 1 << "," << window.Mean(0) << "," << window.Mean(1) << "," << window.Mean(2) << "," << lr << ","
+        << start.seconds + elapsed();
       AppendCsvLine(run.log_csv, "step,scale_invariant,far_hinge,smoothness,learning_rate,seconds", l.str());
-      TRAIN_LOG("train depth: step " << step + 1 << "/" << o.steps << " si " << w_si / window << " far "
-                << w_far / window << " smooth " << w_smooth / window << " lr " << lr);
-      w_si = w_far = w_smooth = 0;
-      window = 0;
+      TRAIN_LOG("train depth: step " << step + 1 << "/" << o.steps << " si " << window.Mean(0) << " far "
+                                     << window.Mean(1) << " smooth " << window.Mean(2) << " lr " << lr);
+      window.Reset();
     }
     CheckpointAndValidate(o, step, save, validate);
   }

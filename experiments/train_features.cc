@@ -618,9 +618,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  double window_dense = 0, window_global = 0, window_absolute = 0, window_attention = 0, window_frame = 0;
-  double window_cos_corresponding = 0, window_cos_other = 0;
-  int window = 0;
+  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kTerms };
+  LossWindow window(kTerms);
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
     if (TrainingMustStop(run.stop, o.max_minutes, elapsed())) {
@@ -709,34 +708,28 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                          o.attention_weight * loss.attention + o.frame_weight * loss.frame;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
-    window_dense += loss.dense;
-    window_global += loss.global;
-    window_absolute += loss.absolute;
-    window_attention += loss.attention;
-    window_frame += loss.frame;
-    window_cos_corresponding += loss.cos_corresponding;
-    window_cos_other += loss.cos_other;
-    ++window;
+    window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
+                loss.cos_other});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       std::ostringstream l;
-      l << step + 1 << "," << window_dense / window << "," << window_global / window << ","
-        << LearningRate(o, step) << "," << start.seconds + elapsed();
-      if (o.frame_weight > 0) l << "," << window_frame / window;
+      l << step + 1 << "," << window.Mean(kDense) << "," << window.Mean(kGlobal) << "," << LearningRate(o, step)
+        << "," << start.seconds + elapsed();
+      if (o.frame_weight > 0) l << "," << window.Mean(kFrame);
       AppendCsvLine(run.log_csv,
                     std::string("step,dense_infonce,place_infonce,learning_rate,seconds") +
                         (o.frame_weight > 0 ? ",frame_infonce" : ""),
                     l.str());
-      TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window_dense / window
-                     << " place " << window_global / window
-                     << (o.absolute_weight > 0 ? " absolute " + std::to_string(window_absolute / window) : "")
-                     << (o.attention_weight > 0 ? " attention " + std::to_string(window_attention / window) : "")
-                     << (o.frame_weight > 0 ? " frame " + std::to_string(window_frame / window) : "")
-                     << " cosine corresponding " << window_cos_corresponding / window << " other "
-                     << window_cos_other / window << " lr " << LearningRate(o, step));
-      window_dense = window_global = window_absolute = window_attention = window_frame = window_cos_corresponding =
-          window_cos_other = 0;
-      window = 0;
+      const auto optional = [&](double weight, const char* name, Term term) {
+        return weight > 0 ? " " + std::string(name) + " " + std::to_string(window.Mean(term)) : std::string();
+      };
+      TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window.Mean(kDense) << " place "
+                               << window.Mean(kGlobal) << optional(o.absolute_weight, "absolute", kAbsolute)
+                               << optional(o.attention_weight, "attention", kAttention)
+                               << optional(o.frame_weight, "frame", kFrame) << " cosine corresponding "
+                               << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther) << " lr "
+                               << LearningRate(o, step));
+      window.Reset();
     }
     CheckpointAndValidate(o, step, save, validate);
   }

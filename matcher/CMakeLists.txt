@@ -38,8 +38,9 @@ target_compile_definitions(janus_matcher PRIVATE JANUS_SOURCE_DIR="${PROJECT_SOU
 add_subdirectory(depth)
 add_subdirectory(baselines)
 # clang 14 with libstdc++ 12 cannot compile libtorch's headers as C++20 (std::vector of
-# the incomplete c10::IValue): the fuzz build (clang, ./janus fuzz) compiles the two torch
-# sources of this library as C++17, which they need no more than.
+# the incomplete c10::IValue): the fuzz build (clang, ./janus fuzz) compiles the sources that
+# include libtorch's headers as C++17, which they need no more than (here and in depth/).
 if(JANUS_FUZZ)
-  set_source_files_properties(learned_features.cc learned_model.cc PROPERTIES COMPILE_OPTIONS -std=c++17)
+  set_source_files_properties(learned_features.cc learned_model.cc torch_model_file.cc
+                              PROPERTIES COMPILE_OPTIONS -std=c++17)
 endif()

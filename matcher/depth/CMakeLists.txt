@@ -25,3 +25,7 @@ janus_add_library(NAME janus_depth_keypoints
     janus_depth
     janus_matcher
 )
+# The fuzz build compiles libtorch's includers as C++17 (matcher/CMakeLists.txt says why).
+if(JANUS_FUZZ)
+  set_source_files_properties(depth_model.cc PROPERTIES COMPILE_OPTIONS -std=c++17)
+endif()

@@ -75,6 +75,16 @@ class TrainFeaturesTest : public ::testing::Test {
     delete tmp_;
   }
   static fs::path Dataset() { return tmp_->path() / "tiny"; }
+  // The tiny training of the global branch `head` alone (--global-only) on top of the
+  // suite's trained tensor (--init-from), written under `name`.
+  static TrainFeaturesOptions GlobalBranchTraining(const std::string& name, const std::string& head) {
+    TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / name);
+    o.init_from = {summary_->model};
+    o.model.global_head = head;
+    o.model.global_widths = {8, 16, 16, 32};
+    o.global_only = true;
+    return o;
+  }
   static TempDir* tmp_;
   static TrainSummary* summary_;
 };
@@ -114,11 +124,7 @@ TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
   // --init-from the trained tiny model, --global-head image_halves --global-only: the place
   // loss falls, the dense tensor stays exactly the initial model's, and the head gives
   // mirrored-halves descriptors of the image.
-  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "global");
-  o.init_from = {summary_->model};
-  o.model.global_head = "image_halves";
-  o.model.global_widths = {8, 16, 16, 32};
-  o.global_only = true;
+  TrainFeaturesOptions o = GlobalBranchTraining("global", "image_halves");
   o.global_temperature = 0.1;
   o.steps = 40;
   const TrainSummary s = TrainFeatures(o);
@@ -175,11 +181,7 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   // then picks among 4 + 8 candidates, so the first steps' loss lies above the 4-way one
   // (seed 11, 2 threads: without negatives 1.57 over the first 10 steps; with them measured
   // 2.38 over the first 10 and 1.94 over the last 10), and training still lowers it.
-  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "hard");
-  o.init_from = {summary_->model};
-  o.model.global_head = "image_halves";
-  o.model.global_widths = {8, 16, 16, 32};
-  o.global_only = true;
+  TrainFeaturesOptions o = GlobalBranchTraining("hard", "image_halves");
   o.model.global_cell_norm = "running_mean";
   o.hard_negatives = 2;
   o.hard_negative_distance_m = 30;
@@ -254,12 +256,8 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   // labels and depth) and once without: with it the cells that are mostly near building
   // must weigh clearly more than the cells with none, and more than without it (measured
   // seed 11, 2 threads: ratio 2.92 with attention, 1.18 without; 1.79 after 40 steps).
-  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "attention");
-  o.init_from = {summary_->model};
-  o.model.global_head = "image_halves";
-  o.model.global_widths = {8, 16, 16, 32};
+  TrainFeaturesOptions o = GlobalBranchTraining("attention", "image_halves");
   o.model.global_cell_norm = "running_mean";
-  o.global_only = true;
   o.steps = 100;
   TrainFeaturesOptions plain = o;
   plain.output = tmp_->path() / "attention-off" / "tiny-model.yaml";
@@ -340,12 +338,8 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   // attention loss only (no place loss): its cell probabilities must single out the cells
   // that are mostly near building (measured seed 11, 2 threads: see the printout), and its
   // descriptor must be the colour histogram an independent OpenCV computation gives.
-  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "facade-colour");
-  o.init_from = {summary_->model};
-  o.model.global_head = "facade_colour";
+  TrainFeaturesOptions o = GlobalBranchTraining("facade-colour", "facade_colour");
   o.model.global_dims = 128;
-  o.model.global_widths = {8, 16, 16, 32};
-  o.global_only = true;
   o.global_weight = 0;
   o.attention_weight = 1;
   o.steps = 60;

@@ -1,6 +1,7 @@
 #include "matcher/depth/depth_noise.h"
 
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -73,40 +74,46 @@ cv::Mat NearAndFarBands() {
   return gt;
 }
 
-TEST(DepthNoise, DisparityGaussianHasSigmaInDisparityAndGrowsWithDepthSquared) {
-  const double sigma = 0.5, fb = kFrame.focal_px * kFrame.baseline_m;
+// Errors of a noise model applied to NearAndFarBands() (seed `seed`): per pixel in the space
+// the model is defined in (`to_space`(noisy) - `to_space`(gt)), and of the depth itself per
+// band (noisy - gt, divided by gt when `relative`). Every noisy depth must stay positive.
+struct BandErrors {
+  std::vector<double> in_space, near, far;
+};
+BandErrors NoisyBands(const DepthNoiseModelOptions& model, uint64_t seed, const std::function<double(double)>& to_space,
+                      bool relative) {
   const cv::Mat gt = NearAndFarBands();
   cv::Mat d = gt.clone();
-  ApplyDepthNoiseModel(Model("disparity_gaussian", sigma), kFrame, 3, &d);
-  std::vector<double> disp_err, near_err, far_err;
+  ApplyDepthNoiseModel(model, kFrame, seed, &d);
+  BandErrors e;
   for (int i = 0; i < gt.rows * gt.cols; ++i) {
     const double g = gt.at<float>(i), p = d.at<float>(i);
-    ASSERT_GT(p, 0);  // Disparities of 27 and 9 px stay positive with sigma 0.5.
-    disp_err.push_back(fb / p - fb / g);
-    (g < 20 ? near_err : far_err).push_back(p - g);
+    EXPECT_GT(p, 0) << "pixel " << i;
+    if (p <= 0) return e;
+    e.in_space.push_back(to_space(p) - to_space(g));
+    (g < 20 ? e.near : e.far).push_back(relative ? (p - g) / g : p - g);
   }
-  EXPECT_NEAR(Of(disp_err).std, sigma, 0.05 * sigma);
+  return e;
+}
+
+TEST(DepthNoise, DisparityGaussianHasSigmaInDisparityAndGrowsWithDepthSquared) {
+  const double sigma = 0.5, fb = kFrame.focal_px * kFrame.baseline_m;
+  // Disparities of 27 and 9 px stay positive with sigma 0.5.
+  const BandErrors e =
+      NoisyBands(Model("disparity_gaussian", sigma), 3, [fb](double z) { return fb / z; }, false);
+  EXPECT_NEAR(Of(e.in_space).std, sigma, 0.05 * sigma);
   // First-order depth error: sigma * z^2 / (f b).
-  EXPECT_NEAR(Of(near_err).std, sigma * 100 / fb, 0.05 * sigma * 100 / fb);
-  EXPECT_NEAR(Of(far_err).std, sigma * 900 / fb, 0.08 * sigma * 900 / fb);
-  EXPECT_GT(Of(far_err).std / Of(near_err).std, 8.0);  // ~ (30/10)^2 = 9
+  EXPECT_NEAR(Of(e.near).std, sigma * 100 / fb, 0.05 * sigma * 100 / fb);
+  EXPECT_NEAR(Of(e.far).std, sigma * 900 / fb, 0.08 * sigma * 900 / fb);
+  EXPECT_GT(Of(e.far).std / Of(e.near).std, 8.0);  // ~ (30/10)^2 = 9
 }
 
 TEST(DepthNoise, InverseDepthGaussianHasSigmaInInverseDepth) {
   const double sigma = 0.004;  // 1/m
-  const cv::Mat gt = NearAndFarBands();
-  cv::Mat d = gt.clone();
-  ApplyDepthNoiseModel(Model("inverse_depth_gaussian", sigma), kFrame, 5, &d);
-  std::vector<double> inv_err, near_rel, far_rel;
-  for (int i = 0; i < gt.rows * gt.cols; ++i) {
-    const double g = gt.at<float>(i), p = d.at<float>(i);
-    ASSERT_GT(p, 0);
-    inv_err.push_back(1 / p - 1 / g);
-    (g < 20 ? near_rel : far_rel).push_back((p - g) / g);
-  }
-  EXPECT_NEAR(Of(inv_err).std, sigma, 0.05 * sigma);
-  EXPECT_NEAR(Of(near_rel).std, sigma * 10, 0.05 * sigma * 10);  // Relative error ~ z sigma.
-  EXPECT_NEAR(Of(far_rel).std, sigma * 30, 0.08 * sigma * 30);
+  const BandErrors e = NoisyBands(Model("inverse_depth_gaussian", sigma), 5, [](double z) { return 1 / z; }, true);
+  EXPECT_NEAR(Of(e.in_space).std, sigma, 0.05 * sigma);
+  EXPECT_NEAR(Of(e.near).std, sigma * 10, 0.05 * sigma * 10);  // Relative error ~ z sigma.
+  EXPECT_NEAR(Of(e.far).std, sigma * 30, 0.08 * sigma * 30);
 }
 
 TEST(DepthNoise, RangeLimitClampsFarDepth) {
