@@ -20,6 +20,7 @@
 #include <torch/torch.h>
 
 #include "core/logging.h"
+#include "core/progress.h"
 #include "core/rng.h"
 
 // Logs a streamed message at info level: TRAIN_LOG("train: step " << s).
@@ -189,14 +190,16 @@ void CheckpointAndValidate(const Options& o, long step, const std::function<void
   if (o.validate_every > 0 && (step + 1) % o.validate_every == 0 && step + 1 < o.steps) validate(step + 1);
 }
 
-// After the last step (`step`): the last checkpoint (save), the validation of that step
+// After the last step (`step`): the steps' progress line finished, the last checkpoint
+// (save), the validation of that step
 // unless it was just validated (validate), the model file o.output (in eval mode), and the
 // summary: steps, wall seconds (elapsed()), model path, and the mean loss of the first and
 // of the last ten steps of this run (`losses`: one total a step).
 template <class Model, class Options, class Summary>
-void FinishTraining(const Options& o, long step, Model& model, const std::vector<double>& losses,
+void FinishTraining(const Options& o, long step, Progress& progress, Model& model, const std::vector<double>& losses,
                     const std::function<void(long)>& save, const std::function<void(long)>& validate,
                     const std::function<double()>& elapsed, Summary* summary) {
+  progress.Finish();
   save(step);
   if (summary->validation.empty() || summary->validation.back().step != step) validate(step);
   model.holder().net->eval();

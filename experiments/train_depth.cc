@@ -314,8 +314,7 @@ TrainDepthSummary TrainDepth(const TrainDepthOptions& options) {
     }
     CheckpointAndValidate(o, step, save, validate);
   }
-  progress.Finish();
-  FinishTraining(o, step, *model, run.losses, save, validate, elapsed, &run.summary);
+  FinishTraining(o, step, progress, *model, run.losses, save, validate, elapsed, &run.summary);
   return run.summary;
 }
 

@@ -721,7 +721,9 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                         (o.frame_weight > 0 ? ",frame_infonce" : ""),
                     l.str());
       const auto optional = [&](double weight, const char* name, Term term) {
-        return weight > 0 ? " " + std::string(name) + " " + std::to_string(window.Mean(term)) : std::string();
+        std::ostringstream text;
+        if (weight > 0) text << " " << name << " " << std::to_string(window.Mean(term));
+        return text.str();
       };
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window.Mean(kDense) << " place "
                                << window.Mean(kGlobal) << optional(o.absolute_weight, "absolute", kAbsolute)
@@ -733,8 +735,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     }
     CheckpointAndValidate(o, step, save, validate);
   }
-  progress.Finish();
-  FinishTraining(o, step, *model, run.losses, save, validate, elapsed, &run.summary);
+  FinishTraining(o, step, progress, *model, run.losses, save, validate, elapsed, &run.summary);
   return run.summary;
 }
 
