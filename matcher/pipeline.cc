@@ -17,6 +17,14 @@ namespace fs = std::filesystem;
 
 namespace janus {
 
+TraverseSource TraverseSource::InDataset(std::filesystem::path dataset, std::string traverse, std::string camera) {
+  TraverseSource s;
+  s.dataset = std::move(dataset);
+  s.traverse = std::move(traverse);
+  s.camera = std::move(camera);
+  return s;
+}
+
 std::string TraverseSource::Describe() const {
   if (is_seq2single()) return seq2single_root.string() + ":" + name;
   return dataset.string() + ":" + traverse + "/" + camera;

@@ -30,6 +30,8 @@ struct TraverseSource {
   std::string name;                       // <name> inside the seq2single root ("" = the only one).
   bool is_seq2single() const { return !seq2single_root.empty(); }
   std::string Describe() const;
+  // Dataset mode: `traverse` of the dataset at `dataset`, camera `camera`.
+  static TraverseSource InDataset(std::filesystem::path dataset, std::string traverse, std::string camera = "front");
 };
 
 struct LoadOptions {

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/io.h"
+#include "core/npz.h"
 #include "core/rng.h"
 
 namespace fs = std::filesystem;
@@ -97,6 +98,110 @@ fs::path WeightsBeside(const fs::path& yaml_path, const std::string& weights_nam
   return yaml_path.parent_path() / weights_name;
 }
 
+namespace {
+
+// Walks a pickle (protocols 0-5) opcode by opcode without building anything: every opcode
+// must be one pickle defines, every argument must lie inside the bytes (a length-prefixed
+// string or bytes object no longer than what is left), memo ids must be the sequential ones
+// every pickler writes (BINPUT n is the n-th memo entry, BINGET n an earlier one), and the
+// stream must end with STOP. libtorch's unpickler trusts those: a 4-byte string length
+// makes it reserve up to 4 GB and a memo id up to 2 x 4 G entries (found by fuzz/model).
+void CheckPickle(const std::string& p, const std::string& what) {
+  size_t i = 0;
+  uint64_t memo = 0;
+  auto need = [&](uint64_t n, const char* op) {
+    if (n > p.size() - i)
+      JANUS_INPUT_ERROR(what << ": pickle opcode " << op << " at byte " << i << " needs " << n
+                             << " bytes, " << p.size() - i << " are left");
+  };
+  auto uint_le = [&](int bytes, const char* op) {
+    need(bytes, op);
+    uint64_t v = 0;
+    for (int k = 0; k < bytes; ++k) v |= uint64_t{static_cast<unsigned char>(p[i + k])} << (8 * k);
+    i += bytes;
+    return v;
+  };
+  auto line = [&](const char* op) {
+    const size_t end = p.find('\n', i);
+    if (end == std::string::npos) JANUS_INPUT_ERROR(what << ": pickle opcode " << op << " at byte " << i << " has no end of line");
+    i = end + 1;
+  };
+  auto put = [&](uint64_t id, const char* op) {
+    if (id != memo)
+      JANUS_INPUT_ERROR(what << ": pickle " << op << " of memo id " << id << " where the next id is " << memo);
+    ++memo;
+  };
+  auto get = [&](uint64_t id, const char* op) {
+    if (id >= memo) JANUS_INPUT_ERROR(what << ": pickle " << op << " of memo id " << id << ", only " << memo << " stored");
+  };
+  while (i < p.size()) {
+    const unsigned char op = static_cast<unsigned char>(p[i++]);
+    switch (op) {
+      case '.':  // STOP
+        return;
+      case '(': case '0': case '1': case '2': case 'N': case 'R': case 'Q': case ']': case 'a':
+      case 'e': case '}': case 's': case 'u': case ')': case 't': case 'b': case 'd': case 'l':
+      case 'o': case 0x85: case 0x86: case 0x87: case 0x88: case 0x89: case 0x81: case 0x92:
+      case 0x93: case 0x8f: case 0x90: case 0x91: case 0x97: case 0x98:
+        break;
+      case 0x94:  // MEMOIZE
+        ++memo;
+        break;
+      case 'K': case 0x80: case 0x82: uint_le(1, "1-byte"); break;
+      case 'M': case 0x83: uint_le(2, "2-byte"); break;
+      case 'J': case 0x84: uint_le(4, "4-byte"); break;
+      case 'G': case 0x95: uint_le(8, "8-byte"); break;
+      case 'q': put(uint_le(1, "BINPUT"), "BINPUT"); break;
+      case 'r': put(uint_le(4, "LONG_BINPUT"), "LONG_BINPUT"); break;
+      case 'h': get(uint_le(1, "BINGET"), "BINGET"); break;
+      case 'j': get(uint_le(4, "LONG_BINGET"), "LONG_BINGET"); break;
+      case 'U': case 'C': case 0x8c: case 0x8a: {
+        const uint64_t n = uint_le(1, "short string");
+        need(n, "short string");
+        i += n;
+        break;
+      }
+      case 'X': case 'B': case 'T': case 0x8b: {
+        const uint64_t n = uint_le(4, "string");
+        need(n, "string");
+        i += n;
+        break;
+      }
+      case 0x8d: case 0x8e: case 0x96: {
+        const uint64_t n = uint_le(8, "8-byte-length string");
+        need(n, "8-byte-length string");
+        i += n;
+        break;
+      }
+      case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': line("text"); break;
+      case 'p': line("PUT"); ++memo; break;
+      case 'g': line("GET"); break;
+      case 'c': case 'i': line("GLOBAL"); line("GLOBAL"); break;
+      default:
+        JANUS_INPUT_ERROR(what << ": not a pickle: unknown opcode 0x" << std::hex << int{op} << std::dec << " at byte " << i - 1);
+    }
+  }
+  JANUS_INPUT_ERROR(what << ": pickle ends without STOP");
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// What libtorch's archive reader would otherwise trust, checked first: the zip container
+// (core/npz.h ListZip: offsets, sizes, overlaps; declared sizes at most twice the file plus
+// 1 MiB, as libtorch allocates each entry's declared size) and every pickle in it.
+void CheckWeightsArchive(const std::string& bytes, const std::string& what) {
+  NpzLimits limits;
+  limits.max_total_bytes = 2 * static_cast<uint64_t>(bytes.size()) + (uint64_t{1} << 20);
+  limits.max_array_bytes = limits.max_total_bytes;
+  for (const ZipEntryInfo& e : ListZip(bytes, what, limits))
+    if (EndsWith(e.name, ".pkl") || EndsWith(e.name, ".debug_pkl"))
+      CheckPickle(ReadZipEntry(bytes, what, e.name, limits), what + ": entry " + e.name);
+}
+
+}  // namespace
+
 void LoadModuleWeights(torch::nn::Module& module, const fs::path& weights, const fs::path& yaml_path,
                        const std::string& weights_id) {
   if (!fs::is_regular_file(weights))
@@ -108,6 +213,7 @@ void LoadModuleWeights(torch::nn::Module& module, const fs::path& weights, const
     JANUS_INPUT_ERROR(weights.string() << ": size:hash is " << id << " but " << yaml_path.string()
                                        << " key 'weights_id' says " << weights_id
                                        << " (truncated, corrupted or from another model)");
+  CheckWeightsArchive(bytes, weights.string() + ": not a readable weights archive");
   try {
     torch::serialize::InputArchive archive;
     std::istringstream s(bytes);

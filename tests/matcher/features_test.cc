@@ -316,17 +316,14 @@ TEST(LearnedModelFile, DescriptionLargerThanItsWeightsIsRefusedBeforeAllocating)
   EXPECT_NE(std0.find("key 'std'"), std::string::npos) << std0;
 }
 
-// Found by fuzz/model: weights whose size:hash is right (as a YAML written for them would
-// say) but whose archive has a corrupt code/ entry made libtorch throw
-// torch::jit::ErrorReport, which is no c10::Error: it ended the process (std::terminate).
-// The input is the fuzz seed fuzz/corpus/model/regression-jit-error-report.seed (its first
-// byte, 1, is the target's mode: weights beside a YAML with their own size:hash).
-TEST(LearnedModelFile, CorruptArchiveCodeIsInputError) {
+// The InputError of loading the smallest model with the weights of fuzz seed `seed_name`
+// (fuzz/corpus/model/; its first byte, 1, is the target's mode: weights beside a YAML with
+// their own size:hash, as a YAML written for them would say), "" when they load.
+std::string ErrorOfSeedWeights(const std::string& seed_name) {
   TempDir tmp;
   SaveSmallestModel(tmp.path() / "m.yaml");
-  const std::string seed =
-      ReadFile(testing_util::SourceDir() / "fuzz/corpus/model/regression-jit-error-report.seed");
-  ASSERT_EQ(seed[0], 1);
+  const std::string seed = ReadFile(testing_util::SourceDir() / "fuzz/corpus/model" / seed_name);
+  EXPECT_EQ(seed[0], 1);
   const std::string weights = seed.substr(1);
   std::string yaml = ReadFile(tmp.path() / "m.yaml");
   const size_t k = yaml.find("weights_id: ") + 12;
@@ -335,12 +332,31 @@ TEST(LearnedModelFile, CorruptArchiveCodeIsInputError) {
   WriteFileAtomic(tmp.path() / "m.pt", weights);
   try {
     LearnedModel::Load(tmp.path() / "m.yaml");
-    FAIL() << "a corrupt archive loaded";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("m.pt: not a readable weights archive"), std::string::npos)
-        << e.what();
+    return e.what();
   }
+  return "";
+}
+
+// Found by fuzz/model: an archive with a corrupt code/ entry made libtorch throw
+// torch::jit::ErrorReport, which is no c10::Error: it ended the process (std::terminate).
+TEST(LearnedModelFile, CorruptArchiveCodeIsInputError) {
+  const std::string e = ErrorOfSeedWeights("regression-jit-error-report.seed");
+  EXPECT_NE(e.find("m.pt: not a readable weights archive"), std::string::npos) << e;
+}
+
+// Found by fuzz/model (session 13): an 18 KB archive whose data.pkl declares a string of
+// 1.3 GB (1308622860 bytes): libtorch's unpickler reserved it (1.4 GB resident) before
+// finding the pickle shorter. The pickle is walked first (matcher/torch_model_file.cc
+// CheckPickle) and the file refused naming the entry, the opcode and the bytes left.
+TEST(LearnedModelFile, PickleDeclaringMoreThanItHoldsIsRefusedBeforeLibtorchReadsIt) {
+  const std::string e = ErrorOfSeedWeights("regression-pickle-string-length.seed");
+  EXPECT_NE(e.find("m.pt: not a readable weights archive: entry archive/data.pkl: pickle opcode string at byte"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("needs 1308622860 bytes"), std::string::npos) << e;
 }
 
 }  // namespace
+
 }  // namespace janus

@@ -52,7 +52,7 @@ std::string ErrorOf(const std::function<void()>& f) { return testing_util::Input
 TEST(PipelineHostile, NumFramesMustMatchTheFramesOnDisk) {
   TempDir tmp;
   WriteDataset(tmp.path() / "ds", 5, 3);  // 5 frames on disk, traverse.yaml says 3
-  TraverseSource src{.dataset = tmp.path() / "ds", .traverse = "a"};
+  const TraverseSource src = TraverseSource::InDataset(tmp.path() / "ds", "a");
   EXPECT_THAT(ErrorOf([&] { LoadTraverse(src, Small()); }),
               HasSubstr("key 'num_frames': 3, but"));
 }
@@ -61,7 +61,7 @@ TEST(PipelineHostile, FeatureCacheSymlinkedOutsideIsRefused) {
   TempDir tmp, outside;
   WriteDataset(tmp.path() / "ds", 3, 3);
   fs::create_directory_symlink(outside.path(), tmp.path() / "ds/cache");
-  TraverseSource src{.dataset = tmp.path() / "ds", .traverse = "a"};
+  const TraverseSource src = TraverseSource::InDataset(tmp.path() / "ds", "a");
   EXPECT_THAT(ErrorOf([&] { LoadTraverse(src, Small()); }), HasSubstr("outside"));
   EXPECT_TRUE(fs::is_empty(outside.path()));
 }
@@ -69,7 +69,7 @@ TEST(PipelineHostile, FeatureCacheSymlinkedOutsideIsRefused) {
 TEST(PipelineHostile, DepthDataOfTheWrongSizeIsRefusedBeforeInflating) {
   TempDir tmp;
   WriteDataset(tmp.path() / "ds", 3, 3);
-  TraverseSource src{.dataset = tmp.path() / "ds", .traverse = "a"};
+  const TraverseSource src = TraverseSource::InDataset(tmp.path() / "ds", "a");
   const auto t = LoadTraverse(src, Small());
   VladOptions vo;
   vo.num_clusters = 2;

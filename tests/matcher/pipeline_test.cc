@@ -93,7 +93,7 @@ TEST(Pipeline, DatasetTraverseDepthsAndMatching) {
 TEST(Pipeline, Seq2SingleLayoutRoundTrip) {
   TempDir tmp;
   WriteTinyDataset(tmp.path() / "ds", 5);
-  TraverseSource src{.dataset = tmp.path() / "ds", .traverse = "a"};
+  const TraverseSource src = TraverseSource::InDataset(tmp.path() / "ds", "a");
   const auto t = LoadTraverse(src, SmallFeatures());
   VladOptions vo;
   vo.num_clusters = 4;
@@ -123,7 +123,7 @@ TEST(Pipeline, BadInputsAreInputErrors) {
   // A depth map of the wrong size.
   DatasetWriter w(tmp.path() / "ds");
   w.WriteDepth("a", "front", 1, cv::Mat(64, 80, CV_32FC1, cv::Scalar(5)));
-  TraverseSource src{.dataset = tmp.path() / "ds", .traverse = "a"};
+  const TraverseSource src = TraverseSource::InDataset(tmp.path() / "ds", "a");
   try {
     LoadTraverse(src, SmallFeatures());
     FAIL();
