@@ -37,21 +37,44 @@ std::string UtcNow() {
   return buf;
 }
 
+namespace {
+
+// How a stored tensor differs from the module's `expected` one: "" when it has the same
+// shape and type and is laid out as torch.save writes a parameter (contiguous, inside its
+// storage). The archive's strides and storage offset are its own: a mutated one (found by
+// fuzz/model) passed the shape check and made the first use of the layer throw from inside
+// libtorch, or could read past the storage.
+std::string StoredTensorMismatch(const torch::Tensor& stored, const torch::Tensor& expected) {
+  if (stored.sizes() != expected.sizes())
+    return "stored " + ShapeText(stored.sizes()) + ", expected " + ShapeText(expected.sizes());
+  if (stored.scalar_type() != expected.scalar_type())
+    return std::string("stored as ") + c10::toString(stored.scalar_type()) + ", expected " +
+           c10::toString(expected.scalar_type());
+  if (!stored.is_contiguous()) return "stored with strides that are not contiguous";
+  const uint64_t end = (static_cast<uint64_t>(stored.storage_offset()) + static_cast<uint64_t>(stored.numel())) *
+                       static_cast<uint64_t>(stored.element_size());
+  if (stored.storage_offset() < 0 || end > stored.storage().nbytes())
+    return "stored past the end of its storage (offset " + std::to_string(stored.storage_offset()) + ", " +
+           std::to_string(stored.numel()) + " values, storage of " + std::to_string(stored.storage().nbytes()) +
+           " bytes)";
+  return "";
+}
+
+}  // namespace
+
 std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::InputArchive& archive,
                           const std::string& prefix) {
   for (const auto& p : module.named_parameters(/*recurse=*/false)) {
     torch::Tensor stored;
     if (!archive.try_read(p.key(), stored)) return prefix + p.key() + ": missing";
-    if (stored.sizes() != p.value().sizes())
-      return prefix + p.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
-             ShapeText(p.value().sizes());
+    const std::string m = StoredTensorMismatch(stored, p.value());
+    if (!m.empty()) return prefix + p.key() + ": " + m;
   }
   for (const auto& b : module.named_buffers(/*recurse=*/false)) {
     torch::Tensor stored;
     if (!archive.try_read(b.key(), stored, /*is_buffer=*/true)) return prefix + b.key() + ": missing";
-    if (stored.sizes() != b.value().sizes())
-      return prefix + b.key() + ": stored " + ShapeText(stored.sizes()) + ", expected " +
-             ShapeText(b.value().sizes());
+    const std::string m = StoredTensorMismatch(stored, b.value());
+    if (!m.empty()) return prefix + b.key() + ": " + m;
   }
   for (const auto& c : module.named_children()) {
     torch::serialize::InputArchive sub;

@@ -357,6 +357,21 @@ TEST(LearnedModelFile, PickleDeclaringMoreThanItHoldsIsRefusedBeforeLibtorchRead
   EXPECT_NE(e.find("needs 1308622860 bytes"), std::string::npos) << e;
 }
 
+// Found by fuzz/model (session 13): two bytes changed in data.pkl gave proj.weight (16
+// values) a storage offset of 238 in a storage of 64 bytes. It passed the shape check and
+// loaded; the first use of the layer threw from inside libtorch (Linear::forward ->
+// as_strided), ending the process, and a layer that does not check would read past the
+// storage. A stored tensor must now also have the module's type, be contiguous and lie
+// inside its storage.
+TEST(LearnedModelFile, StoredTensorOutsideItsStorageIsRefused) {
+  const std::string e = ErrorOfSeedWeights("regression-weights-strides.seed");
+  EXPECT_NE(e.find("m.pt: weights do not fit the architecture described by"), std::string::npos) << e;
+  EXPECT_NE(e.find("parameter proj.weight: stored past the end of its storage (offset 238, 16 values, storage "
+                   "of 64 bytes)"),
+            std::string::npos)
+      << e;
+}
+
 }  // namespace
 
 }  // namespace janus
