@@ -103,15 +103,20 @@ int CopyMatching(torch::nn::Module& module, torch::serialize::InputArchive& arch
   return n;
 }
 
+namespace {
+
+std::string ArchiveBytes(const torch::nn::Module& module) {
+  std::ostringstream s;
+  torch::serialize::OutputArchive archive;
+  module.save(archive);
+  archive.save_to(s);
+  return s.str();
+}
+
+}  // namespace
+
 std::string SaveModuleWeights(const torch::nn::Module& module, const fs::path& weights) {
-  std::string bytes;
-  {
-    std::ostringstream s;
-    torch::serialize::OutputArchive archive;
-    module.save(archive);
-    archive.save_to(s);
-    bytes = s.str();
-  }
+  const std::string bytes = ArchiveBytes(module);
   WriteFileAtomic(weights, bytes);
   return WeightsId(bytes);
 }
@@ -223,6 +228,33 @@ void CheckWeightsArchive(const std::string& bytes, const std::string& what) {
       CheckPickle(ReadZipEntry(bytes, what, e.name, limits), what + ": entry " + e.name);
 }
 
+// A libtorch weights archive is a TorchScript module: beside the pickled object tree
+// (data.pkl) and the tensors (data/<n>) it carries TorchScript source (code/, constants.pkl)
+// that libtorch's loader parses and compiles, and whose methods (__setstate__) the unpickler
+// runs. janus builds its networks itself and needs none of it, so every entry other than
+// data.pkl and data/<n> must be byte for byte what this libtorch writes for the module that
+// `own` (ArchiveBytes of the freshly built network) holds: downloaded weights never bring code
+// of their own. (fuzz/model found libtorch's TorchScript type parser crashing with SIGSEGV on
+// a mutated code/ entry.) `own` and `bytes` have passed CheckWeightsArchive's zip checks.
+void CheckArchiveCodeIsOwn(const std::string& bytes, const std::string& own, const std::string& what) {
+  NpzLimits limits;
+  limits.max_total_bytes = 2 * static_cast<uint64_t>(std::max(bytes.size(), own.size())) + (uint64_t{1} << 20);
+  limits.max_array_bytes = limits.max_total_bytes;
+  const auto own_entries = ListZip(own, "janus's own archive", limits);
+  for (const ZipEntryInfo& e : ListZip(bytes, what, limits)) {
+    const size_t slash = e.name.find('/');
+    const std::string inner = slash == std::string::npos ? e.name : e.name.substr(slash + 1);
+    if (inner == "data.pkl" || inner.rfind("data/", 0) == 0) continue;
+    const auto same = std::find_if(own_entries.begin(), own_entries.end(),
+                                   [&](const ZipEntryInfo& o) { return o.name == e.name; });
+    if (same == own_entries.end() ||
+        ReadZipEntry(bytes, what, e.name, limits) != ReadZipEntry(own, "janus's own archive", e.name, limits))
+      JANUS_INPUT_ERROR(what << ": entry " << e.name
+                             << " is not what janus writes for this architecture (janus reads weights "
+                                "archives only with the TorchScript code it writes itself, with this libtorch)");
+  }
+}
+
 }  // namespace
 
 void LoadModuleWeights(torch::nn::Module& module, const fs::path& weights, const fs::path& yaml_path,
@@ -237,6 +269,7 @@ void LoadModuleWeights(torch::nn::Module& module, const fs::path& weights, const
                                        << " key 'weights_id' says " << weights_id
                                        << " (truncated, corrupted or from another model)");
   CheckWeightsArchive(bytes, weights.string() + ": not a readable weights archive");
+  CheckArchiveCodeIsOwn(bytes, ArchiveBytes(module), weights.string() + ": not janus weights");
   try {
     torch::serialize::InputArchive archive;
     std::istringstream s(bytes);

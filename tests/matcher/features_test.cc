@@ -339,10 +339,16 @@ std::string ErrorOfSeedWeights(const std::string& seed_name) {
 }
 
 // Found by fuzz/model: an archive with a corrupt code/ entry made libtorch throw
-// torch::jit::ErrorReport, which is no c10::Error: it ended the process (std::terminate).
-TEST(LearnedModelFile, CorruptArchiveCodeIsInputError) {
-  const std::string e = ErrorOfSeedWeights("regression-jit-error-report.seed");
-  EXPECT_NE(e.find("m.pt: not a readable weights archive"), std::string::npos) << e;
+// torch::jit::ErrorReport, which is no c10::Error: it ended the process (std::terminate);
+// another (session 13) crashed libtorch's TorchScript type parser with SIGSEGV. libtorch
+// now never sees TorchScript code that janus did not write itself: every entry but data.pkl
+// and data/<n> must equal what this libtorch writes for the architecture.
+TEST(LearnedModelFile, ArchiveCodeOtherThanJanusOwnIsRefusedBeforeLibtorchParsesIt) {
+  for (const char* seed : {"regression-jit-error-report.seed", "regression-torchscript-type-parser-segv.seed"}) {
+    const std::string e = ErrorOfSeedWeights(seed);
+    EXPECT_NE(e.find("m.pt: not janus weights: entry archive/code/"), std::string::npos) << seed << ": " << e;
+    EXPECT_NE(e.find("is not what janus writes for this architecture"), std::string::npos) << seed << ": " << e;
+  }
 }
 
 // Found by fuzz/model (session 13): an 18 KB archive whose data.pkl declares a string of
