@@ -131,18 +131,6 @@ void SetAdamLearningRate(torch::optim::Adam& adam, double lr) {
   for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
 }
 
-int InitFromModel(torch::nn::Module& module, const fs::path& init_from) {
-  const fs::path weights = fs::path(init_from).replace_extension(".pt");
-  if (!fs::is_regular_file(weights)) JANUS_INPUT_ERROR(weights.string() << ": --init-from weights missing");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(weights.string());
-  } catch (const c10::Error&) {
-    JANUS_INPUT_ERROR(weights.string() << ": --init-from weights are not a libtorch archive");
-  }
-  return CopyMatching(module, archive);
-}
-
 void LossWindow::Add(std::initializer_list<double> values) {
   JANUS_CHECK(values.size() == sums_.size());
   size_t i = 0;

@@ -22,6 +22,7 @@
 #include "core/logging.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "matcher/torch_model_file.h"
 
 // Logs a streamed message at info level: TRAIN_LOG("train: step " << s).
 #define TRAIN_LOG(msg)                        \
@@ -85,10 +86,6 @@ void LoadOptimizerState(const std::filesystem::path& dir, torch::optim::Optimize
 // Sets the learning rate of every parameter group of an Adam optimizer.
 void SetAdamLearningRate(torch::optim::Adam& adam, double lr);
 
-// Copies the parameters of the model whose YAML is `init_from` (its .pt beside it) into
-// `module` where names and shapes agree; returns how many tensors were copied.
-int InitFromModel(torch::nn::Module& module, const std::filesystem::path& init_from);
-
 // Running sums of a training run's loss terms over the steps since the last log line (every
 // 25 steps: a row of train_log.csv and a progress message), in the order the trainer names
 // them: Add one value per term each step, Mean(term) since the last Reset.
@@ -131,7 +128,9 @@ std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::pa
     if (o.resume) TRAIN_LOG(who << ": no checkpoint in " << ckpt.string() << ", starting afresh");
     model = Model::Create(o.model, o.seed);
     for (const std::filesystem::path& from : o.init_from) {
-      const int n = InitFromModel(*model->holder().net, from);
+      // The model is loaded with every check of its own kind (Model::Load), then its
+      // tensors copied where names and shapes agree.
+      const int n = CopyMatching(*model->holder().net, *Model::Load(from)->holder().net);
       TRAIN_LOG(who << ": initialised " << n << " tensors from " << from.string());
     }
   }

@@ -85,20 +85,18 @@ std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::Inp
   return "";
 }
 
-int CopyMatching(torch::nn::Module& module, torch::serialize::InputArchive& archive) {
+int CopyMatching(torch::nn::Module& module, const torch::nn::Module& source) {
   torch::NoGradGuard guard;
   int n = 0;
-  for (auto& p : module.named_parameters(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (archive.try_read(p.key(), stored) && stored.sizes() == p.value().sizes()) p.value().copy_(stored), ++n;
+  const auto source_parameters = source.named_parameters();
+  for (auto& p : module.named_parameters()) {
+    const torch::Tensor* stored = source_parameters.find(p.key());
+    if (stored && stored->sizes() == p.value().sizes()) p.value().copy_(*stored), ++n;
   }
-  for (auto& b : module.named_buffers(/*recurse=*/false)) {
-    torch::Tensor stored;
-    if (archive.try_read(b.key(), stored, true) && stored.sizes() == b.value().sizes()) b.value().copy_(stored), ++n;
-  }
-  for (auto& c : module.named_children()) {
-    torch::serialize::InputArchive sub;
-    if (archive.try_read(c.key(), sub)) n += CopyMatching(*c.value(), sub);
+  const auto source_buffers = source.named_buffers();
+  for (auto& b : module.named_buffers()) {
+    const torch::Tensor* stored = source_buffers.find(b.key());
+    if (stored && stored->sizes() == b.value().sizes()) b.value().copy_(*stored), ++n;
   }
   return n;
 }

@@ -30,9 +30,10 @@ std::string UtcNow();
 // another shape: "name: what", or "" when every one fits.
 std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::InputArchive& archive,
                           const std::string& prefix = "");
-// Copies every parameter and buffer of `archive` whose name and shape match into `module`;
-// returns how many tensors were copied (training's --init-from).
-int CopyMatching(torch::nn::Module& module, torch::serialize::InputArchive& archive);
+// Copies every parameter and buffer of `source` (a loaded model's network: every check of
+// LoadModuleWeights made) whose name and shape match into `module`; returns how many tensors
+// were copied (training's --init-from).
+int CopyMatching(torch::nn::Module& module, const torch::nn::Module& source);
 
 // Serialises `module` into `weights` atomically; returns its weights_id.
 std::string SaveModuleWeights(const torch::nn::Module& module, const std::filesystem::path& weights);
