@@ -43,7 +43,10 @@ std::string SaveModuleWeights(const torch::nn::Module& module, const std::filesy
 std::filesystem::path WeightsBeside(const std::filesystem::path& yaml_path, const std::string& weights_name);
 
 // Loads `weights` into `module` after checking that the file exists, that its size:hash is
-// `weights_id` and that every parameter and buffer has the shape the module expects.
+// `weights_id`, that its zip container and every pickle in it are sound (walked before
+// libtorch reads them), that it carries no TorchScript code but what this libtorch writes
+// for `module` (a freshly built network of the described architecture), and that every
+// parameter and buffer has the module's shape and type, contiguous inside its storage.
 // InputError naming the file (and the YAML that describes it) on any problem.
 void LoadModuleWeights(torch::nn::Module& module, const std::filesystem::path& weights,
                        const std::filesystem::path& yaml_path, const std::string& weights_id);
