@@ -507,22 +507,21 @@ std::map<std::string, NpyArray> ParseNpz(const std::string& b, const std::string
   return out;
 }
 
-std::vector<ZipEntryInfo> ListZip(const std::string& b, const std::string& what, const NpzLimits& limits) {
-  std::vector<ZipEntryInfo> out;
-  for (const auto& e : ReadZipDirectory(b, what, limits)) out.push_back({e.name, e.method, e.csize, e.usize});
-  return out;
-}
-
-std::string ReadZipEntry(const std::string& b, const std::string& what, const std::string& name,
-                         const NpzLimits& limits) {
+std::map<std::string, std::string> ReadZipEntries(const std::string& b, const std::string& what,
+                                                  const NpzLimits& limits,
+                                                  const std::function<bool(const std::string& name)>& wanted) {
+  std::map<std::string, std::string> out;
   for (const auto& e : ReadZipDirectory(b, what, limits)) {
-    if (e.name != name) continue;
-    if (e.method == 0) return b.substr(e.data, e.csize);
-    if (e.method == 8) return Inflate(b.substr(e.data, e.csize), e.usize, what + ":" + name, [](const std::string&) {});
-    JANUS_INPUT_ERROR(what << ": entry '" << name << "' uses zip method " << e.method
-                           << " (supported: stored, deflate)");
+    if (!wanted(e.name)) continue;
+    if (e.method == 0)
+      out[e.name] = b.substr(e.data, e.csize);
+    else if (e.method == 8)
+      out[e.name] = Inflate(b.substr(e.data, e.csize), e.usize, what + ":" + e.name, [](const std::string&) {});
+    else
+      JANUS_INPUT_ERROR(what << ": entry '" << e.name << "' uses zip method " << e.method
+                             << " (supported: stored, deflate)");
   }
-  JANUS_INPUT_ERROR(what << ": no zip entry '" << name << "'");
+  return out;
 }
 
 NpyArray ReadNpzArray(const fs::path& path, const std::string& name, const NpzLimits& limits) {

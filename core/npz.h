@@ -66,20 +66,14 @@ std::map<std::string, NpyArray> ParseNpz(const std::string& bytes, const std::st
 NpyArray ReadNpzArray(const std::filesystem::path& path, const std::string& name,
                       const NpzLimits& limits = {});
 // The zip container under an .npz, for other zip formats (libtorch's weights archives:
-// matcher/torch_model_file.cc checks one before libtorch reads it). ListZip gives the
-// entries after every check ReadNpz makes of the directory: offsets and sizes within the
-// bytes, a stored entry's sizes equal, a deflated one within deflate's 1032:1, no entry
-// over limits.max_array_bytes nor all over limits.max_total_bytes, no overlaps, no name
-// twice. ReadZipEntry gives one entry's uncompressed bytes (stored or deflated).
-struct ZipEntryInfo {
-  std::string name;
-  int method = 0;  // 0 stored, 8 deflate.
-  uint64_t compressed_bytes = 0;
-  uint64_t uncompressed_bytes = 0;
-};
-std::vector<ZipEntryInfo> ListZip(const std::string& bytes, const std::string& what, const NpzLimits& limits);
-std::string ReadZipEntry(const std::string& bytes, const std::string& what, const std::string& name,
-                         const NpzLimits& limits);
+// matcher/torch_model_file.cc checks one before libtorch reads it): the uncompressed bytes
+// (stored or deflated) of every entry whose name `wanted` accepts, keyed by name, after every
+// check ReadNpz makes of the directory (offsets and sizes within the bytes, a stored entry's
+// sizes equal, a deflated one within deflate's 1032:1, no entry over limits.max_array_bytes
+// nor all over limits.max_total_bytes, no overlaps, no name twice).
+std::map<std::string, std::string> ReadZipEntries(const std::string& bytes, const std::string& what,
+                                                  const NpzLimits& limits,
+                                                  const std::function<bool(const std::string& name)>& wanted);
 
 // Writes an .npz (entries in the given order), deflated when `compress`.
 void WriteNpz(const std::filesystem::path& path,

@@ -210,47 +210,45 @@ void CheckPickle(const std::string& p, const std::string& what) {
   JANUS_INPUT_ERROR(what << ": pickle ends without STOP");
 }
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// What libtorch's archive reader would otherwise trust, checked first: the zip container
-// (core/npz.h ListZip: offsets, sizes, overlaps; declared sizes at most twice the file plus
-// 1 MiB, as libtorch allocates each entry's declared size) and every pickle in it.
-void CheckWeightsArchive(const std::string& bytes, const std::string& what) {
-  NpzLimits limits;
-  limits.max_total_bytes = 2 * static_cast<uint64_t>(bytes.size()) + (uint64_t{1} << 20);
-  limits.max_array_bytes = limits.max_total_bytes;
-  for (const ZipEntryInfo& e : ListZip(bytes, what, limits))
-    if (EndsWith(e.name, ".pkl") || EndsWith(e.name, ".debug_pkl"))
-      CheckPickle(ReadZipEntry(bytes, what, e.name, limits), what + ": entry " + e.name);
-}
-
-// A libtorch weights archive is a TorchScript module: beside the pickled object tree
-// (data.pkl) and the tensors (data/<n>) it carries TorchScript source (code/, constants.pkl)
-// that libtorch's loader parses and compiles, and whose methods (__setstate__) the unpickler
-// runs. janus builds its networks itself and needs none of it, so every entry other than
-// data.pkl and data/<n> must be byte for byte what this libtorch writes for the module that
-// `own` (ArchiveBytes of the freshly built network) holds: downloaded weights never bring code
-// of their own. (fuzz/model found libtorch's TorchScript type parser crashing with SIGSEGV on
-// a mutated code/ entry.) `own` and `bytes` have passed CheckWeightsArchive's zip checks.
-void CheckArchiveCodeIsOwn(const std::string& bytes, const std::string& own, const std::string& what) {
+// What libtorch's archive reader would otherwise trust, checked before it runs. A libtorch
+// weights archive is a TorchScript module: beside the pickled object tree (data.pkl) and the
+// tensors (data/<n>) it carries TorchScript source (code/, constants.pkl) that libtorch's
+// loader parses and compiles, and whose methods (__setstate__) the unpickler runs. janus builds
+// its networks itself and needs none of it, so:
+// - the zip container passes the NPZ reader's directory checks (core/npz.h ReadZipEntries),
+//   with declared sizes at most twice the file plus 1 MiB (libtorch allocates each entry's
+//   declared size);
+// - every entry but data.pkl and the tensors is byte for byte what this libtorch writes for
+//   the module that `own` (ArchiveBytes of the freshly built network) holds: downloaded
+//   weights never bring code of their own (fuzz/model found libtorch's TorchScript type parser
+//   crashing with SIGSEGV on a mutated code/ entry);
+// - data.pkl, the one pickle that differs from janus's own, is walked first (CheckPickle).
+void CheckWeightsArchive(const std::string& bytes, const std::string& own, const std::string& weights) {
+  const auto tensor = [](const std::string& name) {
+    const size_t slash = name.find('/');
+    return slash != std::string::npos && name.compare(slash + 1, 5, "data/") == 0;
+  };
+  const auto pickle = [](const std::string& name) {
+    const size_t slash = name.find('/');
+    return slash != std::string::npos && name.compare(slash + 1, std::string::npos, "data.pkl") == 0;
+  };
+  const auto not_tensor = [&](const std::string& name) { return !tensor(name); };
   NpzLimits limits;
   limits.max_total_bytes = 2 * static_cast<uint64_t>(std::max(bytes.size(), own.size())) + (uint64_t{1} << 20);
   limits.max_array_bytes = limits.max_total_bytes;
-  const auto own_entries = ListZip(own, "janus's own archive", limits);
-  for (const ZipEntryInfo& e : ListZip(bytes, what, limits)) {
-    const size_t slash = e.name.find('/');
-    const std::string inner = slash == std::string::npos ? e.name : e.name.substr(slash + 1);
-    if (inner == "data.pkl" || inner.rfind("data/", 0) == 0) continue;
-    const auto same = std::find_if(own_entries.begin(), own_entries.end(),
-                                   [&](const ZipEntryInfo& o) { return o.name == e.name; });
-    if (same == own_entries.end() ||
-        ReadZipEntry(bytes, what, e.name, limits) != ReadZipEntry(own, "janus's own archive", e.name, limits))
-      JANUS_INPUT_ERROR(what << ": entry " << e.name
-                             << " is not what janus writes for this architecture (janus reads weights "
-                                "archives only with the TorchScript code it writes itself, with this libtorch)");
+  const std::string what = weights + ": not a readable weights archive";
+  const auto entries = ReadZipEntries(bytes, what, limits, not_tensor);
+  const auto own_entries = ReadZipEntries(own, "janus's own archive", limits, not_tensor);
+  for (const auto& [name, content] : entries) {
+    if (pickle(name)) continue;
+    const auto same = own_entries.find(name);
+    if (same == own_entries.end() || same->second != content)
+      JANUS_INPUT_ERROR(weights << ": not janus weights: entry " << name
+                                << " is not what janus writes for this architecture (janus reads weights "
+                                   "archives only with the TorchScript code it writes itself, with this libtorch)");
   }
+  for (const auto& [name, content] : entries)
+    if (pickle(name)) CheckPickle(content, what + ": entry " + name);
 }
 
 }  // namespace
@@ -266,8 +264,7 @@ void LoadModuleWeights(torch::nn::Module& module, const fs::path& weights, const
     JANUS_INPUT_ERROR(weights.string() << ": size:hash is " << id << " but " << yaml_path.string()
                                        << " key 'weights_id' says " << weights_id
                                        << " (truncated, corrupted or from another model)");
-  CheckWeightsArchive(bytes, weights.string() + ": not a readable weights archive");
-  CheckArchiveCodeIsOwn(bytes, ArchiveBytes(module), weights.string() + ": not janus weights");
+  CheckWeightsArchive(bytes, ArchiveBytes(module), weights.string());
   try {
     torch::serialize::InputArchive archive;
     std::istringstream s(bytes);

@@ -316,15 +316,11 @@ TEST(LearnedModelFile, DescriptionLargerThanItsWeightsIsRefusedBeforeAllocating)
   EXPECT_NE(std0.find("key 'std'"), std::string::npos) << std0;
 }
 
-// The InputError of loading the smallest model with the weights of fuzz seed `seed_name`
-// (fuzz/corpus/model/; its first byte, 1, is the target's mode: weights beside a YAML with
-// their own size:hash, as a YAML written for them would say), "" when they load.
-std::string ErrorOfSeedWeights(const std::string& seed_name) {
+// The InputError of loading the smallest model with `weights` beside a YAML that gives their
+// own size:hash (as a YAML written for them would say), "" when they load.
+std::string ErrorOfWeights(const std::string& weights) {
   TempDir tmp;
   SaveSmallestModel(tmp.path() / "m.yaml");
-  const std::string seed = ReadFile(testing_util::SourceDir() / "fuzz/corpus/model" / seed_name);
-  EXPECT_EQ(seed[0], 1);
-  const std::string weights = seed.substr(1);
   std::string yaml = ReadFile(tmp.path() / "m.yaml");
   const size_t k = yaml.find("weights_id: ") + 12;
   yaml.replace(k, yaml.find('\n', k) - k, LearnedWeightsId(weights));
@@ -336,6 +332,35 @@ std::string ErrorOfSeedWeights(const std::string& seed_name) {
     return e.what();
   }
   return "";
+}
+
+// The same with the weights of fuzz seed `seed_name` (fuzz/corpus/model/; its first byte, 1,
+// is the target's mode: weights beside a YAML with their own size:hash).
+std::string ErrorOfSeedWeights(const std::string& seed_name) {
+  const std::string seed = ReadFile(testing_util::SourceDir() / "fuzz/corpus/model" / seed_name);
+  EXPECT_EQ(seed[0], 1);
+  return ErrorOfWeights(seed.substr(1));
+}
+
+// data.pkl of the smallest model's own weights with its first memo id (BINPUT 0 after the
+// top-level class, "\nq\0") made 7, in place: the zip is unchanged, the pickle walk must
+// refuse it (libtorch's unpickler reserves room for 2 x id + 1 memo entries: up to 8 G of them
+// for a 4-byte id). The unchanged weights load.
+TEST(LearnedModelFile, PickleWithOutOfOrderMemoIdsIsRefused) {
+  TempDir tmp;
+  SaveSmallestModel(tmp.path() / "m.yaml");
+  std::string weights = ReadFile(tmp.path() / "m.pt");
+  EXPECT_EQ(ErrorOfWeights(weights), "");
+  const size_t pickle = weights.find("\x80\x02" "c__torch__\nModule\nq", weights.find("archive/data.pkl"));
+  ASSERT_NE(pickle, std::string::npos);
+  const size_t id = pickle + std::string("\x80\x02" "c__torch__\nModule\nq").size();
+  ASSERT_EQ(weights[id], '\0');
+  weights[id] = 7;
+  const std::string e = ErrorOfWeights(weights);
+  EXPECT_NE(e.find("m.pt: not a readable weights archive: entry archive/data.pkl: pickle BINPUT of memo id 7 "
+                   "where the next id is 0"),
+            std::string::npos)
+      << e;
 }
 
 // Found by fuzz/model: an archive with a corrupt code/ entry made libtorch throw
