@@ -167,6 +167,12 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--frame-negative-max", o->frame_negative_max_m,
                   "Frame loss: negatives lie at most this far from A, in metres (default 150)");
   cmd->add_option("--frame-temperature", o->frame_temperature, "Frame loss: InfoNCE temperature (default 0.02)");
+  cmd->add_option("--keypoint-weight", o->keypoint_weight,
+                  "Weight of the keypoint loss on the dense tensor: each channel's softmax over the cells a pair "
+                  "shares must agree through the correspondences, so per-channel argmax keypoints land on the same "
+                  "surface (default 0 = off)");
+  cmd->add_option("--keypoint-temperature", o->keypoint_temperature,
+                  "Keypoint loss: softmax temperature of the per-channel standardised values (default 0.2)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

@@ -30,6 +30,7 @@ target_link_libraries(janus_experiments PRIVATE VTK::CommonCore VTK::CommonDataM
 janus_add_library(NAME janus_train
   SRCS
     frame_loss.cc
+    keypoint_loss.cc
     train_common.cc
     train_depth.cc
     train_features.cc

@@ -22,6 +22,7 @@
 #include "core/progress.h"
 #include "core/rng.h"
 #include "experiments/frame_loss.h"
+#include "experiments/keypoint_loss.h"
 #include "experiments/train_common.h"
 #include "matcher/learned_net.h"
 #include "matcher/parallel.h"
@@ -120,6 +121,9 @@ struct Pair {
   bool mirror_b = false;
   bool opposing = true;  // The cameras look in opposite directions.
   std::vector<int64_t> cells_a, cells_b;
+  // Every correspondence of the pair (the keypoint loss): A's cell and its B cell (mirrored
+  // with B), A's cells distinct.
+  std::vector<int64_t> all_a, all_b;
   std::vector<int> negatives_b;  // Hard negatives of A: frames of view_b (TrainFeaturesOptions::hard_negatives).
   std::vector<int> frame_negatives_b;  // Frames of view_b for the frame loss (TrainFeaturesOptions::frame_weight).
 };
@@ -303,6 +307,14 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
       p.cells_a.push_back(k.cell_a);
       p.cells_b.push_back(cb);
     }
+    if (o.keypoint_weight > 0) {
+      for (const Correspondence& k : c.matches) {
+        int cb = k.cell_b;
+        if (p.mirror_b) cb = (cb / grid_cols) * grid_cols + (grid_cols - 1 - cb % grid_cols);
+        p.all_a.push_back(k.cell_a);
+        p.all_b.push_back(cb);
+      }
+    }
     pairs.push_back(std::move(p));
   }
   return pairs;
@@ -313,6 +325,8 @@ struct StepLoss {
   double dense = 0, global = 0;
   double absolute = 0;                            // The absolute cosine loss (0 when off).
   double frame = 0;                               // The frame loss (0 when off).
+  double keypoint = 0;                            // The keypoint loss (0 when off).
+  double keypoint_agreement = 0;                  // Share of channels whose covisible argmax corresponds.
   double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
 };
@@ -418,6 +432,18 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       out.absolute = absolute.item<double>();
       dense_loss = dense_loss + o.absolute_weight * absolute;
     }
+    if (o.keypoint_weight > 0) {
+      torch::Tensor keypoint = torch::zeros({}, torch::kFloat32);
+      for (long p = 0; p < P; ++p) {
+        double agreement = 0;
+        keypoint = keypoint + KeypointLoss(dense[p], dense[P + p], pairs[p].all_a, pairs[p].all_b,
+                                           o.keypoint_temperature, &agreement);
+        out.keypoint_agreement += agreement / static_cast<double>(P);
+      }
+      keypoint = keypoint / static_cast<double>(P);
+      out.keypoint = keypoint.item<double>();
+      dense_loss = dense_loss + o.keypoint_weight * keypoint;
+    }
     if (frames) {
       const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame_temperature);
       out.frame = frame.item<double>();
@@ -491,6 +517,9 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negative_max_m,
                      frame_negative_max_m >= frame_negative_min_m && std::isfinite(frame_negative_max_m));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_temperature, frame_temperature > 0 && frame_temperature <= 10);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_weight, keypoint_weight >= 0 && std::isfinite(keypoint_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_temperature, keypoint_temperature > 0 && keypoint_temperature <= 10);
+  if (keypoint_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_weight, !global_only);
   if (frame_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, !global_only);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
   if (attention_weight > 0)
@@ -618,7 +647,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kTerms };
+  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kTerms };
   LossWindow window(kTerms);
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
@@ -705,20 +734,23 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     loss.total.backward();
     adam.step();
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
-                         o.attention_weight * loss.attention + o.frame_weight * loss.frame;
+                         o.attention_weight * loss.attention + o.frame_weight * loss.frame +
+                         o.keypoint_weight * loss.keypoint;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
-                loss.cos_other});
+                loss.cos_other, loss.keypoint, loss.keypoint_agreement});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       std::ostringstream l;
       l << step + 1 << "," << window.Mean(kDense) << "," << window.Mean(kGlobal) << "," << LearningRate(o, step)
         << "," << start.seconds + elapsed();
       if (o.frame_weight > 0) l << "," << window.Mean(kFrame);
+      if (o.keypoint_weight > 0) l << "," << window.Mean(kKeypoint) << "," << window.Mean(kKeypointAgreement);
       AppendCsvLine(run.log_csv,
                     std::string("step,dense_infonce,place_infonce,learning_rate,seconds") +
-                        (o.frame_weight > 0 ? ",frame_infonce" : ""),
+                        (o.frame_weight > 0 ? ",frame_infonce" : "") +
+                        (o.keypoint_weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : ""),
                     l.str());
       const auto optional = [&](double weight, const char* name, Term term) {
         std::ostringstream text;
@@ -728,7 +760,10 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window.Mean(kDense) << " place "
                                << window.Mean(kGlobal) << optional(o.absolute_weight, "absolute", kAbsolute)
                                << optional(o.attention_weight, "attention", kAttention)
-                               << optional(o.frame_weight, "frame", kFrame) << " cosine corresponding "
+                               << optional(o.frame_weight, "frame", kFrame)
+                               << optional(o.keypoint_weight, "keypoint", kKeypoint)
+                               << optional(o.keypoint_weight, "keypoint agreement", kKeypointAgreement)
+                               << " cosine corresponding "
                                << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther) << " lr "
                                << LearningRate(o, step));
       window.Reset();

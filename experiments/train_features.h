@@ -96,6 +96,13 @@ struct TrainFeaturesOptions : TrainRunOptions {
   double frame_negative_min_m = 60;
   double frame_negative_max_m = 150;
   double frame_temperature = 0.02;
+  // Weight of the keypoint loss on the dense tensor (KeypointLoss in train_features.cc):
+  // over the cells a pair's views share, each channel's softmax (values standardised per
+  // channel, at keypoint_temperature) must agree through the correspondences, so that the
+  // per-channel argmax keypoints seq2single compares (paper III-A) fall on the same surface
+  // in both views; the descriptor losses alone leave that to chance. 0 = off.
+  double keypoint_weight = 0;
+  double keypoint_temperature = 0.2;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;

@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "experiments/frame_loss.h"
+#include "experiments/keypoint_loss.h"
 #include "experiments/train_features.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/learned_features.h"
@@ -498,6 +499,79 @@ TEST(FrameLoss, IsTheCrossEntropyOfMeanBestCosinesOverTheValidFrames) {
   batch.valid = torch::ones({2, 3}, torch::kBool);
   batch.near = torch::ones({3, 2}, torch::kBool);
   EXPECT_NEAR(FrameLoss(same, batch, t).item<double>(), std::log(3.0), 1e-5);
+}
+
+TEST(KeypointLoss, IsTheCrossEntropyOfTheChannelsSoftmaxesCarriedThroughTheCorrespondences) {
+  // One channel, two shared cells, cell i of A corresponding to cell i of B, values [0, 1]:
+  // standardised [-1, 1], softmax at temperature 1 p = [1, e^2] / (1 + e^2). Peaks that
+  // correspond: the loss is the entropy of p in both directions, and they agree.
+  const double p0 = 1 / (1 + std::exp(2.0)), p1 = 1 - p0;
+  const torch::Tensor a = torch::tensor({0.0f, 1.0f}).view({1, 1, 2}).requires_grad_(true);
+  double agreement = -1;
+  torch::Tensor loss = KeypointLoss(a, torch::tensor({0.0f, 1.0f}).view({1, 1, 2}), {0, 1}, {0, 1}, 1.0, &agreement);
+  EXPECT_NEAR(loss.item<double>(), -(p0 * std::log(p0) + p1 * std::log(p1)), 1e-5);
+  EXPECT_EQ(agreement, 1);
+  loss.backward();
+  EXPECT_GT(a.grad().abs().sum().item<double>(), 0);  // The loss reaches the tensor.
+  // B peaks at the other cell: the cross-entropy of p against its reverse, no agreement.
+  loss = KeypointLoss(a, torch::tensor({1.0f, 0.0f}).view({1, 1, 2}), {0, 1}, {0, 1}, 1.0, &agreement);
+  EXPECT_NEAR(loss.item<double>(), -(p0 * std::log(p1) + p1 * std::log(p0)), 1e-5);
+  EXPECT_EQ(agreement, 0);
+  // The same through a permuted correspondence (A's cell 0 is B's cell 1): they agree again.
+  loss = KeypointLoss(a, torch::tensor({1.0f, 0.0f}).view({1, 1, 2}), {0, 1}, {1, 0}, 1.0, &agreement);
+  EXPECT_NEAR(loss.item<double>(), -(p0 * std::log(p0) + p1 * std::log(p1)), 1e-5);
+  EXPECT_EQ(agreement, 1);
+  // The scale of a channel does not matter (values are standardised), the temperature does.
+  EXPECT_NEAR(KeypointLoss(a * 7 + 3, torch::tensor({0.0f, 1.0f}).view({1, 1, 2}), {0, 1}, {0, 1}, 1.0, &agreement)
+                  .item<double>(),
+              -(p0 * std::log(p0) + p1 * std::log(p1)), 1e-5);
+}
+
+TEST(KeypointLoss, SharesBsMassAmongTheACellsThatMapToOneBCell) {
+  // A's cells 0, 1, 2 map to B's cells 5, 7, 7 (a 3 x 3 grid; the other B cells are not
+  // shared and do not count). One channel; temperature 1.
+  const torch::Tensor a = torch::tensor({0.0f, 1.0f, 2.0f}).view({1, 1, 3});
+  torch::Tensor b = torch::zeros({1, 3, 3});
+  b[0][1][2] = 4;   // Cell 5.
+  b[0][2][1] = -4;  // Cell 7.
+  b[0][0][0] = 100;  // Cell 0: not shared, ignored.
+  double agreement = -1;
+  const double loss = KeypointLoss(a, b, {0, 1, 2}, {5, 7, 7}, 1.0, &agreement).item<double>();
+  // By hand: A standardised over its 3 cells, B over its 2 distinct shared cells.
+  const double sd_a = std::sqrt(2.0 / 3.0);
+  std::vector<double> za = {-1 / sd_a, 0, 1 / sd_a}, pa(3);
+  double za_sum = 0;
+  for (double z : za) za_sum += std::exp(z);
+  for (int i = 0; i < 3; ++i) pa[i] = std::exp(za[i]) / za_sum;
+  const double pb5 = std::exp(1.0) / (std::exp(1.0) + std::exp(-1.0)), pb7 = 1 - pb5;
+  const double a_to_b = -(pa[0] * std::log(pb5) + (pa[1] + pa[2]) * std::log(pb7));
+  const double b_to_a = -(pb5 * std::log(pa[0]) + pb7 / 2 * std::log(pa[1]) + pb7 / 2 * std::log(pa[2]));
+  EXPECT_NEAR(loss, 0.5 * (a_to_b + b_to_a), 1e-5);
+  EXPECT_EQ(agreement, 0);  // A peaks at cell 2 (-> 7), B at cell 5.
+}
+
+TEST(KeypointLoss, GradientStepsBringTheChannelsPeaksOntoCorrespondingCells) {
+  // 16 channels on 4 x 4 grids, B's cells the transpose of A's; random tensors agree by chance
+  // only. Plain gradient descent on the loss makes every channel's argmax correspond.
+  torch::manual_seed(3);
+  const torch::Tensor a = torch::randn({16, 4, 4}).requires_grad_(true);
+  const torch::Tensor b = torch::randn({16, 4, 4}).requires_grad_(true);
+  std::vector<int64_t> cells_a, cells_b;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) cells_a.push_back(r * 4 + c), cells_b.push_back(c * 4 + r);
+  double before = -1, after = -1;
+  const double first = KeypointLoss(a, b, cells_a, cells_b, 0.2, &before).item<double>();
+  torch::optim::SGD sgd({a, b}, torch::optim::SGDOptions(0.5));
+  for (int step = 0; step < 200; ++step) {
+    sgd.zero_grad();
+    double ignored;
+    KeypointLoss(a, b, cells_a, cells_b, 0.2, &ignored).backward();
+    sgd.step();
+  }
+  const double last = KeypointLoss(a, b, cells_a, cells_b, 0.2, &after).item<double>();
+  EXPECT_LT(before, 0.5);
+  EXPECT_EQ(after, 1);
+  EXPECT_LT(last, 0.5 * first);
 }
 
 // The frame_infonce column of a training log (one value per 25 steps).

@@ -1,0 +1,29 @@
+// The keypoint loss of `janus train features` (TrainFeaturesOptions::keypoint_weight).
+//
+// seq2single's keypoint k of a frame is the argmax of channel k (paper III-A), and a query
+// keypoint helps only where the reference's keypoint of the same channel lies on the same
+// surface; the descriptor losses (cell InfoNCE, frame loss) leave where each channel peaks
+// to chance. This loss trains it: over the cells a pair's two views share (A's corresponded
+// cells and the B cells they map to), each channel's values are standardised (mean 0, sd 1
+// over those cells) and softmaxed at a temperature; A's distribution carried to B through
+// the correspondences must predict B's (cross-entropy), and B's carried back to A (shared
+// evenly among the A cells that map to one B cell) A's. Both sides learn, so it is low only
+// when both views peak, at corresponding cells.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <torch/torch.h>
+
+namespace janus::experiments {
+
+// dense_a, dense_b: [C, rows, cols] tensors of the pair's two views; cells_a[i] (distinct,
+// row-major) corresponds to cells_b[i]. Returns the loss (mean over channels of the two
+// directions' cross-entropies, halved) and, in *agreement, the share of channels whose
+// argmax over A's shared cells maps onto their argmax over B's.
+torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b,
+                           const std::vector<int64_t>& cells_a, const std::vector<int64_t>& cells_b,
+                           double temperature, double* agreement);
+
+}  // namespace janus::experiments
