@@ -173,6 +173,9 @@ void RegisterTrain(CLI::App* app) {
                   "surface (default 0 = off)");
   cmd->add_option("--keypoint-temperature", o->keypoint_temperature,
                   "Keypoint loss: softmax temperature of the per-channel standardised values (default 0.2)");
+  cmd->add_flag("--keypoint-whole-image", o->keypoint_whole_image,
+                "Keypoint loss: softmax over every cell of each view, the other view's shared cells the target "
+                "(pulls each channel's whole-image peak onto what both views show)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

@@ -8,9 +8,51 @@ namespace F = torch::nn::functional;
 
 namespace janus::experiments {
 
+namespace {
+
+// Values standardised per channel over the given cells (all when `cells` is undefined), at
+// `temperature`: [C, m] logits.
+torch::Tensor StandardisedLogits(const torch::Tensor& dense, const torch::Tensor& cells, double temperature) {
+  torch::Tensor x = dense.flatten(1);
+  if (cells.defined()) x = x.index_select(1, cells);
+  return (x - x.mean(1, true)) / (x.std(1, /*unbiased=*/false, /*keepdim=*/true) + 1e-6) / temperature;
+}
+
+// The whole-image form: each view's softmax runs over all its cells; the target is the other
+// view's distribution over the shared cells (renormalised there) carried through the
+// correspondences, so mass a channel puts on cells the other view does not see is what the
+// loss removes.
+torch::Tensor WholeImageLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b,
+                             const std::vector<int64_t>& cells_a, const std::vector<int64_t>& cells_b,
+                             const std::vector<int64_t>& unique_b, const std::vector<int64_t>& to_unique,
+                             const std::vector<float>& share, double temperature, double* agreement) {
+  const long n = static_cast<long>(cells_a.size());
+  const torch::Tensor ia = torch::tensor(cells_a, torch::kLong), ib = torch::tensor(cells_b, torch::kLong);
+  const torch::Tensor ub = torch::tensor(unique_b, torch::kLong), map = torch::tensor(to_unique, torch::kLong);
+  const torch::Tensor la = StandardisedLogits(dense_a, {}, temperature);  // [C, cells of A]
+  const torch::Tensor lb = StandardisedLogits(dense_b, {}, temperature);
+  const torch::Tensor log_pa = F::log_softmax(la, 1), log_pb = F::log_softmax(lb, 1);
+  const torch::Tensor shared_a = F::softmax(la.index_select(1, ia), 1);  // A's distribution over its shared cells.
+  const torch::Tensor shared_b = F::softmax(lb.index_select(1, ub), 1);
+  const torch::Tensor to_b = torch::zeros_like(lb).index_add_(1, ib, shared_a);
+  const torch::Tensor to_a = torch::zeros_like(la).index_add_(
+      1, ia, shared_b.index_select(1, map) * torch::tensor(share).view({1, n}));
+  {
+    torch::NoGradGuard no_grad;
+    std::vector<int64_t> b_of_a(static_cast<size_t>(la.size(1)), -1);
+    for (long i = 0; i < n; ++i) b_of_a[cells_a[i]] = cells_b[i];
+    const torch::Tensor arg_a = la.argmax(1), arg_b = lb.argmax(1);
+    const torch::Tensor mapped = torch::tensor(b_of_a, torch::kLong).index_select(0, arg_a);
+    *agreement = (mapped == arg_b).to(torch::kFloat32).mean().item<double>();
+  }
+  return -0.5 * ((to_b * log_pb).sum(1).mean() + (to_a * log_pa).sum(1).mean());
+}
+
+}  // namespace
+
 torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b,
                            const std::vector<int64_t>& cells_a, const std::vector<int64_t>& cells_b,
-                           double temperature, double* agreement) {
+                           double temperature, double* agreement, bool whole_image) {
   JANUS_CHECK_MSG(cells_a.size() == cells_b.size() && cells_a.size() >= 2,
                   "keypoint loss: " << cells_a.size() << " A cells for " << cells_b.size() << " B cells");
   const long n = static_cast<long>(cells_a.size());
@@ -26,11 +68,10 @@ torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& de
   std::vector<float> share(n);
   for (long i = 0; i < n; ++i) share[i] = 1.0f / static_cast<float>(sharing[to_unique[i]]);
   const torch::Tensor map = torch::tensor(to_unique, torch::kLong);
-  const auto logits = [&](const torch::Tensor& dense, const std::vector<int64_t>& cells) {  // [C, m]
-    const torch::Tensor x = dense.flatten(1).index_select(1, torch::tensor(cells, torch::kLong));
-    return (x - x.mean(1, true)) / (x.std(1, /*unbiased=*/false, /*keepdim=*/true) + 1e-6) / temperature;
-  };
-  const torch::Tensor la = logits(dense_a, cells_a), lb = logits(dense_b, unique_b);
+  if (whole_image) return WholeImageLoss(dense_a, dense_b, cells_a, cells_b, unique_b, to_unique, share, temperature,
+                                         agreement);
+  const torch::Tensor la = StandardisedLogits(dense_a, torch::tensor(cells_a, torch::kLong), temperature);
+  const torch::Tensor lb = StandardisedLogits(dense_b, torch::tensor(unique_b, torch::kLong), temperature);
   const torch::Tensor log_pa = F::log_softmax(la, 1), log_pb = F::log_softmax(lb, 1);
   const torch::Tensor to_b = torch::zeros_like(lb).index_add_(1, map, log_pa.exp());          // A's mass on B's cells.
   const torch::Tensor to_a = log_pb.exp().index_select(1, map) * torch::tensor(share).view({1, n});  // B's on A's.

@@ -22,8 +22,14 @@ namespace janus::experiments {
 // row-major) corresponds to cells_b[i]. Returns the loss (mean over channels of the two
 // directions' cross-entropies, halved) and, in *agreement, the share of channels whose
 // argmax over A's shared cells maps onto their argmax over B's.
+// whole_image: each view's softmax (and standardisation) runs over all its cells, as
+// seq2single's argmax does, and the target is the other view's distribution over the shared
+// cells, renormalised there and carried through the correspondences: mass on cells the other
+// view does not see counts against it, so each channel's peak over the whole image is pulled
+// onto what both views show. *agreement is then the share of channels whose argmax over the
+// whole of A maps onto the argmax over the whole of B.
 torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b,
                            const std::vector<int64_t>& cells_a, const std::vector<int64_t>& cells_b,
-                           double temperature, double* agreement);
+                           double temperature, double* agreement, bool whole_image = false);
 
 }  // namespace janus::experiments

@@ -437,7 +437,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       for (long p = 0; p < P; ++p) {
         double agreement = 0;
         keypoint = keypoint + KeypointLoss(dense[p], dense[P + p], pairs[p].all_a, pairs[p].all_b,
-                                           o.keypoint_temperature, &agreement);
+                                           o.keypoint_temperature, &agreement, o.keypoint_whole_image);
         out.keypoint_agreement += agreement / static_cast<double>(P);
       }
       keypoint = keypoint / static_cast<double>(P);

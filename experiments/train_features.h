@@ -103,6 +103,10 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // in both views; the descriptor losses alone leave that to chance. 0 = off.
   double keypoint_weight = 0;
   double keypoint_temperature = 0.2;
+  // The keypoint loss's softmax over every cell of each view (the other view's shared cells
+  // the target) instead of over the shared cells only: seq2single's argmax runs over the
+  // whole image, where a channel's peak may lie on what the other view never sees.
+  bool keypoint_whole_image = false;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;

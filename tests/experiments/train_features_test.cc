@@ -550,6 +550,47 @@ TEST(KeypointLoss, SharesBsMassAmongTheACellsThatMapToOneBCell) {
   EXPECT_EQ(agreement, 0);  // A peaks at cell 2 (-> 7), B at cell 5.
 }
 
+TEST(KeypointLoss, WholeImageFormCountsMassOnCellsTheOtherViewDoesNotSee) {
+  // One channel on 1 x 3 grids; A's cells 0, 1 correspond to B's 0, 1, cell 2 of each is
+  // seen by that view only. Temperature 1. By hand: each view standardised and softmaxed over
+  // all three cells; the target is the other view's softmax over its two shared cells.
+  const auto expected = [](std::vector<double> a, std::vector<double> b) {
+    const auto z = [](std::vector<double> v) {
+      double mean = 0, var = 0;
+      for (double x : v) mean += x / v.size();
+      for (double x : v) var += (x - mean) * (x - mean) / v.size();
+      for (double& x : v) x = (x - mean) / (std::sqrt(var) + 1e-6);
+      return v;
+    };
+    const auto log_softmax = [](std::vector<double> v) {
+      double sum = 0;
+      for (double x : v) sum += std::exp(x);
+      for (double& x : v) x -= std::log(sum);
+      return v;
+    };
+    const std::vector<double> za = z(a), zb = z(b), la = log_softmax(za), lb = log_softmax(zb);
+    const double sa = std::exp(za[0]) + std::exp(za[1]), sb = std::exp(zb[0]) + std::exp(zb[1]);
+    const double a_to_b = -(std::exp(za[0]) / sa * lb[0] + std::exp(za[1]) / sa * lb[1]);
+    const double b_to_a = -(std::exp(zb[0]) / sb * la[0] + std::exp(zb[1]) / sb * la[1]);
+    return 0.5 * (a_to_b + b_to_a);
+  };
+  const auto grid = [](std::vector<float> v) { return torch::tensor(v).view({1, 1, 3}); };
+  double agreement = -1;
+  // A peaks on the cell B does not see: its argmax corresponds to nothing.
+  const double off = KeypointLoss(grid({0, 1, 2}), grid({0, 1, 0}), {0, 1}, {0, 1}, 1.0, &agreement, true).item<double>();
+  EXPECT_NEAR(off, expected({0, 1, 2}, {0, 1, 0}), 1e-5);
+  EXPECT_EQ(agreement, 0);
+  // Over the shared cells only the two are the same (A's cell 1 is its peak there, and B's).
+  double shared_agreement = -1;
+  KeypointLoss(grid({0, 1, 2}), grid({0, 1, 0}), {0, 1}, {0, 1}, 1.0, &shared_agreement);
+  EXPECT_EQ(shared_agreement, 1);
+  // A peaks on the shared cell that corresponds to B's peak: they agree and the loss is lower.
+  const double on = KeypointLoss(grid({0, 2, 1}), grid({0, 1, 0}), {0, 1}, {0, 1}, 1.0, &agreement, true).item<double>();
+  EXPECT_NEAR(on, expected({0, 2, 1}, {0, 1, 0}), 1e-5);
+  EXPECT_EQ(agreement, 1);
+  EXPECT_LT(on, off - 0.1);
+}
+
 TEST(KeypointLoss, GradientStepsBringTheChannelsPeaksOntoCorrespondingCells) {
   // 16 channels on 4 x 4 grids, B's cells the transpose of A's; random tensors agree by chance
   // only. Plain gradient descent on the loss makes every channel's argmax correspond.
