@@ -176,6 +176,9 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_flag("--keypoint-whole-image", o->keypoint_whole_image,
                 "Keypoint loss: softmax over every cell of each view, the other view's shared cells the target "
                 "(pulls each channel's whole-image peak onto what both views show)");
+  cmd->add_option("--keypoint-spread", o->keypoint_spread_weight,
+                  "With --keypoint-weight: weight of a term keeping the channels' peaks on different cells "
+                  "(log of cells x the squared channel-mean softmax; default 0 = off)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

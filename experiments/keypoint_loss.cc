@@ -82,4 +82,9 @@ torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& de
   return -0.5 * ((to_b * log_pb).sum(1).mean() + (to_a * log_pa).sum(1).mean());
 }
 
+torch::Tensor KeypointSpread(const torch::Tensor& dense, double temperature) {
+  const torch::Tensor mean = F::softmax(StandardisedLogits(dense, {}, temperature), 1).mean(0);  // [cells]
+  return torch::log(mean.pow(2).sum() * static_cast<double>(mean.size(0)));
+}
+
 }  // namespace janus::experiments

@@ -32,4 +32,13 @@ torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& de
                            const std::vector<int64_t>& cells_a, const std::vector<int64_t>& cells_b,
                            double temperature, double* agreement, bool whole_image = false);
 
+// How much one view's channels peak on the same cells: with P the per-channel softmax over all
+// cells (values standardised per channel, at `temperature`) and m its mean over channels,
+// log(cells x sum of m^2): 0 when the channels' mass together covers every cell evenly,
+// log(cells) when every channel peaks on one and the same cell. The keypoint loss alone can
+// put many channels' peaks on the few cells both views tend to show (measured: the bound of
+// perfect descriptors at those keypoints falls from 0.9 to 0.5); this keeps them apart.
+// dense: [C, rows, cols].
+torch::Tensor KeypointSpread(const torch::Tensor& dense, double temperature);
+
 }  // namespace janus::experiments

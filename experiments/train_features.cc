@@ -327,6 +327,7 @@ struct StepLoss {
   double frame = 0;                               // The frame loss (0 when off).
   double keypoint = 0;                            // The keypoint loss (0 when off).
   double keypoint_agreement = 0;                  // Share of channels whose covisible argmax corresponds.
+  double keypoint_spread = 0;                     // The keypoints' spread term (0 when off).
   double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
 };
@@ -443,6 +444,13 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       keypoint = keypoint / static_cast<double>(P);
       out.keypoint = keypoint.item<double>();
       dense_loss = dense_loss + o.keypoint_weight * keypoint;
+      if (o.keypoint_spread_weight > 0) {
+        torch::Tensor spread = torch::zeros({}, torch::kFloat32);
+        for (long v = 0; v < 2 * P; ++v) spread = spread + KeypointSpread(dense[v], o.keypoint_temperature);
+        spread = spread / static_cast<double>(2 * P);
+        out.keypoint_spread = spread.item<double>();
+        dense_loss = dense_loss + o.keypoint_spread_weight * spread;
+      }
     }
     if (frames) {
       const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame_temperature);
@@ -520,6 +528,9 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_weight, keypoint_weight >= 0 && std::isfinite(keypoint_weight));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_temperature, keypoint_temperature > 0 && keypoint_temperature <= 10);
   if (keypoint_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_weight, !global_only);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_spread_weight,
+                     keypoint_spread_weight >= 0 && std::isfinite(keypoint_spread_weight) &&
+                         (keypoint_spread_weight == 0 || keypoint_weight > 0));
   if (frame_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, !global_only);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
   if (attention_weight > 0)
@@ -647,7 +658,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kTerms };
+  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kKeypointSpread, kTerms };
   LossWindow window(kTerms);
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
@@ -739,7 +750,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
-                loss.cos_other, loss.keypoint, loss.keypoint_agreement});
+                loss.cos_other, loss.keypoint, loss.keypoint_agreement, loss.keypoint_spread});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       std::ostringstream l;
@@ -747,10 +758,12 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
         << "," << start.seconds + elapsed();
       if (o.frame_weight > 0) l << "," << window.Mean(kFrame);
       if (o.keypoint_weight > 0) l << "," << window.Mean(kKeypoint) << "," << window.Mean(kKeypointAgreement);
+      if (o.keypoint_spread_weight > 0) l << "," << window.Mean(kKeypointSpread);
       AppendCsvLine(run.log_csv,
                     std::string("step,dense_infonce,place_infonce,learning_rate,seconds") +
                         (o.frame_weight > 0 ? ",frame_infonce" : "") +
-                        (o.keypoint_weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : ""),
+                        (o.keypoint_weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : "") +
+                        (o.keypoint_spread_weight > 0 ? ",keypoint_spread" : ""),
                     l.str());
       const auto optional = [&](double weight, const char* name, Term term) {
         std::ostringstream text;
@@ -763,6 +776,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                                << optional(o.frame_weight, "frame", kFrame)
                                << optional(o.keypoint_weight, "keypoint", kKeypoint)
                                << optional(o.keypoint_weight, "keypoint agreement", kKeypointAgreement)
+                               << optional(o.keypoint_spread_weight, "keypoint spread", kKeypointSpread)
                                << " cosine corresponding "
                                << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther) << " lr "
                                << LearningRate(o, step));

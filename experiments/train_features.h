@@ -107,6 +107,9 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // the target) instead of over the shared cells only: seq2single's argmax runs over the
   // whole image, where a channel's peak may lie on what the other view never sees.
   bool keypoint_whole_image = false;
+  // Weight of the keypoints' spread term (KeypointSpread in keypoint_loss.h) on both views of
+  // every pair: keeps the channels' peaks on different cells. 0 = off.
+  double keypoint_spread_weight = 0;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;
