@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <sstream>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -591,6 +592,21 @@ TEST(KeypointLoss, WholeImageFormCountsMassOnCellsTheOtherViewDoesNotSee) {
   EXPECT_LT(on, off - 0.1);
 }
 
+TEST(KeypointLoss, SpreadIsZeroForEvenMassAndGrowsWhenChannelsShareTheirPeak) {
+  // Constant channels: standardised to 0, uniform softmax, the channel mean covers every cell.
+  EXPECT_NEAR(KeypointSpread(torch::ones({3, 2, 2}), 0.2).item<double>(), 0, 1e-6);
+  // One channel, values [0, 1], temperature 1: p = [1, e^2] / (1 + e^2), log(2 (p0^2 + p1^2)).
+  const double p0 = 1 / (1 + std::exp(2.0)), p1 = 1 - p0;
+  EXPECT_NEAR(KeypointSpread(torch::tensor({0.0f, 1.0f}).view({1, 1, 2}), 1.0).item<double>(),
+              std::log(2 * (p0 * p0 + p1 * p1)), 1e-5);
+  // Two channels on four cells: peaks on the same cell spread less than on different cells.
+  const torch::Tensor same = torch::tensor({9.0f, 0.0f, 0.0f, 0.0f, 9.0f, 0.0f, 0.0f, 0.0f}).view({2, 1, 4});
+  const torch::Tensor apart = torch::tensor({9.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 9.0f, 0.0f}).view({2, 1, 4});
+  const double s_same = KeypointSpread(same, 0.2).item<double>(), s_apart = KeypointSpread(apart, 0.2).item<double>();
+  EXPECT_NEAR(s_same, std::log(4.0), 1e-3);   // All mass on one cell.
+  EXPECT_NEAR(s_apart, std::log(2.0), 1e-3);  // Half on each of two cells: 4 x (1/4 + 1/4).
+}
+
 TEST(KeypointLoss, GradientStepsBringTheChannelsPeaksOntoCorrespondingCells) {
   // 16 channels on 4 x 4 grids, B's cells the transpose of A's; random tensors agree by chance
   // only. Plain gradient descent on the loss makes every channel's argmax correspond.
@@ -665,6 +681,49 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
       [](TrainFeaturesOptions& b) { b.frame_depth_m = 0; },
       [](TrainFeaturesOptions& b) { b.frame_weight = std::nan(""); },
       [](TrainFeaturesOptions& b) { b.frame_temperature = 0; }};
+  for (const auto& breaks : breakers) {
+    TrainFeaturesOptions bad = o;
+    breaks(bad);
+    EXPECT_THROW(bad.Check(), InputError);
+  }
+}
+
+TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
+  // The keypoint loss (whole-image form) and its spread term on the tiny route, on top of the
+  // first test's trunk: computed, logged and within their ranges. The agreement is a share of
+  // channels; the spread lies between 0 and log(cells) (15 x 20 cells at 320 x 240).
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "keypoint");
+  o.init_from = {summary_->model};
+  o.keypoint_weight = 1;
+  o.keypoint_whole_image = true;
+  o.keypoint_spread_weight = 1;
+  o.steps = 50;
+  EXPECT_EQ(TrainFeatures(o).steps, 50);
+  std::ifstream log(tmp_->path() / "keypoint" / "tiny-model.ckpt" / "train_log.csv");
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_cross_entropy,"
+                  "keypoint_argmax_agreement,keypoint_spread");
+  int rows = 0;
+  while (std::getline(log, line)) {
+    std::vector<double> v;
+    std::stringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
+    ASSERT_EQ(v.size(), 8u) << line;
+    EXPECT_GT(v[5], 0) << line;  // A cross-entropy.
+    EXPECT_GE(v[6], 0) << line;
+    EXPECT_LE(v[6], 1) << line;
+    EXPECT_GE(v[7], 0) << line;
+    EXPECT_LE(v[7], std::log(300.0) + 1e-6) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
+  // Out-of-range options are refused: the spread needs the keypoint loss.
+  const std::vector<std::function<void(TrainFeaturesOptions&)>> breakers = {
+      [](TrainFeaturesOptions& b) { b.keypoint_weight = 0; },
+      [](TrainFeaturesOptions& b) { b.keypoint_spread_weight = -1; },
+      [](TrainFeaturesOptions& b) { b.keypoint_weight = std::nan(""); },
+      [](TrainFeaturesOptions& b) { b.keypoint_temperature = 0; }};
   for (const auto& breaks : breakers) {
     TrainFeaturesOptions bad = o;
     breaks(bad);
