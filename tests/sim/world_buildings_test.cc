@@ -15,9 +15,6 @@ namespace janus::sim::worldgen {
 namespace {
 
 using Eigen::Vector2d;
-using sim::testing::OfType;
-using sim::testing::TinyWorld;
-using sim::testing::ToRoute;
 
 // The lots and the ends of a world, built alone (no road, furniture or cars).
 Scene BuildingsOnly(const WorldOptions& o) {

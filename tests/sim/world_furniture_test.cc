@@ -19,10 +19,6 @@ namespace janus::sim::worldgen {
 namespace {
 
 using Eigen::Vector2d;
-using sim::testing::BareWorld;
-using sim::testing::OfType;
-using sim::testing::TinyWorld;
-using sim::testing::ToRoute;
 
 // The kerbside row of a world (after its crossings' traffic lights when `crossings`).
 Scene Kerbside(const WorldOptions& o, bool crossings = false) {

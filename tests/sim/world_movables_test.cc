@@ -16,10 +16,6 @@ namespace janus::sim::worldgen {
 namespace {
 
 using Eigen::Vector2d;
-using sim::testing::BareWorld;
-using sim::testing::OfType;
-using sim::testing::TinyWorld;
-using sim::testing::ToRoute;
 
 Scene Parking(const WorldOptions& o) {
   WorldContext ctx(o);

@@ -12,9 +12,6 @@ namespace janus::sim::worldgen {
 namespace {
 
 using Eigen::Vector2d;
-using sim::testing::OfType;
-using sim::testing::TinyWorld;
-using sim::testing::ToRoute;
 
 struct Built {
   StreetLayout street;

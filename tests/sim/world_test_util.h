@@ -86,3 +86,11 @@ inline std::vector<const SceneObject*> OfType(const Scene& scene, const std::str
 }
 
 }  // namespace janus::sim::testing
+
+// The world builders' tests live in janus::sim::worldgen and call these by their short names.
+namespace janus::sim::worldgen {
+using sim::testing::BareWorld;
+using sim::testing::OfType;
+using sim::testing::TinyWorld;
+using sim::testing::ToRoute;
+}  // namespace janus::sim::worldgen

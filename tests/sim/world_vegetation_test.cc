@@ -12,8 +12,6 @@ namespace janus::sim::worldgen {
 namespace {
 
 using Eigen::Vector2d;
-using sim::testing::BareWorld;
-using sim::testing::OfType;
 
 // Far from the street (the bare world's route starts at the origin heading east).
 const Vector2d kYard(40, 60);
