@@ -67,9 +67,9 @@ torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& de
   }
   std::vector<float> share(n);
   for (long i = 0; i < n; ++i) share[i] = 1.0f / static_cast<float>(sharing[to_unique[i]]);
-  const torch::Tensor map = torch::tensor(to_unique, torch::kLong);
   if (whole_image) return WholeImageLoss(dense_a, dense_b, cells_a, cells_b, unique_b, to_unique, share, temperature,
                                          agreement);
+  const torch::Tensor map = torch::tensor(to_unique, torch::kLong);
   const torch::Tensor la = StandardisedLogits(dense_a, torch::tensor(cells_a, torch::kLong), temperature);
   const torch::Tensor lb = StandardisedLogits(dense_b, torch::tensor(unique_b, torch::kLong), temperature);
   const torch::Tensor log_pa = F::log_softmax(la, 1), log_pb = F::log_softmax(lb, 1);

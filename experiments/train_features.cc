@@ -300,19 +300,17 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
     for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
     const int m = std::min<int>(o.correspondences_per_pair, static_cast<int>(idx.size()));
     for (int i = 0; i < m; ++i) std::swap(idx[i], idx[rng.UniformInt(i, static_cast<int>(idx.size()) - 1)]);
+    const auto cell_b = [&](const Correspondence& k) {  // B's cell, mirrored with B.
+      return p.mirror_b ? (k.cell_b / grid_cols) * grid_cols + (grid_cols - 1 - k.cell_b % grid_cols) : k.cell_b;
+    };
     for (int i = 0; i < m; ++i) {
-      const Correspondence& k = c.matches[idx[i]];
-      int cb = k.cell_b;
-      if (p.mirror_b) cb = (cb / grid_cols) * grid_cols + (grid_cols - 1 - cb % grid_cols);
-      p.cells_a.push_back(k.cell_a);
-      p.cells_b.push_back(cb);
+      p.cells_a.push_back(c.matches[idx[i]].cell_a);
+      p.cells_b.push_back(cell_b(c.matches[idx[i]]));
     }
     if (o.keypoint_weight > 0) {
       for (const Correspondence& k : c.matches) {
-        int cb = k.cell_b;
-        if (p.mirror_b) cb = (cb / grid_cols) * grid_cols + (grid_cols - 1 - cb % grid_cols);
         p.all_a.push_back(k.cell_a);
-        p.all_b.push_back(cb);
+        p.all_b.push_back(cell_b(k));
       }
     }
     pairs.push_back(std::move(p));
@@ -326,7 +324,7 @@ struct StepLoss {
   double absolute = 0;                            // The absolute cosine loss (0 when off).
   double frame = 0;                               // The frame loss (0 when off).
   double keypoint = 0;                            // The keypoint loss (0 when off).
-  double keypoint_agreement = 0;                  // Share of channels whose covisible argmax corresponds.
+  double keypoint_agreement = 0;                  // Share of channels whose argmaxes correspond (KeypointLoss).
   double keypoint_spread = 0;                     // The keypoints' spread term (0 when off).
   double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
@@ -746,7 +744,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     adam.step();
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
                          o.attention_weight * loss.attention + o.frame_weight * loss.frame +
-                         o.keypoint_weight * loss.keypoint;
+                         o.keypoint_weight * loss.keypoint + o.keypoint_spread_weight * loss.keypoint_spread;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
