@@ -24,8 +24,6 @@
 namespace janus {
 namespace {
 
-constexpr double kNearWindowM = 60;   // "The place": reference frames within this of the query.
-constexpr double kFarM = 150;         // Reference frames beyond this are other places.
 
 // One traverse camera with everything the study compares.
 struct StudyFrames {
@@ -95,26 +93,26 @@ StudyFrames LoadFrames(const Dataset& dataset, const TraverseCamera& tc, const L
 }
 
 // Mean over queries of the share of channels whose keypoints of query and reference lie
-// within `radius` in 3D: best reference frame near the query, and mean over far frames.
+// within repeat_radius_m in 3D: best reference frame near the query, and mean over far frames.
 std::pair<double, double> Repeatability(const StudyFrames& q, const StudyFrames& r,
                                         const std::vector<FrameKeypoints>& kq,
                                         const std::vector<FrameKeypoints>& kr,
-                                        const GroundTruth& gt, double radius, int threads) {
+                                        const GroundTruth& gt, const OracleBoundOptions& o) {
   std::vector<double> best(q.size(), 0), far_sum(q.size(), 0), far_n(q.size(), 0);
-  ParallelFor(q.size(), threads, [&](long qi) {
+  ParallelFor(q.size(), o.threads, [&](long qi) {
     for (int ri = 0; ri < r.size(); ++ri) {
       const double dist = (gt.reference_positions[ri] - gt.query_positions[qi]).norm();
-      if (dist > kNearWindowM && dist <= kFarM) continue;
+      if (dist > o.near_window_m && dist <= o.far_m) continue;
       const int channels = static_cast<int>(kq[qi].cell.size());
       int same = 0;
       for (int k = 0; k < channels; ++k) {
         const Eigen::Vector3d& a = q.cell_points[qi][kq[qi].cell[k]];
         const Eigen::Vector3d& b = r.cell_points[ri][kr[ri].cell[k]];
         if (std::isnan(a.x()) || std::isnan(b.x())) continue;
-        same += (a - b).norm() <= radius;
+        same += (a - b).norm() <= o.repeat_radius_m;
       }
       const double share = same / static_cast<double>(channels);
-      if (dist <= kNearWindowM) {
+      if (dist <= o.near_window_m) {
         best[qi] = std::max(best[qi], share);
       } else {
         far_sum[qi] += share;
@@ -129,6 +127,97 @@ std::pair<double, double> Repeatability(const StudyFrames& q, const StudyFrames&
     fn += far_n[i];
   }
   return {q.size() ? b / q.size() : 0, fn > 0 ? fs / fn : 0};
+}
+
+// The covisible reference frame of each query: within near_window_m, the most channels'
+// keypoints within repeat_radius_m of the query's in 3D (the first on ties); -1 when none lies within
+// near_window_m.
+std::vector<int> CovisibleFrames(const StudyFrames& q, const StudyFrames& r,
+                                 const std::vector<FrameKeypoints>& kq,
+                                 const std::vector<FrameKeypoints>& kr, const GroundTruth& gt,
+                                 const OracleBoundOptions& o) {
+  std::vector<int> best(q.size(), -1);
+  ParallelFor(q.size(), o.threads, [&](long qi) {
+    int most = -1;
+    for (int ri = 0; ri < r.size(); ++ri) {
+      if ((gt.reference_positions[ri] - gt.query_positions[qi]).norm() > o.near_window_m) continue;
+      int same = 0;
+      for (size_t k = 0; k < kq[qi].cell.size(); ++k) {
+        const Eigen::Vector3d& a = q.cell_points[qi][kq[qi].cell[k]];
+        const Eigen::Vector3d& b = r.cell_points[ri][kr[ri].cell[k]];
+        if (!std::isnan(a.x()) && !std::isnan(b.x())) same += (a - b).norm() <= o.repeat_radius_m;
+      }
+      if (same > most) {
+        most = same;
+        best[qi] = ri;
+      }
+    }
+  });
+  return best;
+}
+
+// Mean over channels of the cosine of the descriptors at channel k's keypoint in two frames.
+double KeypointSimilarity(const DenseTensor& a, const FrameKeypoints& ka, const DenseTensor& b,
+                          const FrameKeypoints& kb) {
+  const int channels = static_cast<int>(ka.cell.size());
+  double sum = 0;
+  for (int k = 0; k < channels; ++k) {
+    const float* x = a.View().Cell(ka.cell[k]);
+    const float* y = b.View().Cell(kb.cell[k]);
+    double xy = 0, xx = 0, yy = 0;
+    for (int c = 0; c < a.channels; ++c) {
+      xy += static_cast<double>(x[c]) * y[c];
+      xx += static_cast<double>(x[c]) * x[c];
+      yy += static_cast<double>(y[c]) * y[c];
+    }
+    sum += xx > 0 && yy > 0 ? xy / std::sqrt(xx * yy) : 0;
+  }
+  return channels ? sum / channels : 0;
+}
+
+OracleBoundQuery::Separation Separate(const std::vector<DenseTensor>& tq, const std::vector<FrameKeypoints>& kq,
+                                      const std::vector<DenseTensor>& tr, const std::vector<FrameKeypoints>& kr,
+                                      const std::vector<int>& covisible, const GroundTruth& gt, const OracleBoundOptions& o) {
+  const int nq = static_cast<int>(tq.size()), nr = static_cast<int>(tr.size());
+  std::vector<OracleBoundQuery::Separation> per(nq);
+  std::vector<char> counted(nq, 0);
+  ParallelFor(nq, o.threads, [&](long qi) {
+    if (covisible[qi] < 0) return;
+    const double s_cov = KeypointSimilarity(tq[qi], kq[qi], tr[covisible[qi]], kr[covisible[qi]]);
+    double sum = 0, sum2 = 0, above = 0;
+    int n = 0;
+    for (int ri = 0; ri < nr; ++ri) {
+      if ((gt.reference_positions[ri] - gt.query_positions[qi]).norm() <= o.far_m) continue;
+      const double s = KeypointSimilarity(tq[qi], kq[qi], tr[ri], kr[ri]);
+      sum += s;
+      sum2 += s * s;
+      above += s >= s_cov;
+      ++n;
+    }
+    if (n == 0) return;
+    per[qi].covisible = s_cov;
+    per[qi].far = sum / n;
+    per[qi].far_sd = std::sqrt(std::max(0.0, sum2 / n - per[qi].far * per[qi].far));
+    per[qi].far_above_share = above / n;
+    counted[qi] = 1;
+  });
+  OracleBoundQuery::Separation out;
+  int n = 0;
+  for (int qi = 0; qi < nq; ++qi) {
+    if (!counted[qi]) continue;
+    out.covisible += per[qi].covisible;
+    out.far += per[qi].far;
+    out.far_sd += per[qi].far_sd;
+    out.far_above_share += per[qi].far_above_share;
+    ++n;
+  }
+  if (n > 0) {
+    out.covisible /= n;
+    out.far /= n;
+    out.far_sd /= n;
+    out.far_above_share /= n;
+  }
+  return out;
 }
 
 std::string FormatDepth(double d) { return std::isinf(d) ? "inf" : ShortestDouble(d); }
@@ -199,6 +288,9 @@ void OracleBoundOptions::Check() const {
   positive(max_depth_m, "max_depth_m");
   positive(radius_m, "radius_m");
   positive(repeat_radius_m, "repeat_radius_m");
+  positive(near_window_m, "near_window_m");
+  if (!(far_m > near_window_m) || !std::isfinite(far_m))
+    JANUS_INPUT_ERROR("oracle bound: far_m must be finite and > near_window_m (" << near_window_m << "), got " << far_m);
   if (top_n < 1) JANUS_INPUT_ERROR("oracle bound: top_n must be >= 1, got " << top_n);
   GridSpec grid{depth_thresholds_m, seq_lens, {1}};
   grid.Check();
@@ -257,9 +349,17 @@ OracleBoundResult RunOracleBound(const Dataset& dataset, const TraverseCamera& r
     qs.global_top1_recall /= std::max(1, q.size());
     qs.global_top_n_recall /= std::max(1, q.size());
     std::tie(qs.features_keypoint_repeatability, qs.features_keypoint_repeatability_far) =
-        Repeatability(q, ref, q.k_features, ref.k_features, gt, options.repeat_radius_m, options.threads);
+        Repeatability(q, ref, q.k_features, ref.k_features, gt, options);
     std::tie(qs.oracle_keypoint_repeatability, qs.oracle_keypoint_repeatability_far) =
-        Repeatability(q, ref, q.k_oracle, ref.k_oracle, gt, options.repeat_radius_m, options.threads);
+        Repeatability(q, ref, q.k_oracle, ref.k_oracle, gt, options);
+    const std::vector<int> covisible =
+        CovisibleFrames(q, ref, q.k_features, ref.k_features, gt, options);
+    qs.features_separation = Separate(q.features, q.k_features, ref.features, ref.k_features, covisible, gt, options);
+    qs.features_keypoints_separation = Separate(q.features_kp_oracle, q.k_features_kp_oracle, ref.features_kp_oracle,
+                                                ref.k_features_kp_oracle, covisible, gt, options);
+    const std::vector<int> covisible_oracle =
+        CovisibleFrames(q, ref, q.k_oracle, ref.k_oracle, gt, options);
+    qs.oracle_separation = Separate(q.oracle, q.k_oracle, ref.oracle, ref.k_oracle, covisible_oracle, gt, options);
     result.queries.push_back(qs);
 
     const char* tensor_names[] = {"features", "features_keypoints", "oracle"};
@@ -325,14 +425,22 @@ void WriteOracleBound(const std::filesystem::path& folder, const OracleBoundResu
   qs << "reference,query,num_queries,chance_recall_at_" << r << "m,global_top1_recall_at_" << r
      << "m,global_top" << options.top_n << "_any_within_" << r << "m,"
      << "features_keypoints_same_surface_share_near,features_keypoints_same_surface_share_far,"
-     << "oracle_keypoints_same_surface_share_near,oracle_keypoints_same_surface_share_far\n";
+     << "oracle_keypoints_same_surface_share_near,oracle_keypoints_same_surface_share_far";
+  for (const char* t : {"features", "features_keypoints", "oracle"})
+    qs << "," << t << "_keypoint_cosine_covisible," << t << "_keypoint_cosine_far," << t
+       << "_keypoint_cosine_far_sd," << t << "_far_frames_at_or_above_covisible_share";
+  qs << "\n";
   for (const auto& q : result.queries) {
     qs << result.reference << "," << q.query << "," << q.num_queries << "," << ShortestDouble(q.chance)
        << "," << ShortestDouble(q.global_top1_recall) << "," << ShortestDouble(q.global_top_n_recall)
        << "," << ShortestDouble(q.features_keypoint_repeatability) << ","
        << ShortestDouble(q.features_keypoint_repeatability_far) << ","
        << ShortestDouble(q.oracle_keypoint_repeatability) << ","
-       << ShortestDouble(q.oracle_keypoint_repeatability_far) << "\n";
+       << ShortestDouble(q.oracle_keypoint_repeatability_far);
+    for (const auto* sep : {&q.features_separation, &q.features_keypoints_separation, &q.oracle_separation})
+      qs << "," << ShortestDouble(sep->covisible) << "," << ShortestDouble(sep->far) << ","
+         << ShortestDouble(sep->far_sd) << "," << ShortestDouble(sep->far_above_share);
+    qs << "\n";
   }
   WriteFileAtomic(folder / "queries.csv", qs.str());
 }
@@ -345,7 +453,11 @@ std::string OracleBoundSummary(const OracleBoundResult& result, const OracleBoun
     s << q.query << " (" << q.num_queries << " queries): chance " << Fixed3(q.chance)
       << ", global top-1 " << Fixed3(q.global_top1_recall) << ", some top-"
       << options.top_n << " " << Fixed3(q.global_top_n_recall) << "\n";
+    const OracleBoundQuery::Separation* separation[] = {&q.features_separation, &q.features_keypoints_separation,
+                                                        &q.oracle_separation};
+    int variant = 0;
     for (const char* tensor : {"features", "features_keypoints", "oracle"}) {
+      const OracleBoundQuery::Separation& sep = *separation[variant++];
       s << "  " << tensor << ":";
       for (const char* set : {"global_top_n", "all"}) {
         const OracleBoundCell* best = nullptr;
@@ -357,7 +469,8 @@ std::string OracleBoundSummary(const OracleBoundResult& result, const OracleBoun
           s << "  " << Fixed3(best->recall) << " (d=" << FormatDepth(best->depth_threshold_m)
             << ", l=" << best->seq_len << ")";
       }
-      s << "\n";
+      s << "; keypoint cosine covisible " << Fixed3(sep.covisible) << ", far " << Fixed3(sep.far) << " (sd "
+        << Fixed3(sep.far_sd) << "), far frames at or above it " << Fixed3(sep.far_above_share) << "\n";
     }
   }
   return s.str();

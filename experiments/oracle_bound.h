@@ -60,6 +60,8 @@ struct OracleBoundOptions {
   int top_n = 5;                      // Candidates from the model's global head.
   double radius_m = 30;               // Recall radius (metres from the query's nearest reference frame).
   double repeat_radius_m = 2;         // Keypoints within this (3D) count as the same surface.
+  double near_window_m = 60;          // "The place": reference frames within this of the query.
+  double far_m = 150;                 // Reference frames farther than this are other places (> near_window_m).
   std::vector<double> depth_thresholds_m = {5, 10, 15, 20, 25, 30, 40, 60,
                                             std::numeric_limits<double>::infinity()};
   std::vector<int> seq_lens = {1, 2, 4, 6, 8, 10, 12, 16, 22};
@@ -86,10 +88,24 @@ struct OracleBoundQuery {
   double global_top1_recall = 0;              // The model's global top-1 at radius_m.
   double global_top_n_recall = 0;             // Some top-N candidate within radius_m.
   // Share of channels whose query and reference keypoints lie within repeat_radius_m of each
-  // other in 3D, for the best reference frame within 60 m of the query (mean over queries),
-  // and for reference frames more than 150 m away (the chance of that).
+  // other in 3D, for the best reference frame within near_window_m of the query (mean over
+  // queries), and for reference frames more than far_m away (the chance of that).
   double features_keypoint_repeatability = 0, features_keypoint_repeatability_far = 0;
   double oracle_keypoint_repeatability = 0, oracle_keypoint_repeatability_far = 0;
+  // How well a tensor's keypoint descriptors tell the place from other places, before any
+  // depth filter, sequence or retrieval: s(q, r) = the mean over channels k of the cosine of
+  // the descriptors at channel k's keypoint in query q and in reference frame r (seq2single's
+  // per-keypoint comparison, l = 1, every keypoint). Per query, the covisible frame is the
+  // reference frame within near_window_m whose keypoints land on the query's surfaces most often
+  // (GT, as for repeatability; the first such frame on ties); the far frames lie more than far_m
+  // away.
+  struct Separation {
+    double covisible = 0;         // Mean over queries of s(q, covisible frame).
+    double far = 0;               // Mean over queries of the mean s over far frames.
+    double far_sd = 0;            // Mean over queries of the standard deviation of s over far frames.
+    double far_above_share = 0;   // Mean over queries of the share of far frames with s >= s(q, covisible).
+  };
+  Separation features_separation, features_keypoints_separation, oracle_separation;
 };
 
 struct OracleBoundResult {

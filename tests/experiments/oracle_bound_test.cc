@@ -139,6 +139,8 @@ TEST_F(OracleBoundTest, PerfectFeatureLocalisesOpposingQueriesFarAboveChance) {
   o.depth_thresholds_m = {5, 10, std::numeric_limits<double>::infinity()};
   o.seq_lens = {1, 4};
   o.threads = 2;
+  o.near_window_m = 20;  // The tiny route is 100 m long.
+  o.far_m = 50;
   const OracleBoundResult r =
       RunOracleBound(ds, {"forward_summer", "rear"},
                      {{"forward_summer", "front"}, {"backward_night", "front"}}, o);
@@ -162,6 +164,20 @@ TEST_F(OracleBoundTest, PerfectFeatureLocalisesOpposingQueriesFarAboveChance) {
   // Oracle keypoints land on the same surface near the query, never far from it.
   EXPECT_GT(q.oracle_keypoint_repeatability, 0.02);
   EXPECT_LE(q.oracle_keypoint_repeatability_far, q.oracle_keypoint_repeatability);
+  // The perfect feature's keypoint descriptors tell the covisible frame from far ones: a
+  // shared surface point has cosine 1, unrelated ones ~0 (measured: covisible 0.092, far
+  // 0.008, sd 0.005, far frames at or above it 0.053).
+  const OracleBoundQuery::Separation& os = q.oracle_separation;
+  EXPECT_GT(os.covisible, os.far + 3 * os.far_sd);
+  EXPECT_LT(std::abs(os.far), 0.05);
+  EXPECT_LE(os.far_above_share, 0.1);
+  for (const auto* sep : {&q.features_separation, &q.features_keypoints_separation, &q.oracle_separation}) {
+    EXPECT_GE(sep->covisible, -1);
+    EXPECT_LE(sep->covisible, 1);
+    EXPECT_GE(sep->far_sd, 0);
+    EXPECT_GE(sep->far_above_share, 0);
+    EXPECT_LE(sep->far_above_share, 1);
+  }
 
   WriteOracleBound(tmp_->path() / "out", r, o);
   const std::string cells = ReadFile(tmp_->path() / "out" / "cells.csv");
@@ -170,6 +186,24 @@ TEST_F(OracleBoundTest, PerfectFeatureLocalisesOpposingQueriesFarAboveChance) {
   EXPECT_EQ(std::count(cells.begin(), cells.end(), '\n'), 1 + 72);
   const std::string queries = ReadFile(tmp_->path() / "out" / "queries.csv");
   EXPECT_EQ(std::count(queries.begin(), queries.end(), '\n'), 3);
+  EXPECT_NE(queries.find(",oracle_keypoint_cosine_covisible,oracle_keypoint_cosine_far,"
+                         "oracle_keypoint_cosine_far_sd,oracle_far_frames_at_or_above_covisible_share\n"),
+            std::string::npos);
+}
+
+TEST(OracleBoundOptions, FarFramesLieBeyondTheNearWindow) {
+  OracleBoundOptions o;
+  EXPECT_NO_THROW(o.Check());
+  o.far_m = o.near_window_m;
+  try {
+    o.Check();
+    ADD_FAILURE() << "far_m == near_window_m passed the check";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("far_m must be finite and > near_window_m"), std::string::npos) << e.what();
+  }
+  o.far_m = 150;
+  o.near_window_m = 0;
+  EXPECT_THROW(o.Check(), InputError);
 }
 
 TEST_F(OracleBoundTest, BadArgumentsAreExitTwoNamingTheProblem) {
