@@ -179,6 +179,12 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--keypoint-spread", o->keypoint_spread_weight,
                   "With --keypoint-weight: weight of a term keeping the channels' peaks on different cells "
                   "(log of cells x the squared channel-mean softmax; default 0 = off)");
+  cmd->add_option("--keypoint-frame-weight", o->keypoint_frame_weight,
+                  "Weight of seq2single's own frame comparison as a loss: the mean cosine of the descriptors at "
+                  "each channel's argmax keypoint must rank a pair's two views above the batch's other pairs "
+                  "(default 0 = off)");
+  cmd->add_option("--keypoint-frame-temperature", o->keypoint_frame_temperature,
+                  "Temperature of that ranking, on scores standardised over each row's candidates (default 0.5)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

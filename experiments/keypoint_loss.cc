@@ -87,4 +87,46 @@ torch::Tensor KeypointSpread(const torch::Tensor& dense, double temperature) {
   return torch::log(mean.pow(2).sum() * static_cast<double>(mean.size(0)));
 }
 
+namespace {
+// [P, C, rows, cols] -> [P, C(descriptor), C(keypoint)]: column k is the L2-normalised
+// descriptor at channel k's argmax cell.
+torch::Tensor KeypointDescriptors(const torch::Tensor& dense) {
+  const torch::Tensor flat = dense.flatten(2);  // [P, C, cells]
+  const long P = flat.size(0), C = flat.size(1);
+  const torch::Tensor cell = flat.detach().argmax(2);  // [P, C]
+  const torch::Tensor unit = F::normalize(flat, F::NormalizeFuncOptions().dim(1));
+  return unit.gather(2, cell.unsqueeze(1).expand({P, C, C}));
+}
+}  // namespace
+
+torch::Tensor KeypointFrameLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b, double temperature,
+                                double* top1, double* margin) {
+  const long P = dense_a.size(0), C = dense_a.size(1);
+  const torch::Tensor ka = KeypointDescriptors(dense_a), kb = KeypointDescriptors(dense_b);
+  // s[i][j]: A_i against B_j, the mean over keypoints of their cosines.
+  const torch::Tensor s = torch::einsum("idk,jdk->ij", {ka, kb}) / static_cast<double>(C);
+  const torch::Tensor target = torch::arange(P, torch::kLong);
+  // Each row's scores standardised over its candidates: seq2single ranks them, so only how far
+  // the right one stands out from the spread counts, and shrinking the spread (every frame
+  // alike) does not lower the loss.
+  auto standardised = [](const torch::Tensor& x) {
+    const torch::Tensor centred = x - x.mean(1, true);
+    return centred / (centred.pow(2).mean(1, true).sqrt() + 1e-6);
+  };
+  const torch::Tensor loss = 0.5 * (F::cross_entropy(standardised(s) / temperature, target) +
+                                    F::cross_entropy(standardised(s.t()) / temperature, target));
+  if (top1 || margin) {
+    const torch::Tensor sd = s.detach();
+    if (top1) {
+      const double hits = (sd.argmax(1) == target).sum().item<double>() + (sd.argmax(0) == target).sum().item<double>();
+      *top1 = hits / static_cast<double>(2 * P);
+    }
+    if (margin) {
+      const double diag = sd.diagonal().sum().item<double>();
+      *margin = diag / P - (sd.sum().item<double>() - diag) / static_cast<double>(P * (P - 1));
+    }
+  }
+  return loss;
+}
+
 }  // namespace janus::experiments

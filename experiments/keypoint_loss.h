@@ -41,4 +41,21 @@ torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& de
 // dense: [C, rows, cols].
 torch::Tensor KeypointSpread(const torch::Tensor& dense, double temperature);
 
+// seq2single's own comparison of two frames as a loss (TrainFeaturesOptions::keypoint_frame_weight):
+// s(x, y) = the mean over channels k of the cosine of the descriptors (the whole C-vector of a
+// cell, L2-normalised) at channel k's argmax cell in frame x and in frame y, every keypoint,
+// l = 1. Pair p's views dense_a[p], dense_b[p] ([P, C, rows, cols] each) show one place, the
+// other pairs other places (the batch keeps them apart); A's s must rank its own B first
+// among the batch's B's and B's its A (cross-entropy, both ways, halved, of each row's s
+// standardised over its P candidates, divided by `temperature`: a raw s at 0.02 was lowered
+// by making every frame alike, the cosine of unrelated cells rising 0.48 -> 0.62 in 50 steps).
+// Where each channel peaks is taken as it is (the argmax has no gradient): the loss trains
+// the descriptors at the keypoints. On a model trained with the cell InfoNCE alone the
+// covisible frame's s exceeds far frames' by 0.01-0.03 against a spread of 0.03 between
+// frames (janus oracle-bound, keypoint_cosine_*), so seq2single cannot rank it.
+// *top1: share of the 2P rows whose highest s is their own pair's; *margin: mean s of the
+// pairs minus mean s of the other combinations. Needs P >= 2.
+torch::Tensor KeypointFrameLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b, double temperature,
+                                double* top1, double* margin);
+
 }  // namespace janus::experiments

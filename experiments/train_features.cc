@@ -326,6 +326,9 @@ struct StepLoss {
   double keypoint = 0;                            // The keypoint loss (0 when off).
   double keypoint_agreement = 0;                  // Share of channels whose argmaxes correspond (KeypointLoss).
   double keypoint_spread = 0;                     // The keypoints' spread term (0 when off).
+  double keypoint_frame = 0;                      // The keypoint frame loss (0 when off).
+  double keypoint_frame_top1 = 0;                 // Share of views whose own pair ranks first (KeypointFrameLoss).
+  double keypoint_frame_margin = 0;               // Mean keypoint cosine of pairs minus that of other combinations.
   double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
 };
@@ -450,6 +453,13 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
         dense_loss = dense_loss + o.keypoint_spread_weight * spread;
       }
     }
+    if (o.keypoint_frame_weight > 0) {
+      const torch::Tensor kf = KeypointFrameLoss(dense.slice(0, 0, P), dense.slice(0, P, 2 * P),
+                                                 o.keypoint_frame_temperature, &out.keypoint_frame_top1,
+                                                 &out.keypoint_frame_margin);
+      out.keypoint_frame = kf.item<double>();
+      dense_loss = dense_loss + o.keypoint_frame_weight * kf;
+    }
     if (frames) {
       const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame_temperature);
       out.frame = frame.item<double>();
@@ -530,6 +540,12 @@ void TrainFeaturesOptions::Check() const {
                      keypoint_spread_weight >= 0 && std::isfinite(keypoint_spread_weight) &&
                          (keypoint_spread_weight == 0 || keypoint_weight > 0));
   if (frame_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, !global_only);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_weight,
+                     keypoint_frame_weight >= 0 && std::isfinite(keypoint_frame_weight));
+  if (keypoint_frame_weight > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_weight, !global_only && pairs_per_step >= 2);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_temperature,
+                     keypoint_frame_temperature > 0 && keypoint_frame_temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
   if (attention_weight > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.GlobalFromImage());
@@ -656,7 +672,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
 
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
-  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kKeypointSpread, kTerms };
+  enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kKeypointSpread,
+             kKeypointFrame, kKeypointFrameTop1, kKeypointFrameMargin, kTerms };
   LossWindow window(kTerms);
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
@@ -744,11 +761,13 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     adam.step();
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
                          o.attention_weight * loss.attention + o.frame_weight * loss.frame +
-                         o.keypoint_weight * loss.keypoint + o.keypoint_spread_weight * loss.keypoint_spread;
+                         o.keypoint_weight * loss.keypoint + o.keypoint_spread_weight * loss.keypoint_spread +
+                         o.keypoint_frame_weight * loss.keypoint_frame;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
-                loss.cos_other, loss.keypoint, loss.keypoint_agreement, loss.keypoint_spread});
+                loss.cos_other, loss.keypoint, loss.keypoint_agreement, loss.keypoint_spread, loss.keypoint_frame,
+                loss.keypoint_frame_top1, loss.keypoint_frame_margin});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       std::ostringstream l;
@@ -757,11 +776,17 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       if (o.frame_weight > 0) l << "," << window.Mean(kFrame);
       if (o.keypoint_weight > 0) l << "," << window.Mean(kKeypoint) << "," << window.Mean(kKeypointAgreement);
       if (o.keypoint_spread_weight > 0) l << "," << window.Mean(kKeypointSpread);
+      if (o.keypoint_frame_weight > 0)
+        l << "," << window.Mean(kKeypointFrame) << "," << window.Mean(kKeypointFrameTop1) << ","
+          << window.Mean(kKeypointFrameMargin);
       AppendCsvLine(run.log_csv,
                     std::string("step,dense_infonce,place_infonce,learning_rate,seconds") +
                         (o.frame_weight > 0 ? ",frame_infonce" : "") +
                         (o.keypoint_weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : "") +
-                        (o.keypoint_spread_weight > 0 ? ",keypoint_spread" : ""),
+                        (o.keypoint_spread_weight > 0 ? ",keypoint_spread" : "") +
+                        (o.keypoint_frame_weight > 0
+                             ? ",keypoint_frame_infonce,keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin"
+                             : ""),
                     l.str());
       const auto optional = [&](double weight, const char* name, Term term) {
         std::ostringstream text;
@@ -775,6 +800,9 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                                << optional(o.keypoint_weight, "keypoint", kKeypoint)
                                << optional(o.keypoint_weight, "keypoint agreement", kKeypointAgreement)
                                << optional(o.keypoint_spread_weight, "keypoint spread", kKeypointSpread)
+                               << optional(o.keypoint_frame_weight, "keypoint frame", kKeypointFrame)
+                               << optional(o.keypoint_frame_weight, "own pair first", kKeypointFrameTop1)
+                               << optional(o.keypoint_frame_weight, "margin", kKeypointFrameMargin)
                                << " cosine corresponding "
                                << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther) << " lr "
                                << LearningRate(o, step));

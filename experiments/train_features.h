@@ -110,6 +110,12 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // Weight of the keypoints' spread term (KeypointSpread in keypoint_loss.h) on both views of
   // every pair: keeps the channels' peaks on different cells. 0 = off.
   double keypoint_spread_weight = 0;
+  // Weight of seq2single's own frame comparison as a loss (KeypointFrameLoss in
+  // keypoint_loss.h): the mean keypoint-descriptor cosine of a pair's two views must rank
+  // above that of the batch's other pairs (standardised per row, at keypoint_frame_temperature).
+  // 0 = off.
+  double keypoint_frame_weight = 0;
+  double keypoint_frame_temperature = 0.5;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;

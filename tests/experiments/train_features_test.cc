@@ -642,6 +642,63 @@ std::vector<double> FrameLossColumn(const fs::path& log_csv) {
   return values;
 }
 
+TEST(KeypointFrameLoss, RanksEachViewsOwnPairByTheMeanCosineAtTheChannelsKeypoints) {
+  // Two channels on a 1 x 2 grid (a cell's descriptor is its two channel values). A0 = B0:
+  // cells (3, 0) and (0, 1): channel 0 peaks on cell 0, channel 1 on cell 1, keypoint
+  // descriptors (1, 0) and (0, 1). A1 = B1: cells (1, 2) and (0.5, 0): both channels peak on
+  // cell 0, both descriptors (1, 2) / sqrt 5. s(own pair) = 1, s(A0, B1) = s(A1, B0) =
+  // (1 + 2) / (2 sqrt 5). Standardised over a row's two candidates: +-1, at temperature 0.5
+  // logits +-2: the cross-entropy is log(1 + e^-4) in both directions.
+  const torch::Tensor v0 = torch::tensor({3.0f, 0.0f, 0.0f, 1.0f}).view({2, 1, 2});  // [C, rows, cols]
+  const torch::Tensor v1 = torch::tensor({1.0f, 0.5f, 2.0f, 0.0f}).view({2, 1, 2});
+  const torch::Tensor a = torch::stack({v0, v1}).requires_grad_(true);
+  const double cross = 3 / (2 * std::sqrt(5.0));
+  double top1 = -1, margin = -1;
+  torch::Tensor loss = KeypointFrameLoss(a, torch::stack({v0, v1}), 0.5, &top1, &margin);
+  EXPECT_NEAR(loss.item<double>(), std::log(1 + std::exp(-4.0)), 1e-4);
+  EXPECT_EQ(top1, 1);
+  EXPECT_NEAR(margin, 1 - cross, 1e-5);
+  loss.backward();
+  EXPECT_GT(a.grad().abs().sum().item<double>(), 0);  // The loss reaches the descriptors.
+  // The B's exchanged: every view's own pair ranks last.
+  loss = KeypointFrameLoss(a, torch::stack({v1, v0}), 0.5, &top1, &margin);
+  EXPECT_NEAR(loss.item<double>(), std::log(1 + std::exp(4.0)), 1e-4);
+  EXPECT_EQ(top1, 0);
+  EXPECT_NEAR(margin, cross - 1, 1e-5);
+  // Scores standardised per row: scaling every cell of every view leaves the loss as it is.
+  EXPECT_NEAR(KeypointFrameLoss(a * 5, torch::stack({v0, v1}) * 5, 0.5, nullptr, nullptr).item<double>(),
+              std::log(1 + std::exp(-4.0)), 1e-4);
+}
+
+TEST(KeypointFrameLoss, GradientStepsRaiseTheOwnPairsMargin) {
+  // Random tensors of 4 pairs, B = A plus much noise (own pairs barely stand out); Adam steps
+  // on A's descriptors (its argmax cells may move) must lower the loss and raise the mean
+  // keypoint cosine of the pairs over that of the other combinations (measured: loss 1.21 ->
+  // 0.05, margin 0.057 -> 0.130).
+  torch::manual_seed(3);
+  const torch::Tensor base = torch::randn({4, 16, 3, 4});
+  torch::Tensor a = base.clone().requires_grad_(true);
+  const torch::Tensor b = base + 4 * torch::randn({4, 16, 3, 4});
+  double top1 = 0, first_margin = 0, last_margin = 0, first_loss = 0, last_loss = 0;
+  torch::optim::Adam adam({a}, torch::optim::AdamOptions(0.01));
+  for (int i = 0; i < 40; ++i) {
+    adam.zero_grad();
+    double margin = 0;
+    torch::Tensor loss = KeypointFrameLoss(a, b, 0.5, &top1, &margin);
+    if (i == 0) {
+      first_margin = margin;
+      first_loss = loss.item<double>();
+    }
+    last_margin = margin;
+    last_loss = loss.item<double>();
+    loss.backward();
+    adam.step();
+  }
+  EXPECT_LT(last_loss, 0.5 * first_loss) << "loss " << first_loss << " -> " << last_loss;
+  EXPECT_GT(last_margin, first_margin + 0.02) << "margin " << first_margin << " -> " << last_margin;
+  EXPECT_EQ(top1, 1);
+}
+
 TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   // The frame loss on the tiny route (100 m): pairs within 20 m, 2 negatives each 40-100 m
   // from A, on top of the first test's trunk. The tiny scene is too short and repetitive for
@@ -682,6 +739,38 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
       [](TrainFeaturesOptions& b) { b.frame_weight = std::nan(""); },
       [](TrainFeaturesOptions& b) { b.frame_temperature = 0; }};
   for (const auto& breaks : breakers) {
+    TrainFeaturesOptions bad = o;
+    breaks(bad);
+    EXPECT_THROW(bad.Check(), InputError);
+  }
+}
+
+TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "keypoint-frame");
+  o.init_from = {summary_->model};
+  o.keypoint_frame_weight = 1;
+  o.steps = 25;
+  EXPECT_EQ(TrainFeatures(o).steps, 25);
+  std::ifstream log(tmp_->path() / "keypoint-frame" / "tiny-model.ckpt" / "train_log.csv");
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_frame_infonce,"
+                  "keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
+  ASSERT_TRUE(static_cast<bool>(std::getline(log, line)));
+  std::vector<double> v;
+  std::stringstream fields(line);
+  for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
+  ASSERT_EQ(v.size(), 8u) << line;
+  EXPECT_GT(v[5], 0) << line;  // A cross-entropy.
+  EXPECT_GE(v[6], 0) << line;  // A share.
+  EXPECT_LE(v[6], 1) << line;
+  EXPECT_GE(v[7], -2) << line;  // A difference of cosines.
+  EXPECT_LE(v[7], 2) << line;
+  // One pair a step has no other pair to rank against; negative weights are refused.
+  for (const auto& breaks : std::vector<std::function<void(TrainFeaturesOptions&)>>{
+           [](TrainFeaturesOptions& b) { b.pairs_per_step = 1; },
+           [](TrainFeaturesOptions& b) { b.keypoint_frame_weight = -1; },
+           [](TrainFeaturesOptions& b) { b.keypoint_frame_temperature = 0; }}) {
     TrainFeaturesOptions bad = o;
     breaks(bad);
     EXPECT_THROW(bad.Check(), InputError);
