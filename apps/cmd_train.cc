@@ -185,6 +185,9 @@ void RegisterTrain(CLI::App* app) {
                   "(default 0 = off)");
   cmd->add_option("--keypoint-frame-temperature", o->keypoint_frame_temperature,
                   "Temperature of that ranking, on scores standardised over each row's candidates (default 0.5)");
+  cmd->add_flag("--keypoint-frame-near-negatives", o->keypoint_frame_near_negatives,
+                "Keypoint frame loss: also rank each pair above --frame-negatives frames of B's own view "
+                "--frame-negative-min to --frame-negative-max metres from A (the neighbours seq2single must beat)");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

@@ -1,3 +1,4 @@
+#include <limits>
 #include "experiments/keypoint_loss.h"
 
 #include <algorithm>
@@ -99,31 +100,43 @@ torch::Tensor KeypointDescriptors(const torch::Tensor& dense) {
 }
 }  // namespace
 
-torch::Tensor KeypointFrameLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b, double temperature,
-                                double* top1, double* margin) {
-  const long P = dense_a.size(0), C = dense_a.size(1);
-  const torch::Tensor ka = KeypointDescriptors(dense_a), kb = KeypointDescriptors(dense_b);
-  // s[i][j]: A_i against B_j, the mean over keypoints of their cosines.
-  const torch::Tensor s = torch::einsum("idk,jdk->ij", {ka, kb}) / static_cast<double>(C);
+torch::Tensor KeypointFrameLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_ref, double temperature,
+                                double* top1, double* margin, const torch::Tensor* valid) {
+  const long P = dense_a.size(0), X = dense_ref.size(0), C = dense_a.size(1);
+  const torch::Tensor ka = KeypointDescriptors(dense_a), kr = KeypointDescriptors(dense_ref);
+  // s[i][x]: A_i against reference-side frame x, the mean over keypoints of their cosines.
+  const torch::Tensor s = torch::einsum("idk,xdk->ix", {ka, kr}) / static_cast<double>(C);
+  const torch::Tensor ok = valid ? *valid : torch::ones({P, X}, torch::kBool);
   const torch::Tensor target = torch::arange(P, torch::kLong);
-  // Each row's scores standardised over its candidates: seq2single ranks them, so only how far
-  // the right one stands out from the spread counts, and shrinking the spread (every frame
-  // alike) does not lower the loss.
-  auto standardised = [](const torch::Tensor& x) {
-    const torch::Tensor centred = x - x.mean(1, true);
-    return centred / (centred.pow(2).mean(1, true).sqrt() + 1e-6);
+  // Each row's scores standardised over its (valid) candidates: seq2single ranks them, so only
+  // how far the right one stands out from the spread counts, and shrinking the spread (every
+  // frame alike) does not lower the loss.
+  auto standardised = [](const torch::Tensor& x, const torch::Tensor& mask) {
+    const torch::Tensor m = mask.to(x.scalar_type());
+    const torch::Tensor n = m.sum(1, true);
+    const torch::Tensor mean = (x * m).sum(1, true) / n;
+    const torch::Tensor centred = (x - mean) * m;
+    // sqrt(var + eps): a row with one candidate (or all alike) has var 0, where sqrt's gradient is infinite.
+    const torch::Tensor z = centred / (centred.pow(2).sum(1, true).div(n) + 1e-10).sqrt();
+    return z.masked_fill(mask.logical_not(), -std::numeric_limits<float>::infinity());
   };
-  const torch::Tensor loss = 0.5 * (F::cross_entropy(standardised(s) / temperature, target) +
-                                    F::cross_entropy(standardised(s.t()) / temperature, target));
+  const torch::Tensor a_block = s.slice(1, 0, P);  // The pairs' own B's: B -> A over the P A's.
+  const torch::Tensor loss =
+      0.5 * (F::cross_entropy(standardised(s, ok) / temperature, target) +
+             F::cross_entropy(standardised(a_block.t(), ok.slice(1, 0, P).t()) / temperature, target));
   if (top1 || margin) {
-    const torch::Tensor sd = s.detach();
+    const torch::Tensor sd = s.detach().masked_fill(ok.logical_not(), -std::numeric_limits<float>::infinity());
     if (top1) {
-      const double hits = (sd.argmax(1) == target).sum().item<double>() + (sd.argmax(0) == target).sum().item<double>();
+      const double hits = (sd.argmax(1) == target).sum().item<double>() +
+                          (sd.slice(1, 0, P).argmax(0) == target).sum().item<double>();
       *top1 = hits / static_cast<double>(2 * P);
     }
     if (margin) {
-      const double diag = sd.diagonal().sum().item<double>();
-      *margin = diag / P - (sd.sum().item<double>() - diag) / static_cast<double>(P * (P - 1));
+      const torch::Tensor m = ok.to(torch::kFloat32);
+      const torch::Tensor diag = s.detach().slice(1, 0, P).diagonal();
+      const double n_others = m.sum().item<double>() - P;
+      const double others = n_others > 0 ? ((s.detach() * m).sum() - diag.sum()).item<double>() / n_others : 0;
+      *margin = diag.mean().item<double>() - others;
     }
   }
   return loss;

@@ -53,9 +53,13 @@ torch::Tensor KeypointSpread(const torch::Tensor& dense, double temperature);
 // the descriptors at the keypoints. On a model trained with the cell InfoNCE alone the
 // covisible frame's s exceeds far frames' by 0.01-0.03 against a spread of 0.03 between
 // frames (janus oracle-bound, keypoint_cosine_*), so seq2single cannot rank it.
+// dense_ref holds the P B's, then any further reference-side frames (negatives of the same
+// view as a pair's B, nearer than the other pairs: --keypoint-frame-near-negatives); `valid`
+// ([P, X] bool, X = dense_ref.size(0)) says which of them are candidates for each A (the
+// positive and frames far enough from A), all when null. B -> A runs over the P A's.
 // *top1: share of the 2P rows whose highest s is their own pair's; *margin: mean s of the
-// pairs minus mean s of the other combinations. Needs P >= 2.
-torch::Tensor KeypointFrameLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_b, double temperature,
-                                double* top1, double* margin);
+// pairs minus mean s of the other valid combinations. Needs P >= 2.
+torch::Tensor KeypointFrameLoss(const torch::Tensor& dense_a, const torch::Tensor& dense_ref, double temperature,
+                                double* top1, double* margin, const torch::Tensor* valid = nullptr);
 
 }  // namespace janus::experiments

@@ -454,13 +454,15 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       }
     }
     if (o.keypoint_frame_weight > 0) {
-      const torch::Tensor kf = KeypointFrameLoss(dense.slice(0, 0, P), dense.slice(0, P, 2 * P),
-                                                 o.keypoint_frame_temperature, &out.keypoint_frame_top1,
-                                                 &out.keypoint_frame_margin);
+      const bool near = frames && o.keypoint_frame_near_negatives;
+      const torch::Tensor refs = near ? dense_all.slice(0, P, dense_all.size(0)) : dense.slice(0, P, 2 * P);
+      const torch::Tensor kf = KeypointFrameLoss(dense.slice(0, 0, P), refs, o.keypoint_frame_temperature,
+                                                 &out.keypoint_frame_top1, &out.keypoint_frame_margin,
+                                                 near ? &frames->valid : nullptr);
       out.keypoint_frame = kf.item<double>();
       dense_loss = dense_loss + o.keypoint_frame_weight * kf;
     }
-    if (frames) {
+    if (frames && o.frame_weight > 0) {
       const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame_temperature);
       out.frame = frame.item<double>();
       dense_loss = dense_loss + o.frame_weight * frame;
@@ -544,6 +546,8 @@ void TrainFeaturesOptions::Check() const {
                      keypoint_frame_weight >= 0 && std::isfinite(keypoint_frame_weight));
   if (keypoint_frame_weight > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_weight, !global_only && pairs_per_step >= 2);
+  if (keypoint_frame_near_negatives)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_near_negatives, keypoint_frame_weight > 0 && frame_negatives > 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_temperature,
                      keypoint_frame_temperature > 0 && keypoint_frame_temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
@@ -741,7 +745,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     // Frame negatives last (their draws leave everything before as without them), each
     // flipped as its pair's B.
     std::unique_ptr<FrameBatch> frames;
-    if (o.frame_weight > 0) {
+    if (o.frame_weight > 0 || o.keypoint_frame_near_negatives) {
       SampleFrameNegatives(views, o, rng, &pairs);
       std::vector<uint8_t> b_flipped(pairs.size());
       for (size_t p = 0; p < pairs.size(); ++p) b_flipped[p] = pairs[p].mirror_b != static_cast<bool>(both_mirrored[p]);

@@ -116,6 +116,10 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // 0 = off.
   double keypoint_frame_weight = 0;
   double keypoint_frame_temperature = 0.5;
+  // The keypoint frame loss also ranks each A's B above frame_negatives frames of B's own view
+  // lying frame_negative_min_m to frame_negative_max_m from A (sampled as for the frame loss):
+  // the neighbours along the same traverse that seq2single's candidates are.
+  bool keypoint_frame_near_negatives = false;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;

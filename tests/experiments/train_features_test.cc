@@ -668,6 +668,18 @@ TEST(KeypointFrameLoss, RanksEachViewsOwnPairByTheMeanCosineAtTheChannelsKeypoin
   // Scores standardised per row: scaling every cell of every view leaves the loss as it is.
   EXPECT_NEAR(KeypointFrameLoss(a * 5, torch::stack({v0, v1}) * 5, 0.5, nullptr, nullptr).item<double>(),
               std::log(1 + std::exp(-4.0)), 1e-4);
+  // A further reference-side frame (a near negative) that looks exactly like A0's B: as a
+  // candidate of A0 it ties with the positive (A0's cross-entropy >= log 2, the loss >= a
+  // quarter of that); not a candidate (valid false) it changes nothing.
+  const torch::Tensor refs = torch::stack({v0, v1, v0});
+  torch::Tensor valid = torch::ones({2, 3}, torch::kBool);
+  valid[1][2] = false;
+  EXPECT_GT(KeypointFrameLoss(a, refs, 0.5, &top1, &margin, &valid).item<double>(), std::log(2.0) / 4);
+  valid[0][2] = false;
+  EXPECT_NEAR(KeypointFrameLoss(a, refs, 0.5, &top1, &margin, &valid).item<double>(), std::log(1 + std::exp(-4.0)),
+              1e-4);
+  EXPECT_EQ(top1, 1);
+  EXPECT_NEAR(margin, 1 - cross, 1e-5);
 }
 
 TEST(KeypointFrameLoss, GradientStepsRaiseTheOwnPairsMargin) {
@@ -749,6 +761,9 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "keypoint-frame");
   o.init_from = {summary_->model};
   o.keypoint_frame_weight = 1;
+  o.keypoint_frame_near_negatives = true;  // With frame_negatives (3) near negatives of each B's view.
+  o.frame_negative_min_m = 20;             // The tiny route is 100 m long.
+  o.frame_negative_max_m = 80;
   o.steps = 25;
   EXPECT_EQ(TrainFeatures(o).steps, 25);
   std::ifstream log(tmp_->path() / "keypoint-frame" / "tiny-model.ckpt" / "train_log.csv");
@@ -770,7 +785,8 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
   for (const auto& breaks : std::vector<std::function<void(TrainFeaturesOptions&)>>{
            [](TrainFeaturesOptions& b) { b.pairs_per_step = 1; },
            [](TrainFeaturesOptions& b) { b.keypoint_frame_weight = -1; },
-           [](TrainFeaturesOptions& b) { b.keypoint_frame_temperature = 0; }}) {
+           [](TrainFeaturesOptions& b) { b.keypoint_frame_temperature = 0; },
+           [](TrainFeaturesOptions& b) { b.frame_negatives = 0; }}) {
     TrainFeaturesOptions bad = o;
     breaks(bad);
     EXPECT_THROW(bad.Check(), InputError);
