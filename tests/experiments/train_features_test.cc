@@ -65,6 +65,30 @@ TrainFeaturesOptions TinyTraining(const fs::path& dataset, const fs::path& out) 
   return o;
 }
 
+// A run's train_log.csv: the header line and each row's numbers.
+std::vector<std::vector<double>> ReadTrainLog(const fs::path& ckpt, std::string* header) {
+  std::ifstream log(ckpt / "train_log.csv");
+  std::getline(log, *header);
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(log, line);) {
+    std::vector<double> v;
+    std::stringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
+    rows.push_back(v);
+  }
+  return rows;
+}
+
+// Each breaker makes `o` out of range: Check must refuse it.
+void ExpectEachRefused(const TrainFeaturesOptions& o,
+                       const std::vector<std::function<void(TrainFeaturesOptions&)>>& breakers) {
+  for (size_t i = 0; i < breakers.size(); ++i) {
+    TrainFeaturesOptions bad = o;
+    breakers[i](bad);
+    EXPECT_THROW(bad.Check(), InputError) << "breaker " << i;
+  }
+}
+
 class TrainFeaturesTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -750,11 +774,7 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
       [](TrainFeaturesOptions& b) { b.frame_depth_m = 0; },
       [](TrainFeaturesOptions& b) { b.frame_weight = std::nan(""); },
       [](TrainFeaturesOptions& b) { b.frame_temperature = 0; }};
-  for (const auto& breaks : breakers) {
-    TrainFeaturesOptions bad = o;
-    breaks(bad);
-    EXPECT_THROW(bad.Check(), InputError);
-  }
+  ExpectEachRefused(o, breakers);
 }
 
 TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
@@ -766,31 +786,23 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
   o.frame_negative_max_m = 80;
   o.steps = 25;
   EXPECT_EQ(TrainFeatures(o).steps, 25);
-  std::ifstream log(tmp_->path() / "keypoint-frame" / "tiny-model.ckpt" / "train_log.csv");
-  std::string line;
-  std::getline(log, line);
-  EXPECT_EQ(line, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_frame_infonce,"
-                  "keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
-  ASSERT_TRUE(static_cast<bool>(std::getline(log, line)));
-  std::vector<double> v;
-  std::stringstream fields(line);
-  for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
-  ASSERT_EQ(v.size(), 8u) << line;
-  EXPECT_GT(v[5], 0) << line;  // A cross-entropy.
-  EXPECT_GE(v[6], 0) << line;  // A share.
-  EXPECT_LE(v[6], 1) << line;
-  EXPECT_GE(v[7], -2) << line;  // A difference of cosines.
-  EXPECT_LE(v[7], 2) << line;
-  // One pair a step has no other pair to rank against; negative weights are refused.
-  for (const auto& breaks : std::vector<std::function<void(TrainFeaturesOptions&)>>{
-           [](TrainFeaturesOptions& b) { b.pairs_per_step = 1; },
-           [](TrainFeaturesOptions& b) { b.keypoint_frame_weight = -1; },
-           [](TrainFeaturesOptions& b) { b.keypoint_frame_temperature = 0; },
-           [](TrainFeaturesOptions& b) { b.frame_negatives = 0; }}) {
-    TrainFeaturesOptions bad = o;
-    breaks(bad);
-    EXPECT_THROW(bad.Check(), InputError);
-  }
+  std::string header;
+  const auto rows = ReadTrainLog(tmp_->path() / "keypoint-frame" / "tiny-model.ckpt", &header);
+  EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_frame_infonce,"
+                    "keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
+  ASSERT_EQ(rows.size(), 1u);
+  const std::vector<double>& v = rows[0];
+  ASSERT_EQ(v.size(), 8u);
+  EXPECT_GT(v[5], 0);  // A cross-entropy.
+  EXPECT_GE(v[6], 0);  // A share.
+  EXPECT_LE(v[6], 1);
+  EXPECT_GE(v[7], -2);  // A difference of cosines.
+  EXPECT_LE(v[7], 2);
+  // One pair a step has no other pair to rank against; near negatives need frame negatives.
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.pairs_per_step = 1; },
+                        [](TrainFeaturesOptions& b) { b.keypoint_frame_weight = -1; },
+                        [](TrainFeaturesOptions& b) { b.keypoint_frame_temperature = 0; },
+                        [](TrainFeaturesOptions& b) { b.frame_negatives = 0; }});
 }
 
 TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
@@ -804,36 +816,24 @@ TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
   o.keypoint_spread_weight = 1;
   o.steps = 50;
   EXPECT_EQ(TrainFeatures(o).steps, 50);
-  std::ifstream log(tmp_->path() / "keypoint" / "tiny-model.ckpt" / "train_log.csv");
-  std::string line;
-  std::getline(log, line);
-  EXPECT_EQ(line, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_cross_entropy,"
-                  "keypoint_argmax_agreement,keypoint_spread");
-  int rows = 0;
-  while (std::getline(log, line)) {
-    std::vector<double> v;
-    std::stringstream fields(line);
-    for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
-    ASSERT_EQ(v.size(), 8u) << line;
-    EXPECT_GT(v[5], 0) << line;  // A cross-entropy.
-    EXPECT_GE(v[6], 0) << line;
-    EXPECT_LE(v[6], 1) << line;
-    EXPECT_GE(v[7], 0) << line;
-    EXPECT_LE(v[7], std::log(300.0) + 1e-6) << line;
-    ++rows;
+  std::string header;
+  const auto rows = ReadTrainLog(tmp_->path() / "keypoint" / "tiny-model.ckpt", &header);
+  EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_cross_entropy,"
+                    "keypoint_argmax_agreement,keypoint_spread");
+  EXPECT_EQ(rows.size(), 2u);
+  for (const std::vector<double>& v : rows) {
+    ASSERT_EQ(v.size(), 8u);
+    EXPECT_GT(v[5], 0);  // A cross-entropy.
+    EXPECT_GE(v[6], 0);
+    EXPECT_LE(v[6], 1);
+    EXPECT_GE(v[7], 0);
+    EXPECT_LE(v[7], std::log(300.0) + 1e-6);
   }
-  EXPECT_EQ(rows, 2);
   // Out-of-range options are refused: the spread needs the keypoint loss.
-  const std::vector<std::function<void(TrainFeaturesOptions&)>> breakers = {
-      [](TrainFeaturesOptions& b) { b.keypoint_weight = 0; },
-      [](TrainFeaturesOptions& b) { b.keypoint_spread_weight = -1; },
-      [](TrainFeaturesOptions& b) { b.keypoint_weight = std::nan(""); },
-      [](TrainFeaturesOptions& b) { b.keypoint_temperature = 0; }};
-  for (const auto& breaks : breakers) {
-    TrainFeaturesOptions bad = o;
-    breaks(bad);
-    EXPECT_THROW(bad.Check(), InputError);
-  }
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.keypoint_weight = 0; },
+                        [](TrainFeaturesOptions& b) { b.keypoint_spread_weight = -1; },
+                        [](TrainFeaturesOptions& b) { b.keypoint_weight = std::nan(""); },
+                        [](TrainFeaturesOptions& b) { b.keypoint_temperature = 0; }});
 }
 
 TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {
