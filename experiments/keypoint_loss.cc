@@ -1,7 +1,7 @@
-#include <limits>
 #include "experiments/keypoint_loss.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "core/error.h"
 

@@ -24,7 +24,6 @@
 namespace janus {
 namespace {
 
-
 // One traverse camera with everything the study compares.
 struct StudyFrames {
   std::vector<DenseTensor> features, oracle, features_kp_oracle;
@@ -92,6 +91,19 @@ StudyFrames LoadFrames(const Dataset& dataset, const TraverseCamera& tc, const L
   return f;
 }
 
+// How many channels' keypoints of query frame qi and reference frame ri lie within
+// repeat_radius_m of each other in 3D (cells without a world point never count).
+int SameSurfaceKeypoints(const StudyFrames& q, const StudyFrames& r, const FrameKeypoints& kq,
+                         const FrameKeypoints& kr, long qi, int ri, double radius) {
+  int same = 0;
+  for (size_t k = 0; k < kq.cell.size(); ++k) {
+    const Eigen::Vector3d& a = q.cell_points[qi][kq.cell[k]];
+    const Eigen::Vector3d& b = r.cell_points[ri][kr.cell[k]];
+    if (!std::isnan(a.x()) && !std::isnan(b.x())) same += (a - b).norm() <= radius;
+  }
+  return same;
+}
+
 // Mean over queries of the share of channels whose keypoints of query and reference lie
 // within repeat_radius_m in 3D: best reference frame near the query, and mean over far frames.
 std::pair<double, double> Repeatability(const StudyFrames& q, const StudyFrames& r,
@@ -104,13 +116,7 @@ std::pair<double, double> Repeatability(const StudyFrames& q, const StudyFrames&
       const double dist = (gt.reference_positions[ri] - gt.query_positions[qi]).norm();
       if (dist > o.near_window_m && dist <= o.far_m) continue;
       const int channels = static_cast<int>(kq[qi].cell.size());
-      int same = 0;
-      for (int k = 0; k < channels; ++k) {
-        const Eigen::Vector3d& a = q.cell_points[qi][kq[qi].cell[k]];
-        const Eigen::Vector3d& b = r.cell_points[ri][kr[ri].cell[k]];
-        if (std::isnan(a.x()) || std::isnan(b.x())) continue;
-        same += (a - b).norm() <= o.repeat_radius_m;
-      }
+      const int same = SameSurfaceKeypoints(q, r, kq[qi], kr[ri], qi, ri, o.repeat_radius_m);
       const double share = same / static_cast<double>(channels);
       if (dist <= o.near_window_m) {
         best[qi] = std::max(best[qi], share);
@@ -141,12 +147,7 @@ std::vector<int> CovisibleFrames(const StudyFrames& q, const StudyFrames& r,
     int most = -1;
     for (int ri = 0; ri < r.size(); ++ri) {
       if ((gt.reference_positions[ri] - gt.query_positions[qi]).norm() > o.near_window_m) continue;
-      int same = 0;
-      for (size_t k = 0; k < kq[qi].cell.size(); ++k) {
-        const Eigen::Vector3d& a = q.cell_points[qi][kq[qi].cell[k]];
-        const Eigen::Vector3d& b = r.cell_points[ri][kr[ri].cell[k]];
-        if (!std::isnan(a.x()) && !std::isnan(b.x())) same += (a - b).norm() <= o.repeat_radius_m;
-      }
+      const int same = SameSurfaceKeypoints(q, r, kq[qi], kr[ri], qi, ri, o.repeat_radius_m);
       if (same > most) {
         most = same;
         best[qi] = ri;
@@ -156,39 +157,49 @@ std::vector<int> CovisibleFrames(const StudyFrames& q, const StudyFrames& r,
   return best;
 }
 
-// Mean over channels of the cosine of the descriptors at channel k's keypoint in two frames.
-double KeypointSimilarity(const DenseTensor& a, const FrameKeypoints& ka, const DenseTensor& b,
-                          const FrameKeypoints& kb) {
-  const int channels = static_cast<int>(ka.cell.size());
-  double sum = 0;
-  for (int k = 0; k < channels; ++k) {
-    const float* x = a.View().Cell(ka.cell[k]);
-    const float* y = b.View().Cell(kb.cell[k]);
-    double xy = 0, xx = 0, yy = 0;
-    for (int c = 0; c < a.channels; ++c) {
-      xy += static_cast<double>(x[c]) * y[c];
-      xx += static_cast<double>(x[c]) * x[c];
-      yy += static_cast<double>(y[c]) * y[c];
+// Per frame, the L2-normalised descriptor at each channel's keypoint (channels x channels,
+// keypoint-major; zero where the cell's descriptor is zero), computed once per frame.
+std::vector<std::vector<float>> UnitKeypointDescriptors(const std::vector<DenseTensor>& t,
+                                                        const std::vector<FrameKeypoints>& k, int threads) {
+  std::vector<std::vector<float>> out(t.size());
+  ParallelFor(static_cast<long>(t.size()), threads, [&](long i) {
+    const int channels = t[i].channels, n = static_cast<int>(k[i].cell.size());
+    out[i].assign(static_cast<size_t>(n) * channels, 0.f);
+    for (int j = 0; j < n; ++j) {
+      const float* x = t[i].View().Cell(k[i].cell[j]);
+      double xx = 0;
+      for (int c = 0; c < channels; ++c) xx += static_cast<double>(x[c]) * x[c];
+      if (xx <= 0) continue;
+      const double inv = 1 / std::sqrt(xx);
+      for (int c = 0; c < channels; ++c) out[i][static_cast<size_t>(j) * channels + c] = static_cast<float>(x[c] * inv);
     }
-    sum += xx > 0 && yy > 0 ? xy / std::sqrt(xx * yy) : 0;
-  }
-  return channels ? sum / channels : 0;
+  });
+  return out;
+}
+
+// Mean over channels of the cosine of the descriptors at channel k's keypoint in two frames.
+double KeypointSimilarity(const std::vector<float>& a, const std::vector<float>& b, int keypoints) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += static_cast<double>(a[i]) * b[i];
+  return keypoints ? sum / keypoints : 0;
 }
 
 OracleBoundQuery::Separation Separate(const std::vector<DenseTensor>& tq, const std::vector<FrameKeypoints>& kq,
                                       const std::vector<DenseTensor>& tr, const std::vector<FrameKeypoints>& kr,
                                       const std::vector<int>& covisible, const GroundTruth& gt, const OracleBoundOptions& o) {
   const int nq = static_cast<int>(tq.size()), nr = static_cast<int>(tr.size());
+  const auto uq = UnitKeypointDescriptors(tq, kq, o.threads), ur = UnitKeypointDescriptors(tr, kr, o.threads);
   std::vector<OracleBoundQuery::Separation> per(nq);
   std::vector<char> counted(nq, 0);
   ParallelFor(nq, o.threads, [&](long qi) {
     if (covisible[qi] < 0) return;
-    const double s_cov = KeypointSimilarity(tq[qi], kq[qi], tr[covisible[qi]], kr[covisible[qi]]);
+    const int keypoints = static_cast<int>(kq[qi].cell.size());
+    const double s_cov = KeypointSimilarity(uq[qi], ur[covisible[qi]], keypoints);
     double sum = 0, sum2 = 0, above = 0;
     int n = 0;
     for (int ri = 0; ri < nr; ++ri) {
       if ((gt.reference_positions[ri] - gt.query_positions[qi]).norm() <= o.far_m) continue;
-      const double s = KeypointSimilarity(tq[qi], kq[qi], tr[ri], kr[ri]);
+      const double s = KeypointSimilarity(uq[qi], ur[ri], keypoints);
       sum += s;
       sum2 += s * s;
       above += s >= s_cov;
