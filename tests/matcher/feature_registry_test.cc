@@ -96,9 +96,9 @@ TEST(FeatureConfigString, DefaultsOfEveryBackendArePinned) {
   EXPECT_EQ(OfType("dnn").ConfigString(),
             "dnn;v2;model=;config=;layer=;in=640x480;scale=0.00392157;mean=0,0,0;swap_rb=1;stride=0");
   EXPECT_EQ(OfType("npz").ConfigString(), "npz;folder=;stride=16");
-  // The committed model's weights: a new committed model (models/janus-features-v3) changes this on purpose.
+  // The committed model's weights: a new committed model (models/janus-features-v5) changes this on purpose.
   EXPECT_EQ(OfType("learned").ConfigString(),
-            "learned;model=models/janus-features-v3.yaml;weights=3934334:4274422d5ccfaa4f");
+            "learned;model=models/janus-features-v5.yaml;weights=3934334:4274422d5ccfaa4f");
 }
 
 TEST(FeatureConfigString, EveryKeyOfEveryBackendIsPinned) {

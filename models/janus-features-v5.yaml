@@ -1,7 +1,7 @@
 format: janus-learned-features
 format_version: 1
 architecture: janus-fcn-v1
-weights: janus-features-v3.pt
+weights: janus-features-v5.pt
 weights_id: 3934334:4274422d5ccfaa4f
 input_width: 320
 input_height: 240
