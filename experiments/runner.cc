@@ -526,7 +526,7 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
       if (spec.ResolvedRetrieval() == "learned") {
         // The learned model's global head: nothing to fit on the reference.
         sh.learned = &dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).model();
-        sh.vlad_key = "learned-global;" + sh.extractor->ConfigString();
+        sh.vlad_key = dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).GlobalConfigString();
       } else {
         sh.vlad = std::make_unique<Vlad>(VladStage(sh.cache, ref_folder, sh.ref.tensors, spec.vlad, &sh.vlad_key));
       }

@@ -1,6 +1,7 @@
 #include "matcher/learned_features.h"
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include <torch/torch.h>
@@ -33,6 +34,7 @@ std::string LearnedFeatureOptions::ConfigString() const {
   try {
     const YAML::Node n = YAML::LoadFile(ResolvedModel());
     if (n.IsMap() && n["weights_id"]) id = n["weights_id"].as<std::string>();
+    if (n.IsMap() && n["global_tensor_weight"]) id += ";global_tensor_weight=" + n["global_tensor_weight"].as<std::string>();
   } catch (const std::exception&) {
   }
   return "learned;model=" + model + ";weights=" + id;
@@ -54,6 +56,14 @@ std::string LearnedFeatureExtractor::ConfigString() const {
   std::ostringstream s;
   s << "learned;v1;weights=" << model_->weights_id() << ";C=" << model_->info().channels
     << ";in=" << model_->info().input_width << "x" << model_->info().input_height;
+  return s.str();
+}
+
+std::string LearnedFeatureExtractor::GlobalConfigString() const {
+  const LearnedModelInfo& info = model_->info();
+  std::ostringstream s;
+  s << "learned-global;" << ConfigString() << ";head=" << info.global_head << ";dims=" << info.global_dims
+    << ";tensor_weight=" << std::setprecision(17) << info.global_tensor_weight;
   return s.str();
 }
 

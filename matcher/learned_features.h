@@ -29,8 +29,9 @@ struct LearnedFeatureOptions : FeatureBackendOptionsFor<LearnedFeatureOptions, L
   void Read(YamlMap& map, const std::filesystem::path& base) override;
   void Emit(YAML::Emitter& e) const override;
   void Check() const override;
-  // The path and the weights' size:hash from the model YAML, so that sweep units and caches
-  // computed with other weights under the same path are never reused.
+  // The path, the weights' size:hash and the global_tensor_weight (an inference-time key of
+  // the YAML, not in the weights) from the model YAML, so that sweep units and caches
+  // computed with other weights or another fusion under the same path are never reused.
   std::string ConfigString() const override;
 };
 
@@ -45,6 +46,10 @@ class LearnedFeatureExtractor : public FeatureExtractor {
   explicit LearnedFeatureExtractor(const LearnedFeatureOptions& options);
   std::string Name() const override { return "learned"; }
   std::string ConfigString() const override;
+  // The key of the global descriptors this model's head gives: ConfigString (the tensor's
+  // key) plus the head, its length and its global_tensor_weight, which change the
+  // descriptors but not the tensor.
+  std::string GlobalConfigString() const;
   DenseTensor Extract(const cv::Mat& image) const override;
   const LearnedModel& model() const { return *model_; }
 

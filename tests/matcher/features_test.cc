@@ -16,6 +16,7 @@
 #include "matcher/dnn_features.h"
 #include "matcher/feature_store.h"
 #include "matcher/global_descriptor.h"
+#include "matcher/learned_features.h"
 #include "matcher/learned_model.h"
 #include "matcher/npz_features.h"
 #include "matcher/retrieval.h"
@@ -283,6 +284,32 @@ void SaveSmallestModel(const std::filesystem::path& yaml) {
   info.widths = {2, 2, 2, 2};
   info.channels = info.global_dims = 4;
   LearnedModel::Create(info, 1)->Save(yaml);
+}
+
+// The fusion weight of a facade_colour head is a key of the model YAML, not of the weights:
+// editing it must change the key of the sweep units and of the cached global descriptors
+// (which once held the weights' hash only), and must not change the dense tensor's key.
+TEST(LearnedFeatures, FusionWeightKeysTheGlobalDescriptorsNotTheTensor) {
+  TempDir tmp;
+  const std::filesystem::path src = testing_util::SourceDir() / "models";
+  std::filesystem::copy_file(src / "janus-features-v5.pt", tmp.path() / "janus-features-v5.pt");
+  const std::string yaml = ReadFile(src / "janus-features-v5.yaml");
+  ASSERT_NE(yaml.find("global_tensor_weight: 0.5\n"), std::string::npos);
+  const std::filesystem::path model = tmp.path() / "m.yaml";
+  WriteFileAtomic(model, yaml);
+  LearnedFeatureOptions o;
+  o.model = model.string();
+  const std::string unit_key = o.ConfigString();
+  const LearnedFeatureExtractor before(o);
+  std::string edited = yaml;
+  edited.replace(edited.find("global_tensor_weight: 0.5"), 25, "global_tensor_weight: 0.75");
+  WriteFileAtomic(model, edited);
+  const LearnedFeatureExtractor after(o);
+  EXPECT_NE(o.ConfigString(), unit_key);
+  EXPECT_NE(o.ConfigString().find("global_tensor_weight=0.75"), std::string::npos) << o.ConfigString();
+  EXPECT_EQ(after.ConfigString(), before.ConfigString());  // The same tensors: the store is reused.
+  EXPECT_NE(after.GlobalConfigString(), before.GlobalConfigString());
+  EXPECT_NE(after.GlobalConfigString().find("tensor_weight=0.75"), std::string::npos) << after.GlobalConfigString();
 }
 
 // A model YAML whose weights pass the size:hash check but which describes a far larger
