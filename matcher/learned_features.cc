@@ -35,6 +35,7 @@ std::string LearnedFeatureOptions::ConfigString() const {
     const YAML::Node n = YAML::LoadFile(ResolvedModel());
     if (n.IsMap() && n["weights_id"]) id = n["weights_id"].as<std::string>();
     if (n.IsMap() && n["global_tensor_weight"]) id += ";global_tensor_weight=" + n["global_tensor_weight"].as<std::string>();
+    if (n.IsMap() && n["colour_min_luminance"]) id += ";colour_min_luminance=" + n["colour_min_luminance"].as<std::string>();
   } catch (const std::exception&) {
   }
   return "learned;model=" + model + ";weights=" + id;
@@ -64,6 +65,7 @@ std::string LearnedFeatureExtractor::GlobalConfigString() const {
   std::ostringstream s;
   s << "learned-global;" << ConfigString() << ";head=" << info.global_head << ";dims=" << info.global_dims
     << ";tensor_weight=" << std::setprecision(17) << info.global_tensor_weight;
+  if (info.colour_min_luminance > 0) s << ";colour_min_luminance=" << info.colour_min_luminance;
   return s.str();
 }
 

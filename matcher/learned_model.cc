@@ -85,6 +85,9 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, global_tensor_weight,
                      global_tensor_weight >= 0 && global_tensor_weight < 1 &&
                          (global_tensor_weight == 0 || global_head == "facade_colour"));
+  JANUS_CHECK_OPTION(LearnedModelInfo, colour_min_luminance,
+                     colour_min_luminance >= 0 && colour_min_luminance < 1 &&
+                         (colour_min_luminance == 0 || (global_head == "facade_colour" && global_tensor_weight > 0)));
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -320,6 +323,8 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   e << YAML::Key << "global_head" << YAML::Value << info_.global_head;
   if (info_.global_tensor_weight > 0)
     e << YAML::Key << "global_tensor_weight" << YAML::Value << info_.global_tensor_weight;
+  if (info_.colour_min_luminance > 0)
+    e << YAML::Key << "colour_min_luminance" << YAML::Value << info_.colour_min_luminance;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -342,6 +347,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("global_widths", &info.global_widths);
   map.Get("global_cell_norm", &info.global_cell_norm);  // Absent in the first image_halves models: instance.
   map.Get("global_tensor_weight", &info.global_tensor_weight);  // Absent: 0 (colours only or no facade_colour head).
+  map.Get("colour_min_luminance", &info.colour_min_luminance);  // Absent: 0 (the colours always count).
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
@@ -418,7 +424,12 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
       const torch::Tensor dense = holder_->net->Global(holder_->net->Dense(input)).contiguous();
       t.assign(dense.data_ptr<float>(), dense.data_ptr<float>() + dense.numel());
     }
-    for (float& v : out) v *= std::sqrt(1 - w);
+    // Under street lights (a dark image) the colour part is zeros: the tensor part ranks alone.
+    const cv::Scalar m = cv::mean(image);
+    const double luminance =
+        image.channels() == 1 ? m[0] / 255.0 : (0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2]) / 255.0;
+    const float colour_scale = luminance < info_.colour_min_luminance ? 0.0f : std::sqrt(1 - w);
+    for (float& v : out) v *= colour_scale;
     for (float v : t) out.push_back(v * std::sqrt(w));
   }
   return out;

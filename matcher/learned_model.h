@@ -65,6 +65,11 @@ struct LearnedModelInfo {
   // (1 - w) cos(colour) + w cos(tensor_mean). 0 = colours only (global_dims 128). The colours
   // identify a place by day, the tensor holds up better at night (docs/learning.md).
   double global_tensor_weight = 0;
+  // facade_colour with a global_tensor_weight: an image whose mean luminance (Rec. 601, 0-1) is
+  // below this has no colour part (zeros), so its ranking is the tensor_mean head's alone: under
+  // street lights the colours of the facades tell no place (docs/learning.md). An inference-time
+  // key of the YAML; 0 = off.
+  double colour_min_luminance = 0;
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):

@@ -13,6 +13,7 @@ stride: 16
 global_dims: 384
 global_head: facade_colour
 global_tensor_weight: 0.5
+colour_min_luminance: 0.23
 global_widths: [16, 32, 64, 128]
 training:
   janus_version: 0.1.0 (commit 97961c48424c+dirty)

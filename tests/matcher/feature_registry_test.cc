@@ -98,7 +98,7 @@ TEST(FeatureConfigString, DefaultsOfEveryBackendArePinned) {
   EXPECT_EQ(OfType("npz").ConfigString(), "npz;folder=;stride=16");
   // The committed model's weights: a new committed model (models/janus-features-v5) changes this on purpose.
   EXPECT_EQ(OfType("learned").ConfigString(),
-            "learned;model=models/janus-features-v5.yaml;weights=3934334:4274422d5ccfaa4f;global_tensor_weight=0.5");
+            "learned;model=models/janus-features-v5.yaml;weights=3934334:4274422d5ccfaa4f;global_tensor_weight=0.5;colour_min_luminance=0.23");
 }
 
 TEST(FeatureConfigString, EveryKeyOfEveryBackendIsPinned) {

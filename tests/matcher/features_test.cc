@@ -312,6 +312,50 @@ TEST(LearnedFeatures, FusionWeightKeysTheGlobalDescriptorsNotTheTensor) {
   EXPECT_NE(after.GlobalConfigString().find("tensor_weight=0.75"), std::string::npos) << after.GlobalConfigString();
 }
 
+// colour_min_luminance: a dark image's colour part is zeros and its tensor part unchanged; a
+// bright image's descriptor is exactly the ungated one; the key is refused out of range and
+// where there is no tensor part to rank alone.
+TEST(LearnedFeatures, DarkImagesLoseTheColourPartOnly) {
+  TempDir tmp;
+  const std::filesystem::path src = testing_util::SourceDir() / "models";
+  std::filesystem::copy_file(src / "janus-features-v5.pt", tmp.path() / "janus-features-v5.pt");
+  std::string yaml = ReadFile(src / "janus-features-v5.yaml");
+  const size_t at = yaml.find("colour_min_luminance: ");
+  ASSERT_NE(at, std::string::npos);
+  const auto with = [&](const std::string& value) {
+    std::string y = yaml;
+    const size_t end = y.find('\n', at);
+    y.replace(at, end - at, "colour_min_luminance: " + value);
+    const std::filesystem::path p = tmp.path() / ("m" + std::to_string(std::hash<std::string>()(value)) + ".yaml");
+    WriteFileAtomic(p, y);
+    return p;
+  };
+  const auto off = LearnedModel::Load(with("0"));
+  const auto gated = LearnedModel::Load(with("0.23"));
+  const int colour = gated->info().HalvesDims();
+  ASSERT_EQ(colour, 128);
+  const cv::Mat dark(240, 320, CV_8UC3, cv::Scalar(40, 45, 50));  // Luminance 0.18.
+  const cv::Mat bright = RandomScene(3, 320, 240);
+  const std::vector<float> d_off = off->GlobalOfImage(dark), d_gated = gated->GlobalOfImage(dark);
+  ASSERT_EQ(d_gated.size(), d_off.size());
+  double colour_off = 0;
+  for (int i = 0; i < colour; ++i) {
+    EXPECT_EQ(d_gated[i], 0.0f) << i;
+    colour_off += std::abs(d_off[i]);
+  }
+  EXPECT_GT(colour_off, 0.1);  // Without the key the dark image has colours.
+  for (size_t i = colour; i < d_off.size(); ++i) EXPECT_EQ(d_gated[i], d_off[i]) << i;
+  EXPECT_EQ(gated->GlobalOfImage(bright), off->GlobalOfImage(bright));
+  for (const std::string bad : {"1", "-0.1", "nan"}) {
+    try {
+      LearnedModel::Load(with(bad));
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("colour_min_luminance"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // A model YAML whose weights pass the size:hash check but which describes a far larger
 // network (here four 4096-wide stages: 3 GB of parameters for a file of a few KB) is refused
 // before the network is built; out-of-range normalisation is refused at the key.
