@@ -134,6 +134,9 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--global-tensor-weight", o->model.global_tensor_weight,
                   "facade_colour: share of the similarity from a tensor_mean head of the same model (its "
                   "dimensions follow the 128 colour bins in --global-dims; default 0 = colours only)");
+  cmd->add_option("--colour-min-luminance", o->model.colour_min_luminance,
+                  "facade_colour with --global-tensor-weight: images darker than this mean luminance (0-1) have no "
+                  "colour part, the tensor head ranks them alone (written to the model YAML; default 0 = off)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");

@@ -410,9 +410,11 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   fused.output = tmp_->path() / "facade-colour-fused" / "tiny-model.yaml";
   fused.init_from = {summary_->model, o.output};
   fused.model.global_tensor_weight = 0.5;
+  fused.model.colour_min_luminance = 0.01;  // Below every tiny frame: written, read back, no effect here.
   fused.model.global_dims = 128 + TinyModel().global_dims;
   fused.steps = 1;
   const auto fused_model = LearnedModel::Load(TrainFeatures(fused).model);
+  EXPECT_EQ(fused_model->info().colour_min_luminance, 0.01);
   const auto tensor_model = LearnedModel::Load(summary_->model);
   {
     const cv::Mat bgr = ds.ReadRgb("forward_summer", "front", 3);
