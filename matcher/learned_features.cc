@@ -1,8 +1,8 @@
 #include "matcher/learned_features.h"
 
 #include <cmath>
-#include <iomanip>
 #include <sstream>
+#include <utility>
 
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
@@ -29,16 +29,33 @@ void LearnedFeatureOptions::Emit(YAML::Emitter& e) const { e << YAML::Key << "mo
 
 void LearnedFeatureOptions::Check() const { JANUS_CHECK_OPTION(LearnedFeatureOptions, model, !model.empty()); }
 
-std::string LearnedFeatureOptions::ConfigString() const {
-  std::string id = "unreadable";
+namespace {
+
+// The weights_id of a model YAML and the size:hash of its description: every key but the
+// provenance (`training`), re-emitted so that layout and comments do not count. The
+// description holds what the weights do not (global_tensor_weight, colour_min_luminance, and
+// whatever key comes next), so a key built from it changes whenever the model computes
+// something else. {"unreadable", "unreadable"} for a file that does not parse (loading it
+// then fails with the reason).
+std::pair<std::string, std::string> ModelIds(const std::string& yaml_path) {
   try {
-    const YAML::Node n = YAML::LoadFile(ResolvedModel());
-    if (n.IsMap() && n["weights_id"]) id = n["weights_id"].as<std::string>();
-    if (n.IsMap() && n["global_tensor_weight"]) id += ";global_tensor_weight=" + n["global_tensor_weight"].as<std::string>();
-    if (n.IsMap() && n["colour_min_luminance"]) id += ";colour_min_luminance=" + n["colour_min_luminance"].as<std::string>();
+    YAML::Node n = YAML::LoadFile(yaml_path);
+    if (!n.IsMap()) return {"unreadable", "unreadable"};
+    const std::string weights = n["weights_id"] ? n["weights_id"].as<std::string>() : "unreadable";
+    n.remove("training");
+    YAML::Emitter e;
+    e << n;
+    return {weights, LearnedWeightsId(e.c_str())};
   } catch (const std::exception&) {
+    return {"unreadable", "unreadable"};
   }
-  return "learned;model=" + model + ";weights=" + id;
+}
+
+}  // namespace
+
+std::string LearnedFeatureOptions::ConfigString() const {
+  const auto [weights, description] = ModelIds(ResolvedModel());
+  return "learned;model=" + model + ";weights=" + weights + ";description=" + description;
 }
 
 void RegisterLearnedFeatures() {
@@ -50,6 +67,7 @@ LearnedFeatureExtractor::LearnedFeatureExtractor(const LearnedFeatureOptions& op
   options_.Check();
   torch::set_num_threads(1);
   model_ = LearnedModel::Load(options_.ResolvedModel());
+  description_id_ = ModelIds(options_.ResolvedModel()).second;
 }
 
 std::string LearnedFeatureExtractor::ConfigString() const {
@@ -61,12 +79,7 @@ std::string LearnedFeatureExtractor::ConfigString() const {
 }
 
 std::string LearnedFeatureExtractor::GlobalConfigString() const {
-  const LearnedModelInfo& info = model_->info();
-  std::ostringstream s;
-  s << "learned-global;" << ConfigString() << ";head=" << info.global_head << ";dims=" << info.global_dims
-    << ";tensor_weight=" << std::setprecision(17) << info.global_tensor_weight;
-  if (info.colour_min_luminance > 0) s << ";colour_min_luminance=" << info.colour_min_luminance;
-  return s.str();
+  return "learned-global;" + ConfigString() + ";description=" + description_id_;
 }
 
 DenseTensor LearnedFeatureExtractor::Extract(const cv::Mat& image) const { return model_->Extract(image); }

@@ -29,9 +29,10 @@ struct LearnedFeatureOptions : FeatureBackendOptionsFor<LearnedFeatureOptions, L
   void Read(YamlMap& map, const std::filesystem::path& base) override;
   void Emit(YAML::Emitter& e) const override;
   void Check() const override;
-  // The path, the weights' size:hash and the global_tensor_weight (an inference-time key of
-  // the YAML, not in the weights) from the model YAML, so that sweep units and caches
-  // computed with other weights or another fusion under the same path are never reused.
+  // The path, the weights' size:hash and the size:hash of the model YAML's description (every
+  // key but the provenance: also the inference-time keys the weights do not hold, such as
+  // global_tensor_weight), so that sweep units and caches computed with other weights or
+  // another description under the same path are never reused.
   std::string ConfigString() const override;
 };
 
@@ -47,8 +48,8 @@ class LearnedFeatureExtractor : public FeatureExtractor {
   std::string Name() const override { return "learned"; }
   std::string ConfigString() const override;
   // The key of the global descriptors this model's head gives: ConfigString (the tensor's
-  // key) plus the head, its length and its global_tensor_weight, which change the
-  // descriptors but not the tensor.
+  // key) plus the size:hash of the model YAML's description (as LearnedFeatureOptions's),
+  // whose inference-time keys change the descriptors but not the tensor.
   std::string GlobalConfigString() const;
   DenseTensor Extract(const cv::Mat& image) const override;
   const LearnedModel& model() const { return *model_; }
@@ -56,6 +57,7 @@ class LearnedFeatureExtractor : public FeatureExtractor {
  private:
   LearnedFeatureOptions options_;
   std::unique_ptr<LearnedModel> model_;
+  std::string description_id_;  // Of the model YAML as loaded (see GlobalConfigString).
 };
 
 // Global descriptors of every frame of a traverse from the model's head (rows L2-normalised),

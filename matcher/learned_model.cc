@@ -425,10 +425,13 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
       t.assign(dense.data_ptr<float>(), dense.data_ptr<float>() + dense.numel());
     }
     // Under street lights (a dark image) the colour part is zeros: the tensor part ranks alone.
-    const cv::Scalar m = cv::mean(image);
-    const double luminance =
-        image.channels() == 1 ? m[0] / 255.0 : (0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2]) / 255.0;
-    const float colour_scale = luminance < info_.colour_min_luminance ? 0.0f : std::sqrt(1 - w);
+    float colour_scale = std::sqrt(1 - w);
+    if (info_.colour_min_luminance > 0) {
+      const cv::Scalar m = cv::mean(image);
+      const double luminance =
+          image.channels() == 1 ? m[0] / 255.0 : (0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2]) / 255.0;
+      if (luminance < info_.colour_min_luminance) colour_scale = 0;
+    }
     for (float& v : out) v *= colour_scale;
     for (float v : t) out.push_back(v * std::sqrt(w));
   }

@@ -96,9 +96,10 @@ TEST(FeatureConfigString, DefaultsOfEveryBackendArePinned) {
   EXPECT_EQ(OfType("dnn").ConfigString(),
             "dnn;v2;model=;config=;layer=;in=640x480;scale=0.00392157;mean=0,0,0;swap_rb=1;stride=0");
   EXPECT_EQ(OfType("npz").ConfigString(), "npz;folder=;stride=16");
-  // The committed model's weights: a new committed model (models/janus-features-v5) changes this on purpose.
+  // The committed model's weights and description: a new committed model (models/janus-features-v5),
+  // or an edit of its YAML outside `training`, changes this on purpose.
   EXPECT_EQ(OfType("learned").ConfigString(),
-            "learned;model=models/janus-features-v5.yaml;weights=3934334:4274422d5ccfaa4f;global_tensor_weight=0.5;colour_min_luminance=0.23");
+            "learned;model=models/janus-features-v5.yaml;weights=3934334:4274422d5ccfaa4f;description=483:b672bc976a32cec0");
 }
 
 TEST(FeatureConfigString, EveryKeyOfEveryBackendIsPinned) {
@@ -121,9 +122,9 @@ TEST(FeatureConfigString, EveryKeyOfEveryBackendIsPinned) {
   TempDir tmp;
   WriteFileAtomic(tmp.path() / "m.yaml", "weights_id: 123:abc\n");
   EXPECT_EQ(ReadYaml("type: learned\nlearned: {model: m.yaml}", (tmp.path() / "f.yaml").string()).ConfigString(),
-            "learned;model=" + (tmp.path() / "m.yaml").string() + ";weights=123:abc");
+            "learned;model=" + (tmp.path() / "m.yaml").string() + ";weights=123:abc;description=19:a4e66e79f127cb90");
   EXPECT_EQ(ReadYaml("type: learned\nlearned: {model: /nonexistent/m.yaml}").ConfigString(),
-            "learned;model=/nonexistent/m.yaml;weights=unreadable");
+            "learned;model=/nonexistent/m.yaml;weights=unreadable;description=unreadable");
 }
 
 TEST(FeatureOptions, EmitReadRoundTripKeepsConfigString) {

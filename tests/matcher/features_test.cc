@@ -288,28 +288,36 @@ void SaveSmallestModel(const std::filesystem::path& yaml) {
 
 // The fusion weight of a facade_colour head is a key of the model YAML, not of the weights:
 // editing it must change the key of the sweep units and of the cached global descriptors
-// (which once held the weights' hash only), and must not change the dense tensor's key.
+// (which once held the weights' hash only), and must not change the dense tensor's key;
+// editing the provenance (`training`) changes no key.
 TEST(LearnedFeatures, FusionWeightKeysTheGlobalDescriptorsNotTheTensor) {
   TempDir tmp;
   const std::filesystem::path src = testing_util::SourceDir() / "models";
   std::filesystem::copy_file(src / "janus-features-v5.pt", tmp.path() / "janus-features-v5.pt");
   const std::string yaml = ReadFile(src / "janus-features-v5.yaml");
   ASSERT_NE(yaml.find("global_tensor_weight: 0.5\n"), std::string::npos);
+  ASSERT_NE(yaml.find("  seed: 31\n"), std::string::npos);
   const std::filesystem::path model = tmp.path() / "m.yaml";
   WriteFileAtomic(model, yaml);
   LearnedFeatureOptions o;
   o.model = model.string();
   const std::string unit_key = o.ConfigString();
   const LearnedFeatureExtractor before(o);
+  EXPECT_EQ(unit_key.find("unreadable"), std::string::npos) << unit_key;
+
+  std::string provenance = yaml;
+  provenance.replace(provenance.find("  seed: 31\n"), 11, "  seed: 32\n");
+  WriteFileAtomic(model, provenance);
+  EXPECT_EQ(o.ConfigString(), unit_key);
+  EXPECT_EQ(LearnedFeatureExtractor(o).GlobalConfigString(), before.GlobalConfigString());
+
   std::string edited = yaml;
   edited.replace(edited.find("global_tensor_weight: 0.5"), 25, "global_tensor_weight: 0.75");
   WriteFileAtomic(model, edited);
   const LearnedFeatureExtractor after(o);
   EXPECT_NE(o.ConfigString(), unit_key);
-  EXPECT_NE(o.ConfigString().find("global_tensor_weight=0.75"), std::string::npos) << o.ConfigString();
   EXPECT_EQ(after.ConfigString(), before.ConfigString());  // The same tensors: the store is reused.
   EXPECT_NE(after.GlobalConfigString(), before.GlobalConfigString());
-  EXPECT_NE(after.GlobalConfigString().find("tensor_weight=0.75"), std::string::npos) << after.GlobalConfigString();
 }
 
 // colour_min_luminance: a dark image's colour part is zeros and its tensor part unchanged; a
