@@ -2,6 +2,11 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
 
 #include "core/error.h"
 #include "sim/traverse.h"
@@ -93,6 +98,43 @@ TEST(WorldOptions, ShippedScenesLoadAndPlan) {
     EXPECT_TRUE(presets.count(p)) << p;
   EXPECT_EQ(def.traverses[0].condition.preset, "overcast_autumn");
   EXPECT_EQ(def.traverses[0].direction, "forward");
+}
+
+// The learning discipline (docs/learning.md): training and validation worlds
+// (scenes/train/) never share a seed with a world a preset evaluates on (scenes/*.yaml),
+// and every committed model was trained on scenes/train/ worlds only.
+TEST(WorldOptions, TrainingWorldsShareNoSeedWithEvaluationWorlds) {
+  namespace fs = std::filesystem;
+  const fs::path scenes = testing_util::SourceDir() / "scenes";
+  std::map<uint64_t, std::string> evaluation;
+  for (const auto& e : fs::directory_iterator(scenes))
+    if (e.path().extension() == ".yaml")
+      evaluation[LoadWorldSpec(e.path()).world.seed] = e.path().filename().string();
+  ASSERT_TRUE(evaluation.count(2019)) << "scenes/default.yaml is the paper world, seed 2019";
+  std::set<std::string> training;
+  for (const auto& e : fs::directory_iterator(scenes / "train")) {
+    if (e.path().extension() != ".yaml") continue;
+    const WorldSpec s = LoadWorldSpec(e.path());
+    training.insert("scenes/train/" + e.path().filename().string());
+    EXPECT_FALSE(evaluation.count(s.world.seed))
+        << e.path() << " has seed " << s.world.seed << ", the seed of evaluation world "
+        << evaluation[s.world.seed];
+  }
+  EXPECT_GE(training.size(), 5u);
+  int models = 0;
+  for (const auto& e : fs::directory_iterator(testing_util::SourceDir() / "models")) {
+    if (e.path().extension() != ".yaml") continue;
+    const YAML::Node worlds = YAML::LoadFile(e.path().string())["training"]["worlds"];
+    ASSERT_TRUE(worlds.IsSequence()) << e.path() << ": no training.worlds";
+    for (const auto& w : worlds) {
+      const std::string path = w.as<std::string>();
+      const size_t at = path.find("scenes/");
+      ASSERT_NE(at, std::string::npos) << e.path() << ": " << path;
+      EXPECT_TRUE(training.count(path.substr(at))) << e.path() << " was trained on " << path;
+    }
+    ++models;
+  }
+  EXPECT_GE(models, 1);
 }
 
 TEST(WorldOptions, ErrorsNameFileLineAndKey) {
