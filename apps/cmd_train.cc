@@ -191,6 +191,10 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_flag("--keypoint-frame-near-negatives", o->keypoint_frame_near_negatives,
                 "Keypoint frame loss: also rank each pair above --frame-negatives frames of B's own view "
                 "--frame-negative-min to --frame-negative-max metres from A (the neighbours seq2single must beat)");
+  cmd->add_flag("--frame-negatives-mined", o->frame_negatives_mined,
+                "Frame loss, keypoint frame loss near negatives: mine the --frame-negatives frames of B's view "
+                "at least --frame-negative-min from A that the model's global head (the bank, every "
+                "--bank-every steps) ranks closest to A, instead of drawing them up to --frame-negative-max");
   cmd->add_option("--validate-every", o->validate_every, "Steps between validations (default 250)");
   cmd->add_option("--checkpoint-every", o->checkpoint_every, "Steps between checkpoints (default 100)");
   cmd->add_option("--channels", o->model.channels, "Tensor channels C (default 256)");

@@ -128,13 +128,32 @@ struct Pair {
   std::vector<int> frame_negatives_b;  // Frames of view_b for the frame loss (TrainFeaturesOptions::frame_weight).
 };
 
+// The global descriptor of every training frame in its own orientation, [frames, D] per
+// view, from the model's head as it was when computed (hard-negative and frame-negative
+// mining).
+using DescriptorBank = std::vector<torch::Tensor>;
+
+// Bank scores of every frame of B's view against A, in the pair's orientation.
+std::vector<float> BankScores(const DescriptorBank& bank, const Pair& p, const LearnedModelInfo& info) {
+  torch::Tensor candidates = bank[p.view_b];
+  if (p.opposing && info.GlobalFromImage()) candidates = SwapHalves(candidates);
+  const torch::Tensor score = candidates.mv(bank[p.view_a][p.frame_a]).contiguous();
+  return std::vector<float>(score.data_ptr<float>(), score.data_ptr<float>() + score.numel());
+}
+
 // Picks each pair's frame negatives: frames of B's view between frame_negative_min_m and
-// frame_negative_max_m from A, drawn with rng (none where the view has no such frame).
+// frame_negative_max_m from A, drawn with rng (none where the view has no such frame); with
+// frame_negatives_mined, the ones `bank` scores closest to A beyond frame_negative_min_m.
 void SampleFrameNegatives(const std::vector<View>& views, const TrainFeaturesOptions& o, Rng& rng,
-                          std::vector<Pair>* pairs) {
+                          const DescriptorBank& bank, std::vector<Pair>* pairs) {
   for (Pair& p : *pairs) {
     const View& A = views[p.view_a];
     const View& B = views[p.view_b];
+    if (o.frame_negatives_mined) {
+      p.frame_negatives_b = MineFrameNegatives(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
+                                               o.frame_negative_min_m, o.frame_negatives);
+      continue;
+    }
     std::vector<int> frames;
     for (size_t j = 0; j < B.centre.size(); ++j) {
       const double d = (B.centre[j] - A.centre[p.frame_a]).norm();
@@ -179,9 +198,6 @@ FrameBatch MakeFrameBatch(const std::vector<View>& views, const std::vector<Pair
   return fb;
 }
 
-// The global descriptor of every training frame in its own orientation, [frames, D] per
-// view, from the branch as it was when computed (hard-negative mining).
-using DescriptorBank = std::vector<torch::Tensor>;
 
 DescriptorBank ComputeBank(LearnedNet& net, const std::vector<View>& views, const LearnedModelInfo& info) {
   torch::NoGradGuard no_grad;
@@ -189,12 +205,15 @@ DescriptorBank ComputeBank(LearnedNet& net, const std::vector<View>& views, cons
   for (const View& v : views) total += static_cast<long>(v.rgb.size());
   Progress progress("train: descriptor bank (frames)", total, 10.0);
   DescriptorBank bank;
-  constexpr size_t kBatch = 64;
+  // Eight frames a forward pass: about 250 frames/s on 2 cores for the tensor_mean head,
+  // against 53 with 64 (measured on the training worlds, 2026-12-22).
+  constexpr size_t kBatch = 8;
   for (const View& v : views) {
     std::vector<torch::Tensor> parts;
     for (size_t i = 0; i < v.rgb.size(); i += kBatch) {
       const std::vector<cv::Mat> batch(v.rgb.begin() + i, v.rgb.begin() + std::min(v.rgb.size(), i + kBatch));
-      parts.push_back(net->GlobalOfImage(ImagesToInput(batch, info)));
+      const torch::Tensor input = ImagesToInput(batch, info);
+      parts.push_back(info.GlobalFromImage() ? net->GlobalOfImage(input) : net->Global(net->Dense(input)));
       progress.Tick(static_cast<long>(batch.size()));
     }
     bank.push_back(torch::cat(parts));
@@ -211,10 +230,7 @@ void MineHardNegatives(const std::vector<View>& views, const DescriptorBank& ban
   for (Pair& p : *pairs) {
     const View& A = views[p.view_a];
     const View& B = views[p.view_b];
-    torch::Tensor candidates = bank[p.view_b];
-    if (p.opposing) candidates = SwapHalves(candidates);
-    const torch::Tensor score = candidates.mv(bank[p.view_a][p.frame_a]);
-    const float* s = score.data_ptr<float>();
+    const std::vector<float> s = BankScores(bank, p, o.model);
     std::vector<std::pair<float, int>> ranked;
     for (size_t j = 0; j < B.centre.size(); ++j)
       if ((B.centre[j] - A.centre[p.frame_a]).norm() > o.hard_negative_distance_m)
@@ -546,6 +562,9 @@ void TrainFeaturesOptions::Check() const {
                      keypoint_frame_weight >= 0 && std::isfinite(keypoint_frame_weight));
   if (keypoint_frame_weight > 0)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_weight, !global_only && pairs_per_step >= 2);
+  if (frame_negatives_mined)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negatives_mined,
+                       (frame_weight > 0 || keypoint_frame_near_negatives) && frame_negatives > 0);
   if (keypoint_frame_near_negatives)
     JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_near_negatives, keypoint_frame_weight > 0 && frame_negatives > 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_temperature,
@@ -633,6 +652,20 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
   return v;
 }
 
+std::vector<int> MineFrameNegatives(const std::vector<float>& score,
+                                    const std::vector<Eigen::Vector3d>& centres,
+                                    const Eigen::Vector3d& a, double min_distance_m, int k) {
+  JANUS_CHECK(score.size() == centres.size() && k >= 0);
+  std::vector<std::pair<float, int>> ranked;
+  for (size_t j = 0; j < centres.size(); ++j)
+    if ((centres[j] - a).norm() >= min_distance_m) ranked.push_back({-score[j], static_cast<int>(j)});
+  const size_t n = std::min<size_t>(k, ranked.size());
+  std::partial_sort(ranked.begin(), ranked.begin() + n, ranked.end());
+  std::vector<int> out;
+  for (size_t i = 0; i < n; ++i) out.push_back(ranked[i].second);
+  return out;
+}
+
 TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   options.Check();
   TrainFeaturesOptions o = options;
@@ -687,13 +720,13 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     }
     Rng rng(DeriveSeed(o.seed, "train-step-" + std::to_string(step)));
     std::vector<Pair> pairs = SamplePairs(views, o, rng, grid_cols);
-    if (o.hard_negatives > 0) {
+    if (o.hard_negatives > 0 || o.frame_negatives_mined) {
       if (bank.empty() || step % o.bank_every == 0) {
         net->eval();
         bank = ComputeBank(net, views, o.model);
         net->train();
       }
-      MineHardNegatives(views, bank, o, &pairs);
+      if (o.hard_negatives > 0) MineHardNegatives(views, bank, o, &pairs);
     }
     std::vector<cv::Mat> images(2 * pairs.size());
     const bool attend = o.attention_weight > 0;
@@ -746,7 +779,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     // flipped as its pair's B.
     std::unique_ptr<FrameBatch> frames;
     if (o.frame_weight > 0 || o.keypoint_frame_near_negatives) {
-      SampleFrameNegatives(views, o, rng, &pairs);
+      SampleFrameNegatives(views, o, rng, bank, &pairs);
       std::vector<uint8_t> b_flipped(pairs.size());
       for (size_t p = 0; p < pairs.size(); ++p) b_flipped[p] = pairs[p].mirror_b != static_cast<bool>(both_mirrored[p]);
       for (size_t p = 0; p < pairs.size(); ++p)

@@ -28,6 +28,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "experiments/train_run.h"
 #include "matcher/learned_model.h"
 
@@ -120,6 +122,13 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // lying frame_negative_min_m to frame_negative_max_m from A (sampled as for the frame loss):
   // the neighbours along the same traverse that seq2single's candidates are.
   bool keypoint_frame_near_negatives = false;
+  // The frame negatives (frame loss, keypoint frame loss near negatives) mined rather than
+  // drawn: the frame_negatives frames of B's view at least frame_negative_min_m from A (no
+  // upper bound) whose global descriptor, from the model's own head in the bank recomputed
+  // every bank_every steps (as for hard_negatives), is most similar to A's: the distant
+  // look-alikes that reach seq2single's top-N candidates. false = drawn at random from
+  // frame_negative_min_m to frame_negative_max_m.
+  bool frame_negatives_mined = false;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;
@@ -136,6 +145,13 @@ struct ValidationPoint {
 using TrainSummary = TrainRunSummary<ValidationPoint>;
 
 TrainSummary TrainFeatures(const TrainFeaturesOptions& options);
+
+// The k frames j (indices into `score` and `centres`) with |centres[j] - a| >= min_distance_m
+// that score highest, best first (ties: the lower index); fewer when fewer lie that far:
+// the mined frame negatives of one pair (TrainFeaturesOptions::frame_negatives_mined).
+std::vector<int> MineFrameNegatives(const std::vector<float>& score,
+                                    const std::vector<Eigen::Vector3d>& centres,
+                                    const Eigen::Vector3d& a, double min_distance_m, int k);
 
 // Validation recall of a model on a dataset: the first traverse with a rear camera is the
 // reference (rear), every other traverse of the same direction with a front camera a query

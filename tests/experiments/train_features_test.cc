@@ -807,6 +807,58 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
                         [](TrainFeaturesOptions& b) { b.frame_negatives = 0; }});
 }
 
+TEST(MineFrameNegatives, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
+  // Ten frames 10 m apart on x, A at x = 0: frames 0-2 lie closer than 30 m and are never
+  // taken, whatever they score; of the rest the highest scores first, ties by the lower index.
+  std::vector<Eigen::Vector3d> centres;
+  for (int j = 0; j < 10; ++j) centres.emplace_back(10.0 * j, 0, 0);
+  const std::vector<float> score = {0.99f, 0.98f, 0.97f, 0.10f, 0.80f, 0.20f, 0.80f, 0.95f, -0.5f, 0.30f};
+  const Eigen::Vector3d a(0, 0, 0);
+  EXPECT_EQ(MineFrameNegatives(score, centres, a, 30, 3), (std::vector<int>{7, 4, 6}));
+  EXPECT_EQ(MineFrameNegatives(score, centres, a, 30, 0), std::vector<int>{});
+  EXPECT_EQ(MineFrameNegatives(score, centres, a, 75, 5), (std::vector<int>{9, 8}));  // Only two that far.
+  EXPECT_EQ(MineFrameNegatives(score, centres, a, 0, 2), (std::vector<int>{0, 1}));
+  EXPECT_EQ(MineFrameNegatives(score, centres, Eigen::Vector3d(90, 0, 0), 45, 2), (std::vector<int>{0, 1}));
+}
+
+TEST_F(TrainFeaturesTest, MinedFrameNegativesAreHarderThanDrawnOnes) {
+  // The keypoint frame loss with its near negatives mined by the model's own tensor_mean
+  // head (bank of every tiny frame, recomputed at steps 0 and 10) against drawn at random,
+  // from the same trunk, seed and steps: the look-alikes are harder to rank below the pair's
+  // own B, so the loss is higher and the own pair wins less often. Measured (seed 5, 2
+  // threads): cross-entropy 3.42 mined against 3.18 drawn, own pair first 0.240 against 0.265.
+  auto run = [&](bool mined) {
+    const fs::path out = tmp_->path() / (mined ? "mined" : "drawn");
+    TrainFeaturesOptions o = TinyTraining(Dataset(), out);
+    o.init_from = {summary_->model};
+    o.keypoint_frame_weight = 1;
+    o.keypoint_frame_near_negatives = true;
+    o.frame_negatives_mined = mined;
+    o.frame_negative_min_m = 20;  // The tiny route is 100 m long.
+    o.frame_negative_max_m = 80;
+    o.bank_every = 10;
+    o.steps = 25;
+    o.seed = 5;
+    EXPECT_EQ(TrainFeatures(o).steps, 25);
+    std::string header;
+    const auto rows = ReadTrainLog(out / "tiny-model.ckpt", &header);
+    EXPECT_EQ(rows.size(), 1u);
+    return rows.empty() ? std::vector<double>(8, 0) : rows[0];
+  };
+  const std::vector<double> mined = run(true), drawn = run(false);
+  ASSERT_EQ(mined.size(), 8u);
+  ASSERT_EQ(drawn.size(), 8u);
+  EXPECT_GT(mined[5], drawn[5] + 0.05) << "keypoint frame cross-entropy";
+  EXPECT_LT(mined[6], drawn[6]) << "own pair first share";
+  // Mined negatives need a frame loss that uses them.
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "refused");
+  o.frame_negatives_mined = true;
+  ExpectEachRefused(o, {[](TrainFeaturesOptions&) {}});
+  o.keypoint_frame_weight = 1;
+  o.keypoint_frame_near_negatives = true;
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.frame_negatives = 0; }});
+}
+
 TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
   // The keypoint loss (whole-image form) and its spread term on the tiny route, on top of the
   // first test's trunk: computed, logged and within their ranges. The agreement is a share of
