@@ -147,7 +147,7 @@ void RegisterTrain(CLI::App* app) {
                   "global descriptor (image_halves, facade_colour; default 0 = the batch's other pairs only)");
   cmd->add_option("--bank-every", o->bank_every, "Steps between recomputations of the descriptor bank (default 250)");
   cmd->add_option("--hard-negative-distance", o->hard_negative_distance_m,
-                  "Hard negatives lie farther than this from A, in metres (default 100)");
+                  "Hard negatives lie at least this far from A, in metres (default 100)");
   cmd->add_option("--attention-weight", o->attention_weight,
                   "image_halves, facade_colour: weight of the loss that teaches the branch's pooling weights to look at "
                   "buildings closer than --attention-depth (GT labels and depth; default 0 = off)");

@@ -150,7 +150,7 @@ void SampleFrameNegatives(const std::vector<View>& views, const TrainFeaturesOpt
     const View& A = views[p.view_a];
     const View& B = views[p.view_b];
     if (o.frame_negatives_mined) {
-      p.frame_negatives_b = MineFrameNegatives(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
+      p.frame_negatives_b = MostSimilarFramesBeyond(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
                                                o.frame_negative_min_m, o.frame_negatives);
       continue;
     }
@@ -198,7 +198,6 @@ FrameBatch MakeFrameBatch(const std::vector<View>& views, const std::vector<Pair
   return fb;
 }
 
-
 DescriptorBank ComputeBank(LearnedNet& net, const std::vector<View>& views, const LearnedModelInfo& info) {
   torch::NoGradGuard no_grad;
   long total = 0;
@@ -222,7 +221,7 @@ DescriptorBank ComputeBank(LearnedNet& net, const std::vector<View>& views, cons
   return bank;
 }
 
-// Adds to each pair the hard_negatives frames of its B view, farther than
+// Adds to each pair the hard_negatives frames of its B view, at least
 // hard_negative_distance_m from A, that the bank scores most similar to A (in the pair's
 // orientation).
 void MineHardNegatives(const std::vector<View>& views, const DescriptorBank& bank,
@@ -230,14 +229,8 @@ void MineHardNegatives(const std::vector<View>& views, const DescriptorBank& ban
   for (Pair& p : *pairs) {
     const View& A = views[p.view_a];
     const View& B = views[p.view_b];
-    const std::vector<float> s = BankScores(bank, p, o.model);
-    std::vector<std::pair<float, int>> ranked;
-    for (size_t j = 0; j < B.centre.size(); ++j)
-      if ((B.centre[j] - A.centre[p.frame_a]).norm() > o.hard_negative_distance_m)
-        ranked.push_back({-s[j], static_cast<int>(j)});
-    const size_t k = std::min<size_t>(o.hard_negatives, ranked.size());
-    std::partial_sort(ranked.begin(), ranked.begin() + k, ranked.end());
-    for (size_t i = 0; i < k; ++i) p.negatives_b.push_back(ranked[i].second);
+    p.negatives_b = MostSimilarFramesBeyond(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
+                                            o.hard_negative_distance_m, o.hard_negatives);
   }
 }
 
@@ -652,7 +645,7 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
   return v;
 }
 
-std::vector<int> MineFrameNegatives(const std::vector<float>& score,
+std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score,
                                     const std::vector<Eigen::Vector3d>& centres,
                                     const Eigen::Vector3d& a, double min_distance_m, int k) {
   JANUS_CHECK(score.size() == centres.size() && k >= 0);

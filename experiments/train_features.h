@@ -62,7 +62,7 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // Hard negatives for the place loss (image_halves heads): every bank_every steps the
   // global descriptor of every training frame is computed with the current branch (the
   // bank); each pair then adds the hard_negatives frames of B's view (same traverse, camera
-  // and condition as B) lying more than hard_negative_distance_m from A that the bank scores
+  // and condition as B) lying at least hard_negative_distance_m from A that the bank scores
   // most similar to A, in the pair's orientation, as extra negatives of A. 0 = off (only
   // the batch's other pairs are negatives). A resumed run recomputes the bank at its first
   // step, so it continues exactly only when resumed at a multiple of bank_every.
@@ -148,8 +148,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options);
 
 // The k frames j (indices into `score` and `centres`) with |centres[j] - a| >= min_distance_m
 // that score highest, best first (ties: the lower index); fewer when fewer lie that far:
-// the mined frame negatives of one pair (TrainFeaturesOptions::frame_negatives_mined).
-std::vector<int> MineFrameNegatives(const std::vector<float>& score,
+// one pair's mined negatives (TrainFeaturesOptions::hard_negatives, frame_negatives_mined).
+std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score,
                                     const std::vector<Eigen::Vector3d>& centres,
                                     const Eigen::Vector3d& a, double min_distance_m, int k);
 

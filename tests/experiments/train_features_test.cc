@@ -807,18 +807,18 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
                         [](TrainFeaturesOptions& b) { b.frame_negatives = 0; }});
 }
 
-TEST(MineFrameNegatives, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
+TEST(MostSimilarFramesBeyond, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
   // Ten frames 10 m apart on x, A at x = 0: frames 0-2 lie closer than 30 m and are never
   // taken, whatever they score; of the rest the highest scores first, ties by the lower index.
   std::vector<Eigen::Vector3d> centres;
   for (int j = 0; j < 10; ++j) centres.emplace_back(10.0 * j, 0, 0);
   const std::vector<float> score = {0.99f, 0.98f, 0.97f, 0.10f, 0.80f, 0.20f, 0.80f, 0.95f, -0.5f, 0.30f};
   const Eigen::Vector3d a(0, 0, 0);
-  EXPECT_EQ(MineFrameNegatives(score, centres, a, 30, 3), (std::vector<int>{7, 4, 6}));
-  EXPECT_EQ(MineFrameNegatives(score, centres, a, 30, 0), std::vector<int>{});
-  EXPECT_EQ(MineFrameNegatives(score, centres, a, 75, 5), (std::vector<int>{9, 8}));  // Only two that far.
-  EXPECT_EQ(MineFrameNegatives(score, centres, a, 0, 2), (std::vector<int>{0, 1}));
-  EXPECT_EQ(MineFrameNegatives(score, centres, Eigen::Vector3d(90, 0, 0), 45, 2), (std::vector<int>{0, 1}));
+  EXPECT_EQ(MostSimilarFramesBeyond(score, centres, a, 30, 3), (std::vector<int>{7, 4, 6}));
+  EXPECT_EQ(MostSimilarFramesBeyond(score, centres, a, 30, 0), std::vector<int>{});
+  EXPECT_EQ(MostSimilarFramesBeyond(score, centres, a, 75, 5), (std::vector<int>{9, 8}));  // Only two that far.
+  EXPECT_EQ(MostSimilarFramesBeyond(score, centres, a, 0, 2), (std::vector<int>{0, 1}));
+  EXPECT_EQ(MostSimilarFramesBeyond(score, centres, Eigen::Vector3d(90, 0, 0), 45, 2), (std::vector<int>{0, 1}));
 }
 
 TEST_F(TrainFeaturesTest, MinedFrameNegativesAreHarderThanDrawnOnes) {
