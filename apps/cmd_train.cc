@@ -137,6 +137,9 @@ void RegisterTrain(CLI::App* app) {
   cmd->add_option("--colour-min-luminance", o->model.colour_min_luminance,
                   "facade_colour with --global-tensor-weight: images darker than this mean luminance (0-1) have no "
                   "colour part, the tensor head ranks them alone (written to the model YAML; default 0 = off)");
+  cmd->add_option("--colour-balance", o->model.colour_balance,
+                  "facade_colour: none (default) or grey_world (each channel scaled so that the image's mean "
+                  "is grey before hue and saturation are binned; written to the model YAML)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");

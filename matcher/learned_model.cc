@@ -88,6 +88,9 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, colour_min_luminance,
                      colour_min_luminance >= 0 && colour_min_luminance < 1 &&
                          (colour_min_luminance == 0 || (global_head == "facade_colour" && global_tensor_weight > 0)));
+  JANUS_CHECK_OPTION(LearnedModelInfo, colour_balance,
+                     (colour_balance == "none" || colour_balance == "grey_world") &&
+                         (colour_balance == "none" || global_head == "facade_colour"));
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -162,6 +165,7 @@ LearnedNetImpl::LearnedNetImpl(const LearnedModelInfo& info) {
       // normalisation (LearnedModelInfo mean and std).
       rgb_mean = torch::tensor(std::vector<float>(info.mean.begin(), info.mean.end())).view({1, 3, 1, 1});
       rgb_std = torch::tensor(std::vector<float>(info.std.begin(), info.std.end())).view({1, 3, 1, 1});
+      grey_world = info.colour_balance == "grey_world";
     } else {
       gdesc = register_module(
           "gdesc", torch::nn::Conv2d(torch::nn::Conv2dOptions(g[3], info.global_dims / 2, 1).bias(false)));
@@ -250,7 +254,11 @@ torch::Tensor LearnedNetImpl::FacadeColour(const torch::Tensor& small, const tor
                                                           .mode(torch::kBilinear)
                                                           .align_corners(false));  // [B, 1, H, W]
   // Hue and saturation of the [0, 1] RGB pixels (the HSV cone, as OpenCV's conversion).
-  const torch::Tensor rgb = (small * rgb_std + rgb_mean).clamp(0.0, 1.0).detach();
+  torch::Tensor rgb = (small * rgb_std + rgb_mean).clamp(0.0, 1.0).detach();
+  if (grey_world) {  // Each channel times (mean of the three channel means) / (its own mean).
+    const torch::Tensor channel_mean = rgb.mean({2, 3}, /*keepdim=*/true).clamp_min(1e-3);  // [B, 3, 1, 1]
+    rgb = (rgb * (channel_mean.mean(1, /*keepdim=*/true) / channel_mean)).clamp(0.0, 1.0);
+  }
   const torch::Tensor r = rgb.select(1, 0), g = rgb.select(1, 1), b = rgb.select(1, 2);
   const torch::Tensor vmax = std::get<0>(rgb.max(1)), vmin = std::get<0>(rgb.min(1));
   // Grey pixels (equal channels) have no hue: after the normalisation and its inverse their
@@ -325,6 +333,7 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
     e << YAML::Key << "global_tensor_weight" << YAML::Value << info_.global_tensor_weight;
   if (info_.colour_min_luminance > 0)
     e << YAML::Key << "colour_min_luminance" << YAML::Value << info_.colour_min_luminance;
+  if (info_.colour_balance != "none") e << YAML::Key << "colour_balance" << YAML::Value << info_.colour_balance;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -348,6 +357,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("global_cell_norm", &info.global_cell_norm);  // Absent in the first image_halves models: instance.
   map.Get("global_tensor_weight", &info.global_tensor_weight);  // Absent: 0 (colours only or no facade_colour head).
   map.Get("colour_min_luminance", &info.colour_min_luminance);  // Absent: 0 (the colours always count).
+  map.Get("colour_balance", &info.colour_balance);              // Absent: none.
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });

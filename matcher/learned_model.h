@@ -70,6 +70,14 @@ struct LearnedModelInfo {
   // street lights the colours of the facades tell no place (docs/learning.md). An inference-time
   // key of the YAML; 0 = off.
   double colour_min_luminance = 0;
+  // facade_colour: how the pixels' colours are corrected for the light's colour before their
+  // hue and saturation are binned:
+  //  "none"       as rendered (or photographed);
+  //  "grey_world" each channel scaled so that the image's mean is grey (the grey-world
+  //               assumption: a low sun's orange cast or a sodium lamp's tint moves every hue
+  //               of the image the same way, and the scale undoes it). An inference-time key
+  //               of the YAML (the branch's weights do not see the colours).
+  std::string colour_balance = "none";
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):

@@ -55,6 +55,7 @@ struct LearnedNetImpl : torch::nn::Module {
   torch::nn::Conv2d gweight{nullptr};  // 1x1: per-cell pooling weight (softplus; facade_colour: sigmoid).
   bool facade_colour = false;          // global_head facade_colour.
   torch::Tensor rgb_mean, rgb_std;     // facade_colour: [1, 3, 1, 1], to undo the input normalisation.
+  bool grey_world = false;             // facade_colour: colour_balance grey_world.
 };
 TORCH_MODULE(LearnedNet);
 

@@ -364,6 +364,69 @@ TEST(LearnedFeatures, DarkImagesLoseTheColourPartOnly) {
   }
 }
 
+// colour_balance grey_world: an image seen under a coloured light (each channel scaled by its
+// own gain, here an orange cast: blue x 0.6, green x 0.8) gets nearly the colour part it has
+// under white light, because each channel is rescaled to a grey mean; without the key the
+// cast moves every hue. The tensor part is the same either way; the key is refused with
+// another value and on a head without colours.
+TEST(LearnedFeatures, GreyWorldUndoesAColourCast) {
+  TempDir tmp;
+  const std::filesystem::path src = testing_util::SourceDir() / "models";
+  std::filesystem::copy_file(src / "janus-features-v6.pt", tmp.path() / "janus-features-v6.pt");
+  const std::string yaml = ReadFile(src / "janus-features-v6.yaml");
+  ASSERT_EQ(yaml.find("colour_balance"), std::string::npos);
+  const size_t at = yaml.find("colour_min_luminance: ");
+  ASSERT_NE(at, std::string::npos);
+  const auto with = [&](const std::string& line, const std::string& name) {
+    std::string y = yaml;
+    y.insert(at, line);
+    const std::filesystem::path p = tmp.path() / name;
+    WriteFileAtomic(p, y);
+    return p;
+  };
+  const auto plain = LearnedModel::Load(with("", "plain.yaml"));
+  const auto balanced = LearnedModel::Load(with("colour_balance: grey_world\n", "grey.yaml"));
+  const int colour = balanced->info().HalvesDims();
+  ASSERT_EQ(colour, 128);
+  const auto colour_cosine = [&](const std::vector<float>& a, const std::vector<float>& b) {
+    double ab = 0, aa = 0, bb = 0;
+    for (int i = 0; i < colour; ++i) {
+      ab += a[i] * b[i];
+      aa += a[i] * a[i];
+      bb += b[i] * b[i];
+    }
+    return ab / std::sqrt(aa * bb);
+  };
+  for (uint64_t seed : {21, 22, 23}) {
+    const cv::Mat white = RandomScene(seed, 320, 240);
+    cv::Mat cast;
+    cv::multiply(white, cv::Scalar(0.6, 0.8, 1.0), cast);  // BGR gains.
+    const std::vector<float> pw = plain->GlobalOfImage(white), pc = plain->GlobalOfImage(cast);
+    const std::vector<float> bw = balanced->GlobalOfImage(white), bc = balanced->GlobalOfImage(cast);
+    // Measured (seeds 21 / 22 / 23): balanced 0.995 / 0.886 / 0.804, plain 0.623 / 0.200 /
+    // 0.184. What the balance leaves is the clamp at 1 of the brightened channels and 8-bit
+    // rounding, which move the flat patches of this scene across the hard hue bins.
+    EXPECT_GT(colour_cosine(bw, bc), 0.75) << seed;
+    EXPECT_LT(colour_cosine(pw, pc), 0.65) << seed;
+    EXPECT_GT(colour_cosine(bw, bc) - colour_cosine(pw, pc), 0.3) << seed;
+    for (size_t i = colour; i < pw.size(); ++i) EXPECT_EQ(bw[i], pw[i]) << i;  // The tensor part.
+  }
+  try {
+    LearnedModel::Load(with("colour_balance: gray\n", "bad.yaml"));
+    ADD_FAILURE() << "colour_balance gray accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("colour_balance"), std::string::npos) << e.what();
+  }
+  LearnedModelInfo no_colours;  // tensor_mean: the key has nothing to act on.
+  no_colours.colour_balance = "grey_world";
+  try {
+    no_colours.Check();
+    ADD_FAILURE() << "grey_world accepted on a tensor_mean head";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("colour_balance"), std::string::npos) << e.what();
+  }
+}
+
 // A model YAML whose weights pass the size:hash check but which describes a far larger
 // network (here four 4096-wide stages: 3 GB of parameters for a file of a few KB) is refused
 // before the network is built; out-of-range normalisation is refused at the key.
