@@ -76,7 +76,8 @@ struct LearnedModelInfo {
   //  "grey_world" each channel scaled so that the image's mean is grey (the grey-world
   //               assumption: a low sun's orange cast or a sodium lamp's tint moves every hue
   //               of the image the same way, and the scale undoes it). An inference-time key
-  //               of the YAML (the branch's weights do not see the colours).
+  //               of the YAML; a branch trained with the attention loss alone never saw the
+  //               colours, one trained with the place loss saw them unbalanced.
   std::string colour_balance = "none";
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
