@@ -151,7 +151,7 @@ void SampleFrameNegatives(const std::vector<View>& views, const TrainFeaturesOpt
     const View& B = views[p.view_b];
     if (o.frame_negatives_mined) {
       p.frame_negatives_b = MostSimilarFramesBeyond(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
-                                               o.frame_negative_min_m, o.frame_negatives);
+                                                    o.frame_negative_min_m, o.frame_negatives);
       continue;
     }
     std::vector<int> frames;
@@ -645,9 +645,8 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
   return v;
 }
 
-std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score,
-                                    const std::vector<Eigen::Vector3d>& centres,
-                                    const Eigen::Vector3d& a, double min_distance_m, int k) {
+std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score, const std::vector<Eigen::Vector3d>& centres,
+                                         const Eigen::Vector3d& a, double min_distance_m, int k) {
   JANUS_CHECK(score.size() == centres.size() && k >= 0);
   std::vector<std::pair<float, int>> ranked;
   for (size_t j = 0; j < centres.size(); ++j)

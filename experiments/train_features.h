@@ -149,9 +149,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options);
 // The k frames j (indices into `score` and `centres`) with |centres[j] - a| >= min_distance_m
 // that score highest, best first (ties: the lower index); fewer when fewer lie that far:
 // one pair's mined negatives (TrainFeaturesOptions::hard_negatives, frame_negatives_mined).
-std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score,
-                                    const std::vector<Eigen::Vector3d>& centres,
-                                    const Eigen::Vector3d& a, double min_distance_m, int k);
+std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score, const std::vector<Eigen::Vector3d>& centres,
+                                         const Eigen::Vector3d& a, double min_distance_m, int k);
 
 // Validation recall of a model on a dataset: the first traverse with a rear camera is the
 // reference (rear), every other traverse of the same direction with a front camera a query
