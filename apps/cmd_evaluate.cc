@@ -5,6 +5,7 @@
 #include "analysis/ground_truth.h"
 #include "analysis/metrics.h"
 #include "apps/commands.h"
+#include "apps/matcher_flags.h"
 #include "core/dataset.h"
 #include "core/options.h"
 #include "core/safe_path.h"
@@ -14,8 +15,8 @@ namespace janus::apps {
 void RegisterEvaluate(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand("evaluate", "Evaluate matches against ground truth (recall@radius, recall@N, PR/AUC)");
   struct Args {
-    std::string matches = "matches.csv", dataset, ref_traverse, query_traverse;
-    std::string ref_camera = "front", query_camera = "front";  // for --gt covisibility
+    std::string matches = "matches.csv", dataset;
+    TraversePairFlags traverses;  // The cameras are for --gt covisibility.
     std::string gt = "auto", gt_csv, out;
     bool same_index = false;
     int num_ref = 0;
@@ -24,10 +25,8 @@ void RegisterEvaluate(CLI::App* app) {
   auto a = std::make_shared<Args>();
   cmd->add_option("matches", a->matches, "matches.csv written by janus match (default ./matches.csv)");
   cmd->add_option("--dataset", a->dataset, "Dataset (default: from the matches' .yaml)");
-  cmd->add_option("--ref-traverse", a->ref_traverse, "Reference traverse (default: from the matches' .yaml)");
-  cmd->add_option("--query-traverse", a->query_traverse, "Query traverse (default: from the matches' .yaml)");
-  cmd->add_option("--ref-camera", a->ref_camera, "Reference camera (for --gt covisibility; default: from the matches' .yaml)");
-  cmd->add_option("--query-camera", a->query_camera, "Query camera (for --gt covisibility; default: from the matches' .yaml)");
+  a->traverses.Add(cmd, "default: from the matches' .yaml",
+                   "for --gt covisibility; default: from the matches' .yaml");
   cmd->add_option("--gt", a->gt,
                   "Ground truth: auto (the dataset's CSV if present, else positions), positions, csv, "
                   "same-index, covisibility");
@@ -50,11 +49,10 @@ void RegisterEvaluate(CLI::App* app) {
     if (std::filesystem::exists(cfg) && a->dataset.empty()) {
       YamlMap map(LoadYamlFile(cfg), cfg.string());
       map.Get("dataset", &a->dataset);
-      map.Get("ref_traverse", &a->ref_traverse);
-      map.Get("query_traverse", &a->query_traverse);
-      map.Get("ref_camera", &a->ref_camera);
-      map.Get("query_camera", &a->query_camera);
+      a->traverses.Read(map);
     }
+    const std::string& ref_traverse = a->traverses.ref_traverse;
+    const std::string& query_traverse = a->traverses.query_traverse;
     if (a->same_index) a->gt = "same-index";
     if (!a->gt_csv.empty() && a->gt == "auto") a->gt = "csv";
     const int nq = static_cast<int>(matches.size());
@@ -63,34 +61,34 @@ void RegisterEvaluate(CLI::App* app) {
     int num_ref = a->num_ref;
     if (!a->dataset.empty()) {
       ds = std::make_unique<Dataset>(Dataset::Open(a->dataset));
-      if (a->ref_traverse.empty() || a->query_traverse.empty())
+      if (ref_traverse.empty() || query_traverse.empty())
         JANUS_INPUT_ERROR("janus evaluate: --ref-traverse and --query-traverse are needed with --dataset");
-      num_ref = ds->ReadTraverse(a->ref_traverse).num_frames;
-      const int dq = ds->ReadTraverse(a->query_traverse).num_frames;
+      num_ref = ds->ReadTraverse(ref_traverse).num_frames;
+      const int dq = ds->ReadTraverse(query_traverse).num_frames;
       if (dq != nq)
-        JANUS_INPUT_ERROR(a->matches << ": " << nq << " rows but traverse '" << a->query_traverse
+        JANUS_INPUT_ERROR(a->matches << ": " << nq << " rows but traverse '" << query_traverse
                                      << "' has " << dq << " frames");
       if (a->gt == "auto")
-        a->gt = std::filesystem::exists(GroundTruthCsvPath(*ds, a->ref_traverse, a->query_traverse)) ? "csv" : "positions";
+        a->gt = std::filesystem::exists(GroundTruthCsvPath(*ds, ref_traverse, query_traverse)) ? "csv" : "positions";
       if (a->gt == "csv" && a->gt_csv.empty())
-        a->gt_csv = GroundTruthCsvPath(*ds, a->ref_traverse, a->query_traverse).string();
+        a->gt_csv = GroundTruthCsvPath(*ds, ref_traverse, query_traverse).string();
     }
     if (a->gt == "positions") {
       if (!ds) JANUS_INPUT_ERROR("janus evaluate --gt positions needs a dataset");
-      for (const auto& t : {a->ref_traverse, a->query_traverse})
+      for (const auto& t : {ref_traverse, query_traverse})
         if (!std::filesystem::exists(ds->root() / t / "poses.csv"))
           JANUS_INPUT_ERROR((ds->root() / t / "poses.csv").string()
                             << ": --gt positions needs poses, and this dataset has none for traverse '" << t
                             << "' (" << (ds->info().generator.empty() ? "no generator" : ds->info().generator)
-                            << "): use --gt csv (the imported ground_truth_" << a->ref_traverse
+                            << "): use --gt csv (the imported ground_truth_" << ref_traverse
                             << ".csv, or --gt-csv FILE) or --gt same-index");
-      gt = GroundTruthFromDataset(*ds, a->ref_traverse, a->query_traverse);
+      gt = GroundTruthFromDataset(*ds, ref_traverse, query_traverse);
     } else if (a->gt == "csv") {
       if (a->gt_csv.empty()) JANUS_INPUT_ERROR("janus evaluate --gt csv needs --gt-csv FILE");
       if (ds) {
         // Frame indices, file names or stems of the imported images (one parser with import).
-        gt = ReadGroundTruthCsv(a->gt_csv, DatasetFrameNames(*ds, a->query_traverse),
-                                DatasetFrameNames(*ds, a->ref_traverse));
+        gt = ReadGroundTruthCsv(a->gt_csv, DatasetFrameNames(*ds, query_traverse),
+                                DatasetFrameNames(*ds, ref_traverse));
       } else {
         if (num_ref <= 0) JANUS_INPUT_ERROR("janus evaluate --gt-csv needs --dataset or --num-ref");
         gt = ReadGroundTruthCsv(a->gt_csv, nq, num_ref);
@@ -103,8 +101,8 @@ void RegisterEvaluate(CLI::App* app) {
       // Ground truth from rendered geometry: the reference frame that sees most of the
       // query frame (analysis/covisibility.h); cameras from the matches' .yaml or flags.
       if (!ds) JANUS_INPUT_ERROR("janus evaluate --gt covisibility needs a dataset");
-      gt = GroundTruthFromCovisibility(*ds, a->ref_traverse, a->ref_camera, a->query_traverse,
-                                       a->query_camera);
+      gt = GroundTruthFromCovisibility(*ds, ref_traverse, a->traverses.ref_camera, query_traverse,
+                                       a->traverses.query_camera);
     } else {
       JANUS_INPUT_ERROR("janus evaluate: --gt '" << a->gt << "' is not one of auto, positions, csv, same-index, covisibility");
     }

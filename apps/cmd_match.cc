@@ -62,7 +62,8 @@ CachedCodebook CodebookFromCache(const LoadedTraverse& ref, const VladOptions& o
 void RegisterMatch(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand("match", "Retrieve top-N candidates and match queries against references");
   struct Args {
-    std::string dataset, ref_traverse, query_traverse, ref_camera = "front", query_camera = "front";
+    std::string dataset;
+    TraversePairFlags traverses;
     std::string ref, query, ref_name, query_name;
     std::string matcher = "seq2single", out = "matches.csv", retrieval = "auto";
     int top_n = 5, threads = 0;
@@ -73,10 +74,7 @@ void RegisterMatch(CLI::App* app) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("dataset", a->dataset, "Dataset folder (dataset mode)");
-  cmd->add_option("--ref-traverse", a->ref_traverse, "Reference traverse (dataset mode)");
-  cmd->add_option("--ref-camera", a->ref_camera, "Reference camera (default front)");
-  cmd->add_option("--query-traverse", a->query_traverse, "Query traverse (dataset mode)");
-  cmd->add_option("--query-camera", a->query_camera, "Query camera (default front)");
+  a->traverses.Add(cmd, "dataset mode", "default front");
   cmd->add_option("--ref", a->ref, "Reference seq2single folder (imgGlobalDesc/, kpDesc_C5Tensor/, depthData/)");
   cmd->add_option("--ref-name", a->ref_name, "<name> inside --ref (default: the only one)");
   cmd->add_option("--query", a->query, "Query seq2single folder");
@@ -108,13 +106,13 @@ void RegisterMatch(CLI::App* app) {
       query.seq2single_root = a->query;
       query.name = a->query_name;
     } else {
-      if (a->dataset.empty() || a->ref_traverse.empty() || a->query_traverse.empty())
+      if (a->dataset.empty() || a->traverses.ref_traverse.empty() || a->traverses.query_traverse.empty())
         JANUS_INPUT_ERROR("janus match needs DATASET --ref-traverse T --query-traverse T, or --ref DIR --query DIR");
       ref.dataset = query.dataset = a->dataset;
-      ref.traverse = a->ref_traverse;
-      ref.camera = a->ref_camera;
-      query.traverse = a->query_traverse;
-      query.camera = a->query_camera;
+      ref.traverse = a->traverses.ref_traverse;
+      ref.camera = a->traverses.ref_camera;
+      query.traverse = a->traverses.query_traverse;
+      query.camera = a->traverses.query_camera;
     }
     a->s2s.threads = a->threads;
     if (a->no_depth) a->s2s.depth_threshold_m = std::numeric_limits<double>::infinity();
@@ -179,10 +177,7 @@ void RegisterMatch(CLI::App* app) {
     e << YAML::Key << "query" << YAML::Value << q->source.Describe();
     if (!ref.is_seq2single()) {
       e << YAML::Key << "dataset" << YAML::Value << a->dataset;
-      e << YAML::Key << "ref_traverse" << YAML::Value << a->ref_traverse;
-      e << YAML::Key << "query_traverse" << YAML::Value << a->query_traverse;
-      e << YAML::Key << "ref_camera" << YAML::Value << a->ref_camera;
-      e << YAML::Key << "query_camera" << YAML::Value << a->query_camera;
+      a->traverses.Emit(e);
     }
     e << YAML::Key << "features" << YAML::Value << lo.features.ConfigString();
     e << YAML::Key << "global" << YAML::Value << (res.global_source == "vlad" ? a->vlad.ConfigString() : res.global_source);

@@ -1,9 +1,10 @@
-// CLI flags shared by extract / match / export: feature backend and traverse sources.
+// CLI flags shared by extract / match / export / evaluate: feature backend and traverse sources.
 #pragma once
 
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/options.h"
 #include "core/safe_path.h"
@@ -23,6 +24,34 @@ inline CLI::Option* AddSequenceAnchorOption(CLI::App* cmd, SequenceAnchor* ancho
           "candidate and the l - 1 frames after it) or end (the l - 1 frames before it)")
       ->check(CLI::IsMember({"centre", "start", "end"}));
 }
+
+// A dataset's reference and query traverses and cameras: --ref-traverse, --ref-camera,
+// --query-traverse, --query-camera, and the same names with underscores in the .yaml that
+// janus match writes beside its matches and janus evaluate reads.
+struct TraversePairFlags {
+  std::string ref_traverse, ref_camera = "front", query_traverse, query_camera = "front";
+
+  // `traverse_note` and `camera_note` end each help text, e.g. "dataset mode", "default front".
+  void Add(CLI::App* cmd, const std::string& traverse_note, const std::string& camera_note) {
+    cmd->add_option("--ref-traverse", ref_traverse, "Reference traverse (" + traverse_note + ")");
+    cmd->add_option("--ref-camera", ref_camera, "Reference camera (" + camera_note + ")");
+    cmd->add_option("--query-traverse", query_traverse, "Query traverse (" + traverse_note + ")");
+    cmd->add_option("--query-camera", query_camera, "Query camera (" + camera_note + ")");
+  }
+  void Emit(YAML::Emitter& e) const {
+    e << YAML::Key << "ref_traverse" << YAML::Value << ref_traverse;
+    e << YAML::Key << "query_traverse" << YAML::Value << query_traverse;
+    e << YAML::Key << "ref_camera" << YAML::Value << ref_camera;
+    e << YAML::Key << "query_camera" << YAML::Value << query_camera;
+  }
+  // Each key present replaces its flag's value.
+  void Read(YamlMap& map) {
+    map.Get("ref_traverse", &ref_traverse);
+    map.Get("query_traverse", &query_traverse);
+    map.Get("ref_camera", &ref_camera);
+    map.Get("query_camera", &query_camera);
+  }
+};
 
 struct FeatureFlags {
   std::string type = "builtin";   // --features

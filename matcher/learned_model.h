@@ -24,7 +24,7 @@
 
 namespace janus {
 
-struct LearnedModelInfo {
+struct LearnedModelInfo : ModelProvenance {
   std::string architecture = "janus-fcn-v1";    // The only architecture so far.
   int input_width = 320;                        // Images are resized to this before the net.
   int input_height = 240;
@@ -87,14 +87,6 @@ struct LearnedModelInfo {
   //                 updated in training, fixed at inference): what every image shares goes,
   //                 each image's own colour and content stay.
   std::string global_cell_norm = "instance";
-  // Provenance (written by janus train features; free text).
-  std::string janus_version;
-  std::string command;                          // The exact training command.
-  std::vector<std::string> training_worlds;     // World YAMLs of the training datasets.
-  long steps = 0;                               // Optimiser steps done.
-  double training_seconds = 0;                  // Wall time of training.
-  unsigned long long seed = 0;                  // Training seed.
-  std::string created;                          // UTC time the file was written.
   void Check() const;
   // True when the global descriptor is computed from the image by a branch of its own
   // (image_halves, facade_colour), whose halves are exchanged across opposing views.

@@ -12,8 +12,21 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace janus {
+
+// How a model file was made: the `training:` map of its YAML, written by janus train and
+// otherwise free text. The base of LearnedModelInfo and DepthModelInfo.
+struct ModelProvenance {
+  std::string janus_version;
+  std::string command;                       // The exact training command.
+  std::vector<std::string> training_worlds;  // World YAMLs of the training datasets.
+  long steps = 0;                            // Optimiser steps done.
+  double training_seconds = 0;               // Wall time of training.
+  unsigned long long seed = 0;               // Training seed.
+  std::string created;                       // UTC time the file was written.
+};
 
 template <class Info, class Holder>
 class TorchModelFile {

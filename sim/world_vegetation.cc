@@ -10,47 +10,39 @@ namespace janus::sim::worldgen {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
+namespace {
+
+// The tree species, by index (VegetationBuilder::Tree's `species`); lengths are multiples of
+// the tree's size. The crown's centre lies crown_centre above the trunk's top, or above the
+// ground where crown_on_trunk is false (the spruce's cone starts near the ground).
+struct TreeSpecies {
+  const char* name;
+  double trunk_height, trunk_radius;
+  double crown[3];  // Crown extents x, y, z.
+  bool crown_on_trunk;
+  double crown_centre;
+  double bark[3];  // Bark colour, RGB.
+};
+constexpr TreeSpecies kTreeSpecies[] = {
+    {"oak: round crown", 3.0, 0.2, {3.0, 3.0, 2.6}, true, 1.6, {0.3, 0.22, 0.16}},
+    {"poplar: columnar", 2.0, 0.14, {1.3, 1.3, 5.0}, true, 4.0, {0.3, 0.22, 0.16}},
+    {"spruce: cone", 1.6, 0.16, {2.0, 2.0, 8.5}, false, 1.0, {0.3, 0.22, 0.16}},
+    {"plane: broad crown", 3.8, 0.25, {4.2, 4.2, 3.0}, true, 1.8, {0.45, 0.42, 0.33}},
+    {"birch: light trunk, small crown", 3.2, 0.11, {1.9, 1.9, 2.6}, true, 1.4, {0.85, 0.84, 0.8}},
+};
+
+}  // namespace
+
 void VegetationBuilder::Tree(const Vector2d& p, double base_z, int species, double scale) {
   if (species < 0) species = rng_.UniformInt(0, 4);
   const bool deciduous = species != 2;
   const double size = scale * rng_.Uniform(0.8, 1.25);
-  double trunk_h, trunk_r, cz;
-  Vector3d canopy;
-  Vector3d bark = Rgb(0.3, 0.22, 0.16);
-  switch (species) {
-    case 0:  // oak: round crown
-      trunk_h = 3.0 * size;
-      trunk_r = 0.2 * size;
-      canopy = Vector3d(3.0, 3.0, 2.6) * size;
-      cz = trunk_h + 1.6 * size;
-      break;
-    case 1:  // poplar: columnar
-      trunk_h = 2.0 * size;
-      trunk_r = 0.14 * size;
-      canopy = Vector3d(1.3, 1.3, 5.0) * size;
-      cz = trunk_h + 4.0 * size;
-      break;
-    case 2:  // spruce: cone
-      trunk_h = 1.6 * size;
-      trunk_r = 0.16 * size;
-      canopy = Vector3d(2.0, 2.0, 8.5) * size;
-      cz = 1.0 * size;
-      break;
-    case 3:  // plane: broad crown
-      trunk_h = 3.8 * size;
-      trunk_r = 0.25 * size;
-      canopy = Vector3d(4.2, 4.2, 3.0) * size;
-      cz = trunk_h + 1.8 * size;
-      bark = Rgb(0.45, 0.42, 0.33);
-      break;
-    default:  // birch: light trunk, small crown
-      trunk_h = 3.2 * size;
-      trunk_r = 0.11 * size;
-      canopy = Vector3d(1.9, 1.9, 2.6) * size;
-      cz = trunk_h + 1.4 * size;
-      bark = Rgb(0.85, 0.84, 0.8);
-      break;
-  }
+  const TreeSpecies& s = kTreeSpecies[std::min(species, 4)];
+  const double trunk_h = s.trunk_height * size;
+  const double trunk_r = s.trunk_radius * size;
+  const Vector3d canopy = Vector3d(s.crown[0], s.crown[1], s.crown[2]) * size;
+  const double cz = (s.crown_on_trunk ? trunk_h : 0.0) + s.crown_centre * size;
+  const Vector3d bark = Rgb(s.bark[0], s.bark[1], s.bark[2]);
   // Trunks of deciduous trees reach into the crown so bare trees keep their shape.
   const double trunk_total = deciduous ? cz + 0.4 * canopy.z() : trunk_h;
   SceneObject& trunk = Cylinder("tree_trunk", kVegetation, Vector3d(p.x(), p.y(), base_z), trunk_r,

@@ -23,7 +23,7 @@
 
 namespace janus {
 
-struct DepthModelInfo {
+struct DepthModelInfo : ModelProvenance {
   std::string architecture = "janus-depth-unet-v1";  // The only architecture so far.
   int input_width = 160;    // Images are resized to this before the net (any multiple of 8).
   int input_height = 120;
@@ -33,14 +33,6 @@ struct DepthModelInfo {
   int head_width = 8;        // Channels of the full-resolution decoder stage.
   double min_depth_m = 0.5;  // Output range: log depth = log min + sigmoid(z) (log max - log min).
   double max_depth_m = 80;
-  // Provenance (written by janus train depth; free text).
-  std::string janus_version;
-  std::string command;                       // The exact training command.
-  std::vector<std::string> training_worlds;  // World YAMLs of the training datasets.
-  long steps = 0;                            // Optimiser steps done.
-  double training_seconds = 0;               // Wall time of training.
-  unsigned long long seed = 0;               // Training seed.
-  std::string created;                       // UTC time the file was written.
   void Check() const;
 };
 

@@ -50,33 +50,6 @@ Appearance Appearance::FromParams(const ConditionParams& p, const std::string& s
   return Appearance(c);
 }
 
-Appearance::Appearance(const Condition& c) {
-  Appearance& a = *this;
-  a.sun_elevation_deg = c.sun_elevation_deg;
-  a.sun_azimuth_deg = c.sun_azimuth_deg;
-  a.sun_intensity = c.sun_intensity;
-  a.sun_color = {c.sun_color_r, c.sun_color_g, c.sun_color_b};
-  a.sky_intensity = c.sky_intensity;
-  a.sky_color = {c.sky_color_r, c.sky_color_g, c.sky_color_b};
-  a.horizon_color = {c.horizon_color_r, c.horizon_color_g, c.horizon_color_b};
-  a.overcast = c.overcast;
-  a.fog_density = c.fog_density;
-  a.fog_color = {c.fog_color_r, c.fog_color_g, c.fog_color_b};
-  a.rain = c.rain;
-  a.wetness = c.wetness;
-  a.foliage_color = {c.foliage_color_r, c.foliage_color_g, c.foliage_color_b};
-  a.foliage_density = c.foliage_density;
-  a.bare_trees = c.bare_trees;
-  a.grass_color = {c.grass_color_r, c.grass_color_g, c.grass_color_b};
-  a.snow_cover = c.snow_cover;
-  a.night = c.night;
-  a.street_lamps = c.street_lamps;
-  a.lit_windows_fraction = c.lit_windows_fraction;
-  a.headlights = c.headlights;
-  a.exposure = c.exposure;
-  a.sensor_noise_sigma = c.sensor_noise_sigma;
-}
-
 Eigen::Vector3d Appearance::SunDirection() const {
   const double el = sun_elevation_deg * M_PI / 180, az = sun_azimuth_deg * M_PI / 180;
   return Eigen::Vector3d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
@@ -86,13 +59,13 @@ double Appearance::LightLevel() const { return (1 - night) + night * 0.06; }
 
 Eigen::Vector3d Appearance::ZenithColor() const {
   const Eigen::Vector3d grey(0.72, 0.74, 0.77);
-  const Eigen::Vector3d c = Lerp(sky_color, grey, overcast) * std::sqrt(sky_intensity);
+  const Eigen::Vector3d c = Lerp(sky_rgb(), grey, overcast) * std::sqrt(sky_intensity);
   return c.cwiseMin(1.0).cwiseMax(0.0);
 }
 
 Eigen::Vector3d Appearance::HorizonColor() const {
   const Eigen::Vector3d grey(0.8, 0.81, 0.83);
-  const Eigen::Vector3d c = Lerp(horizon_color, grey, overcast) * std::sqrt(sky_intensity);
+  const Eigen::Vector3d c = Lerp(horizon_rgb(), grey, overcast) * std::sqrt(sky_intensity);
   return c.cwiseMin(1.0).cwiseMax(0.0);
 }
 
@@ -100,7 +73,7 @@ void PostProcess(const Appearance& a, const Eigen::Matrix3d& K, const cv::Mat& d
                  uint64_t noise_seed, cv::Mat* rgb) {
   JANUS_CHECK(rgb->type() == CV_8UC3 && depth.type() == CV_32FC1 && rgb->size() == depth.size());
   const double light_level = a.LightLevel();
-  const Eigen::Vector3d air = a.fog_color * light_level;  // RGB
+  const Eigen::Vector3d air = a.fog_rgb() * light_level;  // RGB
   const float air_bgr[3] = {static_cast<float>(air.z() * 255), static_cast<float>(air.y() * 255),
                             static_cast<float>(air.x() * 255)};
   const float gain = static_cast<float>(a.exposure);

@@ -3,7 +3,7 @@
 // A condition (sim/condition.h, traverse.yaml condition_params) is a map of named
 // continuous parameters. Renderers read it through Appearance::FromParams so that a
 // dataset on disk can be re-rendered from traverse.yaml alone. Missing names take the
-// overcast-summer default below; values outside their range are an InputError.
+// overcast-summer defaults of Condition; values outside their range are an InputError.
 #pragma once
 
 #include <cstdint>
@@ -19,39 +19,20 @@ namespace janus::sim {
 
 using ConditionParams = std::map<std::string, double>;
 
-// The render-side form of a Condition (colours as vectors); every field comes from
-// Condition's parameters, whose ranges and defaults are Condition's.
-struct Appearance {
-  Appearance() : Appearance(Condition()) {}  // Condition's defaults (overcast summer's fields).
-  // Every parameter of `condition`, field by field (tests/sim/appearance_test.cc checks that
-  // each one reaches the Appearance).
-  explicit Appearance(const Condition& condition);
+// The render-side form of a Condition: the Condition itself (its fields, defaults and
+// ranges; nothing is copied), with its colours as vectors and the quantities that the
+// renderers derive from it.
+struct Appearance : Condition {
+  Appearance() = default;  // Condition's defaults (overcast summer's fields).
+  explicit Appearance(const Condition& condition) : Condition(condition) {}
 
-  // Every field is set by the constructor from a Condition (the zeros only make a field
-  // that the constructor forgot visible to tests/sim/appearance_test.cc).
-  double sun_elevation_deg = 0;       // Degrees above the horizon (< 0: no direct sun).
-  double sun_azimuth_deg = 0;         // Degrees clockwise from north (world +y), 90 = east.
-  double sun_intensity = 0;           // Direct light strength, >= 0.
-  Eigen::Vector3d sun_color = Eigen::Vector3d::Zero(); // sun_color_r/g/b.
-  double sky_intensity = 0;           // Diffuse sky light / sky brightness, >= 0.
-  Eigen::Vector3d sky_color = Eigen::Vector3d::Zero(); // sky_color_r/g/b: zenith.
-  Eigen::Vector3d horizon_color = Eigen::Vector3d::Zero(); // horizon_color_r/g/b.
-  double overcast = 0;                // [0, 1]: 1 = diffuse light only.
-  double fog_density = 0;             // >= 0, 1/m: attenuation exp(-k d).
-  Eigen::Vector3d fog_color = Eigen::Vector3d::Zero(); // fog_color_r/g/b: airlight.
-  double rain = 0;                    // [0, 1]: falling rain (streaks, haze).
-  double wetness = 0;                 // [0, 1]: darker, more specular surfaces.
-  Eigen::Vector3d foliage_color = Eigen::Vector3d::Zero(); // foliage_color_r/g/b: leaves.
-  double foliage_density = 0;         // [0, 1]: fraction of leaves on deciduous trees.
-  double bare_trees = 0;              // [0, 1]: fraction of deciduous trees without leaves.
-  Eigen::Vector3d grass_color = Eigen::Vector3d::Zero(); // grass_color_r/g/b.
-  double snow_cover = 0;              // [0, 1]: snow on upward surfaces.
-  double night = 0;                   // [0, 1]: 1 = full night.
-  double street_lamps = 0;            // [0, 1]: street lamp intensity.
-  double lit_windows_fraction = 0;    // [0, 1]: fraction of windows lit.
-  double headlights = 0;              // [0, 1]: the vehicle's headlight cone.
-  double exposure = 0;                // > 0: exposure multiplier.
-  double sensor_noise_sigma = 0;      // >= 0: sensor noise, fraction of full scale.
+  // The colour parameters (<name>_r, _g, _b), linear RGB.
+  Eigen::Vector3d sun_rgb() const { return {sun_color_r, sun_color_g, sun_color_b}; }
+  Eigen::Vector3d sky_rgb() const { return {sky_color_r, sky_color_g, sky_color_b}; }  // Zenith.
+  Eigen::Vector3d horizon_rgb() const { return {horizon_color_r, horizon_color_g, horizon_color_b}; }
+  Eigen::Vector3d fog_rgb() const { return {fog_color_r, fog_color_g, fog_color_b}; }  // Airlight.
+  Eigen::Vector3d foliage_rgb() const { return {foliage_color_r, foliage_color_g, foliage_color_b}; }
+  Eigen::Vector3d grass_rgb() const { return {grass_color_r, grass_color_g, grass_color_b}; }
 
   // Reads every parameter of sim/condition.h ConditionParameters() from `params` (missing
   // names keep Condition's defaults, unknown names are ignored; a value outside the

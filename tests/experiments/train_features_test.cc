@@ -79,6 +79,12 @@ std::vector<std::vector<double>> ReadTrainLog(const fs::path& ckpt, std::string*
   return rows;
 }
 
+// Trains `o` (every one of its steps must run) and reads its training log.
+std::vector<std::vector<double>> TrainAndReadLog(const TrainFeaturesOptions& o, std::string* header) {
+  EXPECT_EQ(TrainFeatures(o).steps, o.steps);
+  return ReadTrainLog(fs::path(o.output).replace_extension(".ckpt"), header);
+}
+
 // Each breaker makes `o` out of range: Check must refuse it.
 void ExpectEachRefused(const TrainFeaturesOptions& o,
                        const std::vector<std::function<void(TrainFeaturesOptions&)>>& breakers) {
@@ -109,6 +115,19 @@ class TrainFeaturesTest : public ::testing::Test {
     o.model.global_head = head;
     o.model.global_widths = {8, 16, 16, 32};
     o.global_only = true;
+    return o;
+  }
+  // The tiny training of the keypoint frame loss with near negatives (frame_negatives, 3, of
+  // each B's view, 20-80 m from A: the tiny route is 100 m long) on top of the suite's trained
+  // tensor, 25 steps, written to `out`.
+  static TrainFeaturesOptions KeypointFrameTraining(const fs::path& out) {
+    TrainFeaturesOptions o = TinyTraining(Dataset(), out);
+    o.init_from = {summary_->model};
+    o.keypoint_frame_weight = 1;
+    o.keypoint_frame_near_negatives = true;
+    o.frame_negative_min_m = 20;
+    o.frame_negative_max_m = 80;
+    o.steps = 25;
     return o;
   }
   static TempDir* tmp_;
@@ -780,16 +799,9 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
 }
 
 TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
-  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "keypoint-frame");
-  o.init_from = {summary_->model};
-  o.keypoint_frame_weight = 1;
-  o.keypoint_frame_near_negatives = true;  // With frame_negatives (3) near negatives of each B's view.
-  o.frame_negative_min_m = 20;             // The tiny route is 100 m long.
-  o.frame_negative_max_m = 80;
-  o.steps = 25;
-  EXPECT_EQ(TrainFeatures(o).steps, 25);
+  const TrainFeaturesOptions o = KeypointFrameTraining(tmp_->path() / "keypoint-frame");
   std::string header;
-  const auto rows = ReadTrainLog(tmp_->path() / "keypoint-frame" / "tiny-model.ckpt", &header);
+  const auto rows = TrainAndReadLog(o, &header);
   EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_frame_infonce,"
                     "keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
   ASSERT_EQ(rows.size(), 1u);
@@ -828,20 +840,12 @@ TEST_F(TrainFeaturesTest, MinedFrameNegativesAreHarderThanDrawnOnes) {
   // own B, so the loss is higher and the own pair wins less often. Measured (seed 5, 2
   // threads): cross-entropy 3.42 mined against 3.18 drawn, own pair first 0.240 against 0.265.
   auto run = [&](bool mined) {
-    const fs::path out = tmp_->path() / (mined ? "mined" : "drawn");
-    TrainFeaturesOptions o = TinyTraining(Dataset(), out);
-    o.init_from = {summary_->model};
-    o.keypoint_frame_weight = 1;
-    o.keypoint_frame_near_negatives = true;
+    TrainFeaturesOptions o = KeypointFrameTraining(tmp_->path() / (mined ? "mined" : "drawn"));
     o.frame_negatives_mined = mined;
-    o.frame_negative_min_m = 20;  // The tiny route is 100 m long.
-    o.frame_negative_max_m = 80;
     o.bank_every = 10;
-    o.steps = 25;
     o.seed = 5;
-    EXPECT_EQ(TrainFeatures(o).steps, 25);
     std::string header;
-    const auto rows = ReadTrainLog(out / "tiny-model.ckpt", &header);
+    const auto rows = TrainAndReadLog(o, &header);
     EXPECT_EQ(rows.size(), 1u);
     return rows.empty() ? std::vector<double>(8, 0) : rows[0];
   };
@@ -869,9 +873,8 @@ TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
   o.keypoint_whole_image = true;
   o.keypoint_spread_weight = 1;
   o.steps = 50;
-  EXPECT_EQ(TrainFeatures(o).steps, 50);
   std::string header;
-  const auto rows = ReadTrainLog(tmp_->path() / "keypoint" / "tiny-model.ckpt", &header);
+  const auto rows = TrainAndReadLog(o, &header);
   EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_cross_entropy,"
                     "keypoint_argmax_agreement,keypoint_spread");
   EXPECT_EQ(rows.size(), 2u);

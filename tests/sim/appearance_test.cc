@@ -23,20 +23,20 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Every field of the Appearance, in declaration order.
+// What the renderers read of an Appearance: its scalar parameters and its colours as vectors.
 std::vector<double> Values(const Appearance& a) {
   std::vector<double> v = {a.sun_elevation_deg, a.sun_azimuth_deg, a.sun_intensity};
   auto add3 = [&](const Eigen::Vector3d& c) { v.insert(v.end(), {c.x(), c.y(), c.z()}); };
-  add3(a.sun_color);
+  add3(a.sun_rgb());
   v.push_back(a.sky_intensity);
-  add3(a.sky_color);
-  add3(a.horizon_color);
+  add3(a.sky_rgb());
+  add3(a.horizon_rgb());
   v.insert(v.end(), {a.overcast, a.fog_density});
-  add3(a.fog_color);
+  add3(a.fog_rgb());
   v.insert(v.end(), {a.rain, a.wetness});
-  add3(a.foliage_color);
+  add3(a.foliage_rgb());
   v.insert(v.end(), {a.foliage_density, a.bare_trees});
-  add3(a.grass_color);
+  add3(a.grass_rgb());
   v.insert(v.end(), {a.snow_cover, a.night, a.street_lamps, a.lit_windows_fraction,
                      a.headlights, a.exposure, a.sensor_noise_sigma});
   return v;
@@ -60,7 +60,7 @@ TEST(Appearance, DefaultIsTheDefaultCondition) {
   // Appearance(Condition()) by definition).
   EXPECT_EQ(Values(Appearance::FromParams({})), Values(Appearance()));
   EXPECT_EQ(ConditionParameters().size(), ConditionParameterNames().size());
-  EXPECT_EQ(Values(Appearance()).size(), ConditionParameters().size());  // One field each.
+  EXPECT_EQ(Values(Appearance()).size(), ConditionParameters().size());  // One value each.
 }
 
 TEST(Appearance, EveryConditionParameterReachesEveryRenderer) {

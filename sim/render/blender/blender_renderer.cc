@@ -20,6 +20,7 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "core/dataset.h"
@@ -59,33 +60,27 @@ std::string JsonPose(const Pose& p) {
 }  // namespace
 
 std::string BlenderAppearanceJson(const Appearance& a) {
+  // Every condition parameter by its traverse.yaml name (Condition::ToMap, sorted), a colour's
+  // <stem>_r, _g and _b as one [r, g, b] entry named <stem>.
+  const std::map<std::string, double> params = a.ToMap();
+  auto ends_with = [](const std::string& name, const char* suffix) {
+    return name.size() > 2 && name.compare(name.size() - 2, 2, suffix) == 0;
+  };
   std::ostringstream s;
-  auto num = [&](const char* k, double v) { s << JsonString(k) << ":" << JsonNumber(v) << ","; };
-  auto vec = [&](const char* k, const Eigen::Vector3d& v) { s << JsonString(k) << ":" << JsonVec(v) << ","; };
+  const char* separator = "";
   s << "{";
-  num("sun_elevation_deg", a.sun_elevation_deg);
-  num("sun_azimuth_deg", a.sun_azimuth_deg);
-  num("sun_intensity", a.sun_intensity);
-  vec("sun_color", a.sun_color);
-  num("sky_intensity", a.sky_intensity);
-  vec("sky_color", a.sky_color);
-  vec("horizon_color", a.horizon_color);
-  num("overcast", a.overcast);
-  num("fog_density", a.fog_density);
-  vec("fog_color", a.fog_color);
-  num("rain", a.rain);
-  num("wetness", a.wetness);
-  vec("foliage_color", a.foliage_color);
-  num("foliage_density", a.foliage_density);
-  num("bare_trees", a.bare_trees);
-  vec("grass_color", a.grass_color);
-  num("snow_cover", a.snow_cover);
-  num("night", a.night);
-  num("street_lamps", a.street_lamps);
-  num("lit_windows_fraction", a.lit_windows_fraction);
-  num("headlights", a.headlights);
-  num("exposure", a.exposure);
-  s << JsonString("sensor_noise_sigma") << ":" << JsonNumber(a.sensor_noise_sigma) << "}";
+  for (const auto& [name, value] : params) {
+    if (ends_with(name, "_g") || ends_with(name, "_b")) continue;  // With the colour's _r.
+    s << separator;
+    separator = ",";
+    if (!ends_with(name, "_r")) {
+      s << JsonString(name) << ":" << JsonNumber(value);
+      continue;
+    }
+    const std::string stem = name.substr(0, name.size() - 2);
+    s << JsonString(stem) << ":" << JsonVec({value, params.at(stem + "_g"), params.at(stem + "_b")});
+  }
+  s << "}";
   return s.str();
 }
 

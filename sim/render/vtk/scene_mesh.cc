@@ -367,11 +367,11 @@ SceneMeshes BuildSceneMeshes(const Scene& scene, const Appearance& a, const Grou
       if (deciduous && (a.foliage_density < 0.05 || tree.Uniform() < a.bare_trees)) continue;
       // The season's leaf colour, keeping the object's relative brightness.
       const double rel = std::clamp(o.color.norm() / Eigen::Vector3d(0.2, 0.42, 0.12).norm(), 0.6, 1.5);
-      color = (a.foliage_color * rel).cwiseMin(1.0);
+      color = (a.foliage_rgb() * rel).cwiseMin(1.0);
     }
     if (o.material == "grass") {
       const double rel = std::clamp(o.color.norm() / Eigen::Vector3d(0.25, 0.45, 0.15).norm(), 0.6, 1.5);
-      color = (a.grass_color * rel).cwiseMin(1.0);
+      color = (a.grass_rgb() * rel).cwiseMin(1.0);
     }
     const bool is_building = o.type == "building";
     const bool emissive = !is_building && Param(o, "emissive_night", 0) > 0;

@@ -276,7 +276,7 @@ struct VtkRenderer::Impl {
       sun = New<vtkLight>();
       sun->SetLightTypeToSceneLight();
       sun->PositionalOff();
-      SetLight(sun, sun_dir, Eigen::Vector3d::Zero(), a.sun_color, 0.95 * sun_i);
+      SetLight(sun, sun_dir, Eigen::Vector3d::Zero(), a.sun_rgb(), 0.95 * sun_i);
       rgb_renderer->AddLight(sun);
       ++used;
     }
