@@ -40,31 +40,22 @@ CorrespondenceResult CellCorrespondences(const CovisibilityView& a, const Covisi
       const float z = DepthAt(a.depth, u, v, "A");
       if (z == 0 || (options.max_depth_m > 0 && z > options.max_depth_m)) continue;
       ++r.sampled;
-      const Eigen::Vector2d pa(u + 0.5, v + 0.5);
-      const Eigen::Vector3d p_b = b_from_a.R * a.camera.Backproject(pa, z) + b_from_a.t;
-      if (p_b.z() <= 1e-6) {
+      const std::optional<PixelInB> in_b = ProjectIntoB(b_from_a, a.camera, b.camera, u, v, z);
+      if (!in_b || in_b->u / s >= r.cols_b || in_b->v / s >= r.rows_b) {  // Or in B's partial last cells.
         ++r.outside;
         continue;
       }
-      const Eigen::Vector2d pb = b.camera.Project(p_b);
-      const int ub = static_cast<int>(std::floor(pb.x())), vb = static_cast<int>(std::floor(pb.y()));
-      if (ub < 0 || vb < 0 || ub >= b.camera.width || vb >= b.camera.height ||
-          ub / s >= r.cols_b || vb / s >= r.rows_b) {
-        ++r.outside;
-        continue;
-      }
-      const float zb = DepthAt(b.depth, ub, vb, "B");
-      if (zb == 0 || std::abs(p_b.z() - zb) > options.depth_rel_tolerance * zb) {
+      if (!SameSurface(in_b->depth, DepthAt(b.depth, in_b->u, in_b->v, "B"), options.depth_rel_tolerance)) {
         ++r.occluded;
         continue;
       }
       Correspondence c;
-      c.pixel_a = pa;
-      c.pixel_b = pb;
+      c.pixel_a = Eigen::Vector2d(u + 0.5, v + 0.5);
+      c.pixel_b = in_b->pixel;
       c.depth_a = z;
-      c.depth_b = p_b.z();
+      c.depth_b = in_b->depth;
       c.cell_a = row * r.cols_a + col;
-      c.cell_b = (vb / s) * r.cols_b + ub / s;
+      c.cell_b = (in_b->v / s) * r.cols_b + in_b->u / s;
       r.matches.push_back(c);
     }
   }

@@ -21,6 +21,19 @@ ViewPairMotion CheckedViewPairMotion(const CovisibilityView& a, const Covisibili
   return {b_from_a.rotation.toRotationMatrix(), b_from_a.translation};
 }
 
+std::optional<PixelInB> ProjectIntoB(const ViewPairMotion& b_from_a, const Camera& camera_a,
+                                     const Camera& camera_b, int u, int v, float z) {
+  const Eigen::Vector3d p_b = b_from_a.R * camera_a.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), z) + b_from_a.t;
+  if (p_b.z() <= 1e-6) return std::nullopt;
+  PixelInB in_b;
+  in_b.pixel = camera_b.Project(p_b);
+  in_b.u = static_cast<int>(std::floor(in_b.pixel.x()));
+  in_b.v = static_cast<int>(std::floor(in_b.pixel.y()));
+  in_b.depth = p_b.z();
+  if (in_b.u < 0 || in_b.v < 0 || in_b.u >= camera_b.width || in_b.v >= camera_b.height) return std::nullopt;
+  return in_b;
+}
+
 void CovisibilityOptions::Check() const {
   JANUS_CHECK_OPTION(CovisibilityOptions, depth_rel_tolerance, depth_rel_tolerance > 0);
   JANUS_CHECK_OPTION(CovisibilityOptions, stride, stride >= 1);
@@ -30,8 +43,6 @@ CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityVie
                                 const CovisibilityOptions& options) {
   options.Check();
   const ViewPairMotion b_from_a = CheckedViewPairMotion(a, b, "covisibility");
-  const Camera& ca = a.camera;
-  const Camera& cb = b.camera;
   CovisibilityResult r;
   for (int v = 0; v < a.depth.rows; v += options.stride) {
     const float* row = a.depth.ptr<float>(v);
@@ -41,20 +52,12 @@ CovisibilityResult Covisibility(const CovisibilityView& a, const CovisibilityVie
         JANUS_INPUT_ERROR("covisibility: depth of frame A at (" << u << ", " << v << ") is " << z);
       if (z == 0) continue;
       ++r.valid;
-      const Eigen::Vector3d p_a = ca.Backproject(Eigen::Vector2d(u + 0.5, v + 0.5), z);
-      const Eigen::Vector3d p_b = b_from_a.R * p_a + b_from_a.t;
-      if (p_b.z() <= 1e-6) {
+      const std::optional<PixelInB> in_b = ProjectIntoB(b_from_a, a.camera, b.camera, u, v, z);
+      if (!in_b) {
         ++r.outside;
         continue;
       }
-      const Eigen::Vector2d px = cb.Project(p_b);
-      const int ub = static_cast<int>(std::floor(px.x())), vb = static_cast<int>(std::floor(px.y()));
-      if (ub < 0 || vb < 0 || ub >= cb.width || vb >= cb.height) {
-        ++r.outside;
-        continue;
-      }
-      const float zb = b.depth.at<float>(vb, ub);
-      if (zb > 0 && std::abs(p_b.z() - zb) <= options.depth_rel_tolerance * zb) {
+      if (SameSurface(in_b->depth, b.depth.at<float>(in_b->v, in_b->u), options.depth_rel_tolerance)) {
         ++r.visible;
       } else {
         ++r.occluded;

@@ -7,6 +7,8 @@
 // covisibility`) and to find where opposing views overlap (docs/sim.md).
 #pragma once
 
+#include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +47,22 @@ struct ViewPairMotion {
   Eigen::Vector3d t;
 };
 ViewPairMotion CheckedViewPairMotion(const CovisibilityView& a, const CovisibilityView& b, const char* what);
+
+// Where pixel (u, v) of A (its centre, u + 0.5, v + 0.5), at planar depth z > 0, lands in B.
+struct PixelInB {
+  Eigen::Vector2d pixel;  // Sub-pixel position in B's image.
+  int u = 0, v = 0;       // The pixel of B it falls in.
+  double depth = 0;       // The point's planar depth in B.
+};
+// The landing in B, or nothing when the point lies behind B's camera or outside its image
+// (the "outside" of Covisibility and CellCorrespondences).
+std::optional<PixelInB> ProjectIntoB(const ViewPairMotion& b_from_a, const Camera& camera_a,
+                                     const Camera& camera_b, int u, int v, float z);
+// True when B's depth `depth_at_b` at the landing pixel shows the same surface as the point at
+// `depth_in_b`: depth_at_b > 0 and within depth_rel_tolerance of it (else the point is occluded).
+inline bool SameSurface(double depth_in_b, float depth_at_b, double depth_rel_tolerance) {
+  return depth_at_b > 0 && std::abs(depth_in_b - depth_at_b) <= depth_rel_tolerance * depth_at_b;
+}
 
 struct CovisibilityResult {
   double fraction = 0;    // visible / valid (0 when A has no valid pixel).
