@@ -99,12 +99,7 @@ void RegisterTrainDepth(CLI::App* train) {
   });
 }
 
-}  // namespace
-
-void RegisterTrain(CLI::App* app) {
-  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth)");
-  RegisterTrainDepth(train);
-  train->require_subcommand(1);
+void RegisterTrainFeatures(CLI::App* train) {
   auto o = std::make_shared<experiments::TrainFeaturesOptions>();
   auto worlds = std::make_shared<std::vector<std::string>>();
   auto datasets = std::make_shared<std::vector<std::string>>();
@@ -218,6 +213,15 @@ void RegisterTrain(CLI::App* app) {
       std::printf("  step %6ld: global top-1 within 30 m %.3f, within 60 m %.3f (chance %.3f), %d queries\n",
                   v.step, v.recall_at_30m, v.recall_at_60m, v.chance_at_60m, v.queries);
   });
+}
+
+}  // namespace
+
+void RegisterTrain(CLI::App* app) {
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth)");
+  RegisterTrainDepth(train);
+  RegisterTrainFeatures(train);
+  train->require_subcommand(1);
 }
 
 }  // namespace janus::apps
