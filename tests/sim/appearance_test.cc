@@ -92,6 +92,25 @@ TEST(Appearance, EveryConditionParameterReachesEveryRenderer) {
   }
 }
 
+// Each colour reaches the renderers as its own _r, _g, _b in that order: the VTK side through
+// the Appearance's vectors, Blender's as one [r, g, b] entry.
+TEST(Appearance, ColoursKeepTheirChannels) {
+  Condition c;
+  const char* stems[] = {"sun_color", "sky_color", "horizon_color", "fog_color", "foliage_color", "grass_color"};
+  for (const ConditionParameter& q : ConditionParameters()) {
+    const std::string name = q.name;
+    const char last = name.back();
+    if (name.size() > 2 && name[name.size() - 2] == '_' && (last == 'r' || last == 'g' || last == 'b'))
+      c.*q.member = last == 'r' ? 0.125 : last == 'g' ? 0.25 : 0.5;
+  }
+  const Appearance a(c);
+  for (const Eigen::Vector3d& v : {a.sun_rgb(), a.sky_rgb(), a.horizon_rgb(), a.fog_rgb(), a.foliage_rgb(), a.grass_rgb()})
+    EXPECT_EQ(v, Eigen::Vector3d(0.125, 0.25, 0.5));
+  const std::string json = BlenderAppearanceJson(a);
+  for (const char* stem : stems)
+    EXPECT_THAT(json, HasSubstr("\"" + std::string(stem) + "\":[0.125,0.25,0.5]")) << json;
+}
+
 // One range per parameter: what Condition::Check refuses, the renderers refuse, with the
 // same bounds.
 TEST(Appearance, OneRangePerParameter) {
