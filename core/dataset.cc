@@ -89,11 +89,7 @@ Dataset Dataset::Open(const fs::path& root) {
   if (!fs::exists(file))
     JANUS_INPUT_ERROR(file.string() << ": not a janus dataset (dataset.yaml is missing)");
   YamlMap map(LoadYamlFile(file), file.string());
-  map.Get("name", &d.info_.name);
-  map.Get("generator", &d.info_.generator);
-  map.Get("generator_version", &d.info_.generator_version);
-  map.Get("seed", &d.info_.seed);
-  map.Get("units", &d.info_.units);
+  GetYamlFields(&map, &d.info_);
   map.Require("traverses", &d.info_.traverses);
   map.Raw("labels");
   map.Finish();
@@ -322,11 +318,7 @@ cv::Mat Dataset::ReadLabels(const std::string& t, const std::string& c, int f) c
 void DatasetWriter::WriteInfo(const DatasetInfo& info) const {
   YAML::Emitter e;
   e << YAML::BeginMap;
-  e << YAML::Key << "name" << YAML::Value << info.name;
-  e << YAML::Key << "generator" << YAML::Value << info.generator;
-  e << YAML::Key << "generator_version" << YAML::Value << info.generator_version;
-  e << YAML::Key << "seed" << YAML::Value << info.seed;
-  e << YAML::Key << "units" << YAML::Value << info.units;
+  EmitYamlFields(e, info);
   e << YAML::Key << "labels" << YAML::Value << YAML::BeginMap;
   for (const auto& [id, name] : LabelTable()) e << YAML::Key << id << YAML::Value << name;
   e << YAML::EndMap;

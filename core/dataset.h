@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/geometry.h"
+#include "core/yaml_fields.h"
 
 namespace janus {
 
@@ -77,6 +78,9 @@ struct DatasetInfo {
   unsigned long long seed = 0;         // World seed (0 for imports).
   std::string units = "metres";        // Always metres.
   std::vector<std::string> traverses;  // Traverse folder names.
+  // dataset.yaml's optional keys, read and written in this order (then the label table and
+  // the required `traverses`).
+  JANUS_YAML_FIELDS(name, generator, generator_version, seed, units)
 };
 
 // A dataset on disk, read lazily. Every accessor throws InputError naming the file.

@@ -21,6 +21,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
+#include "core/yaml_fields.h"
 
 namespace janus {
 
@@ -73,6 +74,26 @@ class YamlMap {
   std::set<std::string> used_;
   std::vector<std::string> known_;  // keys queried (for did-you-mean)
 };
+
+// Reads every field of an options struct that its ForEachYamlField lists (f(key, field) per
+// field) from `map`; an absent key leaves its field as it is.
+template <typename Options>
+void GetYamlFields(YamlMap* map, Options* options) {
+  Options::ForEachYamlField(*options, [map](const char* key, auto& field) { map->Get(key, &field); });
+}
+
+// The same, each key required (InputError naming the file, line and key when one is absent).
+template <typename Options>
+void RequireYamlFields(YamlMap* map, Options* options) {
+  Options::ForEachYamlField(*options, [map](const char* key, auto& field) { map->Require(key, &field); });
+}
+
+// Writes the same fields as `key: value` entries of the emitter's current map, in that order.
+template <typename Options>
+void EmitYamlFields(YAML::Emitter& e, const Options& options) {
+  Options::ForEachYamlField(options,
+                            [&e](const char* key, const auto& field) { e << YAML::Key << key << YAML::Value << field; });
+}
 
 // Runs `check` (an options Check()); an OptionViolation is rethrown as InputError
 // prefixed with the file:line of the offending field within `map` (field names are the

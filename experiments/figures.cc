@@ -14,6 +14,7 @@
 #include "analysis/report/plot.h"
 #include "core/format.h"
 #include "core/io.h"
+#include "core/options.h"
 #include "matcher/baselines/baselines.h"
 
 namespace fs = std::filesystem;
@@ -112,12 +113,7 @@ std::string ResolvedSweepYaml(const SweepSpec& spec) {
   EmitFeatureExtractorOptions(e, spec.features);
   e << YAML::Comment("key: " + spec.features.ConfigString());
   e << YAML::Key << "vlad" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "num_clusters" << YAML::Value << spec.vlad.num_clusters;
-  e << YAML::Key << "kmeans_iterations" << YAML::Value << spec.vlad.kmeans_iterations;
-  e << YAML::Key << "max_training_locals" << YAML::Value << spec.vlad.max_training_locals;
-  e << YAML::Key << "seed" << YAML::Value << spec.vlad.seed;
-  e << YAML::Key << "intra_normalization" << YAML::Value << spec.vlad.intra_normalization;
-  e << YAML::Key << "pca_dims" << YAML::Value << spec.vlad.pca_dims;
+  EmitYamlFields(e, spec.vlad);
   e << YAML::EndMap << YAML::Comment("key: " + spec.vlad.ConfigString());
   e << YAML::Key << "retrieval" << YAML::Value << spec.retrieval;
   e << YAML::Key << "top_n" << YAML::Value << spec.top_n;

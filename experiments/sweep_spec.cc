@@ -206,12 +206,7 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   }
   {
     YamlMap v = map.Child("vlad");
-    v.Get("num_clusters", &spec.vlad.num_clusters);
-    v.Get("kmeans_iterations", &spec.vlad.kmeans_iterations);
-    v.Get("max_training_locals", &spec.vlad.max_training_locals);
-    v.Get("seed", &spec.vlad.seed);
-    v.Get("intra_normalization", &spec.vlad.intra_normalization);
-    v.Get("pca_dims", &spec.vlad.pca_dims);
+    GetYamlFields(&v, &spec.vlad);
     v.Finish();
     CheckAt(v, [&] { spec.vlad.Check(); });
   }

@@ -13,29 +13,9 @@
 
 namespace janus {
 
-void BuiltinFeatureOptions::Read(YamlMap& map, const std::filesystem::path&) {
-  map.Get("channels", &channels);
-  map.Get("stride", &stride);
-  map.Get("working_width", &working_width);
-  map.Get("pyramid_levels", &pyramid_levels);
-  map.Get("orientations", &orientations);
-  map.Get("filter", &filter);
-  map.Get("colour", &colour);
-  map.Get("colour_weight", &colour_weight);
-  map.Get("seed", &seed);
-}
+void BuiltinFeatureOptions::Read(YamlMap& map, const std::filesystem::path&) { GetYamlFields(&map, this); }
 
-void BuiltinFeatureOptions::Emit(YAML::Emitter& e) const {
-  e << YAML::Key << "channels" << YAML::Value << channels;
-  e << YAML::Key << "stride" << YAML::Value << stride;
-  e << YAML::Key << "working_width" << YAML::Value << working_width;
-  e << YAML::Key << "pyramid_levels" << YAML::Value << pyramid_levels;
-  e << YAML::Key << "orientations" << YAML::Value << orientations;
-  e << YAML::Key << "filter" << YAML::Value << filter;
-  e << YAML::Key << "colour" << YAML::Value << colour;
-  e << YAML::Key << "colour_weight" << YAML::Value << colour_weight;
-  e << YAML::Key << "seed" << YAML::Value << seed;
-}
+void BuiltinFeatureOptions::Emit(YAML::Emitter& e) const { EmitYamlFields(e, *this); }
 
 void BuiltinFeatureOptions::Check() const {
   JANUS_CHECK_OPTION(BuiltinFeatureOptions, channels, channels >= 1);

@@ -4,6 +4,7 @@
 // seeded random projection to C channels with ReLU and square root.
 #pragma once
 
+#include "core/yaml_fields.h"
 #include "matcher/feature_extractor.h"
 
 namespace janus {
@@ -22,6 +23,9 @@ struct BuiltinFeatureOptions : FeatureBackendOptionsFor<BuiltinFeatureOptions, B
   double colour_weight = 0.5;     // Weight of the colour block against the texture block.
   unsigned long long seed = 1;    // Seed of the fixed random projection.
 
+  // The `builtin` YAML map: Read and Emit.
+  JANUS_YAML_FIELDS(channels, stride, working_width, pyramid_levels, orientations, filter, colour,
+                    colour_weight, seed)
   void Read(YamlMap& map, const std::filesystem::path& base) override;
   void Emit(YAML::Emitter& e) const override;
   void Check() const override;

@@ -14,29 +14,13 @@ namespace janus {
 void DnnFeatureOptions::Read(YamlMap& map, const std::filesystem::path& base) {
   ReadFeaturePath(map, "model", base, &model);
   ReadFeaturePath(map, "config", base, &config);
-  map.Get("output_layer", &output_layer);
-  map.Get("input_width", &input_width);
-  map.Get("input_height", &input_height);
-  map.Get("scale", &scale);
-  map.Get("mean_r", &mean_r);
-  map.Get("mean_g", &mean_g);
-  map.Get("mean_b", &mean_b);
-  map.Get("swap_rb", &swap_rb);
-  map.Get("stride", &stride);
+  GetYamlFields(&map, this);
 }
 
 void DnnFeatureOptions::Emit(YAML::Emitter& e) const {
   e << YAML::Key << "model" << YAML::Value << model;
   e << YAML::Key << "config" << YAML::Value << config;
-  e << YAML::Key << "output_layer" << YAML::Value << output_layer;
-  e << YAML::Key << "input_width" << YAML::Value << input_width;
-  e << YAML::Key << "input_height" << YAML::Value << input_height;
-  e << YAML::Key << "scale" << YAML::Value << scale;
-  e << YAML::Key << "mean_r" << YAML::Value << mean_r;
-  e << YAML::Key << "mean_g" << YAML::Value << mean_g;
-  e << YAML::Key << "mean_b" << YAML::Value << mean_b;
-  e << YAML::Key << "swap_rb" << YAML::Value << swap_rb;
-  e << YAML::Key << "stride" << YAML::Value << stride;
+  EmitYamlFields(e, *this);
 }
 
 void DnnFeatureOptions::Check() const {

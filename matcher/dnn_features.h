@@ -6,6 +6,7 @@
 
 #include <opencv2/dnn.hpp>
 
+#include "core/yaml_fields.h"
 #include "matcher/feature_extractor.h"
 
 namespace janus {
@@ -24,6 +25,9 @@ struct DnnFeatureOptions : FeatureBackendOptionsFor<DnnFeatureOptions, DnnFeatur
   bool swap_rb = true;            // Feed RGB (true) or BGR (false).
   int stride = 0;                 // Grid stride in input pixels; 0 = input_width / output cols.
 
+  // The `dnn` YAML map after its two paths (model, config, resolved against the file's folder).
+  JANUS_YAML_FIELDS(output_layer, input_width, input_height, scale, mean_r, mean_g, mean_b, swap_rb,
+                    stride)
   // `model` and `config` given relative resolve against `base`.
   void Read(YamlMap& map, const std::filesystem::path& base) override;
   void Emit(YAML::Emitter& e) const override;

@@ -49,11 +49,7 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& folder) {
   s->folder_ = folder;
   YamlMap map(LoadYamlFile(hfile), hfile.string());
   FeatureStoreHeader& h = s->header_;
-  map.Require("rows", &h.rows);
-  map.Require("cols", &h.cols);
-  map.Require("channels", &h.channels);
-  map.Require("stride", &h.stride);
-  map.Require("num_frames", &h.num_frames);
+  RequireYamlFields(&map, &h);
   map.Get("extractor", &h.extractor);
   map.Get("config", &h.config);
   map.Get("source", &h.source);
@@ -141,11 +137,7 @@ void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
   progress.Finish();
   YAML::Emitter e;
   e << YAML::BeginMap;
-  e << YAML::Key << "rows" << YAML::Value << header.rows;
-  e << YAML::Key << "cols" << YAML::Value << header.cols;
-  e << YAML::Key << "channels" << YAML::Value << header.channels;
-  e << YAML::Key << "stride" << YAML::Value << header.stride;
-  e << YAML::Key << "num_frames" << YAML::Value << header.num_frames;
+  EmitYamlFields(e, header);
   e << YAML::Key << "extractor" << YAML::Value << header.extractor;
   e << YAML::Key << "config" << YAML::Value << YAML::DoubleQuoted << header.config;
   e << YAML::Key << "source" << YAML::Value << YAML::DoubleQuoted << header.source;

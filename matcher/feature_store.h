@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "core/yaml_fields.h"
 #include "matcher/dense_tensor.h"
 
 namespace janus {
@@ -30,6 +31,9 @@ struct FeatureStoreHeader {
   std::string extractor;    // Extractor name.
   std::string config;       // Extractor ConfigString().
   std::string source;       // What the tensors were computed from (dataset/traverse/camera).
+  // header.yaml's required numbers, read and written in this order (then the three strings,
+  // optional and written quoted).
+  JANUS_YAML_FIELDS(rows, cols, channels, stride, num_frames)
 };
 
 // A read-only memory-mapped store entry.

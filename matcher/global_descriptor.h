@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "core/yaml_fields.h"
 #include "matcher/dense_tensor.h"
 
 namespace janus {
@@ -32,6 +33,10 @@ struct VladOptions {
   double whitening_epsilon = 1e-6;       // Added to eigenvalues before whitening.
   void Check() const;
   std::string ConfigString() const;
+  // A sweep's `vlad` YAML map, read and written (whitening_epsilon is set in code only;
+  // ConfigString() has every field).
+  JANUS_YAML_FIELDS(num_clusters, kmeans_iterations, max_training_locals, seed, intra_normalization,
+                    pca_dims)
 };
 
 // A trained VLAD model: codebook (K x C) and optional PCA-whitening.

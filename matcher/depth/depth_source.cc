@@ -281,12 +281,9 @@ std::string DepthSourceOptions::Describe() const {
       s << (i ? "," : "") << models[i].type << ":" << models[i].severity;
     s << "]";
   } else if (type == "stereo") {
-    const auto& o = stereo;
-    s << " right_suffix=" << o.right_suffix << " min_depth_m=" << o.min_depth_m
-      << " num_disparities=" << o.num_disparities << " block_size=" << o.block_size
-      << " uniqueness_ratio=" << o.uniqueness_ratio
-      << " speckle_window_size=" << o.speckle_window_size << " speckle_range=" << o.speckle_range
-      << " disp12_max_diff=" << o.disp12_max_diff << " pre_filter_cap=" << o.pre_filter_cap;
+    StereoDepthOptions::ForEachYamlField(stereo, [&s](const char* key, const auto& field) {
+      s << " " << key << "=" << field;
+    });
   } else if (type == "external") {
     s << " root=" << external.root << " format=" << external.format;
     if (external.format == "png16") s << " png_scale_m=" << external.png_scale_m;
@@ -353,39 +350,20 @@ cv::Mat ReadDepthFile(const std::string& path, const ExternalDepthOptions& optio
 
 void EmitDepthSourceOptions(YAML::Emitter& e, const DepthSourceOptions& o) {
   e << YAML::Key << "type" << YAML::Value << o.type;
-  auto kv = [&](const char* key, const auto& value) { e << YAML::Key << key << YAML::Value << value; };
+  auto map = [&e](const char* key, const auto& options) {
+    e << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    EmitYamlFields(e, options);
+    e << YAML::EndMap;
+  };
   if (o.type == "noisy") {
     e << YAML::Key << "noisy" << YAML::Value;
     EmitDepthNoiseOptions(e, o.noisy);
   } else if (o.type == "stereo") {
-    const StereoDepthOptions& s = o.stereo;
-    e << YAML::Key << "stereo" << YAML::Value << YAML::BeginMap;
-    kv("right_suffix", s.right_suffix);
-    kv("min_depth_m", s.min_depth_m);
-    kv("num_disparities", s.num_disparities);
-    kv("block_size", s.block_size);
-    kv("uniqueness_ratio", s.uniqueness_ratio);
-    kv("speckle_window_size", s.speckle_window_size);
-    kv("speckle_range", s.speckle_range);
-    kv("disp12_max_diff", s.disp12_max_diff);
-    kv("pre_filter_cap", s.pre_filter_cap);
-    e << YAML::EndMap;
+    map("stereo", o.stereo);
   } else if (o.type == "external") {
-    const ExternalDepthOptions& x = o.external;
-    e << YAML::Key << "external" << YAML::Value << YAML::BeginMap;
-    kv("root", x.root);
-    kv("format", x.format);
-    kv("png_scale_m", x.png_scale_m);
-    kv("npz_key", x.npz_key);
-    kv("resize", x.resize);
-    e << YAML::EndMap;
+    map("external", o.external);
   } else if (o.type == "learned") {
-    const LearnedDepthOptions& l = o.learned;
-    e << YAML::Key << "learned" << YAML::Value << YAML::BeginMap;
-    kv("model", l.model);
-    kv("align", l.align);
-    kv("align_max_depth_m", l.align_max_depth_m);
-    e << YAML::EndMap;
+    map("learned", o.learned);
   }
 }
 
@@ -399,26 +377,14 @@ void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options) {
   {
     YamlMap m = map->Child("stereo");
     StereoDepthOptions& o = options->stereo;
-    m.Get("right_suffix", &o.right_suffix);
-    m.Get("min_depth_m", &o.min_depth_m);
-    m.Get("num_disparities", &o.num_disparities);
-    m.Get("block_size", &o.block_size);
-    m.Get("uniqueness_ratio", &o.uniqueness_ratio);
-    m.Get("speckle_window_size", &o.speckle_window_size);
-    m.Get("speckle_range", &o.speckle_range);
-    m.Get("disp12_max_diff", &o.disp12_max_diff);
-    m.Get("pre_filter_cap", &o.pre_filter_cap);
+    GetYamlFields(&m, &o);
     m.Finish();
     CheckAt(m, [&] { o.Check(); });
   }
   {
     YamlMap m = map->Child("external");
     ExternalDepthOptions& o = options->external;
-    m.Get("root", &o.root);
-    m.Get("format", &o.format);
-    m.Get("png_scale_m", &o.png_scale_m);
-    m.Get("npz_key", &o.npz_key);
-    m.Get("resize", &o.resize);
+    GetYamlFields(&m, &o);
     m.Finish();
     if (options->type == "external") {
       try {
@@ -433,9 +399,7 @@ void ReadDepthSourceOptions(YamlMap* map, DepthSourceOptions* options) {
   {
     YamlMap m = map->Child("learned");
     LearnedDepthOptions& o = options->learned;
-    m.Get("model", &o.model);
-    m.Get("align", &o.align);
-    m.Get("align_max_depth_m", &o.align_max_depth_m);
+    GetYamlFields(&m, &o);
     m.Finish();
     if (options->type == "learned") {
       try {

@@ -18,6 +18,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/yaml_fields.h"
 #include "matcher/depth/depth_noise.h"
 #include "matcher/depth/stereo_depth.h"
 
@@ -38,6 +39,8 @@ struct ExternalDepthOptions {
   bool resize = false;
 
   void Check() const;
+  // The depth source's `external` YAML map, read and written (Describe() names the format's).
+  JANUS_YAML_FIELDS(root, format, png_scale_m, npz_key, resize)
   // The file of one frame.
   std::string FramePath(const std::string& traverse, const std::string& camera, int frame) const;
 };
@@ -55,6 +58,8 @@ struct LearnedDepthOptions {
   double align_max_depth_m = 80;  // Only pixels with gt in (0, this] enter the alignment.
 
   void Check() const;
+  // The depth source's `learned` YAML map, read and written.
+  JANUS_YAML_FIELDS(model, align, align_max_depth_m)
   // `model`, or the committed model of that relative path in the janus source tree.
   std::string ResolvedModel() const;
 };

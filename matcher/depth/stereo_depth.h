@@ -7,6 +7,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/yaml_fields.h"
+
 namespace janus {
 
 class Dataset;
@@ -26,6 +28,9 @@ struct StereoDepthOptions {
   int pre_filter_cap = 63;      // Truncation of the prefiltered image derivatives.
 
   void Check() const;
+  // The depth source's `stereo` YAML map (read and written) and its Describe() key, in this order.
+  JANUS_YAML_FIELDS(right_suffix, min_depth_m, num_disparities, block_size, uniqueness_ratio,
+                    speckle_window_size, speckle_range, disp12_max_diff, pre_filter_cap)
 };
 
 // The geometry of a rectified pair as read from the two calib.yaml files.

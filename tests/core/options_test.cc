@@ -19,15 +19,13 @@ struct ExampleOptions {
     JANUS_CHECK_OPTION(ExampleOptions, depth_threshold_m, depth_threshold_m > 0);
     JANUS_CHECK_OPTION(ExampleOptions, seq_len, seq_len >= 1);
   }
+  JANUS_YAML_FIELDS(depth_threshold_m, seq_len, name, skips)
 };
 
 ExampleOptions Load(const std::string& yaml) {
   YamlMap map(LoadYamlString(yaml, "example.yaml"), "example.yaml");
   ExampleOptions o;
-  map.Get("depth_threshold_m", &o.depth_threshold_m);
-  map.Get("seq_len", &o.seq_len);
-  map.Get("name", &o.name);
-  map.Get("skips", &o.skips);
+  GetYamlFields(&map, &o);
   map.Finish();
   CheckAt(map, [&] { o.Check(); });
   return o;
@@ -43,6 +41,34 @@ TEST(Options, ReadsValues) {
   EXPECT_EQ(o.seq_len, 4);
   EXPECT_EQ(o.name, "hi");
   EXPECT_EQ(o.skips, (std::vector<int>{1, 2, 4}));
+}
+
+// JANUS_YAML_FIELDS lists each field once, under its own name: EmitYamlFields writes them in
+// that order, GetYamlFields reads them back, RequireYamlFields names the first one missing.
+TEST(Options, YamlFieldsAreWrittenReadAndRequiredByTheirNames) {
+  ExampleOptions o;
+  o.depth_threshold_m = 7.25;
+  o.seq_len = 3;
+  o.name = "two words";
+  o.skips = {2, 5};
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  EmitYamlFields(e, o);
+  e << YAML::EndMap;
+  EXPECT_EQ(std::string(e.c_str()),
+            "depth_threshold_m: 7.25\nseq_len: 3\nname: two words\nskips:\n  - 2\n  - 5");
+  const ExampleOptions back = Load(e.c_str());
+  EXPECT_EQ(back.depth_threshold_m, 7.25);
+  EXPECT_EQ(back.seq_len, 3);
+  EXPECT_EQ(back.name, "two words");
+  EXPECT_EQ(back.skips, (std::vector<int>{2, 5}));
+  // Absent keys keep their values when optional...
+  EXPECT_EQ(Load("seq_len: 9\n").depth_threshold_m, 50);
+  // ... and are named, with the file and line, when required.
+  YamlMap map(LoadYamlString("depth_threshold_m: 1\nseq_len: 2\nskips: [1]\n", "req.yaml"), "req.yaml");
+  ExampleOptions r;
+  EXPECT_EQ(testing_util::InputErrorOf([&] { RequireYamlFields(&map, &r); }),
+            "req.yaml:1: key 'name': required key is missing");
 }
 
 TEST(Options, UnknownKeySuggestsTheClosest) {

@@ -226,6 +226,80 @@ TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
             "inverse_depth_gaussian:0.002,holes:0.20000000000000001]");
 }
 
+// Every field of the stereo, external and learned maps, none at its default, survives
+// EmitDepthSourceOptions -> ReadDepthSourceOptions, and Describe() (the cache key) names each
+// field in the form the caches of earlier versions were keyed by.
+TEST(DepthSourceOptions, EveryFieldRoundTripsAndKeysTheCache) {
+  auto round_trip = [](const DepthSourceOptions& o) {
+    YAML::Emitter e;
+    e << YAML::BeginMap;
+    EmitDepthSourceOptions(e, o);
+    e << YAML::EndMap;
+    YamlMap map(LoadYamlString(e.c_str(), "emitted.yaml"), "emitted.yaml");
+    DepthSourceOptions back;
+    ReadDepthSourceOptions(&map, &back);
+    map.Finish();
+    return back;
+  };
+  DepthSourceOptions st;
+  st.type = "stereo";
+  st.stereo.right_suffix = "_r";
+  st.stereo.min_depth_m = 3.5;
+  st.stereo.num_disparities = 32;
+  st.stereo.block_size = 7;
+  st.stereo.uniqueness_ratio = 12;
+  st.stereo.speckle_window_size = 50;
+  st.stereo.speckle_range = 3;
+  st.stereo.disp12_max_diff = -1;
+  st.stereo.pre_filter_cap = 31;
+  const DepthSourceOptions st2 = round_trip(st);
+  EXPECT_EQ(st2.stereo.right_suffix, "_r");
+  EXPECT_EQ(st2.stereo.min_depth_m, 3.5);
+  EXPECT_EQ(st2.stereo.num_disparities, 32);
+  EXPECT_EQ(st2.stereo.block_size, 7);
+  EXPECT_EQ(st2.stereo.uniqueness_ratio, 12);
+  EXPECT_EQ(st2.stereo.speckle_window_size, 50);
+  EXPECT_EQ(st2.stereo.speckle_range, 3);
+  EXPECT_EQ(st2.stereo.disp12_max_diff, -1);
+  EXPECT_EQ(st2.stereo.pre_filter_cap, 31);
+  EXPECT_EQ(st2.Describe(),
+            "type=stereo right_suffix=_r min_depth_m=3.5 num_disparities=32 block_size=7 "
+            "uniqueness_ratio=12 speckle_window_size=50 speckle_range=3 disp12_max_diff=-1 "
+            "pre_filter_cap=31");
+
+  DepthSourceOptions ex;
+  ex.type = "external";
+  ex.external.root = "/data/depth";
+  ex.external.format = "png16";
+  ex.external.png_scale_m = 0.001;
+  ex.external.npz_key = "d";
+  ex.external.resize = true;
+  const DepthSourceOptions ex2 = round_trip(ex);
+  EXPECT_EQ(ex2.external.root, "/data/depth");
+  EXPECT_EQ(ex2.external.format, "png16");
+  EXPECT_EQ(ex2.external.png_scale_m, 0.001);
+  EXPECT_EQ(ex2.external.npz_key, "d");
+  EXPECT_TRUE(ex2.external.resize);
+  EXPECT_EQ(ex2.Describe(), "type=external root=/data/depth format=png16 png_scale_m=0.001 resize=true");
+
+  DepthSourceOptions le;
+  le.type = "learned";
+  le.learned.model = "m.yaml";
+  le.learned.align = "median";
+  le.learned.align_max_depth_m = 40;
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  EmitDepthSourceOptions(e, le);
+  e << YAML::EndMap;
+  EXPECT_EQ(std::string(e.c_str()), "type: learned\nlearned:\n  model: m.yaml\n  align: median\n  align_max_depth_m: 40");
+  YamlMap map(LoadYamlString(e.c_str(), "learned.yaml"), "learned.yaml");
+  DepthSourceOptions le2;
+  ReadDepthSourceOptions(&map, &le2);
+  EXPECT_EQ(le2.learned.model, "m.yaml");
+  EXPECT_EQ(le2.learned.align, "median");
+  EXPECT_EQ(le2.learned.align_max_depth_m, 40);
+}
+
 // The CLI end to end: gt against itself is perfect; bad input exits 2 with one line.
 TEST_F(DepthSourceTest, EvaluateDepthCli) {
   const fs::path out = tmp_.path() / "q.csv", frames = tmp_.path() / "frames.csv";
