@@ -91,8 +91,9 @@ void RequireYamlFields(YamlMap* map, Options* options) {
 // Writes the same fields as `key: value` entries of the emitter's current map, in that order.
 template <typename Options>
 void EmitYamlFields(YAML::Emitter& e, const Options& options) {
-  Options::ForEachYamlField(options,
-                            [&e](const char* key, const auto& field) { e << YAML::Key << key << YAML::Value << field; });
+  Options::ForEachYamlField(options, [&e](const char* key, const auto& field) {
+    e << YAML::Key << key << YAML::Value << field;
+  });
 }
 
 // Runs `check` (an options Check()); an OptionViolation is rethrown as InputError
