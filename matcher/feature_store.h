@@ -31,8 +31,8 @@ struct FeatureStoreHeader {
   std::string extractor;    // Extractor name.
   std::string config;       // Extractor ConfigString().
   std::string source;       // What the tensors were computed from (dataset/traverse/camera).
-  // header.yaml's required numbers, read and written in this order (then the three strings,
-  // optional and written quoted).
+  // header.yaml's required numbers, read and written in this order (then the three optional
+  // strings, config and source written quoted).
   JANUS_YAML_FIELDS(rows, cols, channels, stride, num_frames)
 };
 
