@@ -20,16 +20,10 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 }
 
 struct BenchSweepArgs {
-  int ref_frames = 200;
-  int queries = 200;
-  int channels = 256;
-  int rows = 15;
-  int cols = 20;
-  int top_n = 5;
-  int d_values = 10;
-  int l_values = 12;
-  int threads = 0;
-  int repeats = 3;
+  int ref_frames = 200, queries = 200;          // The synthetic traverses' frames.
+  int channels = 256, rows = 15, cols = 20;     // Their tensors' shape.
+  int top_n = 5, d_values = 10, l_values = 12;  // Candidates per query; the grid's d and l values.
+  int threads = 0, repeats = 3;
 };
 
 // Synthetic traverse: random non-negative tensors and depths in (0, 120) m.

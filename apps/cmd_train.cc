@@ -112,6 +112,9 @@ void RegisterTrainFeatures(CLI::App* train) {
   cmd->add_option("--min-correspondences", o->min_correspondences,
                   "A pair needs at least this many cell correspondences (default 16)");
   cmd->add_option("--lr", o->learning_rate, "Adam learning rate (default 1e-3)");
+  cmd->add_option("--dense-exclude-radius", o->dense_exclude_radius,
+                  "Dense InfoNCE: cells within this many cells of a target in its own frame are not its "
+                  "negatives (default 0 = all count)");
   cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
   cmd->add_option("--global-weight", o->global_weight, "Weight of the place loss (default 1)");
   cmd->add_option("--absolute-weight", o->absolute_weight,

@@ -29,6 +29,7 @@ target_link_libraries(janus_experiments PRIVATE VTK::CommonCore VTK::CommonDataM
 # `janus train features`: the training loop over libtorch (docs/learning.md).
 janus_add_library(NAME janus_train
   SRCS
+    dense_loss.cc
     frame_loss.cc
     keypoint_loss.cc
     train_common.cc

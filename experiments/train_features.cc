@@ -21,6 +21,7 @@
 #include "core/options.h"
 #include "core/progress.h"
 #include "core/rng.h"
+#include "experiments/dense_loss.h"
 #include "experiments/frame_loss.h"
 #include "experiments/keypoint_loss.h"
 #include "experiments/train_common.h"
@@ -415,7 +416,8 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
     const torch::Tensor desc = desc_all.slice(0, 0, 2 * P);
     const torch::Tensor bank_a = desc.slice(0, 0, P).reshape({P * cells, C});
     const torch::Tensor bank_b = desc.slice(0, P, 2 * P).reshape({P * cells, C});
-    std::vector<torch::Tensor> logits, targets;
+    const long rows = dense.size(2), cols = dense.size(3);
+    std::vector<torch::Tensor> logits, targets, left_out;
     const double inv_t = 1.0 / o.temperature;
     for (long p = 0; p < P; ++p) {
       const torch::Tensor ia = torch::tensor(pairs[p].cells_a, torch::kLong);
@@ -426,9 +428,14 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       targets.push_back(ib + p * cells);
       logits.push_back(qb.mm(bank_a.t()) * inv_t);
       targets.push_back(ia + p * cells);
+      if (o.dense_exclude_radius > 0) {
+        left_out.push_back(NearTargetMask(pairs[p].cells_b, rows, cols, o.dense_exclude_radius, p * cells, P * cells));
+        left_out.push_back(NearTargetMask(pairs[p].cells_a, rows, cols, o.dense_exclude_radius, p * cells, P * cells));
+      }
     }
     const torch::Tensor all_logits = torch::cat(logits), all_targets = torch::cat(targets);
-    dense_loss = F::cross_entropy(all_logits, all_targets);
+    dense_loss = F::cross_entropy(
+        left_out.empty() ? all_logits : all_logits.masked_fill(torch::cat(left_out), -1e9), all_targets);
     out.dense = dense_loss.item<double>();
     // Cosines of the sampled cells with their corresponding cell and with every other cell of
     // the batch: seq2single compares keypoints by absolute cosine distance, InfoNCE only ranks.
@@ -525,6 +532,7 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, temperature, temperature > 0 && temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, global_temperature, global_temperature > 0 && global_temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight >= 0 && std::isfinite(global_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, dense_exclude_radius, dense_exclude_radius >= 0 && dense_exclude_radius <= 4);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, absolute_weight, absolute_weight >= 0 && std::isfinite(absolute_weight));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, validate_every, validate_every >= 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);

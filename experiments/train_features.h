@@ -44,6 +44,10 @@ struct TrainFeaturesOptions : TrainRunOptions {
   double opposing_fraction = 0.75;    // Share of pairs whose cameras look in opposite directions.
   double learning_rate = 1e-3;        // Adam, cosine decay to 1 % after 5 % warm-up.
   double temperature = 0.07;          // Dense InfoNCE temperature.
+  // The dense InfoNCE leaves out of each sampled cell's negatives the cells of its target's
+  // frame within this many cells of the target (row and column; experiments/dense_loss.h):
+  // the next stretch of the same surface, often the same texture. 0 = every cell counts.
+  int dense_exclude_radius = 0;
   double global_temperature = 0.1;    // Place InfoNCE temperature.
   double global_weight = 1.0;         // Weight of the place loss.
   // Weight of the absolute cosine loss on the dense tensor: corresponding cells toward

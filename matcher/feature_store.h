@@ -23,10 +23,7 @@ class Dataset;
 class FeatureExtractor;
 
 struct FeatureStoreHeader {
-  int rows = 0;
-  int cols = 0;
-  int channels = 0;
-  int stride = 16;
+  int rows = 0, cols = 0, channels = 0, stride = 16;  // Every tensor's shape; stride: pixels per cell.
   int num_frames = 0;
   std::string extractor;    // Extractor name.
   std::string config;       // Extractor ConfigString().

@@ -19,6 +19,7 @@
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/io.h"
+#include "experiments/dense_loss.h"
 #include "experiments/frame_loss.h"
 #include "experiments/keypoint_loss.h"
 #include "experiments/train_features.h"
@@ -491,6 +492,43 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   bad = o;
   bad.attention_weight = 0;
   EXPECT_THROW(bad.Check(), InputError);
+}
+
+TEST(DenseLoss, NearTargetMaskLeavesOutTheTargetsNeighboursInItsOwnFrameOnly) {
+  // A frame of 3 x 4 cells at bank index 12 of a 36-cell bank (the batch's second of three B's).
+  // Targets: cell 5 (row 1, column 1: 8 neighbours), cell 0 (a corner: 3), cell 11 (row 2,
+  // column 3, the opposite corner: 3).
+  const torch::Tensor m = NearTargetMask({5, 0, 11}, 3, 4, 1, 12, 36);
+  ASSERT_EQ(m.sizes(), (std::vector<int64_t>{3, 36}));
+  const std::vector<std::vector<int>> expected = {{0, 1, 2, 4, 6, 8, 9, 10}, {1, 4, 5}, {6, 7, 10}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 36; ++j) {
+      const bool in = j >= 12 && j < 24 &&
+                      std::find(expected[i].begin(), expected[i].end(), j - 12) != expected[i].end();
+      EXPECT_EQ(m[i][j].item<bool>(), in) << "target " << i << ", bank cell " << j;
+    }
+  // Radius 2 around cell 5 covers the whole 3 x 4 frame but the target; radius 0 nothing.
+  EXPECT_EQ(NearTargetMask({5}, 3, 4, 2, 12, 36).sum().item<long>(), 11);
+  EXPECT_EQ(NearTargetMask({5, 0}, 3, 4, 0, 12, 36).sum().item<long>(), 0);
+}
+
+TEST_F(TrainFeaturesTest, DenseExcludeRadiusTakesTheTargetsNeighboursOutOfTheNegatives) {
+  // One step from the suite's trained tensor, the same batch (sampling is seeded by seed and
+  // step): leaving out the 3 x 3 cells around each target (radius 1) takes negatives out of
+  // the dense softmax, and neighbouring cells of a trained tensor are alike, so the first loss
+  // falls (measured, seed 11, 2 threads: 6.4905 -> 6.4462, the place loss the same in both).
+  // Out-of-range radii are refused.
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "exclude0");
+  o.init_from = {summary_->model};
+  o.steps = 1;
+  o.checkpoint_every = 1;
+  TrainFeaturesOptions near = o;
+  near.output = tmp_->path() / "exclude1" / "tiny-model.yaml";
+  near.dense_exclude_radius = 1;
+  const TrainSummary all = TrainFeatures(o), excluded = TrainFeatures(near);
+  EXPECT_LT(excluded.first_loss, all.first_loss - 0.02) << all.first_loss << " -> " << excluded.first_loss;
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.dense_exclude_radius = -1; },
+                        [](TrainFeaturesOptions& b) { b.dense_exclude_radius = 5; }});
 }
 
 TEST(FrameLoss, NearCellsAreTheCellsWhoseCentreIsCloserThanTheThreshold) {

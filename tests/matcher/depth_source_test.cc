@@ -24,6 +24,24 @@ using testing_util::TempDir;
 
 constexpr int kW = 64, kH = 48, kFrames = 4;
 
+// The depth source options a YAML text (named `file` in errors) gives, every key read.
+DepthSourceOptions ReadOptionsFromYaml(const std::string& text, const std::string& file) {
+  YamlMap map(LoadYamlString(text, file), file);
+  DepthSourceOptions o;
+  ReadDepthSourceOptions(&map, &o);
+  map.Finish();
+  return o;
+}
+
+// The options as EmitDepthSourceOptions writes them, in a map of their own.
+std::string EmitOptions(const DepthSourceOptions& o) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  EmitDepthSourceOptions(e, o);
+  e << YAML::EndMap;
+  return e.c_str();
+}
+
 // A one-traverse dataset with a front camera (rgb, depth, labels) and no right camera.
 cv::Mat GtDepth(int frame) {
   cv::Mat d(kH, kW, CV_32FC1);
@@ -194,30 +212,19 @@ TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
   EXPECT_EQ(ErrorOf([&] { DepthSource::Create(o); }),
             "DepthSourceOptions::type = 'sterio': unknown depth source (did you mean "
             "'stereo'?); valid: gt, noisy, stereo, external, learned");
-  const YAML::Node node = LoadYamlString(
-      "type: noisy\nnoisy:\n  preset: monocular-like\n  models:\n    - {type: holes, severity: "
-      "0.2}\nstereo:\n  block_size: 4\n",
-      "src.yaml");
-  YamlMap map(node, "src.yaml");
-  DepthSourceOptions y;
-  EXPECT_EQ(ErrorOf([&] { ReadDepthSourceOptions(&map, &y); }),
+  EXPECT_EQ(ErrorOf([] {
+              ReadOptionsFromYaml("type: noisy\nnoisy:\n  preset: monocular-like\n  models:\n    - {type: holes, "
+                                  "severity: 0.2}\nstereo:\n  block_size: 4\n",
+                                  "src.yaml");
+            }),
             "src.yaml:7: key 'stereo.block_size': StereoDepthOptions::block_size = 4. Violated "
             "constraint: block_size >= 1 && block_size % 2 == 1");
-  const YAML::Node ok = LoadYamlString(
-      "type: noisy\nnoisy:\n  preset: monocular-like\n  seed: 8\n  models:\n    - {type: holes, "
-      "severity: 0.2}\n",
+  const DepthSourceOptions y = ReadOptionsFromYaml(
+      "type: noisy\nnoisy:\n  preset: monocular-like\n  seed: 8\n  models:\n    - {type: holes, severity: 0.2}\n",
       "ok.yaml");
-  YamlMap okmap(ok, "ok.yaml");
-  y = DepthSourceOptions();
-  ReadDepthSourceOptions(&okmap, &y);
-  okmap.Finish();
   EXPECT_EQ(y.type, "noisy");
-  const YAML::Node ext =
-      LoadYamlString("type: external\nexternal:\n  root: /tmp\n  format: tiff\n", "ext.yaml");
-  YamlMap extmap(ext, "ext.yaml");
-  DepthSourceOptions z;
-  EXPECT_EQ(ErrorOf([&] { ReadDepthSourceOptions(&extmap, &z); }),
-            "ext.yaml:4: key 'external.format': ExternalDepthOptions::format = 'tiff': unknown "
+  EXPECT_EQ(ErrorOf([] { ReadOptionsFromYaml("type: external\nexternal:\n  root: /tmp\n  format: tiff\n", "e.yaml"); }),
+            "e.yaml:4: key 'external.format': ExternalDepthOptions::format = 'tiff': unknown "
             "format; valid: exr, png16, npz");
   EXPECT_EQ(y.noisy.ResolvedModels().size(), 6u);
   EXPECT_EQ(y.Describe(),
@@ -230,17 +237,7 @@ TEST(DepthSourceOptions, UnknownTypeAndYamlErrors) {
 // EmitDepthSourceOptions -> ReadDepthSourceOptions, and Describe() (the cache key) names each
 // field in the form the caches of earlier versions were keyed by.
 TEST(DepthSourceOptions, EveryFieldRoundTripsAndKeysTheCache) {
-  auto round_trip = [](const DepthSourceOptions& o) {
-    YAML::Emitter e;
-    e << YAML::BeginMap;
-    EmitDepthSourceOptions(e, o);
-    e << YAML::EndMap;
-    YamlMap map(LoadYamlString(e.c_str(), "emitted.yaml"), "emitted.yaml");
-    DepthSourceOptions back;
-    ReadDepthSourceOptions(&map, &back);
-    map.Finish();
-    return back;
-  };
+  auto round_trip = [](const DepthSourceOptions& o) { return ReadOptionsFromYaml(EmitOptions(o), "emitted.yaml"); };
   DepthSourceOptions st;
   st.type = "stereo";
   st.stereo.right_suffix = "_r";
@@ -287,14 +284,8 @@ TEST(DepthSourceOptions, EveryFieldRoundTripsAndKeysTheCache) {
   le.learned.model = "m.yaml";
   le.learned.align = "median";
   le.learned.align_max_depth_m = 40;
-  YAML::Emitter e;
-  e << YAML::BeginMap;
-  EmitDepthSourceOptions(e, le);
-  e << YAML::EndMap;
-  EXPECT_EQ(std::string(e.c_str()), "type: learned\nlearned:\n  model: m.yaml\n  align: median\n  align_max_depth_m: 40");
-  YamlMap map(LoadYamlString(e.c_str(), "learned.yaml"), "learned.yaml");
-  DepthSourceOptions le2;
-  ReadDepthSourceOptions(&map, &le2);
+  EXPECT_EQ(EmitOptions(le), "type: learned\nlearned:\n  model: m.yaml\n  align: median\n  align_max_depth_m: 40");
+  const DepthSourceOptions le2 = round_trip(le);
   EXPECT_EQ(le2.learned.model, "m.yaml");
   EXPECT_EQ(le2.learned.align, "median");
   EXPECT_EQ(le2.learned.align_max_depth_m, 40);
