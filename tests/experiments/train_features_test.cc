@@ -80,9 +80,16 @@ std::vector<std::vector<double>> ReadTrainLog(const fs::path& ckpt, std::string*
   return rows;
 }
 
+// Trains `o`; every one of its steps must run.
+TrainSummary TrainEveryStep(const TrainFeaturesOptions& o) {
+  const TrainSummary s = TrainFeatures(o);
+  EXPECT_EQ(s.steps, o.steps) << o.output;
+  return s;
+}
+
 // Trains `o` (every one of its steps must run) and reads its training log.
 std::vector<std::vector<double>> TrainAndReadLog(const TrainFeaturesOptions& o, std::string* header) {
-  EXPECT_EQ(TrainFeatures(o).steps, o.steps);
+  TrainEveryStep(o);
   return ReadTrainLog(fs::path(o.output).replace_extension(".ckpt"), header);
 }
 
@@ -233,8 +240,7 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   o.hard_negative_distance_m = 30;
   o.bank_every = 20;
   o.steps = 40;
-  const TrainSummary s = TrainFeatures(o);
-  EXPECT_EQ(s.steps, 40);
+  const TrainSummary s = TrainEveryStep(o);
   EXPECT_GT(s.first_loss, 1.9) << "last " << s.last_loss;
   EXPECT_LT(s.last_loss, s.first_loss - 0.1) << "first " << s.first_loss << " last " << s.last_loss;
   // The running mean is part of the model: it was learned (not zero) and a reloaded model
@@ -808,8 +814,7 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   o.frame_negative_min_m = 40;
   o.frame_negative_max_m = 100;
   o.steps = 75;
-  const TrainSummary s = TrainFeatures(o);
-  EXPECT_EQ(s.steps, 75);
+  const TrainSummary s = TrainEveryStep(o);
   const std::vector<double> frame = FrameLossColumn(tmp_->path() / "frame" / "tiny-model.ckpt" / "train_log.csv");
   ASSERT_EQ(frame.size(), 3u);
   for (double f : frame) {
