@@ -341,6 +341,9 @@ struct StepLoss {
   double keypoint_frame_margin = 0;               // Mean keypoint cosine of pairs minus that of other combinations.
   double attention = 0;                           // The attention loss (0 when off).
   double cos_corresponding = 0, cos_other = 0;    // Mean cosine of the sampled cells' pairs.
+  // The dense softmax's mean mass on the target cell, and on the target's whole frame (the
+  // right place; chance 1 / pairs): what outranks the true cell, its own view or other places.
+  double mass_target = 0, mass_target_frame = 0;
 };
 
 // Place InfoNCE of A's and B's global descriptors [P, D]. Halves heads: every B in its own
@@ -434,8 +437,8 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       }
     }
     const torch::Tensor all_logits = torch::cat(logits), all_targets = torch::cat(targets);
-    dense_loss = F::cross_entropy(
-        left_out.empty() ? all_logits : all_logits.masked_fill(torch::cat(left_out), -1e9), all_targets);
+    const torch::Tensor masked = left_out.empty() ? all_logits : all_logits.masked_fill(torch::cat(left_out), -1e9);
+    dense_loss = F::cross_entropy(masked, all_targets);
     out.dense = dense_loss.item<double>();
     // Cosines of the sampled cells with their corresponding cell and with every other cell of
     // the batch: seq2single compares keypoints by absolute cosine distance, InfoNCE only ranks.
@@ -444,6 +447,14 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
     const torch::Tensor other = torch::ones_like(cosine).scatter_(1, all_targets.unsqueeze(1), 0.0);
     const torch::Tensor other_count = other.sum();
     out.cos_corresponding = positive.mean().item<double>();
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor p = torch::softmax(masked, 1);  // [rows, P * cells]
+      out.mass_target = p.gather(1, all_targets.unsqueeze(1)).mean().item<double>();
+      const torch::Tensor frame_of_target = torch::div(all_targets, cells, "floor");
+      const torch::Tensor per_frame = p.reshape({p.size(0), P, cells}).sum(2);  // [rows, P]
+      out.mass_target_frame = per_frame.gather(1, frame_of_target.unsqueeze(1)).mean().item<double>();
+    }
     out.cos_other = ((cosine * other).sum() / other_count).item<double>();
     if (o.absolute_weight > 0) {
       const torch::Tensor absolute = (1 - positive).pow(2).mean() + (cosine.pow(2) * other).sum() / other_count;
@@ -710,7 +721,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
   enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kKeypointSpread,
-             kKeypointFrame, kKeypointFrameTop1, kKeypointFrameMargin, kTerms };
+             kKeypointFrame, kKeypointFrameTop1, kKeypointFrameMargin, kMassTarget, kMassTargetFrame, kTerms };
   LossWindow window(kTerms);
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
@@ -804,12 +815,12 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
                 loss.cos_other, loss.keypoint, loss.keypoint_agreement, loss.keypoint_spread, loss.keypoint_frame,
-                loss.keypoint_frame_top1, loss.keypoint_frame_margin});
+                loss.keypoint_frame_top1, loss.keypoint_frame_margin, loss.mass_target, loss.mass_target_frame});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       std::ostringstream l;
       l << step + 1 << "," << window.Mean(kDense) << "," << window.Mean(kGlobal) << "," << LearningRate(o, step)
-        << "," << start.seconds + elapsed();
+        << "," << start.seconds + elapsed() << "," << window.Mean(kMassTarget) << "," << window.Mean(kMassTargetFrame);
       if (o.frame_weight > 0) l << "," << window.Mean(kFrame);
       if (o.keypoint_weight > 0) l << "," << window.Mean(kKeypoint) << "," << window.Mean(kKeypointAgreement);
       if (o.keypoint_spread_weight > 0) l << "," << window.Mean(kKeypointSpread);
@@ -817,7 +828,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
         l << "," << window.Mean(kKeypointFrame) << "," << window.Mean(kKeypointFrameTop1) << ","
           << window.Mean(kKeypointFrameMargin);
       AppendCsvLine(run.log_csv,
-                    std::string("step,dense_infonce,place_infonce,learning_rate,seconds") +
+                    std::string("step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,"
+                                "dense_mass_on_target_frame") +
                         (o.frame_weight > 0 ? ",frame_infonce" : "") +
                         (o.keypoint_weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : "") +
                         (o.keypoint_spread_weight > 0 ? ",keypoint_spread" : "") +
@@ -841,7 +853,9 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                                << optional(o.keypoint_frame_weight, "own pair first", kKeypointFrameTop1)
                                << optional(o.keypoint_frame_weight, "margin", kKeypointFrameMargin)
                                << " cosine corresponding "
-                               << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther) << " lr "
+                               << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther)
+                               << " dense mass on the target " << window.Mean(kMassTarget) << ", on its frame "
+                               << window.Mean(kMassTargetFrame) << " lr "
                                << LearningRate(o, step));
       window.Reset();
     }

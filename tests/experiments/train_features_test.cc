@@ -167,10 +167,19 @@ TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
   EXPECT_NEAR(n, 1.0, 1e-5);
   // The checkpoint holds a loadable model of the same step.
   EXPECT_EQ(LearnedModel::Load(tmp_->path() / "run" / "tiny-model.ckpt" / "model.yaml")->info().steps, 40);
-  std::ifstream log(tmp_->path() / "run" / "tiny-model.ckpt" / "train_log.csv");
   std::string header;
-  std::getline(log, header);
-  EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds");
+  const auto rows = ReadTrainLog(tmp_->path() / "run" / "tiny-model.ckpt", &header);
+  EXPECT_EQ(header,
+            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame");
+  // The dense softmax's mean mass on the target cell: at least exp(-dense InfoNCE), the mean
+  // of the log masses (Jensen), and within the mass on the target's frame, at most 1.
+  // Measured over steps 1-25 (seed 11, 2 threads): 0.0056 on the cell (uniform 1 / 320) and
+  // 0.250 on its frame (uniform 1 / 4: from scratch the tiny tensor does not yet tell places).
+  ASSERT_EQ(rows.size(), 1u);
+  ASSERT_EQ(rows[0].size(), 7u);
+  EXPECT_GE(rows[0][5], std::exp(-rows[0][1]) - 1e-6) << "dense InfoNCE " << rows[0][1];
+  EXPECT_LT(rows[0][5], rows[0][6]);
+  EXPECT_LE(rows[0][6], 1 + 1e-6);
 }
 
 TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
@@ -725,7 +734,9 @@ std::vector<double> FrameLossColumn(const fs::path& log_csv) {
   std::ifstream log(log_csv);
   std::string line;
   std::getline(log, line);
-  EXPECT_EQ(line, "step,dense_infonce,place_infonce,learning_rate,seconds,frame_infonce");
+  EXPECT_EQ(line,
+            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame,"
+            "frame_infonce");
   std::vector<double> values;
   while (std::getline(log, line)) values.push_back(std::stod(line.substr(line.rfind(',') + 1)));
   return values;
@@ -845,16 +856,17 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
   const TrainFeaturesOptions o = KeypointFrameTraining(tmp_->path() / "keypoint-frame");
   std::string header;
   const auto rows = TrainAndReadLog(o, &header);
-  EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_frame_infonce,"
-                    "keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
+  EXPECT_EQ(header,
+            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame,"
+            "keypoint_frame_infonce,keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
   ASSERT_EQ(rows.size(), 1u);
   const std::vector<double>& v = rows[0];
-  ASSERT_EQ(v.size(), 8u);
-  EXPECT_GT(v[5], 0);  // A cross-entropy.
-  EXPECT_GE(v[6], 0);  // A share.
-  EXPECT_LE(v[6], 1);
-  EXPECT_GE(v[7], -2);  // A difference of cosines.
-  EXPECT_LE(v[7], 2);
+  ASSERT_EQ(v.size(), 10u);
+  EXPECT_GT(v[7], 0);  // A cross-entropy.
+  EXPECT_GE(v[8], 0);  // A share.
+  EXPECT_LE(v[8], 1);
+  EXPECT_GE(v[9], -2);  // A difference of cosines.
+  EXPECT_LE(v[9], 2);
   // One pair a step has no other pair to rank against; near negatives need frame negatives.
   ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.pairs_per_step = 1; },
                         [](TrainFeaturesOptions& b) { b.keypoint_frame_weight = -1; },
@@ -890,13 +902,13 @@ TEST_F(TrainFeaturesTest, MinedFrameNegativesAreHarderThanDrawnOnes) {
     std::string header;
     const auto rows = TrainAndReadLog(o, &header);
     EXPECT_EQ(rows.size(), 1u);
-    return rows.empty() ? std::vector<double>(8, 0) : rows[0];
+    return rows.empty() ? std::vector<double>(10, 0) : rows[0];
   };
   const std::vector<double> mined = run(true), drawn = run(false);
-  ASSERT_EQ(mined.size(), 8u);
-  ASSERT_EQ(drawn.size(), 8u);
-  EXPECT_GT(mined[5], drawn[5] + 0.05) << "keypoint frame cross-entropy";
-  EXPECT_LT(mined[6], drawn[6]) << "own pair first share";
+  ASSERT_EQ(mined.size(), 10u);
+  ASSERT_EQ(drawn.size(), 10u);
+  EXPECT_GT(mined[7], drawn[7] + 0.05) << "keypoint frame cross-entropy";
+  EXPECT_LT(mined[8], drawn[8]) << "own pair first share";
   // Mined negatives need a frame loss that uses them.
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "refused");
   o.frame_negatives_mined = true;
@@ -918,16 +930,17 @@ TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
   o.steps = 50;
   std::string header;
   const auto rows = TrainAndReadLog(o, &header);
-  EXPECT_EQ(header, "step,dense_infonce,place_infonce,learning_rate,seconds,keypoint_cross_entropy,"
-                    "keypoint_argmax_agreement,keypoint_spread");
+  EXPECT_EQ(header,
+            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame,"
+            "keypoint_cross_entropy,keypoint_argmax_agreement,keypoint_spread");
   EXPECT_EQ(rows.size(), 2u);
   for (const std::vector<double>& v : rows) {
-    ASSERT_EQ(v.size(), 8u);
-    EXPECT_GT(v[5], 0);  // A cross-entropy.
-    EXPECT_GE(v[6], 0);
-    EXPECT_LE(v[6], 1);
-    EXPECT_GE(v[7], 0);
-    EXPECT_LE(v[7], std::log(300.0) + 1e-6);
+    ASSERT_EQ(v.size(), 10u);
+    EXPECT_GT(v[7], 0);  // A cross-entropy.
+    EXPECT_GE(v[8], 0);
+    EXPECT_LE(v[8], 1);
+    EXPECT_GE(v[9], 0);
+    EXPECT_LE(v[9], std::log(300.0) + 1e-6);
   }
   // Out-of-range options are refused: the spread needs the keypoint loss.
   ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.keypoint_weight = 0; },
