@@ -49,24 +49,25 @@ bool BuildingsBuilder::Building(const Vector2d& front_mid, const Vector2d& out, 
   // Material and colour.
   std::string mat;
   Vector3d color;
+  const double spread = o_.density.facade_colour_spread;
   const double u = rng_.Uniform();
   if (height > 18 ? u < 0.45 : u < 0.08) {
     mat = "glass";
-    color = Jitter(rng_, rng_.Bernoulli(0.5) ? Rgb(0.35, 0.45, 0.5) : Rgb(0.25, 0.3, 0.35), 0.15);
+    color = Jitter(rng_, rng_.Bernoulli(0.5) ? Rgb(0.35, 0.45, 0.5) : Rgb(0.25, 0.3, 0.35), 0.15 * spread);
   } else if (u < (height > 18 ? 0.75 : 0.4)) {
     mat = "concrete";
-    color = Jitter(rng_, Rgb(0.6, 0.6, 0.58), 0.2);
+    color = Jitter(rng_, Rgb(0.6, 0.6, 0.58), 0.2 * spread);
   } else if (u < (height > 18 ? 0.85 : 0.72)) {
     mat = "brick";
     static const Vector3d kBrick[] = {Rgb(0.55, 0.25, 0.18), Rgb(0.45, 0.2, 0.15),
                                       Rgb(0.62, 0.42, 0.3), Rgb(0.35, 0.18, 0.14)};
-    color = Jitter(rng_, kBrick[rng_.UniformInt(0, 3)], 0.1);
+    color = Jitter(rng_, kBrick[rng_.UniformInt(0, 3)], 0.1 * spread);
   } else {
     mat = "plaster";
     static const Vector3d kPlaster[] = {Rgb(0.9, 0.86, 0.75),  Rgb(0.85, 0.78, 0.62),
                                         Rgb(0.78, 0.82, 0.85), Rgb(0.92, 0.9, 0.88),
                                         Rgb(0.8, 0.65, 0.55),  Rgb(0.7, 0.78, 0.65)};
-    color = Jitter(rng_, kPlaster[rng_.UniformInt(0, 5)], 0.06);
+    color = Jitter(rng_, kPlaster[rng_.UniformInt(0, 5)], 0.06 * spread);
   }
   SceneObject& b = Box("building", kBuilding, c, 0, yaw, Vector3d(width, depth, height), mat, color,
                        mat == "brick" ? 1.0 : 2.0);

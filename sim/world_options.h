@@ -58,6 +58,11 @@ struct DensityOptions {
   double bicycle_spacing_m = 90;       // Parked bicycles (movable) per side (0 = none).
   double neighbourhood_scale_m = 700;  // Wavelength of the urban-to-residential variation
                                        // along the route (0 = uniform street).
+  // How distinct the buildings' colours are: each facade's colour is its material's base
+  // colour (13 in all) jittered per channel by this times the material's jitter (glass 0.15,
+  // concrete 0.2, brick 0.1, plaster 0.06). 1 = the default look; 0 = every building of a base
+  // colour alike. It changes colours only: the world's geometry is the same for every value.
+  double facade_colour_spread = 1;
 
   void Check() const;
 };

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/dataset.h"
+#include "core/error.h"
 #include "sim/world_furniture.h"
 #include "sim/world_vegetation.h"
 #include "tests/sim/world_test_util.h"
@@ -86,6 +87,53 @@ TEST(WorldBuildings, CountsAreDeterministicForASeed) {
   };
   EXPECT_EQ(counts(9), counts(9));
   EXPECT_NE(counts(9), counts(10));
+}
+
+// density.facade_colour_spread scales each facade's colour jitter around its material's base
+// colour and nothing else: the same seed gives the same buildings in the same places, 1 gives
+// exactly the default colours, and 3 spreads them about 3 times as far from the base colours
+// (the mean relative deviation of a channel from the nearest base colour of the material).
+TEST(WorldBuildings, FacadeColourSpreadChangesTheColoursOnly) {
+  const auto buildings = [](double spread) {
+    WorldOptions o = TinyWorld(5);
+    o.density.facade_colour_spread = spread;
+    const Scene s = BuildingsOnly(o);
+    std::vector<SceneObject> out;
+    for (const SceneObject* b : OfType(s, "building")) out.push_back(*b);
+    return out;
+  };
+  const std::vector<SceneObject> base = buildings(1), same = buildings(1.0), wide = buildings(3);
+  WorldOptions defaults = TinyWorld(5);
+  ASSERT_EQ(defaults.density.facade_colour_spread, 1);
+  ASSERT_GT(base.size(), 10u);
+  ASSERT_EQ(wide.size(), base.size());
+  ASSERT_EQ(same.size(), base.size());
+  // The spread's mean relative deviation from the colour the building's colour was jittered
+  // from, estimated as the colour of spread 0 (the base colour itself: Jitter(c, 0) = c).
+  const std::vector<SceneObject> flat = buildings(0);
+  ASSERT_EQ(flat.size(), base.size());
+  double dev1 = 0, dev3 = 0;
+  int n = 0;
+  for (size_t i = 0; i < base.size(); ++i) {
+    EXPECT_EQ(wide[i].world_from_object.translation, base[i].world_from_object.translation) << i;
+    EXPECT_EQ(wide[i].size, base[i].size) << i;
+    EXPECT_EQ(wide[i].material, base[i].material) << i;
+    EXPECT_EQ(same[i].color, base[i].color) << i;
+    for (int c = 0; c < 3; ++c) {
+      const double b0 = flat[i].color[c];
+      if (b0 <= 0 || wide[i].color[c] <= 0 || wide[i].color[c] >= 1) continue;  // Clamped.
+      dev1 += std::abs(base[i].color[c] / b0 - 1);
+      dev3 += std::abs(wide[i].color[c] / b0 - 1);
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 20);
+  EXPECT_NEAR(dev3 / dev1, 3.0, 1e-6) << n << " channels";
+  WorldOptions bad = TinyWorld(5);
+  bad.density.facade_colour_spread = -1;
+  EXPECT_THROW(bad.density.Check(), InputError);
+  bad.density.facade_colour_spread = 9;
+  EXPECT_THROW(bad.density.Check(), InputError);
 }
 
 TEST(WorldBuildings, PartsBelongToTheirBuilding) {
