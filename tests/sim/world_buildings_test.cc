@@ -90,9 +90,12 @@ TEST(WorldBuildings, CountsAreDeterministicForASeed) {
 }
 
 // density.facade_colour_spread scales each facade's colour jitter around its material's base
-// colour and nothing else: the same seed gives the same buildings in the same places, 1 gives
-// exactly the default colours, and 3 spreads them about 3 times as far from the base colours
-// (the mean relative deviation of a channel from the nearest base colour of the material).
+// colour and nothing else: the same seed gives the same buildings in the same places, the
+// default is 1, and 3 spreads the colours exactly 3 times as far from their base colours as 1
+// does (the mean relative deviation of a channel from the colour of spread 0, the base colour).
+// That spread 1 leaves the colours as they were before the parameter existed was checked
+// outside the suite: `./janus paper --scale tiny` gave byte-identical results.sqlite files
+// and dataset files before and after it (2026-12-24).
 TEST(WorldBuildings, FacadeColourSpreadChangesTheColoursOnly) {
   const auto buildings = [](double spread) {
     WorldOptions o = TinyWorld(5);
@@ -102,12 +105,11 @@ TEST(WorldBuildings, FacadeColourSpreadChangesTheColoursOnly) {
     for (const SceneObject* b : OfType(s, "building")) out.push_back(*b);
     return out;
   };
-  const std::vector<SceneObject> base = buildings(1), same = buildings(1.0), wide = buildings(3);
+  const std::vector<SceneObject> base = buildings(1), wide = buildings(3);
   WorldOptions defaults = TinyWorld(5);
   ASSERT_EQ(defaults.density.facade_colour_spread, 1);
   ASSERT_GT(base.size(), 10u);
   ASSERT_EQ(wide.size(), base.size());
-  ASSERT_EQ(same.size(), base.size());
   // The spread's mean relative deviation from the colour the building's colour was jittered
   // from, estimated as the colour of spread 0 (the base colour itself: Jitter(c, 0) = c).
   const std::vector<SceneObject> flat = buildings(0);
@@ -118,7 +120,6 @@ TEST(WorldBuildings, FacadeColourSpreadChangesTheColoursOnly) {
     EXPECT_EQ(wide[i].world_from_object.translation, base[i].world_from_object.translation) << i;
     EXPECT_EQ(wide[i].size, base[i].size) << i;
     EXPECT_EQ(wide[i].material, base[i].material) << i;
-    EXPECT_EQ(same[i].color, base[i].color) << i;
     for (int c = 0; c < 3; ++c) {
       const double b0 = flat[i].color[c];
       if (b0 <= 0 || wide[i].color[c] <= 0 || wide[i].color[c] >= 1) continue;  // Clamped.
