@@ -10,6 +10,7 @@
 #include "experiments/figures.h"
 #include "experiments/results_db.h"
 #include "experiments/sweep_spec.h"
+#include "experiments/world_sweep.h"
 
 namespace janus::apps {
 
@@ -25,9 +26,21 @@ void RegisterReport(CLI::App* app) {
       CheckOutputFolder(*output, "janus report --output", "output folder", /*from_file=*/false);
       spec.output = *output;
     }
-    const auto rows = experiments::ReadResultsDb(spec.output / "results.sqlite");
-    const auto html = experiments::WriteSweepReport(spec, rows, {});
-    std::printf("report %s\n", html.string().c_str());
+    if (spec.world.empty()) {
+      const auto rows = experiments::ReadResultsDb(spec.output / "results.sqlite");
+      const auto html = experiments::WriteSweepReport(spec, rows, {});
+      std::printf("report %s\n", html.string().c_str());
+      return;
+    }
+    // A sweep that generated its data: each world's report, then the one over the values.
+    for (const auto& v : experiments::PlanWorldVariants(spec)) {
+      const auto rows = experiments::ReadResultsDb(v.sweep.output / "results.sqlite");
+      std::printf("report %s\n", experiments::WriteSweepReport(v.sweep, rows, {}).string().c_str());
+    }
+    if (!spec.world_key.empty()) {
+      const auto html = experiments::WriteWorldSweepReport(spec, experiments::CollectWorldRows(spec));
+      std::printf("report %s\n", html.string().c_str());
+    }
   });
 }
 

@@ -4,6 +4,7 @@
 //   janus sweep SWEEP.yaml --slurm [--shards N] [--partition P] [--time T] [--cpus-per-task C]
 //               [--mem M] [--account A] [--sbatch-option X]... [--dry-run]   (experiments/slurm.h)
 //   janus sweep --status DIR | --resume DIR [--dry-run]
+// A sweep YAML with world: generates its datasets first (experiments/world_sweep.h).
 #include <cstdio>
 #include <string>
 
@@ -13,6 +14,7 @@
 #include "experiments/runner.h"
 #include "experiments/slurm.h"
 #include "experiments/sweep_spec.h"
+#include "experiments/world_sweep.h"
 
 namespace janus::apps {
 namespace {
@@ -114,6 +116,10 @@ void RegisterSweep(CLI::App* app) {
     const experiments::RunOptions options = ParseRunOptions(*args);
     experiments::SweepSpec spec = experiments::LoadSweepSpec(args->spec);
     if (!args->output.empty()) spec.output = args->output;
+    if (!spec.world.empty()) {
+      std::printf("%s\n", experiments::RunWorldSweep(spec, options).BriefReport().c_str());
+      return;
+    }
     const auto summary = experiments::RunSweep(spec, options);
     std::printf("%s\n", summary.BriefReport().c_str());
   });

@@ -10,6 +10,7 @@ janus_add_library(NAME janus_experiments
     slurm.cc
     stages.cc
     sweep_spec.cc
+    world_sweep.cc
   PUBLIC_LINK_LIBS
     janus_core
     janus_report

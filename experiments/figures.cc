@@ -99,7 +99,18 @@ std::string ResolvedSweepYaml(const SweepSpec& spec) {
   e << YAML::Comment("janus sweep, resolved: every option written out; `janus sweep` or `janus report` read it back");
   e << YAML::BeginMap;
   e << YAML::Key << "name" << YAML::Value << spec.name;
-  e << YAML::Key << "dataset" << YAML::Value << fs::absolute(spec.dataset).string();
+  if (spec.world.empty()) {
+    e << YAML::Key << "dataset" << YAML::Value << fs::absolute(spec.dataset).string();
+  } else {
+    e << YAML::Key << "world" << YAML::Value << fs::absolute(spec.world).string();
+    if (!spec.world_key.empty()) {
+      e << YAML::Key << "world_axis" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "key"
+        << YAML::Value << spec.world_key << YAML::Key << "values" << YAML::Value << YAML::Flow
+        << YAML::BeginSeq;
+      for (double v : spec.world_values) e << ShortestDouble(v);
+      e << YAML::EndSeq << YAML::EndMap;
+    }
+  }
   e << YAML::Key << "output" << YAML::Value << spec.output.string();
   e << YAML::Key << "reference" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
     << "traverse" << YAML::Value << spec.reference.traverse << YAML::Key << "camera"

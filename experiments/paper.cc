@@ -269,7 +269,7 @@ SweepSpec PaperPreset(const std::string& name, const fs::path& dataset, const fs
 }
 
 bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const fs::path& folder,
-                             const std::string& name) {
+                             const std::string& name, const std::string& generator) {
   const sim::Scene scene = sim::GenerateWorld(spec.world);
   std::vector<sim::TraversePlan> plans;
   long total_frames = 0;
@@ -280,7 +280,7 @@ bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const fs::path& folder,
   const std::string key = DatasetKey(scene, plans, spec.rig);
   const fs::path marker = folder / "generated.key";
   if (fs::exists(marker) && ReadFile(marker) == key) {
-    JANUS_LOG_INFO("paper: reusing the dataset in {}", folder.string());
+    JANUS_LOG_INFO("{}: reusing the dataset in {}", generator, folder.string());
     return false;
   }
   if (fs::exists(folder)) {
@@ -292,10 +292,10 @@ bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const fs::path& folder,
   auto renderer = sim::CreateRenderer("vtk");
   DatasetInfo info;
   info.name = name;
-  info.generator = "janus paper";
+  info.generator = generator;
   info.generator_version = kVersion;
   info.seed = spec.world.seed;
-  JANUS_LOG_INFO("paper: generating {} ({} frames to render)", folder.string(), total_frames);
+  JANUS_LOG_INFO("{}: generating {} ({} frames to render)", generator, folder.string(), total_frames);
   sim::WriteGeneratedDataset(scene, plans, info, folder, renderer.get());
   WriteFileAtomic(marker, key);
   return true;

@@ -52,9 +52,10 @@ FeatureExtractorOptions PaperFeatures(const PaperOptions& options);
 
 // Generates a dataset from a world spec (world/scene.json, the layout, every frame
 // rendered with VTK), unless `folder` already holds a complete dataset of exactly this
-// spec (marker file generated.key). Returns true when it generated.
+// spec (marker file generated.key). Returns true when it generated. `generator` is written
+// to dataset.yaml (the paper job's own datasets: "janus paper"; a world sweep's: "janus sweep").
 bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const std::filesystem::path& folder,
-                             const std::string& name);
+                             const std::string& name, const std::string& generator = "janus paper");
 
 struct PaperSummary {
   std::filesystem::path index;            // <output>/index.html

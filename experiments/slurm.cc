@@ -372,6 +372,10 @@ std::string SlurmSubmission::BriefReport() const {
 SlurmSubmission SubmitSweep(const SweepSpec& in_spec, const SlurmOptions& options) {
   options.Check();
   in_spec.Check();
+  if (!in_spec.world.empty())
+    JANUS_INPUT_ERROR("--slurm: sweep '" << in_spec.name << "' generates its data (world: "
+                                         << in_spec.world.string() << "); generate the datasets with `janus "
+                                            "generate` and submit a sweep with 'dataset:' for each");
   CheckSweepOutput(in_spec);
   SweepSpec spec = in_spec;
   spec.dataset = fs::absolute(spec.dataset).lexically_normal();

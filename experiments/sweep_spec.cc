@@ -1,9 +1,11 @@
 #include "experiments/sweep_spec.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
 
+#include "core/format.h"
 #include "core/options.h"
 #include "core/safe_path.h"
 #include "matcher/baselines/baselines.h"
@@ -74,7 +76,33 @@ void CheckName(const std::string& field, const std::string& value) {
 
 void SweepSpec::Check() const {
   JANUS_CHECK_OPTION(SweepSpec, name, !name.empty());
-  JANUS_CHECK_OPTION(SweepSpec, dataset, !dataset.empty());
+  JANUS_CHECK_OPTION(SweepSpec, dataset, dataset.empty() != world.empty());
+  JANUS_CHECK_OPTION(SweepSpec, world_key, world_key.empty() || !world.empty());
+  if (world_values.empty() != world_key.empty())
+    throw OptionViolation("SweepSpec", "world_values", std::to_string(world_values.size()) + " values",
+                          "at least one value exactly when world_key is given");
+  if (world_values.size() > kMaxAxisValues)
+    throw OptionViolation("SweepSpec", "world_values", std::to_string(world_values.size()) + " values",
+                          "at most " + std::to_string(kMaxAxisValues) + " values");
+  {
+    // A dotted key of plain names: it becomes part of folder names and a result column.
+    bool ok = world_key.empty() || (world_key.front() != '.' && world_key.back() != '.' &&
+                                    world_key.find("..") == std::string::npos);
+    for (char c : world_key)
+      ok = ok && ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '.');
+    if (!ok)
+      throw OptionViolation("SweepSpec", "world_key", world_key,
+                            "dotted lower-case names of the world YAML, e.g. density.facade_colour_spread");
+    for (size_t i = 0; i < world_values.size(); ++i) {
+      if (!std::isfinite(world_values[i]))
+        throw OptionViolation("SweepSpec", "world_values", internal::OptionValueString(world_values[i]),
+                              "finite numbers");
+      for (size_t j = 0; j < i; ++j)
+        if (ShortestDouble(world_values[i]) == ShortestDouble(world_values[j]))
+          throw OptionViolation("SweepSpec", "world_values", ShortestDouble(world_values[i]),
+                                "each value once");
+    }
+  }
   // Names become folders and figure titles: plain safe names only.
   CheckName("name", name);
   CheckName("reference", reference.traverse);
@@ -168,7 +196,8 @@ void CheckSweepOutput(const SweepSpec& spec) {
       (spec.source_file.empty() ? std::string() : " (" + spec.source_file.string() + ")");
   CheckOutputFolder(spec.output, where, "output folder", /*from_file=*/false);
   for (const char* entry : {"units", "figures", "qualitative", "slurm", "results.sqlite",
-                            "results.csv", "index.html", "sweep.resolved.yaml"})
+                            "results.csv", "index.html", "sweep.resolved.yaml", "dataset", "worlds",
+                            "world.yaml"})
     CheckInside(spec.output, spec.output / entry, where + ": " + entry + " of the output folder");
 }
 
@@ -178,10 +207,25 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   spec.source_file = path;
   std::string dataset, output;
   map.Require("name", &spec.name);
-  if (map.Has("world"))
-    map.Fail("world", "a sweep runs on an existing dataset: generate it first (`janus generate "
-                      "WORLD.yaml -o DIR`) and give 'dataset: DIR'");
-  map.Require("dataset", &dataset);
+  std::string world;
+  map.Get("world", &world);
+  if (map.Has("world") && map.Has("dataset"))
+    map.Fail("world", "give either 'dataset' (an existing dataset) or 'world' (a world YAML the sweep "
+                      "generates its dataset from), not both");
+  if (map.Has("world")) {
+    if (world.empty()) map.Fail("world", "must name a world YAML, got ''");
+    spec.world = world;
+  } else {
+    map.Require("dataset", &dataset);
+  }
+  if (map.Has("world_axis")) {
+    if (world.empty()) map.Fail("world_axis", "needs 'world': the world YAML whose key it varies");
+    YamlMap a = map.Child("world_axis");
+    a.Require("key", &spec.world_key);
+    a.Require("values", &spec.world_values);
+    a.Finish();
+    if (spec.world_values.empty()) a.Fail("values", "at least one value");
+  }
   map.Get("output", &output);
   spec.dataset = dataset;
   spec.output = output.empty() ? fs::path("out/sweeps") / spec.name : fs::path(output);
@@ -190,7 +234,8 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   if (map.Has("output"))
     CheckOutputFolder(output, map.Where("output") + ": key 'output'", "output folder",
                       /*from_file=*/true);
-  if (dataset.empty()) map.Fail("dataset", "must name an existing dataset folder, got ''");
+  if (!map.Has("world") && dataset.empty())
+    map.Fail("dataset", "must name an existing dataset folder, got ''");
   if (map.Has("reference")) spec.reference = ReadTraverseCamera(map.Child("reference"));
   {
     YAML::Node q = map.Raw("queries");

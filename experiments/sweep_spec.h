@@ -1,7 +1,10 @@
 // A sweep: which data, which features and retrieval, which methods, which axes.
 //
 //   name: grid-similar
-//   dataset: out/paper/dataset        # an existing dataset (`janus generate` makes one)
+//   dataset: out/paper/dataset        # an existing dataset (`janus generate` makes one), or
+//   # world: scenes/tiny.yaml         # a world YAML the sweep generates its dataset from, and
+//   # world_axis: {key: density.facade_colour_spread, values: [0, 1, 4]}  # one per value
+//   #                                 # (experiments/world_sweep.h)
 //   output: out/sweeps/grid-similar
 //   reference: {traverse: ref, camera: rear}
 //   queries: [{traverse: q_autumn, camera: front}, {traverse: q_night, camera: front}]
@@ -51,7 +54,13 @@ struct NamedDepthSource {
 struct SweepSpec {
   std::string name;                    // Sweep name (results column "sweep").
   std::filesystem::path source_file;   // The YAML it was read from ("" if built in code).
-  std::filesystem::path dataset;       // Existing dataset folder.
+  std::filesystem::path dataset;       // Existing dataset folder ("" with world).
+  // Instead of dataset: the world YAML the sweep generates its dataset from, and optionally
+  // one numeric key of it (dotted, "density.facade_colour_spread") set to each of
+  // world_values, one dataset and sweep per value (experiments/world_sweep.h).
+  std::filesystem::path world;
+  std::string world_key;
+  std::vector<double> world_values;
   std::filesystem::path output;        // Output folder.
   TraverseCamera reference{"ref", "rear"};  // Reference traverse and camera.
   std::vector<TraverseCamera> queries;      // Query traverses and cameras (>= 1).

@@ -13,3 +13,5 @@ janus_add_test(NAME train_depth_test SRCS train_depth_test.cc LINK_LIBS janus_tr
 add_dependencies(experiments_train_depth_test janus)
 janus_add_test(NAME oracle_bound_test SRCS oracle_bound_test.cc LINK_LIBS janus_experiments janus_covisibility TIMEOUT 300)
 add_dependencies(experiments_oracle_bound_test janus)
+janus_add_test(NAME world_sweep_test SRCS world_sweep_test.cc LINK_LIBS janus_experiments TIMEOUT 300 OPENGL_LEAKS)
+add_dependencies(experiments_world_sweep_test janus)

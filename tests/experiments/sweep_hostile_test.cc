@@ -41,11 +41,14 @@ std::string ErrorOf(const std::string& yaml) {
 
 TEST(SweepHostile, TheBaseSpecLoads) { EXPECT_EQ(ErrorOf(std::string("name: x\n") + kHead), ""); }
 
-TEST(SweepHostile, AWorldInsteadOfADatasetIsRefusedAtTheKey) {
+// A sweep names either the dataset it runs on or the world it generates (world_sweep_test).
+TEST(SweepHostile, ADatasetOrAWorldIsRequiredAndNotBoth) {
   const std::string queries = "queries: [{traverse: q, camera: front}]\n";
-  EXPECT_THAT(ErrorOf("name: x\nworld: scenes/tiny.yaml\n" + queries),
-              HasSubstr("s.yaml:2: key 'world': a sweep runs on an existing dataset: generate it "
-                        "first"));
+  EXPECT_EQ(ErrorOf("name: x\nworld: scenes/tiny.yaml\n" + queries), "");
+  EXPECT_THAT(ErrorOf("name: x\nworld: scenes/tiny.yaml\ndataset: d\n" + queries),
+              HasSubstr("s.yaml:2: key 'world': give either 'dataset' (an existing dataset) or 'world'"));
+  EXPECT_THAT(ErrorOf("name: x\nworld: ''\n" + queries),
+              HasSubstr("s.yaml:2: key 'world': must name a world YAML"));
   EXPECT_THAT(ErrorOf("name: x\n" + queries), HasSubstr("'dataset'"));
   EXPECT_THAT(ErrorOf("name: x\ndataset: ''\n" + queries),
               HasSubstr("s.yaml:2: key 'dataset': must name an existing dataset folder"));

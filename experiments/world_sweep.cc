@@ -1,0 +1,256 @@
+#include "experiments/world_sweep.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "analysis/report/html_report.h"
+#include "analysis/report/plot.h"
+#include "core/error.h"
+#include "core/format.h"
+#include "core/io.h"
+#include "core/logging.h"
+#include "core/options.h"
+#include "experiments/figures.h"
+#include "experiments/paper.h"
+#include "matcher/baselines/baselines.h"
+#include "matcher/place_matcher.h"
+#include "sim/world_options.h"
+
+namespace fs = std::filesystem;
+
+namespace janus::experiments {
+namespace {
+
+std::vector<std::string> SplitKey(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream s(key);
+  std::string part;
+  while (std::getline(s, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+// The world YAML text with `key` (dotted) set to `value`; the maps on the way are created
+// when the file leaves them out (the world's defaults apply to everything else).
+std::string WorldWithValue(const SweepSpec& spec, double value) {
+  YAML::Node root = YAML::Clone(LoadYamlFile(spec.world));
+  if (!root.IsMap()) JANUS_INPUT_ERROR(spec.world.string() << ": a world YAML must be a map");
+  const std::vector<std::string> parts = SplitKey(spec.world_key);
+  YAML::Node node = root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node child = node[parts[i]];
+    if (!child.IsDefined() || child.IsNull()) {
+      node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      child.reset(node[parts[i]]);
+    }
+    if (!child.IsMap())
+      JANUS_INPUT_ERROR(spec.source_file.string()
+                        << ": key 'world_axis.key' = '" << spec.world_key << "': '" << parts[i]
+                        << "' of " << spec.world.string() << " is not a map");
+    node.reset(child);
+  }
+  node[parts.back()] = ShortestDouble(value);
+  YAML::Emitter e;
+  e << YAML::Comment("janus sweep '" + spec.name + "': " + spec.world.string() + " with " +
+                     spec.world_key + " = " + ShortestDouble(value));
+  e << root;
+  return std::string(e.c_str()) + "\n";
+}
+
+std::string Fixed3(double v) {
+  if (std::isnan(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", v);
+  return buf;
+}
+
+std::string Get(const std::map<std::string, std::string>& p, const std::string& k) {
+  const auto it = p.find(k);
+  return it == p.end() ? "" : it->second;
+}
+
+}  // namespace
+
+std::vector<WorldVariant> PlanWorldVariants(const SweepSpec& spec) {
+  spec.Check();
+  if (spec.world.empty()) JANUS_INPUT_ERROR("sweep '" << spec.name << "' has no world: to generate");
+  std::vector<WorldVariant> variants;
+  auto variant_sweep = [&](const fs::path& dataset, const fs::path& output) {
+    SweepSpec s = spec;
+    s.world.clear();
+    s.world_key.clear();
+    s.world_values.clear();
+    s.dataset = dataset;
+    s.output = output;
+    return s;
+  };
+  if (spec.world_key.empty()) {
+    WorldVariant v;
+    v.world_yaml = ReadFile(spec.world);
+    (void)sim::LoadWorldSpecFromString(v.world_yaml, spec.world.string());
+    v.sweep = variant_sweep(spec.output / "dataset", spec.output);
+    variants.push_back(v);
+    return variants;
+  }
+  const std::string short_key = SplitKey(spec.world_key).back();
+  for (double value : spec.world_values) {
+    WorldVariant v;
+    v.value = value;
+    v.label = short_key + "_" + ShortestDouble(value);
+    v.world_yaml = WorldWithValue(spec, value);
+    // Errors name the world file and the value set ("...: key 'facade_colour_spread' ...").
+    (void)sim::LoadWorldSpecFromString(
+        v.world_yaml, spec.world.string() + " with " + spec.world_key + " = " + ShortestDouble(value) +
+                          " (world_axis of " + spec.source_file.string() + ")");
+    const fs::path dir = spec.output / "worlds" / v.label;
+    v.sweep = variant_sweep(dir / "dataset", dir);
+    variants.push_back(v);
+  }
+  return variants;
+}
+
+std::vector<ResultRow> CollectWorldRows(const SweepSpec& spec) {
+  std::vector<ResultRow> all;
+  for (const WorldVariant& v : PlanWorldVariants(spec)) {
+    const fs::path db = v.sweep.output / "results.sqlite";
+    if (!fs::exists(db))
+      JANUS_INPUT_ERROR(db.string() << ": missing; the variant " << v.label << " of sweep '" << spec.name
+                                    << "' has not finished (run `janus sweep` on it)");
+    for (ResultRow r : ReadResultsDb(db)) {
+      if (!spec.world_key.empty()) r.params[spec.world_key] = ShortestDouble(v.value);
+      all.push_back(std::move(r));
+    }
+  }
+  return all;
+}
+
+fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows) {
+  const fs::path fig = spec.output / "figures";
+  fs::create_directories(fig);
+  const std::vector<WorldVariant> variants = PlanWorldVariants(spec);
+  const std::string metric = "recall@" + ShortestDouble(spec.radius_m) + "m";
+  RegisterBaselinePlaceMatchers();
+  HtmlReport report("janus sweep: " + spec.name + ", over " + spec.world_key);
+  report.Paragraph("World " + spec.world.string() + " with " + spec.world_key + " set to each of " +
+                   std::to_string(variants.size()) + " values, one generated dataset each. Recall is " +
+                   metric + " (the fraction of all queries whose match lies within " +
+                   ShortestDouble(spec.radius_m) + " m of the ground-truth reference frame); for " +
+                   "sequence matchers the best cell over d, l and frame skip of each value; chance is a " +
+                   "reference frame drawn at random, per variant (the route and the traverses may change "
+                   "with the value).");
+  // value, query traverse/camera, what, recall, best cell.
+  std::vector<std::vector<std::string>> table;
+  for (const TraverseCamera& q : spec.queries) {
+    LinePlot plot;
+    plot.title = metric + " vs " + spec.world_key + ": query " + q.traverse + "/" + q.camera;
+    plot.xlabel = spec.world_key;
+    plot.ylabel = metric;
+    // One series per method (per depth source for the sequence matchers), and chance.
+    std::vector<std::pair<std::string, std::pair<std::string, std::string>>> lines;  // title, (method, source)
+    for (const std::string& m : spec.methods) {
+      const std::string name = CanonicalPlaceMatcherName(m);
+      if (!IsSequenceMatcher(m)) {
+        const bool learned = name == "vlad_top1" && spec.ResolvedRetrieval() == "learned";
+        lines.push_back({learned ? "learned global top-1 (vlad_top1)" : name, {name, ""}});
+        continue;
+      }
+      for (const NamedDepthSource& s : spec.depth_sources)
+        lines.push_back({name + " best cell" + (spec.depth_sources.size() > 1 ? " (" + s.name + ")" : ""),
+                         {name, s.name}});
+    }
+    lines.push_back({"chance (random reference frame)", {"chance", ""}});
+    for (const auto& [title, what] : lines) {
+      Series series;
+      series.title = title;
+      for (const WorldVariant& v : variants) {
+        const std::string value = ShortestDouble(v.value);
+        double best = std::nan("");
+        std::string cell;
+        for (const ResultRow& r : rows) {
+          if (r.metric != metric || Get(r.params, spec.world_key) != value ||
+              Get(r.params, "method") != what.first || Get(r.params, "query_traverse") != q.traverse ||
+              Get(r.params, "query_camera") != q.camera)
+            continue;
+          if (!what.second.empty() && Get(r.params, "depth_source") != what.second) continue;
+          if (std::isnan(best) || r.value > best) {
+            best = r.value;
+            cell = what.second.empty() ? ""
+                                       : "d=" + Get(r.params, "d") + " l=" + Get(r.params, "l") +
+                                             " skip=" + Get(r.params, "skip");
+          }
+        }
+        series.x.push_back(v.value);
+        series.y.push_back(best);
+        table.push_back({value, q.traverse + "/" + q.camera, title, Fixed3(best), cell});
+      }
+      plot.series.push_back(series);
+    }
+    std::string stem = "recall_vs_" + spec.world_key + "_" + q.traverse + "_" + q.camera;
+    for (char& c : stem)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-') c = '_';
+    PlotLines(plot, fig / stem);
+    report.Section("Query " + q.traverse + "/" + q.camera);
+    report.Figure(spec.output, "figures/" + stem, plot.title);
+  }
+  report.Section("Recall per value");
+  report.Table({spec.world_key, "query", "method", metric, "best cell"}, table);
+  report.Section("Each value's own report");
+  std::vector<std::vector<std::string>> links;
+  for (const WorldVariant& v : variants)
+    links.push_back({ShortestDouble(v.value), (fs::path("worlds") / v.label / "index.html").string(),
+                     (fs::path("worlds") / v.label / "world.yaml").string()});
+  report.Table({spec.world_key, "report", "world"}, links);
+  const fs::path html = spec.output / "index.html";
+  report.Write(html);
+  return html;
+}
+
+std::string WorldSweepSummary::BriefReport() const {
+  std::ostringstream s;
+  s << "world sweep: " << variants.size() << " world(s), " << datasets_generated << " dataset(s) generated";
+  for (const SweepSummary& v : variants) s << "\n  " << v.BriefReport();
+  if (!database.empty()) s << "\nresults " << database.string();
+  if (!report.empty()) s << "\nreport " << report.string();
+  return s.str();
+}
+
+WorldSweepSummary RunWorldSweep(const SweepSpec& spec, const RunOptions& options) {
+  options.Check();
+  if (options.shard_count != 1 || options.merge_only || options.no_merge)
+    JANUS_INPUT_ERROR("sweep '" << spec.name << "' generates its data (world: " << spec.world.string()
+                                << ") and runs in one process: no --shard, --merge or --no-merge (generate "
+                                   "the datasets with `janus generate` and sweep each with 'dataset:')");
+  CheckSweepOutput(spec);
+  const std::vector<WorldVariant> variants = PlanWorldVariants(spec);  // Every world checked first.
+  WorldSweepSummary summary;
+  for (size_t i = 0; i < variants.size(); ++i) {
+    const WorldVariant& v = variants[i];
+    const sim::WorldSpec world = sim::LoadWorldSpecFromString(v.world_yaml, spec.world.string());
+    fs::create_directories(v.sweep.output);
+    if (!v.label.empty()) WriteFileAtomic(v.sweep.output / "world.yaml", v.world_yaml);
+    JANUS_LOG_INFO("sweep {}: world {}/{}{}", spec.name, i + 1, variants.size(),
+                   v.label.empty() ? "" : " (" + spec.world_key + " = " + ShortestDouble(v.value) + ")");
+    if (GenerateDatasetIfNeeded(world, v.sweep.dataset, spec.name + (v.label.empty() ? "" : "-" + v.label),
+                                "janus sweep"))
+      ++summary.datasets_generated;
+    summary.variants.push_back(RunSweep(v.sweep, options));
+  }
+  if (spec.world_key.empty()) {
+    summary.report = summary.variants.front().report;
+    return summary;
+  }
+  std::vector<ResultRow> rows = CollectWorldRows(spec);
+  summary.database = spec.output / "results.sqlite";
+  const std::map<std::string, std::string> meta = {{"sweep", spec.name},
+                                                   {"world", fs::absolute(spec.world).string()},
+                                                   {"world_axis.key", spec.world_key}};
+  WriteResultsDb(summary.database, rows, meta);
+  WriteResultsCsv(spec.output / "results.csv", rows);
+  WriteFileAtomic(spec.output / "sweep.resolved.yaml", ResolvedSweepYaml(spec));
+  if (options.report) summary.report = WriteWorldSweepReport(spec, rows);
+  return summary;
+}
+
+}  // namespace janus::experiments
