@@ -38,6 +38,7 @@ Scene GenerateWorld(const WorldOptions& options) {
   movables.BuildParking();
   buildings.BuildLots(vegetation, furniture);
   buildings.BuildEnds();
+  buildings.BuildShopSigns();  // Last, from its own stream (DensityOptions::shop_sign_probability).
   return std::move(ctx.scene);
 }
 

@@ -2,6 +2,7 @@
 #include "sim/world_buildings.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "core/dataset.h"
@@ -143,7 +144,53 @@ bool BuildingsBuilder::Building(const Vector2d& front_mid, const Vector2d& out, 
     aw.size = Vector3d(width * rng_.Uniform(0.5, 0.85), 1.3, 0.06);
     aw.params["part_of"] = part;
   }
+  if (!backdrop) sign_sites_.push_back({facade, yaw, width, part});
   return true;
+}
+
+namespace {
+
+// A saturated colour of hue h in [0, 1) (HSV with saturation s and value v).
+Vector3d HueColour(double h, double s, double v) {
+  const double k[3] = {5, 3, 1};
+  Vector3d c;
+  for (int i = 0; i < 3; ++i) {
+    const double x = std::fmod(k[i] + 6 * h, 6.0);
+    c[i] = v - v * s * std::clamp(std::min(x, 4 - x), 0.0, 1.0);
+  }
+  return c;
+}
+
+}  // namespace
+
+void BuildingsBuilder::BuildShopSigns() {
+  const double p = o_.density.shop_sign_probability;
+  if (p <= 0) return;  // No draws at all: worlds without signs are as they always were.
+  Rng rng(DeriveSeed(o_.seed, "shop_signs"));
+  for (const SignSite& site : sign_sites_) {
+    if (!rng.Bernoulli(p)) continue;
+    const Vector2d fwd = Dir(site.yaw), toward = LeftOf(site.yaw);
+    const double w = std::min(10.0, site.width * rng.Uniform(0.4, 0.8));
+    const double h = rng.Uniform(0.6, 1.0);
+    const double base = rng.Uniform(3.2, 3.6);  // Above the awnings (2.9 m).
+    const double x = rng.Uniform(-0.5, 0.5) * (site.width - w);
+    const double hue = rng.Uniform();
+    const Vector2d band_c = site.facade + fwd * x + toward * 0.08;
+    SceneObject& band = Box("shop_sign", kBuilding, band_c, base, site.yaw, Vector3d(w, 0.12, h), "paint",
+                            HueColour(hue, rng.Uniform(0.6, 1.0), rng.Uniform(0.55, 0.95)));
+    band.params["part_of"] = site.part;
+    band.params["emissive_night"] = 1;  // Lit at night, as shop signs are.
+    // A block of another hue on it, somewhere along the band.
+    const double lw = w * rng.Uniform(0.25, 0.45);
+    const double lx = x + rng.Uniform(-0.5, 0.5) * (w - lw);
+    const Vector2d logo_c = site.facade + fwd * lx + toward * 0.17;
+    SceneObject& logo = Box("shop_sign", kBuilding, logo_c, base + 0.1 * h, site.yaw,
+                            Vector3d(lw, 0.06, 0.8 * h), "paint",
+                            HueColour(std::fmod(hue + rng.Uniform(0.25, 0.75), 1.0), rng.Uniform(0.5, 1.0),
+                                      rng.Uniform(0.6, 1.0)));
+    logo.params["part_of"] = site.part;
+    logo.params["emissive_night"] = 1;
+  }
 }
 
 void BuildingsBuilder::BuildLotsAlong(const StreetLine& line, VegetationBuilder& vegetation,

@@ -26,6 +26,10 @@ class BuildingsBuilder : public PartBuilder {
   void BuildLots(VegetationBuilder& vegetation, StreetFurnitureBuilder& furniture);
   // Buildings closing the street at both ends of the route.
   void BuildEnds();
+  // The shop signs (DensityOptions::shop_sign_probability) of the street-front buildings
+  // placed so far, from their own random stream: called last, so that no other object of
+  // the world depends on them.
+  void BuildShopSigns();
 
   // How urban the street is at route distance s, in [0, 1]: a slow seeded wave (two
   // sinusoids of wavelength ~neighbourhood_scale_m and ~0.4 of it), so the route passes
@@ -58,6 +62,14 @@ class BuildingsBuilder : public PartBuilder {
 
   double urban_phase_[2] = {0, 0};
   double roof_probability_ = 0.6;  // Of a gabled roof on the building being placed.
+  // A street facade that may carry a shop sign: its centre at ground level, the building's
+  // yaw, its width and its part id.
+  struct SignSite {
+    Eigen::Vector2d facade;
+    double yaw, width;
+    int part;
+  };
+  std::vector<SignSite> sign_sites_;
 };
 
 }  // namespace janus::sim::worldgen

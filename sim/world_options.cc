@@ -84,6 +84,7 @@ void DensityOptions::Check() const {
   JANUS_CHECK_OPTION(DensityOptions, bicycle_spacing_m,
                      bicycle_spacing_m == 0 || bicycle_spacing_m >= 3);
   JANUS_CHECK_OPTION(DensityOptions, facade_colour_spread, facade_colour_spread >= 0 && facade_colour_spread <= 8);
+  JANUS_CHECK_OPTION(DensityOptions, shop_sign_probability, shop_sign_probability >= 0 && shop_sign_probability <= 1);
   JANUS_CHECK_OPTION(DensityOptions, neighbourhood_scale_m,
                      neighbourhood_scale_m == 0 || neighbourhood_scale_m >= 100);
 }
@@ -171,6 +172,7 @@ void LoadDensity(YamlMap map, DensityOptions* d) {
   map.Get("bicycle_spacing_m", &d->bicycle_spacing_m);
   map.Get("neighbourhood_scale_m", &d->neighbourhood_scale_m);
   map.Get("facade_colour_spread", &d->facade_colour_spread);
+  map.Get("shop_sign_probability", &d->shop_sign_probability);
   map.Finish();
   CheckAt(map, [&] { d->Check(); });
 }

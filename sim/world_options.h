@@ -63,6 +63,12 @@ struct DensityOptions {
   // concrete 0.2, brick 0.1, plaster 0.06). 1 = the default look; 0 = every building of a base
   // colour alike. It changes colours only: the world's geometry is the same for every value.
   double facade_colour_spread = 1;
+  // Shop signs: the probability that a street-front building carries a sign board above its
+  // ground floor (a band of one saturated colour with a block of another on it, both drawn
+  // at random: local, place-specific content). 0 (the default) = none. The signs are added
+  // after everything else from their own random stream, so every other object of the world
+  // is the same for every value.
+  double shop_sign_probability = 0;
 
   void Check() const;
 };

@@ -118,6 +118,14 @@ TEST(WorldSweep, RefusesBadAxesNamingTheFileTheKeyAndTheConstraint) {
   std::ofstream(path) << "name: x\ndataset: " << dir.path().string()
                       << "\nworld_axis: {key: seed, values: [1]}\nqueries: [{traverse: a, camera: front}]\n";
   EXPECT_THAT(InputErrorOf([&] { (void)LoadSweepSpec(path); }, "no error"), HasSubstr("needs 'world'"));
+  // A world file that is not there, with and without an axis.
+  for (const std::string& axis : {std::string("world_axis: {key: seed, values: [1]}\n"), std::string()}) {
+    const fs::path missing = dir.path() / "missing.yaml";
+    std::ofstream(missing) << "name: x\nworld: " << (dir.path() / "nowhere.yaml").string() << "\n"
+                           << axis << "queries: [{traverse: a, camera: front}]\n";
+    EXPECT_THAT(InputErrorOf([&] { (void)PlanWorldVariants(LoadSweepSpec(missing)); }, "no error"),
+                HasSubstr("nowhere.yaml"));
+  }
   EXPECT_FALSE(fs::exists(dir.path() / "out"));
   // One process only: shards would each generate the same datasets.
   const auto spec = LoadSweepSpec(WriteWorldSweep(dir.path(), "world_axis: {key: seed, values: [1, 2]}"));

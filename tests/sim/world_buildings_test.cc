@@ -8,6 +8,7 @@
 
 #include "core/dataset.h"
 #include "core/error.h"
+#include "sim/world.h"
 #include "sim/world_furniture.h"
 #include "sim/world_vegetation.h"
 #include "tests/sim/world_test_util.h"
@@ -134,6 +135,69 @@ TEST(WorldBuildings, FacadeColourSpreadChangesTheColoursOnly) {
   bad.density.facade_colour_spread = -1;
   EXPECT_THROW(bad.density.Check(), InputError);
   bad.density.facade_colour_spread = 9;
+  EXPECT_THROW(bad.density.Check(), InputError);
+}
+
+// density.shop_sign_probability: with 0 (the default) the world is what it was; with p > 0
+// the whole world up to the signs is object for object the same, and the signs come after:
+// two boxes each (a band and a block on it), both building class and part of a street-front
+// building, on its street facade above the awnings, of saturated colours, lit at night. With
+// 1 every street-front building has one; with 0.5 about half of them do.
+TEST(WorldBuildings, ShopSignsAreAddedAfterEverythingElseOnStreetFacades) {
+  auto world = [](double p) {
+    WorldOptions o = TinyWorld(5);
+    o.density.shop_sign_probability = p;
+    return GenerateWorld(o);
+  };
+  ASSERT_EQ(TinyWorld(5).density.shop_sign_probability, 0);
+  const Scene none = world(0), all = world(1), half = world(0.5);
+  ASSERT_GT(all.objects.size(), none.objects.size());
+  for (size_t i = 0; i < none.objects.size(); ++i) {
+    const SceneObject &a = none.objects[i], &b = all.objects[i];
+    ASSERT_EQ(a.type, b.type) << i;
+    EXPECT_EQ(a.world_from_object.translation, b.world_from_object.translation) << i;
+    EXPECT_EQ(a.size, b.size) << i;
+    EXPECT_EQ(a.color, b.color) << i;
+    EXPECT_EQ(a.texture_seed, b.texture_seed) << i;
+    EXPECT_EQ(a.instance_id, b.instance_id) << i;
+  }
+  std::map<int, const SceneObject*> buildings;
+  for (const SceneObject& o : none.objects)
+    if (o.type == "building" && o.params.count("backdrop") == 0) buildings[o.instance_id] = &o;
+  std::map<int, int> signs_per_building;
+  for (size_t i = none.objects.size(); i < all.objects.size(); ++i) {
+    const SceneObject& s = all.objects[i];
+    ASSERT_EQ(s.type, "shop_sign") << i;
+    EXPECT_EQ(s.class_id, kBuilding);
+    EXPECT_EQ(s.params.at("emissive_night"), 1);
+    const int part = static_cast<int>(s.params.at("part_of"));
+    ASSERT_EQ(buildings.count(part), 1u) << "a sign on a street-front building, got part " << part;
+    ++signs_per_building[part];
+    // In the building's frame: on its street facade (+y, half its depth out), 2 to 20 cm
+    // proud, within its width, its bottom above the awnings (2.9 m), its top below 4.7 m.
+    const SceneObject& b = *buildings[part];
+    const Eigen::Vector3d local = b.world_from_object.rotation.inverse() *
+                                  (s.world_from_object.translation - b.world_from_object.translation);
+    const double front = local.y() - 0.5 * b.size.y();
+    EXPECT_GT(front - 0.5 * s.size.y(), 0.0) << i;
+    EXPECT_LT(front + 0.5 * s.size.y(), 0.21) << i;
+    EXPECT_LE(std::abs(local.x()) + 0.5 * s.size.x(), 0.5 * b.size.x() + 1e-9) << i;
+    const double bottom = s.world_from_object.translation.z() - 0.5 * s.size.z();
+    EXPECT_GT(bottom, 2.9) << i;
+    EXPECT_LT(bottom + s.size.z(), 4.7) << i;
+    // Saturated: the largest channel at least 1.5 times the smallest.
+    EXPECT_GE(s.color.maxCoeff(), 1.5 * s.color.minCoeff()) << i;
+  }
+  ASSERT_GT(buildings.size(), 10u);
+  EXPECT_EQ(signs_per_building.size(), buildings.size());
+  for (const auto& [part, n] : signs_per_building) EXPECT_EQ(n, 2) << part;
+  const size_t half_signs = (half.objects.size() - none.objects.size()) / 2;
+  EXPECT_GT(half_signs, buildings.size() / 4);
+  EXPECT_LT(half_signs, 3 * buildings.size() / 4);
+  WorldOptions bad = TinyWorld(5);
+  bad.density.shop_sign_probability = -0.1;
+  EXPECT_THROW(bad.density.Check(), InputError);
+  bad.density.shop_sign_probability = 1.1;
   EXPECT_THROW(bad.density.Check(), InputError);
 }
 
