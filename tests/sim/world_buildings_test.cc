@@ -90,6 +90,15 @@ TEST(WorldBuildings, CountsAreDeterministicForASeed) {
   EXPECT_NE(counts(9), counts(10));
 }
 
+// Each of `values` of the density option `field` is refused by DensityOptions::Check.
+void ExpectDensityRefused(double DensityOptions::*field, std::initializer_list<double> values) {
+  for (double v : values) {
+    WorldOptions bad = TinyWorld(5);
+    bad.density.*field = v;
+    EXPECT_THROW(bad.density.Check(), InputError) << v;
+  }
+}
+
 // density.facade_colour_spread scales each facade's colour jitter around its material's base
 // colour and nothing else: the same seed gives the same buildings in the same places, the
 // default is 1, and 3 spreads the colours exactly 3 times as far from their base colours as 1
@@ -131,11 +140,7 @@ TEST(WorldBuildings, FacadeColourSpreadChangesTheColoursOnly) {
   }
   ASSERT_GT(n, 20);
   EXPECT_NEAR(dev3 / dev1, 3.0, 1e-6) << n << " channels";
-  WorldOptions bad = TinyWorld(5);
-  bad.density.facade_colour_spread = -1;
-  EXPECT_THROW(bad.density.Check(), InputError);
-  bad.density.facade_colour_spread = 9;
-  EXPECT_THROW(bad.density.Check(), InputError);
+  ExpectDensityRefused(&DensityOptions::facade_colour_spread, {-1, 9});
 }
 
 // density.shop_sign_probability: with 0 (the default) the world is what it was; with p > 0
@@ -194,11 +199,7 @@ TEST(WorldBuildings, ShopSignsAreAddedAfterEverythingElseOnStreetFacades) {
   const size_t half_signs = (half.objects.size() - none.objects.size()) / 2;
   EXPECT_GT(half_signs, buildings.size() / 4);
   EXPECT_LT(half_signs, 3 * buildings.size() / 4);
-  WorldOptions bad = TinyWorld(5);
-  bad.density.shop_sign_probability = -0.1;
-  EXPECT_THROW(bad.density.Check(), InputError);
-  bad.density.shop_sign_probability = 1.1;
-  EXPECT_THROW(bad.density.Check(), InputError);
+  ExpectDensityRefused(&DensityOptions::shop_sign_probability, {-0.1, 1.1});
 }
 
 TEST(WorldBuildings, PartsBelongToTheirBuilding) {
