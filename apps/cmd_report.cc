@@ -33,12 +33,14 @@ void RegisterReport(CLI::App* app) {
       return;
     }
     // A sweep that generated its data: each world's report, then the one over the values.
-    for (const auto& v : experiments::PlanWorldVariants(spec)) {
+    const auto variants = experiments::PlanWorldVariants(spec);
+    for (const auto& v : variants) {
       const auto rows = experiments::ReadResultsDb(v.sweep.output / "results.sqlite");
       std::printf("report %s\n", experiments::WriteSweepReport(v.sweep, rows, {}).string().c_str());
     }
     if (!spec.world_key.empty()) {
-      const auto html = experiments::WriteWorldSweepReport(spec, experiments::CollectWorldRows(spec));
+      const auto html =
+          experiments::WriteWorldSweepReport(spec, variants, experiments::CollectWorldRows(spec, variants));
       std::printf("report %s\n", html.string().c_str());
     }
   });

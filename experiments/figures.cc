@@ -88,7 +88,12 @@ std::string Slug(std::string s) {
   return s;
 }
 
-std::string RecallMetric(double r) { return "recall@" + ShortestDouble(r) + "m"; }
+// A method's name in figures and tables: vlad_top1 is the retrieval's top-1, with learned
+// retrieval the learned head's.
+std::string MethodLabel(const SweepSpec& spec, const std::string& method) {
+  const std::string m = MethodName(method);
+  return m == "vlad_top1" && spec.ResolvedRetrieval() == "learned" ? "learned global top-1 (vlad_top1)" : m;
+}
 
 }  // namespace
 
@@ -204,11 +209,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     };
     for (const auto& m : spec.methods) {
       if (IsSequenceMatcher(m)) continue;  // Their cells below.
-      // vlad_top1 is the retrieval's top-1: with learned retrieval it is the learned head's.
-      const std::string label = MethodName(m) == "vlad_top1" && spec.ResolvedRetrieval() == "learned"
-                                    ? "learned global top-1 (vlad_top1)"
-                                    : MethodName(m);
-      add(label, {{"method", MethodName(m)}});
+      add(MethodLabel(spec, m), {{"method", MethodName(m)}});
     }
     // The chance level (a reference frame drawn at random), whenever the results have it.
     if (!std::isnan(index.Value({{"method", "chance"}, {"query_traverse", q.traverse},
@@ -464,6 +465,86 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
   report.Section("Resolved configuration");
   report.Preformatted(ResolvedSweepYaml(spec));
   const fs::path html = out / "index.html";
+  report.Write(html);
+  return html;
+}
+
+fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<WorldVariant>& variants,
+                               const std::vector<ResultRow>& rows) {
+  CheckSweepOutput(spec);
+  const fs::path fig = spec.output / "figures";
+  fs::create_directories(fig);
+  const std::string metric = RecallMetric(spec.radius_m);
+  RegisterBaselinePlaceMatchers();  // IsSequenceMatcher asks the registry.
+  HtmlReport report("janus sweep: " + spec.name + ", over " + spec.world_key);
+  report.Paragraph("World " + spec.world.string() + " with " + spec.world_key + " set to each of " +
+                   std::to_string(variants.size()) + " values, one generated dataset each. Recall is " +
+                   metric + " (the fraction of all queries whose match lies within " +
+                   ShortestDouble(spec.radius_m) + " m of the ground-truth reference frame); for " +
+                   "sequence matchers the best cell over d, l and frame skip of each value; chance is a " +
+                   "reference frame drawn at random, per variant (the route and the traverses may change "
+                   "with the value).");
+  // One line per method (per depth source for the sequence matchers), and chance: its title,
+  // and the method and depth source its rows are matched by ("" = any).
+  struct Line {
+    std::string title, method, source;
+  };
+  std::vector<Line> lines;
+  for (const std::string& m : spec.methods) {
+    if (!IsSequenceMatcher(m)) {
+      lines.push_back({MethodLabel(spec, m), MethodName(m), ""});
+      continue;
+    }
+    for (const NamedDepthSource& src : spec.depth_sources)
+      lines.push_back({MethodName(m) + " best cell" + (spec.depth_sources.size() > 1 ? " (" + src.name + ")" : ""),
+                       MethodName(m), src.name});
+  }
+  lines.push_back({"chance (random reference frame)", "chance", ""});
+  std::vector<std::vector<std::string>> table;  // value, query, line, recall, best cell
+  for (const TraverseCamera& q : spec.queries) {
+    LinePlot plot;
+    plot.title = metric + " vs " + spec.world_key + ": query " + q.traverse + "/" + q.camera;
+    plot.xlabel = spec.world_key;
+    plot.ylabel = metric;
+    for (const Line& line : lines) {
+      Series series;
+      series.title = line.title;
+      for (const WorldVariant& v : variants) {
+        const std::string value = ShortestDouble(v.value);
+        double best = std::nan("");
+        std::string cell;
+        for (const ResultRow& r : rows) {
+          if (r.metric != metric || Get(r.params, spec.world_key) != value ||
+              Get(r.params, "method") != line.method || Get(r.params, "query_traverse") != q.traverse ||
+              Get(r.params, "query_camera") != q.camera ||
+              (!line.source.empty() && Get(r.params, "depth_source") != line.source))
+            continue;
+          if (std::isnan(best) || r.value > best) {
+            best = r.value;
+            if (!line.source.empty())
+              cell = "d=" + Get(r.params, "d") + " l=" + Get(r.params, "l") + " skip=" + Get(r.params, "skip");
+          }
+        }
+        series.x.push_back(v.value);
+        series.y.push_back(best);
+        table.push_back({value, q.traverse + "/" + q.camera, line.title, Fixed(best), cell});
+      }
+      plot.series.push_back(series);
+    }
+    const std::string stem = Slug("recall_vs_" + spec.world_key + "_" + q.traverse + "_" + q.camera);
+    PlotLines(plot, fig / stem);
+    report.Section("Query " + q.traverse + "/" + q.camera);
+    report.Figure(spec.output, "figures/" + stem, plot.title);
+  }
+  report.Section("Recall per value");
+  report.Table({spec.world_key, "query", "method", metric, "best cell"}, table);
+  report.Section("Each value's own report");
+  std::vector<std::vector<std::string>> links;
+  for (const WorldVariant& v : variants)
+    links.push_back({ShortestDouble(v.value), (fs::path("worlds") / v.label / "index.html").string(),
+                     (fs::path("worlds") / v.label / "world.yaml").string()});
+  report.Table({spec.world_key, "report", "world"}, links);
+  const fs::path html = spec.output / "index.html";
   report.Write(html);
   return html;
 }

@@ -8,6 +8,7 @@
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
+#include "experiments/world_sweep.h"
 
 namespace janus::experiments {
 
@@ -18,6 +19,13 @@ namespace janus::experiments {
 // alpha x d; tables of the best cells; the resolved configuration; stage timings.
 std::filesystem::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                                        const std::vector<StageTiming>& timings);
+
+// <output>/index.html of a sweep over a world parameter (world_sweep.h): per query traverse,
+// each method's recall at the sweep's radius (sequence matchers: the best cell over d, l and
+// skip) against the key's value, beside chance; a table of them; a link to each variant's
+// report. `rows` are CollectWorldRows'. Returns the report path.
+std::filesystem::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<WorldVariant>& variants,
+                                            const std::vector<ResultRow>& rows);
 
 // The resolved sweep as YAML text (written next to the results as sweep.resolved.yaml).
 std::string ResolvedSweepYaml(const SweepSpec& spec);

@@ -15,6 +15,9 @@
 namespace fs = std::filesystem;
 
 namespace janus::experiments {
+
+std::string RecallMetric(double radius_m) { return "recall@" + ShortestDouble(radius_m) + "m"; }
+
 namespace {
 
 bool ParseNumber(const std::string& s, double* v) {

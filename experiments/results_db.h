@@ -16,6 +16,10 @@ struct ResultRow {
   double value = 0;                            // NaN allowed (stored as NULL).
 };
 
+// The metric name of recall within `radius_m` metres ("recall@30m"): every writer and reader
+// of result rows spells it through this.
+std::string RecallMetric(double radius_m);
+
 // Sorts rows canonically (by params, then metric) so results are independent of the order
 // in which cells were computed (threads, shards, resumes).
 void SortRows(std::vector<ResultRow>* rows);

@@ -229,9 +229,9 @@ void AddOffsetRows(const std::map<std::string, std::string>& params,
 
 void AddMetricRows(const std::map<std::string, std::string>& params, const Metrics& m,
                    const SweepSpec& spec, bool with_recall_at_n, std::vector<ResultRow>* rows) {
-  for (double r : spec.radii_m) rows->push_back({params, "recall@" + ShortestDouble(r) + "m", m.recall_at(r)});
+  for (double r : spec.radii_m) rows->push_back({params, RecallMetric(r), m.recall_at(r)});
   if (std::find(spec.radii_m.begin(), spec.radii_m.end(), spec.radius_m) == spec.radii_m.end())
-    rows->push_back({params, "recall@" + ShortestDouble(spec.radius_m) + "m", m.recall_at(spec.radius_m)});
+    rows->push_back({params, RecallMetric(spec.radius_m), m.recall_at(spec.radius_m)});
   rows->push_back({params, "pr_auc", m.pr_auc});
   rows->push_back({params, "misses", static_cast<double>(m.num_misses)});
   rows->push_back({params, "queries", static_cast<double>(m.num_queries)});
@@ -312,7 +312,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
     std::vector<double> radii = spec.radii_m;
     if (std::find(radii.begin(), radii.end(), spec.radius_m) == radii.end()) radii.push_back(spec.radius_m);
     for (double r : radii)
-      rows.push_back({params, "recall@" + ShortestDouble(r) + "m",
+      rows.push_back({params, RecallMetric(r),
                       ChanceRecallAtRadius(gt, sh.ref.num_frames(), r)});
     timer.Add("baselines", t0, query.num_frames());
   }

@@ -1,13 +1,9 @@
 #include "experiments/world_sweep.h"
 
-#include <cmath>
-#include <cstdio>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
-#include "analysis/report/html_report.h"
-#include "analysis/report/plot.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/io.h"
@@ -15,8 +11,6 @@
 #include "core/options.h"
 #include "experiments/figures.h"
 #include "experiments/paper.h"
-#include "matcher/baselines/baselines.h"
-#include "matcher/place_matcher.h"
 #include "sim/world_options.h"
 
 namespace fs = std::filesystem;
@@ -59,18 +53,6 @@ std::string WorldWithValue(const SweepSpec& spec, double value) {
   return std::string(e.c_str()) + "\n";
 }
 
-std::string Fixed3(double v) {
-  if (std::isnan(v)) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.3f", v);
-  return buf;
-}
-
-std::string Get(const std::map<std::string, std::string>& p, const std::string& k) {
-  const auto it = p.find(k);
-  return it == p.end() ? "" : it->second;
-}
-
 }  // namespace
 
 std::vector<WorldVariant> PlanWorldVariants(const SweepSpec& spec) {
@@ -89,7 +71,7 @@ std::vector<WorldVariant> PlanWorldVariants(const SweepSpec& spec) {
   if (spec.world_key.empty()) {
     WorldVariant v;
     v.world_yaml = ReadFile(spec.world);
-    (void)sim::LoadWorldSpecFromString(v.world_yaml, spec.world.string());
+    v.world = sim::LoadWorldSpecFromString(v.world_yaml, spec.world.string());
     v.sweep = variant_sweep(spec.output / "dataset", spec.output);
     variants.push_back(v);
     return variants;
@@ -101,7 +83,7 @@ std::vector<WorldVariant> PlanWorldVariants(const SweepSpec& spec) {
     v.label = short_key + "_" + ShortestDouble(value);
     v.world_yaml = WorldWithValue(spec, value);
     // Errors name the world file and the value set ("...: key 'facade_colour_spread' ...").
-    (void)sim::LoadWorldSpecFromString(
+    v.world = sim::LoadWorldSpecFromString(
         v.world_yaml, spec.world.string() + " with " + spec.world_key + " = " + ShortestDouble(value) +
                           " (world_axis of " + spec.source_file.string() + ")");
     const fs::path dir = spec.output / "worlds" / v.label;
@@ -111,9 +93,9 @@ std::vector<WorldVariant> PlanWorldVariants(const SweepSpec& spec) {
   return variants;
 }
 
-std::vector<ResultRow> CollectWorldRows(const SweepSpec& spec) {
+std::vector<ResultRow> CollectWorldRows(const SweepSpec& spec, const std::vector<WorldVariant>& variants) {
   std::vector<ResultRow> all;
-  for (const WorldVariant& v : PlanWorldVariants(spec)) {
+  for (const WorldVariant& v : variants) {
     const fs::path db = v.sweep.output / "results.sqlite";
     if (!fs::exists(db))
       JANUS_INPUT_ERROR(db.string() << ": missing; the variant " << v.label << " of sweep '" << spec.name
@@ -124,87 +106,6 @@ std::vector<ResultRow> CollectWorldRows(const SweepSpec& spec) {
     }
   }
   return all;
-}
-
-fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows) {
-  const fs::path fig = spec.output / "figures";
-  fs::create_directories(fig);
-  const std::vector<WorldVariant> variants = PlanWorldVariants(spec);
-  const std::string metric = "recall@" + ShortestDouble(spec.radius_m) + "m";
-  RegisterBaselinePlaceMatchers();
-  HtmlReport report("janus sweep: " + spec.name + ", over " + spec.world_key);
-  report.Paragraph("World " + spec.world.string() + " with " + spec.world_key + " set to each of " +
-                   std::to_string(variants.size()) + " values, one generated dataset each. Recall is " +
-                   metric + " (the fraction of all queries whose match lies within " +
-                   ShortestDouble(spec.radius_m) + " m of the ground-truth reference frame); for " +
-                   "sequence matchers the best cell over d, l and frame skip of each value; chance is a " +
-                   "reference frame drawn at random, per variant (the route and the traverses may change "
-                   "with the value).");
-  // value, query traverse/camera, what, recall, best cell.
-  std::vector<std::vector<std::string>> table;
-  for (const TraverseCamera& q : spec.queries) {
-    LinePlot plot;
-    plot.title = metric + " vs " + spec.world_key + ": query " + q.traverse + "/" + q.camera;
-    plot.xlabel = spec.world_key;
-    plot.ylabel = metric;
-    // One series per method (per depth source for the sequence matchers), and chance.
-    std::vector<std::pair<std::string, std::pair<std::string, std::string>>> lines;  // title, (method, source)
-    for (const std::string& m : spec.methods) {
-      const std::string name = CanonicalPlaceMatcherName(m);
-      if (!IsSequenceMatcher(m)) {
-        const bool learned = name == "vlad_top1" && spec.ResolvedRetrieval() == "learned";
-        lines.push_back({learned ? "learned global top-1 (vlad_top1)" : name, {name, ""}});
-        continue;
-      }
-      for (const NamedDepthSource& s : spec.depth_sources)
-        lines.push_back({name + " best cell" + (spec.depth_sources.size() > 1 ? " (" + s.name + ")" : ""),
-                         {name, s.name}});
-    }
-    lines.push_back({"chance (random reference frame)", {"chance", ""}});
-    for (const auto& [title, what] : lines) {
-      Series series;
-      series.title = title;
-      for (const WorldVariant& v : variants) {
-        const std::string value = ShortestDouble(v.value);
-        double best = std::nan("");
-        std::string cell;
-        for (const ResultRow& r : rows) {
-          if (r.metric != metric || Get(r.params, spec.world_key) != value ||
-              Get(r.params, "method") != what.first || Get(r.params, "query_traverse") != q.traverse ||
-              Get(r.params, "query_camera") != q.camera)
-            continue;
-          if (!what.second.empty() && Get(r.params, "depth_source") != what.second) continue;
-          if (std::isnan(best) || r.value > best) {
-            best = r.value;
-            cell = what.second.empty() ? ""
-                                       : "d=" + Get(r.params, "d") + " l=" + Get(r.params, "l") +
-                                             " skip=" + Get(r.params, "skip");
-          }
-        }
-        series.x.push_back(v.value);
-        series.y.push_back(best);
-        table.push_back({value, q.traverse + "/" + q.camera, title, Fixed3(best), cell});
-      }
-      plot.series.push_back(series);
-    }
-    std::string stem = "recall_vs_" + spec.world_key + "_" + q.traverse + "_" + q.camera;
-    for (char& c : stem)
-      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-') c = '_';
-    PlotLines(plot, fig / stem);
-    report.Section("Query " + q.traverse + "/" + q.camera);
-    report.Figure(spec.output, "figures/" + stem, plot.title);
-  }
-  report.Section("Recall per value");
-  report.Table({spec.world_key, "query", "method", metric, "best cell"}, table);
-  report.Section("Each value's own report");
-  std::vector<std::vector<std::string>> links;
-  for (const WorldVariant& v : variants)
-    links.push_back({ShortestDouble(v.value), (fs::path("worlds") / v.label / "index.html").string(),
-                     (fs::path("worlds") / v.label / "world.yaml").string()});
-  report.Table({spec.world_key, "report", "world"}, links);
-  const fs::path html = spec.output / "index.html";
-  report.Write(html);
-  return html;
 }
 
 std::string WorldSweepSummary::BriefReport() const {
@@ -227,12 +128,11 @@ WorldSweepSummary RunWorldSweep(const SweepSpec& spec, const RunOptions& options
   WorldSweepSummary summary;
   for (size_t i = 0; i < variants.size(); ++i) {
     const WorldVariant& v = variants[i];
-    const sim::WorldSpec world = sim::LoadWorldSpecFromString(v.world_yaml, spec.world.string());
     fs::create_directories(v.sweep.output);
     if (!v.label.empty()) WriteFileAtomic(v.sweep.output / "world.yaml", v.world_yaml);
     JANUS_LOG_INFO("sweep {}: world {}/{}{}", spec.name, i + 1, variants.size(),
                    v.label.empty() ? "" : " (" + spec.world_key + " = " + ShortestDouble(v.value) + ")");
-    if (GenerateDatasetIfNeeded(world, v.sweep.dataset, spec.name + (v.label.empty() ? "" : "-" + v.label),
+    if (GenerateDatasetIfNeeded(v.world, v.sweep.dataset, spec.name + (v.label.empty() ? "" : "-" + v.label),
                                 "janus sweep"))
       ++summary.datasets_generated;
     summary.variants.push_back(RunSweep(v.sweep, options));
@@ -241,7 +141,7 @@ WorldSweepSummary RunWorldSweep(const SweepSpec& spec, const RunOptions& options
     summary.report = summary.variants.front().report;
     return summary;
   }
-  std::vector<ResultRow> rows = CollectWorldRows(spec);
+  std::vector<ResultRow> rows = CollectWorldRows(spec, variants);
   summary.database = spec.output / "results.sqlite";
   const std::map<std::string, std::string> meta = {{"sweep", spec.name},
                                                    {"world", fs::absolute(spec.world).string()},
@@ -249,7 +149,7 @@ WorldSweepSummary RunWorldSweep(const SweepSpec& spec, const RunOptions& options
   WriteResultsDb(summary.database, rows, meta);
   WriteResultsCsv(spec.output / "results.csv", rows);
   WriteFileAtomic(spec.output / "sweep.resolved.yaml", ResolvedSweepYaml(spec));
-  if (options.report) summary.report = WriteWorldSweepReport(spec, rows);
+  if (options.report) summary.report = WriteWorldSweepReport(spec, variants, rows);
   return summary;
 }
 

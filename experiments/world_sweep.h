@@ -29,6 +29,7 @@
 #include "experiments/results_db.h"
 #include "experiments/runner.h"
 #include "experiments/sweep_spec.h"
+#include "sim/world_options.h"
 
 namespace janus::experiments {
 
@@ -36,6 +37,7 @@ struct WorldVariant {
   std::string label;       // Folder name under <output>/worlds ("" without world_axis).
   double value = 0;        // The world_axis key's value (0 without world_axis).
   std::string world_yaml;  // The world YAML with that value.
+  sim::WorldSpec world;    // It, loaded and checked.
   SweepSpec sweep;         // The ordinary sweep over its dataset.
 };
 
@@ -56,12 +58,9 @@ struct WorldSweepSummary {
 // Generates what is missing and runs every variant, then merges and reports.
 WorldSweepSummary RunWorldSweep(const SweepSpec& spec, const RunOptions& options);
 
-// The merged rows of every finished variant, each with the world_axis key as a column.
-std::vector<ResultRow> CollectWorldRows(const SweepSpec& spec);
-
-// <output>/index.html of a world-axis sweep: recall at the sweep's radius against the key's
-// value per query traverse (every method, seq2single's best cell, chance), a table of them,
-// and a link to each variant's report. Returns the report path.
-std::filesystem::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows);
+// The merged rows of the variants (PlanWorldVariants(spec)), each with the world_axis key as a
+// column; InputError naming the first variant that has not finished. The report over them is
+// experiments/figures.h WriteWorldSweepReport.
+std::vector<ResultRow> CollectWorldRows(const SweepSpec& spec, const std::vector<WorldVariant>& variants);
 
 }  // namespace janus::experiments

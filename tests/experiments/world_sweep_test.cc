@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -64,7 +65,9 @@ TEST(WorldSweep, PlansOneWorldPerValueThatDiffersInThatKeyOnly) {
     const WorldVariant& v = variants[i];
     EXPECT_EQ(v.label, labels[i]);
     EXPECT_EQ(v.value, expected[i]);
-    const sim::WorldSpec w = sim::LoadWorldSpecFromString(v.world_yaml, v.label);
+    const sim::WorldSpec& w = v.world;
+    EXPECT_EQ(sim::LoadWorldSpecFromString(v.world_yaml, v.label).world.density.facade_colour_spread,
+              expected[i]);
     EXPECT_EQ(w.world.density.facade_colour_spread, expected[i]);
     // The rest is the original world's (its seed, route, density and traverses).
     EXPECT_EQ(w.world.seed, original.world.seed);
@@ -176,8 +179,14 @@ TEST(WorldSweep, RunsOneSweepPerWorldAndMergesThemWithTheKeyAsAColumn) {
   EXPECT_EQ(per_value["3"], ReadResultsDb(b / "results.sqlite").size());
   EXPECT_EQ(chance_values, (std::set<std::string>{"0", "3"}));
   EXPECT_TRUE(fs::exists(out / "index.html"));
-  EXPECT_TRUE(fs::exists(out / "figures/recall_vs_density_facade_colour_spread_backward_night_front.png"));
+  EXPECT_TRUE(fs::exists(out / "figures/recall_vs_density.facade_colour_spread_backward_night_front.png"));
   EXPECT_THAT(ReadFile(out / "index.html"), HasSubstr("chance (random reference frame)"));
+  // The resolved YAML reads back into the same world sweep.
+  const SweepSpec back = LoadSweepSpec(out / "sweep.resolved.yaml");
+  EXPECT_EQ(back.world, SourceDir() / "scenes/tiny.yaml");
+  EXPECT_EQ(back.world_key, "density.facade_colour_spread");
+  EXPECT_EQ(back.world_values, (std::vector<double>{0, 3}));
+  EXPECT_TRUE(back.dataset.empty());
 
   const std::string first = ReadFile(out / "results.sqlite");
   const auto again = RunJanus("-q sweep " + yaml.string() + " --threads 1");
