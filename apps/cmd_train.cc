@@ -143,56 +143,56 @@ void RegisterTrainFeatures(CLI::App* train) {
                   "training batches' running mean (running_mean; default instance)");
   cmd->add_flag("--global-only", o->global_only,
                 "Train only the global branch (image_halves, facade_colour; use with --init-from a trained model)");
-  cmd->add_option("--hard-negatives", o->hard_negatives,
+  cmd->add_option("--hard-negatives", o->hard_negatives.count,
                   "Hard negatives per pair for the place loss, mined from a bank of every training frame's "
                   "global descriptor (image_halves, facade_colour; default 0 = the batch's other pairs only)");
   cmd->add_option("--bank-every", o->bank_every, "Steps between recomputations of the descriptor bank (default 250)");
-  cmd->add_option("--hard-negative-distance", o->hard_negative_distance_m,
+  cmd->add_option("--hard-negative-distance", o->hard_negatives.distance_m,
                   "Hard negatives lie at least this far from A, in metres (default 100)");
-  cmd->add_option("--attention-weight", o->attention_weight,
+  cmd->add_option("--attention-weight", o->attention.weight,
                   "image_halves, facade_colour: weight of the loss that teaches the branch's pooling weights to look at "
                   "buildings closer than --attention-depth (GT labels and depth; default 0 = off)");
-  cmd->add_option("--attention-depth", o->attention_depth_m,
+  cmd->add_option("--attention-depth", o->attention.depth_m,
                   "Buildings closer than this, in metres, are where the branch should look (default 30)");
-  cmd->add_flag("--attention-teacher", o->attention_teacher,
+  cmd->add_flag("--attention-teacher", o->attention.teacher,
                 "With --attention-weight: pool with the GT attention in training (the learned weights, "
                 "trained towards it, are used at inference)");
   cmd->add_option("--max-pair-distance", o->max_pair_distance_m,
                   "A pair's camera centres lie at most this far apart, in metres (default 60)");
-  cmd->add_option("--frame-weight", o->frame_weight,
+  cmd->add_option("--frame-weight", o->frame.weight,
                   "Weight of the frame loss on the dense tensor: A's mean best cosine to its B's cells closer than "
                   "--frame-depth must beat that to frames of B's view --frame-negative-min to --frame-negative-max "
                   "from A (seq2single's decision; default 0 = off)");
-  cmd->add_option("--frame-negatives", o->frame_negatives, "Frame loss: negatives per pair from B's view (default 3)");
-  cmd->add_option("--frame-depth", o->frame_depth_m,
+  cmd->add_option("--frame-negatives", o->frame.negatives, "Frame loss: negatives per pair from B's view (default 3)");
+  cmd->add_option("--frame-depth", o->frame.depth_m,
                   "Frame loss: reference cells closer than this, in metres, are matched (default 30)");
-  cmd->add_option("--frame-negative-min", o->frame_negative_min_m,
+  cmd->add_option("--frame-negative-min", o->frame.negative_min_m,
                   "Frame loss: negatives lie at least this far from A, in metres (default 60)");
-  cmd->add_option("--frame-negative-max", o->frame_negative_max_m,
+  cmd->add_option("--frame-negative-max", o->frame.negative_max_m,
                   "Frame loss: negatives lie at most this far from A, in metres (default 150)");
-  cmd->add_option("--frame-temperature", o->frame_temperature, "Frame loss: InfoNCE temperature (default 0.02)");
-  cmd->add_option("--keypoint-weight", o->keypoint_weight,
+  cmd->add_option("--frame-temperature", o->frame.temperature, "Frame loss: InfoNCE temperature (default 0.02)");
+  cmd->add_option("--keypoint-weight", o->keypoint.weight,
                   "Weight of the keypoint loss on the dense tensor: each channel's softmax over the cells a pair "
                   "shares must agree through the correspondences, so per-channel argmax keypoints land on the same "
                   "surface (default 0 = off)");
-  cmd->add_option("--keypoint-temperature", o->keypoint_temperature,
+  cmd->add_option("--keypoint-temperature", o->keypoint.temperature,
                   "Keypoint loss: softmax temperature of the per-channel standardised values (default 0.2)");
-  cmd->add_flag("--keypoint-whole-image", o->keypoint_whole_image,
+  cmd->add_flag("--keypoint-whole-image", o->keypoint.whole_image,
                 "Keypoint loss: softmax over every cell of each view, the other view's shared cells the target "
                 "(pulls each channel's whole-image peak onto what both views show)");
-  cmd->add_option("--keypoint-spread", o->keypoint_spread_weight,
+  cmd->add_option("--keypoint-spread", o->keypoint.spread_weight,
                   "With --keypoint-weight: weight of a term keeping the channels' peaks on different cells "
                   "(log of cells x the squared channel-mean softmax; default 0 = off)");
-  cmd->add_option("--keypoint-frame-weight", o->keypoint_frame_weight,
+  cmd->add_option("--keypoint-frame-weight", o->keypoint.frame_weight,
                   "Weight of seq2single's own frame comparison as a loss: the mean cosine of the descriptors at "
                   "each channel's argmax keypoint must rank a pair's two views above the batch's other pairs "
                   "(default 0 = off)");
-  cmd->add_option("--keypoint-frame-temperature", o->keypoint_frame_temperature,
+  cmd->add_option("--keypoint-frame-temperature", o->keypoint.frame_temperature,
                   "Temperature of that ranking, on scores standardised over each row's candidates (default 0.5)");
-  cmd->add_flag("--keypoint-frame-near-negatives", o->keypoint_frame_near_negatives,
+  cmd->add_flag("--keypoint-frame-near-negatives", o->keypoint.frame_near_negatives,
                 "Keypoint frame loss: also rank each pair above --frame-negatives frames of B's own view "
                 "--frame-negative-min to --frame-negative-max metres from A (the neighbours seq2single must beat)");
-  cmd->add_flag("--frame-negatives-mined", o->frame_negatives_mined,
+  cmd->add_flag("--frame-negatives-mined", o->frame.negatives_mined,
                 "Frame loss, keypoint frame loss near negatives: mine the --frame-negatives frames of B's view "
                 "at least --frame-negative-min from A that the model's global head (the bank, every "
                 "--bank-every steps) ranks closest to A, instead of drawing them up to --frame-negative-max");

@@ -1,4 +1,4 @@
-// The frame loss of `janus train features` (TrainFeaturesOptions::frame_weight): seq2single's
+// The frame loss of `janus train features` (TrainFeaturesOptions::frame.weight): seq2single's
 // own decision as a training signal. A query frame A's score against a reference-side frame X
 // is the mean over A's cells of the highest cosine to X's cells closer than a depth threshold
 // (seq2single's depth filter on the reference keypoints); A must score its pair's B above the

@@ -1,4 +1,4 @@
-// The keypoint loss of `janus train features` (TrainFeaturesOptions::keypoint_weight).
+// The keypoint loss of `janus train features` (TrainFeaturesOptions::keypoint.weight).
 //
 // seq2single's keypoint k of a frame is the argmax of channel k (paper III-A), and a query
 // keypoint helps only where the reference's keypoint of the same channel lies on the same
@@ -41,7 +41,7 @@ torch::Tensor KeypointLoss(const torch::Tensor& dense_a, const torch::Tensor& de
 // dense: [C, rows, cols].
 torch::Tensor KeypointSpread(const torch::Tensor& dense, double temperature);
 
-// seq2single's own comparison of two frames as a loss (TrainFeaturesOptions::keypoint_frame_weight):
+// seq2single's own comparison of two frames as a loss (TrainFeaturesOptions::keypoint.frame_weight):
 // s(x, y) = the mean over channels k of the cosine of the descriptors (the whole C-vector of a
 // cell, L2-normalised) at channel k's argmax cell in frame x and in frame y, every keypoint,
 // l = 1. Pair p's views dense_a[p], dense_b[p] ([P, C, rows, cols] each) show one place, the

@@ -45,14 +45,14 @@ struct View {
   std::vector<Eigen::Vector3d> axis;    // Optical axis in the world.
   std::vector<cv::Mat> rgb;             // CV_8UC3 BGR.
   std::vector<cv::Mat> depth;           // CV_32FC1.
-  // CV_8UC1, 255 where the pixel shows a building closer than attention_depth_m (only with
-  // TrainFeaturesOptions::attention_weight > 0).
+  // CV_8UC1, 255 where the pixel shows a building closer than attention.depth_m (only with
+  // TrainFeaturesOptions::attention.weight > 0).
   std::vector<cv::Mat> attention;
 };
 
-// attention_depth_m > 0: also the attention targets (GT labels and depth).
+// near_building_depth_m > 0: also the attention targets (GT labels and depth).
 std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedModelInfo& info,
-                            int threads, double attention_depth_m) {
+                            int threads, double near_building_depth_m) {
   std::vector<View> views;
   long total = 0;
   for (size_t d = 0; d < roots.size(); ++d) {
@@ -62,7 +62,7 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
       const std::vector<FramePose> poses = ds.ReadPoses(t);
       for (const std::string& c : ti.cameras) {
         if (!ds.HasDepth(t, c)) continue;
-        if (attention_depth_m > 0 && !ds.HasLabels(t, c))
+        if (near_building_depth_m > 0 && !ds.HasLabels(t, c))
           JANUS_INPUT_ERROR(roots[d].string() << ": traverse " << t << ", camera " << c
                             << " has no labels; --attention-weight needs GT labels in every training dataset");
         View v;
@@ -86,7 +86,7 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
         }
         v.rgb.resize(poses.size());
         v.depth.resize(poses.size());
-        if (attention_depth_m > 0) v.attention.resize(poses.size());
+        if (near_building_depth_m > 0) v.attention.resize(poses.size());
         total += static_cast<long>(poses.size());
         views.push_back(std::move(v));
       }
@@ -104,10 +104,10 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
       if (depth.size() != size) cv::resize(depth, depth, size, 0, 0, cv::INTER_NEAREST);
       v.rgb[i] = rgb;
       v.depth[i] = depth;
-      if (attention_depth_m > 0) {
+      if (near_building_depth_m > 0) {
         cv::Mat labels = ds.ReadLabels(v.traverse, v.camera, static_cast<int>(i));
         if (labels.size() != size) cv::resize(labels, labels, size, 0, 0, cv::INTER_NEAREST);
-        cv::Mat near = (depth > 0) & (depth < attention_depth_m);  // NaN compares false: not near.
+        cv::Mat near = (depth > 0) & (depth < near_building_depth_m);  // NaN compares false: not near.
         v.attention[i] = (labels == kBuilding) & near;
       }
       progress.Tick();
@@ -125,8 +125,8 @@ struct Pair {
   // Every correspondence of the pair (the keypoint loss): A's cell and its B cell (mirrored
   // with B), A's cells distinct.
   std::vector<int64_t> all_a, all_b;
-  std::vector<int> negatives_b;  // Hard negatives of A: frames of view_b (TrainFeaturesOptions::hard_negatives).
-  std::vector<int> frame_negatives_b;  // Frames of view_b for the frame loss (TrainFeaturesOptions::frame_weight).
+  std::vector<int> negatives_b;  // Hard negatives of A: frames of view_b (TrainFeaturesOptions::hard_negatives.count).
+  std::vector<int> frame_negatives_b;  // Frames of view_b for the frame loss (TrainFeaturesOptions::frame.weight).
 };
 
 // The global descriptor of every training frame in its own orientation, [frames, D] per
@@ -142,25 +142,25 @@ std::vector<float> BankScores(const DescriptorBank& bank, const Pair& p, const L
   return std::vector<float>(score.data_ptr<float>(), score.data_ptr<float>() + score.numel());
 }
 
-// Picks each pair's frame negatives: frames of B's view between frame_negative_min_m and
-// frame_negative_max_m from A, drawn with rng (none where the view has no such frame); with
-// frame_negatives_mined, the ones `bank` scores closest to A beyond frame_negative_min_m.
+// Picks each pair's frame negatives: frames of B's view between frame.negative_min_m and
+// frame.negative_max_m from A, drawn with rng (none where the view has no such frame); with
+// frame.negatives_mined, the ones `bank` scores closest to A beyond frame.negative_min_m.
 void SampleFrameNegatives(const std::vector<View>& views, const TrainFeaturesOptions& o, Rng& rng,
                           const DescriptorBank& bank, std::vector<Pair>* pairs) {
   for (Pair& p : *pairs) {
     const View& A = views[p.view_a];
     const View& B = views[p.view_b];
-    if (o.frame_negatives_mined) {
+    if (o.frame.negatives_mined) {
       p.frame_negatives_b = MostSimilarFramesBeyond(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
-                                                    o.frame_negative_min_m, o.frame_negatives);
+                                                    o.frame.negative_min_m, o.frame.negatives);
       continue;
     }
     std::vector<int> frames;
     for (size_t j = 0; j < B.centre.size(); ++j) {
       const double d = (B.centre[j] - A.centre[p.frame_a]).norm();
-      if (d >= o.frame_negative_min_m && d <= o.frame_negative_max_m) frames.push_back(static_cast<int>(j));
+      if (d >= o.frame.negative_min_m && d <= o.frame.negative_max_m) frames.push_back(static_cast<int>(j));
     }
-    const int k = std::min<int>(o.frame_negatives, static_cast<int>(frames.size()));
+    const int k = std::min<int>(o.frame.negatives, static_cast<int>(frames.size()));
     for (int i = 0; i < k; ++i) {
       std::swap(frames[i], frames[rng.UniformInt(i, static_cast<int>(frames.size()) - 1)]);
       p.frame_negatives_b.push_back(frames[i]);
@@ -182,7 +182,7 @@ FrameBatch MakeFrameBatch(const std::vector<View>& views, const std::vector<Pair
   std::vector<uint8_t> near, valid;
   for (long x = 0; x < X; ++x) {
     const std::vector<uint8_t> n =
-        NearCells(views[refs[x].view].depth[refs[x].frame], o.model.stride, refs[x].flipped, o.frame_depth_m);
+        NearCells(views[refs[x].view].depth[refs[x].frame], o.model.stride, refs[x].flipped, o.frame.depth_m);
     JANUS_CHECK(static_cast<int>(n.size()) == cells);
     near.insert(near.end(), n.begin(), n.end());
   }
@@ -191,7 +191,7 @@ FrameBatch MakeFrameBatch(const std::vector<View>& views, const std::vector<Pair
     for (long x = 0; x < X; ++x) {
       const View& v = views[refs[x].view];
       const bool same_dataset = v.dataset == views[pairs[p].view_a].dataset;
-      valid.push_back(x == p || !same_dataset || (v.centre[refs[x].frame] - a).norm() >= o.frame_negative_min_m);
+      valid.push_back(x == p || !same_dataset || (v.centre[refs[x].frame] - a).norm() >= o.frame.negative_min_m);
     }
   }
   fb.near = torch::tensor(near, torch::kUInt8).view({X, cells}).to(torch::kBool);
@@ -222,8 +222,8 @@ DescriptorBank ComputeBank(LearnedNet& net, const std::vector<View>& views, cons
   return bank;
 }
 
-// Adds to each pair the hard_negatives frames of its B view, at least
-// hard_negative_distance_m from A, that the bank scores most similar to A (in the pair's
+// Adds to each pair the hard_negatives.count frames of its B view, at least
+// hard_negatives.distance_m from A, that the bank scores most similar to A (in the pair's
 // orientation).
 void MineHardNegatives(const std::vector<View>& views, const DescriptorBank& bank,
                        const TrainFeaturesOptions& o, std::vector<Pair>* pairs) {
@@ -231,7 +231,7 @@ void MineHardNegatives(const std::vector<View>& views, const DescriptorBank& ban
     const View& A = views[p.view_a];
     const View& B = views[p.view_b];
     p.negatives_b = MostSimilarFramesBeyond(BankScores(bank, p, o.model), B.centre, A.centre[p.frame_a],
-                                            o.hard_negative_distance_m, o.hard_negatives);
+                                            o.hard_negatives.distance_m, o.hard_negatives.count);
   }
 }
 
@@ -317,7 +317,7 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
       p.cells_a.push_back(c.matches[idx[i]].cell_a);
       p.cells_b.push_back(cell_b(c.matches[idx[i]]));
     }
-    if (o.keypoint_weight > 0) {
+    if (o.keypoint.weight > 0) {
       for (const Correspondence& k : c.matches) {
         p.all_a.push_back(k.cell_a);
         p.all_b.push_back(cell_b(k));
@@ -401,15 +401,15 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
   const long P = static_cast<long>(pairs.size());
   // A's, B's, the hard negatives, then the frame negatives.
   const torch::Tensor all_input = ImagesToInput(images, o.model);
-  const long frame_negatives = frames ? frames->negatives : 0;
-  const torch::Tensor input = all_input.slice(0, 0, all_input.size(0) - frame_negatives);
+  const long frame_negative_images = frames ? frames->negatives : 0;
+  const torch::Tensor input = all_input.slice(0, 0, all_input.size(0) - frame_negative_images);
   const bool halves = o.model.GlobalFromImage();
   StepLoss out;
   torch::Tensor dense_loss;
   torch::Tensor dense;
   if (!o.global_only) {
     torch::Tensor dense_input = input.slice(0, 0, 2 * P);
-    if (frame_negatives > 0)
+    if (frame_negative_images > 0)
       dense_input = torch::cat({dense_input, all_input.slice(0, input.size(0), all_input.size(0))});
     const torch::Tensor dense_all = net->Dense(dense_input);  // [2P + N, C, h, w]
     dense = dense_all.slice(0, 0, 2 * P);
@@ -461,52 +461,52 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       out.absolute = absolute.item<double>();
       dense_loss = dense_loss + o.absolute_weight * absolute;
     }
-    if (o.keypoint_weight > 0) {
+    if (o.keypoint.weight > 0) {
       torch::Tensor keypoint = torch::zeros({}, torch::kFloat32);
       for (long p = 0; p < P; ++p) {
         double agreement = 0;
         keypoint = keypoint + KeypointLoss(dense[p], dense[P + p], pairs[p].all_a, pairs[p].all_b,
-                                           o.keypoint_temperature, &agreement, o.keypoint_whole_image);
+                                           o.keypoint.temperature, &agreement, o.keypoint.whole_image);
         out.keypoint_agreement += agreement / static_cast<double>(P);
       }
       keypoint = keypoint / static_cast<double>(P);
       out.keypoint = keypoint.item<double>();
-      dense_loss = dense_loss + o.keypoint_weight * keypoint;
-      if (o.keypoint_spread_weight > 0) {
+      dense_loss = dense_loss + o.keypoint.weight * keypoint;
+      if (o.keypoint.spread_weight > 0) {
         torch::Tensor spread = torch::zeros({}, torch::kFloat32);
-        for (long v = 0; v < 2 * P; ++v) spread = spread + KeypointSpread(dense[v], o.keypoint_temperature);
+        for (long v = 0; v < 2 * P; ++v) spread = spread + KeypointSpread(dense[v], o.keypoint.temperature);
         spread = spread / static_cast<double>(2 * P);
         out.keypoint_spread = spread.item<double>();
-        dense_loss = dense_loss + o.keypoint_spread_weight * spread;
+        dense_loss = dense_loss + o.keypoint.spread_weight * spread;
       }
     }
-    if (o.keypoint_frame_weight > 0) {
-      const bool near = frames && o.keypoint_frame_near_negatives;
+    if (o.keypoint.frame_weight > 0) {
+      const bool near = frames && o.keypoint.frame_near_negatives;
       const torch::Tensor refs = near ? dense_all.slice(0, P, dense_all.size(0)) : dense.slice(0, P, 2 * P);
-      const torch::Tensor kf = KeypointFrameLoss(dense.slice(0, 0, P), refs, o.keypoint_frame_temperature,
+      const torch::Tensor kf = KeypointFrameLoss(dense.slice(0, 0, P), refs, o.keypoint.frame_temperature,
                                                  &out.keypoint_frame_top1, &out.keypoint_frame_margin,
                                                  near ? &frames->valid : nullptr);
       out.keypoint_frame = kf.item<double>();
-      dense_loss = dense_loss + o.keypoint_frame_weight * kf;
+      dense_loss = dense_loss + o.keypoint.frame_weight * kf;
     }
-    if (frames && o.frame_weight > 0) {
-      const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame_temperature);
+    if (frames && o.frame.weight > 0) {
+      const torch::Tensor frame = FrameLoss(desc_all, *frames, o.frame.temperature);
       out.frame = frame.item<double>();
-      dense_loss = dense_loss + o.frame_weight * frame;
+      dense_loss = dense_loss + o.frame.weight * frame;
     }
   }
   torch::Tensor weight_logits, target, teacher;
-  if (o.attention_weight > 0) {
+  if (o.attention.weight > 0) {
     const auto [rows, cols] = LearnedNetImpl::GlobalGrid(o.model.global_head, input.size(2), input.size(3));
     target = AttentionTargets(attention, rows, cols);
-    if (o.attention_teacher) teacher = target + 0.02;
+    if (o.attention.teacher) teacher = target + 0.02;
   }
   const torch::Tensor g =
-      halves ? net->GlobalOfImage(input, o.attention_weight > 0 ? &weight_logits : nullptr,
+      halves ? net->GlobalOfImage(input, o.attention.weight > 0 ? &weight_logits : nullptr,
                                   teacher.defined() ? &teacher : nullptr)
              : net->Global(o.global_through_trunk ? dense : dense.detach());
   torch::Tensor attention_loss;
-  if (o.attention_weight > 0) {
+  if (o.attention.weight > 0) {
     // GlobalGrid must describe the branch: the targets were built before it ran.
     JANUS_CHECK_MSG(weight_logits.size(2) == target.size(2) && weight_logits.size(3) == target.size(3),
                     "attention targets " << target.size(2) << "x" << target.size(3) << " but the branch's grid is "
@@ -517,7 +517,7 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
   const torch::Tensor global_loss = PlaceLoss(g.slice(0, 0, P), g.slice(0, P, 2 * P),
                                               g.slice(0, 2 * P, g.size(0)), pairs, halves, o.global_temperature);
   out.total = o.global_only ? o.global_weight * global_loss : dense_loss + o.global_weight * global_loss;
-  if (attention_loss.defined()) out.total = out.total + o.attention_weight * attention_loss;
+  if (attention_loss.defined()) out.total = out.total + o.attention.weight * attention_loss;
   out.global = global_loss.item<double>();
   return out;
 }
@@ -548,43 +548,43 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, validate_every, validate_every >= 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, threads, threads >= 0 && threads <= 256);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, hard_negatives >= 0 && hard_negatives <= 64);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives.count, hard_negatives.count >= 0 && hard_negatives.count <= 64);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, bank_every, bank_every >= 1);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negative_distance_m,
-                     hard_negative_distance_m >= 0 && std::isfinite(hard_negative_distance_m));
-  if (hard_negatives > 0)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives, model.GlobalFromImage());
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, attention_weight >= 0 && std::isfinite(attention_weight));
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, frame_weight >= 0 && std::isfinite(frame_weight));
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negatives, frame_negatives >= 0 && frame_negatives <= 64);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_depth_m, frame_depth_m > 0 && std::isfinite(frame_depth_m));
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negative_min_m,
-                     frame_negative_min_m >= 0 && std::isfinite(frame_negative_min_m));
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negative_max_m,
-                     frame_negative_max_m >= frame_negative_min_m && std::isfinite(frame_negative_max_m));
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_temperature, frame_temperature > 0 && frame_temperature <= 10);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_weight, keypoint_weight >= 0 && std::isfinite(keypoint_weight));
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_temperature, keypoint_temperature > 0 && keypoint_temperature <= 10);
-  if (keypoint_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_weight, !global_only);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_spread_weight,
-                     keypoint_spread_weight >= 0 && std::isfinite(keypoint_spread_weight) &&
-                         (keypoint_spread_weight == 0 || keypoint_weight > 0));
-  if (frame_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_weight, !global_only);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_weight,
-                     keypoint_frame_weight >= 0 && std::isfinite(keypoint_frame_weight));
-  if (keypoint_frame_weight > 0)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_weight, !global_only && pairs_per_step >= 2);
-  if (frame_negatives_mined)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, frame_negatives_mined,
-                       (frame_weight > 0 || keypoint_frame_near_negatives) && frame_negatives > 0);
-  if (keypoint_frame_near_negatives)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_near_negatives, keypoint_frame_weight > 0 && frame_negatives > 0);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint_frame_temperature,
-                     keypoint_frame_temperature > 0 && keypoint_frame_temperature <= 10);
-  JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_depth_m, attention_depth_m > 0 && std::isfinite(attention_depth_m));
-  if (attention_weight > 0)
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_weight, model.GlobalFromImage());
-  if (attention_teacher) JANUS_CHECK_OPTION(TrainFeaturesOptions, attention_teacher, attention_weight > 0);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives.distance_m,
+                     hard_negatives.distance_m >= 0 && std::isfinite(hard_negatives.distance_m));
+  if (hard_negatives.count > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, hard_negatives.count, model.GlobalFromImage());
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, attention.weight, attention.weight >= 0 && std::isfinite(attention.weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.weight, frame.weight >= 0 && std::isfinite(frame.weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.negatives, frame.negatives >= 0 && frame.negatives <= 64);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.depth_m, frame.depth_m > 0 && std::isfinite(frame.depth_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.negative_min_m,
+                     frame.negative_min_m >= 0 && std::isfinite(frame.negative_min_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.negative_max_m,
+                     frame.negative_max_m >= frame.negative_min_m && std::isfinite(frame.negative_max_m));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.temperature, frame.temperature > 0 && frame.temperature <= 10);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.weight, keypoint.weight >= 0 && std::isfinite(keypoint.weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.temperature, keypoint.temperature > 0 && keypoint.temperature <= 10);
+  if (keypoint.weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.weight, !global_only);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.spread_weight,
+                     keypoint.spread_weight >= 0 && std::isfinite(keypoint.spread_weight) &&
+                         (keypoint.spread_weight == 0 || keypoint.weight > 0));
+  if (frame.weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.weight, !global_only);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.frame_weight,
+                     keypoint.frame_weight >= 0 && std::isfinite(keypoint.frame_weight));
+  if (keypoint.frame_weight > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.frame_weight, !global_only && pairs_per_step >= 2);
+  if (frame.negatives_mined)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, frame.negatives_mined,
+                       (frame.weight > 0 || keypoint.frame_near_negatives) && frame.negatives > 0);
+  if (keypoint.frame_near_negatives)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.frame_near_negatives, keypoint.frame_weight > 0 && frame.negatives > 0);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, keypoint.frame_temperature,
+                     keypoint.frame_temperature > 0 && keypoint.frame_temperature <= 10);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, attention.depth_m, attention.depth_m > 0 && std::isfinite(attention.depth_m));
+  if (attention.weight > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, attention.weight, model.GlobalFromImage());
+  if (attention.teacher) JANUS_CHECK_OPTION(TrainFeaturesOptions, attention.teacher, attention.weight > 0);
   model.Check();
   // A fused facade_colour head's tensor_mean part is no loss's business here (the losses see
   // the colour part only): it must come trained from --init-from and stay as it is, which
@@ -596,7 +596,7 @@ void TrainFeaturesOptions::Check() const {
   if (global_only) {
     JANUS_CHECK_OPTION(TrainFeaturesOptions, global_only, model.GlobalFromImage());
     // Something must train the branch: the place loss, the attention loss or both.
-    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight > 0 || attention_weight > 0);
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight > 0 || attention.weight > 0);
     JANUS_CHECK_OPTION(TrainFeaturesOptions, mirror, !mirror);
   }
 }
@@ -694,7 +694,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   if (start.step > 0) LoadOptimizerState(ckpt, adam);
 
   const std::vector<View> views =
-      LoadViews(o.datasets, o.model, threads, o.attention_weight > 0 ? o.attention_depth_m : 0.0);
+      LoadViews(o.datasets, o.model, threads, o.attention.weight > 0 ? o.attention.depth_m : 0.0);
   const int grid_cols = o.model.input_width / o.model.stride;
 
   TrainingLoopState<TrainSummary> run(ckpt, start.step);
@@ -731,16 +731,16 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     }
     Rng rng(DeriveSeed(o.seed, "train-step-" + std::to_string(step)));
     std::vector<Pair> pairs = SamplePairs(views, o, rng, grid_cols);
-    if (o.hard_negatives > 0 || o.frame_negatives_mined) {
+    if (o.hard_negatives.count > 0 || o.frame.negatives_mined) {
       if (bank.empty() || step % o.bank_every == 0) {
         net->eval();
         bank = ComputeBank(net, views, o.model);
         net->train();
       }
-      if (o.hard_negatives > 0) MineHardNegatives(views, bank, o, &pairs);
+      if (o.hard_negatives.count > 0) MineHardNegatives(views, bank, o, &pairs);
     }
     std::vector<cv::Mat> images(2 * pairs.size());
-    const bool attend = o.attention_weight > 0;
+    const bool attend = o.attention.weight > 0;
     std::vector<cv::Mat> masks(attend ? 2 * pairs.size() : 0);  // Flipped as their images.
     std::vector<uint8_t> both_mirrored(pairs.size(), 0);
     // Flips go to new images: the stored frames are shared by every step.
@@ -789,7 +789,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     // Frame negatives last (their draws leave everything before as without them), each
     // flipped as its pair's B.
     std::unique_ptr<FrameBatch> frames;
-    if (o.frame_weight > 0 || o.keypoint_frame_near_negatives) {
+    if (o.frame.weight > 0 || o.keypoint.frame_near_negatives) {
       SampleFrameNegatives(views, o, rng, bank, &pairs);
       std::vector<uint8_t> b_flipped(pairs.size());
       for (size_t p = 0; p < pairs.size(); ++p) b_flipped[p] = pairs[p].mirror_b != static_cast<bool>(both_mirrored[p]);
@@ -808,9 +808,9 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     loss.total.backward();
     adam.step();
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
-                         o.attention_weight * loss.attention + o.frame_weight * loss.frame +
-                         o.keypoint_weight * loss.keypoint + o.keypoint_spread_weight * loss.keypoint_spread +
-                         o.keypoint_frame_weight * loss.keypoint_frame;
+                         o.attention.weight * loss.attention + o.frame.weight * loss.frame +
+                         o.keypoint.weight * loss.keypoint + o.keypoint.spread_weight * loss.keypoint_spread +
+                         o.keypoint.frame_weight * loss.keypoint_frame;
     if (!std::isfinite(total)) JANUS_FAILURE("train features: loss is " << total << " at step " << step);
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
@@ -821,19 +821,19 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       std::ostringstream l;
       l << step + 1 << "," << window.Mean(kDense) << "," << window.Mean(kGlobal) << "," << LearningRate(o, step)
         << "," << start.seconds + elapsed() << "," << window.Mean(kMassTarget) << "," << window.Mean(kMassTargetFrame);
-      if (o.frame_weight > 0) l << "," << window.Mean(kFrame);
-      if (o.keypoint_weight > 0) l << "," << window.Mean(kKeypoint) << "," << window.Mean(kKeypointAgreement);
-      if (o.keypoint_spread_weight > 0) l << "," << window.Mean(kKeypointSpread);
-      if (o.keypoint_frame_weight > 0)
+      if (o.frame.weight > 0) l << "," << window.Mean(kFrame);
+      if (o.keypoint.weight > 0) l << "," << window.Mean(kKeypoint) << "," << window.Mean(kKeypointAgreement);
+      if (o.keypoint.spread_weight > 0) l << "," << window.Mean(kKeypointSpread);
+      if (o.keypoint.frame_weight > 0)
         l << "," << window.Mean(kKeypointFrame) << "," << window.Mean(kKeypointFrameTop1) << ","
           << window.Mean(kKeypointFrameMargin);
       AppendCsvLine(run.log_csv,
                     std::string("step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,"
                                 "dense_mass_on_target_frame") +
-                        (o.frame_weight > 0 ? ",frame_infonce" : "") +
-                        (o.keypoint_weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : "") +
-                        (o.keypoint_spread_weight > 0 ? ",keypoint_spread" : "") +
-                        (o.keypoint_frame_weight > 0
+                        (o.frame.weight > 0 ? ",frame_infonce" : "") +
+                        (o.keypoint.weight > 0 ? ",keypoint_cross_entropy,keypoint_argmax_agreement" : "") +
+                        (o.keypoint.spread_weight > 0 ? ",keypoint_spread" : "") +
+                        (o.keypoint.frame_weight > 0
                              ? ",keypoint_frame_infonce,keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin"
                              : ""),
                     l.str());
@@ -844,14 +844,14 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       };
       TRAIN_LOG("train: step " << step + 1 << "/" << o.steps << " dense " << window.Mean(kDense) << " place "
                                << window.Mean(kGlobal) << optional(o.absolute_weight, "absolute", kAbsolute)
-                               << optional(o.attention_weight, "attention", kAttention)
-                               << optional(o.frame_weight, "frame", kFrame)
-                               << optional(o.keypoint_weight, "keypoint", kKeypoint)
-                               << optional(o.keypoint_weight, "keypoint agreement", kKeypointAgreement)
-                               << optional(o.keypoint_spread_weight, "keypoint spread", kKeypointSpread)
-                               << optional(o.keypoint_frame_weight, "keypoint frame", kKeypointFrame)
-                               << optional(o.keypoint_frame_weight, "own pair first", kKeypointFrameTop1)
-                               << optional(o.keypoint_frame_weight, "margin", kKeypointFrameMargin)
+                               << optional(o.attention.weight, "attention", kAttention)
+                               << optional(o.frame.weight, "frame", kFrame)
+                               << optional(o.keypoint.weight, "keypoint", kKeypoint)
+                               << optional(o.keypoint.weight, "keypoint agreement", kKeypointAgreement)
+                               << optional(o.keypoint.spread_weight, "keypoint spread", kKeypointSpread)
+                               << optional(o.keypoint.frame_weight, "keypoint frame", kKeypointFrame)
+                               << optional(o.keypoint.frame_weight, "own pair first", kKeypointFrameTop1)
+                               << optional(o.keypoint.frame_weight, "margin", kKeypointFrameMargin)
                                << " cosine corresponding "
                                << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther)
                                << " dense mass on the target " << window.Mean(kMassTarget) << ", on its frame "

@@ -14,7 +14,7 @@
 //    image_halves head each B is compared in its pair's orientation (its halves exchanged
 //    when the pair's cameras look in opposite directions); optionally with hard negatives
 //    mined from a bank of every training frame's descriptor (hard_negatives);
-//  - optionally the frame loss (frame_weight, experiments/frame_loss.h): seq2single's
+//  - optionally the frame loss (frame.weight, experiments/frame_loss.h): seq2single's
 //    decision, A's pair's B against other frames of B's view, by the mean best cosine of A's
 //    cells to each frame's near cells.
 // Augmentation: brightness, contrast, saturation, gamma, noise, blur; optionally B mirrored.
@@ -34,6 +34,84 @@
 #include "matcher/learned_model.h"
 
 namespace janus::experiments {
+
+// Hard negatives for the place loss (image_halves and facade_colour heads): each pair adds
+// the `count` frames of B's view (same traverse, camera and condition as B) lying at least
+// distance_m from A that the bank (TrainFeaturesOptions::bank_every) scores most similar to
+// A, in the pair's orientation, as extra negatives of A. count 0 = off (only the batch's
+// other pairs are negatives).
+struct HardNegativeOptions {
+  int count = 0;             // Per pair; 0 = off.
+  double distance_m = 100;   // From A, at least.
+};
+
+// Where the image_halves or facade_colour branch should look, supervised from the ground
+// truth: the branch's per-cell pooling weight (its logit before softplus) is trained with
+// binary cross-entropy towards the share of the cell's pixels that show a building closer
+// than depth_m (GT labels and depth), weighted by `weight`. The near facades are what
+// identify a place across opposing views (docs/learning.md: their colours alone find 84 % of
+// summer queries on the validation world). weight 0 = off (the weight is learned from the
+// place loss alone). Needs labels in every training dataset.
+struct AttentionOptions {
+  double weight = 0;    // 0 = off.
+  double depth_m = 30;  // Buildings closer than this are where the branch should look.
+  // In training the branch pools with the ground-truth targets themselves (plus 0.02, so a
+  // half without near building still has a descriptor) rather than with its learned
+  // weights, which the attention loss still trains and inference uses. Needs weight > 0.
+  bool teacher = false;
+};
+
+// The frame loss on the dense tensor: seq2single's own decision, trained. A's score against
+// a reference frame X is the mean over A's cells of the highest cosine to X's cells closer
+// than depth_m (GT depth at the cell centre: the depth filter); A must score its pair's B
+// above `negatives` other frames of B's view (same traverse, camera and condition) lying
+// negative_min_m to negative_max_m from A, and above the batch's other B's at least
+// negative_min_m away (InfoNCE at `temperature`, weighted by `weight`). The cell InfoNCE
+// ranks single cells among thousands; what seq2single needs is that the right frame's
+// nearest cells beat those of the frames around it, which is what this trains. weight 0 =
+// off. Use with TrainFeaturesOptions::max_pair_distance_m below negative_min_m.
+struct FrameLossOptions {
+  double weight = 0;            // 0 = off.
+  int negatives = 3;            // Frames of B's view per pair.
+  double depth_m = 30;          // The depth filter on X's cells.
+  double negative_min_m = 60;   // How far from A the negatives lie: at least ...
+  double negative_max_m = 150;  // ... and at most (when drawn).
+  double temperature = 0.02;    // InfoNCE temperature.
+  // The negatives (this loss's, and the keypoint frame loss's near negatives) mined rather
+  // than drawn: the `negatives` frames of B's view at least negative_min_m from A (no upper
+  // bound) whose global descriptor, from the model's own head in the bank (as for the hard
+  // negatives), is most similar to A's: the distant look-alikes that reach seq2single's top-N
+  // candidates. false = drawn at random from negative_min_m to negative_max_m.
+  bool negatives_mined = false;
+};
+
+// The keypoint losses on the dense tensor.
+struct KeypointLossOptions {
+  // Weight of the keypoint loss (KeypointLoss in keypoint_loss.h): over the cells a pair's
+  // views share, each channel's softmax (values standardised per channel, at `temperature`)
+  // must agree through the correspondences, so that the per-channel argmax keypoints
+  // seq2single compares (paper III-A) fall on the same surface in both views; the
+  // descriptor losses alone leave that to chance. 0 = off.
+  double weight = 0;
+  double temperature = 0.2;  // Of the softmax over the standardised channel values.
+  // The softmax over every cell of each view (the other view's shared cells the target)
+  // instead of over the shared cells only: seq2single's argmax runs over the whole image,
+  // where a channel's peak may lie on what the other view never sees.
+  bool whole_image = false;
+  // Weight of the spread term (KeypointSpread in keypoint_loss.h) on both views of every
+  // pair: keeps the channels' peaks on different cells. 0 = off.
+  double spread_weight = 0;
+  // Weight of seq2single's own frame comparison as a loss (KeypointFrameLoss in
+  // keypoint_loss.h): the mean keypoint-descriptor cosine of a pair's two views must rank
+  // above that of the batch's other pairs (standardised per row, at frame_temperature).
+  // 0 = off.
+  double frame_weight = 0;
+  double frame_temperature = 0.5;  // Of the ranking.
+  // The keypoint frame loss also ranks each A's B above FrameLossOptions::negatives frames of
+  // B's own view lying negative_min_m to negative_max_m from A (sampled as for the frame
+  // loss): the neighbours along the same traverse that seq2single's candidates are.
+  bool frame_near_negatives = false;
+};
 
 struct TrainFeaturesOptions : TrainRunOptions {
   int pairs_per_step = 8;             // Frame pairs per batch (2 images each).
@@ -63,76 +141,15 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // the dense head keep what --init-from gave them, the dense loss is not computed, and both
   // images of a pair are mirrored together in half of the pairs (the halves' relation stays).
   bool global_only = false;
-  // Hard negatives for the place loss (image_halves heads): every bank_every steps the
-  // global descriptor of every training frame is computed with the current branch (the
-  // bank); each pair then adds the hard_negatives frames of B's view (same traverse, camera
-  // and condition as B) lying at least hard_negative_distance_m from A that the bank scores
-  // most similar to A, in the pair's orientation, as extra negatives of A. 0 = off (only
-  // the batch's other pairs are negatives). A resumed run recomputes the bank at its first
-  // step, so it continues exactly only when resumed at a multiple of bank_every.
-  int hard_negatives = 0;
+  // Every bank_every steps the global descriptor of every training frame is computed with
+  // the current branch (the bank), for the hard negatives and the mined frame negatives. A
+  // resumed run recomputes the bank at its first step, so it continues exactly only when
+  // resumed at a multiple of bank_every.
   int bank_every = 250;
-  double hard_negative_distance_m = 100;
-  // Where the image_halves branch should look, supervised from the ground truth: the
-  // branch's per-cell pooling weight (its logit before softplus) is trained with binary
-  // cross-entropy towards the share of the cell's pixels that show a building closer than
-  // attention_depth_m (GT labels and depth), weighted by attention_weight. The near facades
-  // are what identify a place across opposing views (docs/learning.md: their colours alone
-  // find 84 % of summer queries on the validation world). 0 = off (the weight is learned
-  // from the place loss alone). Needs labels in every training dataset.
-  double attention_weight = 0;
-  double attention_depth_m = 30;
-  // With attention_weight > 0: in training the branch pools with the ground-truth targets
-  // themselves (plus 0.02, so a half without near building still has a descriptor) rather
-  // than with its learned weights, which the attention loss still trains and inference uses.
-  bool attention_teacher = false;
-  // Frame loss on the dense tensor: seq2single's own decision, trained. A's score against a
-  // reference frame X is the mean over A's cells of the highest cosine to X's cells closer
-  // than frame_depth_m (GT depth at the cell centre: the depth filter); A must score its
-  // pair's B above frame_negatives other frames of B's view (same traverse, camera and
-  // condition) lying frame_negative_min_m to frame_negative_max_m from A, and above the
-  // batch's other B's at least frame_negative_min_m away (InfoNCE at frame_temperature,
-  // weighted by frame_weight). The cell InfoNCE ranks single cells among thousands; what
-  // seq2single needs is that the right frame's nearest cells beat those of the frames
-  // around it, which is what this trains. 0 = off. Use with max_pair_distance_m below
-  // frame_negative_min_m.
-  double frame_weight = 0;
-  int frame_negatives = 3;
-  double frame_depth_m = 30;
-  double frame_negative_min_m = 60;
-  double frame_negative_max_m = 150;
-  double frame_temperature = 0.02;
-  // Weight of the keypoint loss on the dense tensor (KeypointLoss in train_features.cc):
-  // over the cells a pair's views share, each channel's softmax (values standardised per
-  // channel, at keypoint_temperature) must agree through the correspondences, so that the
-  // per-channel argmax keypoints seq2single compares (paper III-A) fall on the same surface
-  // in both views; the descriptor losses alone leave that to chance. 0 = off.
-  double keypoint_weight = 0;
-  double keypoint_temperature = 0.2;
-  // The keypoint loss's softmax over every cell of each view (the other view's shared cells
-  // the target) instead of over the shared cells only: seq2single's argmax runs over the
-  // whole image, where a channel's peak may lie on what the other view never sees.
-  bool keypoint_whole_image = false;
-  // Weight of the keypoints' spread term (KeypointSpread in keypoint_loss.h) on both views of
-  // every pair: keeps the channels' peaks on different cells. 0 = off.
-  double keypoint_spread_weight = 0;
-  // Weight of seq2single's own frame comparison as a loss (KeypointFrameLoss in
-  // keypoint_loss.h): the mean keypoint-descriptor cosine of a pair's two views must rank
-  // above that of the batch's other pairs (standardised per row, at keypoint_frame_temperature).
-  // 0 = off.
-  double keypoint_frame_weight = 0;
-  double keypoint_frame_temperature = 0.5;
-  // The keypoint frame loss also ranks each A's B above frame_negatives frames of B's own view
-  // lying frame_negative_min_m to frame_negative_max_m from A (sampled as for the frame loss):
-  // the neighbours along the same traverse that seq2single's candidates are.
-  bool keypoint_frame_near_negatives = false;
-  // The frame negatives (frame loss, keypoint frame loss near negatives) mined rather than
-  // drawn: the frame_negatives frames of B's view at least frame_negative_min_m from A (no
-  // upper bound) whose global descriptor, from the model's own head in the bank recomputed
-  // every bank_every steps (as for hard_negatives), is most similar to A's: the distant
-  // look-alikes that reach seq2single's top-N candidates. false = drawn at random from
-  // frame_negative_min_m to frame_negative_max_m.
-  bool frame_negatives_mined = false;
+  HardNegativeOptions hard_negatives;
+  AttentionOptions attention;
+  FrameLossOptions frame;
+  KeypointLossOptions keypoint;
   int validate_every = 250;           // Steps between validation recalls (0 = only at the end).
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;
@@ -152,7 +169,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options);
 
 // The k frames j (indices into `score` and `centres`) with |centres[j] - a| >= min_distance_m
 // that score highest, best first (ties: the lower index); fewer when fewer lie that far:
-// one pair's mined negatives (TrainFeaturesOptions::hard_negatives, frame_negatives_mined).
+// one pair's mined negatives (TrainFeaturesOptions::hard_negatives, frame.negatives_mined).
 std::vector<int> MostSimilarFramesBeyond(const std::vector<float>& score, const std::vector<Eigen::Vector3d>& centres,
                                          const Eigen::Vector3d& a, double min_distance_m, int k);
 

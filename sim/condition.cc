@@ -75,13 +75,17 @@ Condition Overcast(double sky) {
   SetRgb(&c.horizon_color_r, &c.horizon_color_g, &c.horizon_color_b, 0.82, 0.83, 0.85);
   return c;
 }
+// The sun's position: its elevation above the horizon and its azimuth, degrees.
+void SunAt(Condition* c, double elevation_deg, double azimuth_deg) {
+  c->sun_elevation_deg = elevation_deg;
+  c->sun_azimuth_deg = azimuth_deg;
+}
 // A sun low over the horizon (dawn, sunset): its elevation, azimuth, intensity and colour,
 // the sky's intensity and colour, the horizon's colour (RGB in [0, 1]).
 Condition LowSun(double elevation_deg, double azimuth_deg, double sun_intensity, const std::array<double, 3>& sun,
                  double sky_intensity, const std::array<double, 3>& sky, const std::array<double, 3>& horizon) {
   Condition c;
-  c.sun_elevation_deg = elevation_deg;
-  c.sun_azimuth_deg = azimuth_deg;
+  SunAt(&c, elevation_deg, azimuth_deg);
   c.sun_intensity = sun_intensity;
   SetRgb(&c.sun_color_r, &c.sun_color_g, &c.sun_color_b, sun[0], sun[1], sun[2]);
   c.sky_intensity = sky_intensity;
@@ -101,6 +105,21 @@ void Winter(Condition* c) {
   c->foliage_density = 0.05;
   c->bare_trees = 1.0;
 }
+// Fog of `density` (1/m) and `colour` (RGB in [0, 1]).
+void Fog(Condition* c, double density, const std::array<double, 3>& colour) {
+  c->fog_density = density;
+  SetRgb(&c->fog_color_r, &c->fog_color_g, &c->fog_color_b, colour[0], colour[1], colour[2]);
+}
+// Artificial light and how the camera meets little light: street lamps, the share of lit
+// windows and the headlights (0..1 each), the exposure and the sensor noise.
+void LowLight(Condition* c, double street_lamps, double lit_windows_fraction, double headlights, double exposure,
+              double sensor_noise_sigma) {
+  c->street_lamps = street_lamps;
+  c->lit_windows_fraction = lit_windows_fraction;
+  c->headlights = headlights;
+  c->exposure = exposure;
+  c->sensor_noise_sigma = sensor_noise_sigma;
+}
 void Night(Condition* c) {
   c->night = 1;
   c->sun_elevation_deg = -25;
@@ -109,18 +128,13 @@ void Night(Condition* c) {
   c->overcast = 0.5;
   SetRgb(&c->sky_color_r, &c->sky_color_g, &c->sky_color_b, 0.03, 0.04, 0.09);
   SetRgb(&c->horizon_color_r, &c->horizon_color_g, &c->horizon_color_b, 0.10, 0.09, 0.10);
-  c->street_lamps = 1;
-  c->lit_windows_fraction = 0.45;
-  c->headlights = 1;
-  c->exposure = 1.2;
-  c->sensor_noise_sigma = 0.025;
+  LowLight(c, 1, 0.45, 1, 1.2, 0.025);
 }
 void Rain(Condition* c) {
   c->overcast = 1;
   c->rain = 0.8;
   c->wetness = 1;
-  c->fog_density = 0.006;
-  SetRgb(&c->fog_color_r, &c->fog_color_g, &c->fog_color_b, 0.55, 0.57, 0.60);
+  Fog(c, 0.006, {0.55, 0.57, 0.60});
 }
 
 const std::map<std::string, std::function<Condition()>>& Presets() {
@@ -134,8 +148,7 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
       {"overcast_autumn",
        [] {
          Condition c = Overcast(0.85);
-         c.sun_elevation_deg = 28;
-         c.sun_azimuth_deg = 200;
+         SunAt(&c, 28, 200);
          c.wetness = 0.3;
          Autumn(&c);
          return c;
@@ -144,15 +157,10 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
        [] {
          Condition c = LowSun(4, 125, 0.55, {1.0, 0.62, 0.38}, 0.45, {0.45, 0.52, 0.72}, {0.95, 0.72, 0.55});
          c.overcast = 0.2;
-         c.fog_density = 0.004;
-         SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.85, 0.75, 0.7);
+         Fog(&c, 0.004, {0.85, 0.75, 0.7});
          Winter(&c);
          c.snow_cover = 0.25;
-         c.street_lamps = 0.6;
-         c.lit_windows_fraction = 0.3;
-         c.headlights = 0.6;
-         c.exposure = 1.4;
-         c.sensor_noise_sigma = 0.01;
+         LowLight(&c, 0.6, 0.3, 0.6, 1.4, 0.01);
          return c;
        }},
       {"night_autumn",
@@ -165,8 +173,7 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
       {"sunny_noon",
        [] {
          Condition c;
-         c.sun_elevation_deg = 62;
-         c.sun_azimuth_deg = 180;
+         SunAt(&c, 62, 180);
          c.sun_intensity = 1.0;
          c.sky_intensity = 0.9;
          return c;
@@ -183,9 +190,8 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
        [] {
          Condition c = Overcast(0.9);
          c.overcast = 1;
-         c.fog_density = 0.05;
          c.wetness = 0.3;
-         SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.76, 0.77, 0.79);
+         Fog(&c, 0.05, {0.76, 0.77, 0.79});
          return c;
        }},
       {"rain",
@@ -201,8 +207,7 @@ const std::map<std::string, std::function<Condition()>>& Presets() {
          Condition c = Overcast(1.0);
          Winter(&c);
          c.snow_cover = 0.9;
-         c.fog_density = 0.008;
-         SetRgb(&c.fog_color_r, &c.fog_color_g, &c.fog_color_b, 0.85, 0.86, 0.9);
+         Fog(&c, 0.008, {0.85, 0.86, 0.9});
          SetRgb(&c.sky_color_r, &c.sky_color_g, &c.sky_color_b, 0.84, 0.85, 0.88);
          c.exposure = 0.9;
          return c;

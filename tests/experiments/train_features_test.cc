@@ -93,6 +93,43 @@ std::vector<std::vector<double>> TrainAndReadLog(const TrainFeaturesOptions& o, 
   return ReadTrainLog(fs::path(o.output).replace_extension(".ckpt"), header);
 }
 
+// The columns every training log starts with.
+constexpr char kCommonLogColumns[] =
+    "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame";
+constexpr size_t kCommonLogColumnCount = 7;
+
+// A column a loss adds to the training log, and the range [low, high] its values lie in.
+struct LogColumn {
+  std::string name;
+  double low, high;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The keypoint frame loss's columns: a cross-entropy (above 0), the share of views whose own
+// pair ranks first, and a difference of cosines.
+const std::vector<LogColumn> kKeypointFrameColumns = {{"keypoint_frame_infonce", 1e-12, kInf},
+                                                      {"keypoint_frame_own_pair_first_share", 0, 1},
+                                                      {"keypoint_frame_cosine_margin", -2, 2}};
+
+// Trains `o` (every one of its steps must run) and checks its training log: the common
+// columns, then `extra` in that order; every row as long as the header and each of its
+// extra values within the column's range. Returns the rows.
+std::vector<std::vector<double>> TrainAndCheckLog(const TrainFeaturesOptions& o, const std::vector<LogColumn>& extra) {
+  std::string header, expected = kCommonLogColumns;
+  for (const LogColumn& c : extra) expected += "," + c.name;
+  const auto rows = TrainAndReadLog(o, &header);
+  EXPECT_EQ(header, expected);
+  for (const std::vector<double>& row : rows) {
+    EXPECT_EQ(row.size(), kCommonLogColumnCount + extra.size());
+    for (size_t i = 0; i < extra.size() && kCommonLogColumnCount + i < row.size(); ++i) {
+      EXPECT_GE(row[kCommonLogColumnCount + i], extra[i].low) << extra[i].name;
+      EXPECT_LE(row[kCommonLogColumnCount + i], extra[i].high) << extra[i].name;
+    }
+  }
+  return rows;
+}
+
 // Each breaker makes `o` out of range: Check must refuse it.
 void ExpectEachRefused(const TrainFeaturesOptions& o,
                        const std::vector<std::function<void(TrainFeaturesOptions&)>>& breakers) {
@@ -125,16 +162,16 @@ class TrainFeaturesTest : public ::testing::Test {
     o.global_only = true;
     return o;
   }
-  // The tiny training of the keypoint frame loss with near negatives (frame_negatives, 3, of
+  // The tiny training of the keypoint frame loss with near negatives (frame.negatives, 3, of
   // each B's view, 20-80 m from A: the tiny route is 100 m long) on top of the suite's trained
   // tensor, 25 steps, written to `out`.
   static TrainFeaturesOptions KeypointFrameTraining(const fs::path& out) {
     TrainFeaturesOptions o = TinyTraining(Dataset(), out);
     o.init_from = {summary_->model};
-    o.keypoint_frame_weight = 1;
-    o.keypoint_frame_near_negatives = true;
-    o.frame_negative_min_m = 20;
-    o.frame_negative_max_m = 80;
+    o.keypoint.frame_weight = 1;
+    o.keypoint.frame_near_negatives = true;
+    o.frame.negative_min_m = 20;
+    o.frame.negative_max_m = 80;
     o.steps = 25;
     return o;
   }
@@ -169,8 +206,7 @@ TEST_F(TrainFeaturesTest, LossFallsAndTheModelLoads) {
   EXPECT_EQ(LearnedModel::Load(tmp_->path() / "run" / "tiny-model.ckpt" / "model.yaml")->info().steps, 40);
   std::string header;
   const auto rows = ReadTrainLog(tmp_->path() / "run" / "tiny-model.ckpt", &header);
-  EXPECT_EQ(header,
-            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame");
+  EXPECT_EQ(header, kCommonLogColumns);
   // The dense softmax's mean mass on the target cell: at least exp(-dense InfoNCE), the mean
   // of the log masses (Jensen), and within the mass on the target's frame, at most 1.
   // Measured over steps 1-25 (seed 11, 2 threads): 0.0056 on the cell (uniform 1 / 320) and
@@ -231,9 +267,7 @@ TEST_F(TrainFeaturesTest, GlobalBranchTrainsAloneOnTopOfATrainedTensor) {
     EXPECT_EQ(exchanged.rows(5, d), g[(d + 8) % 16]);
   }
   // --global-only needs the image_halves head.
-  TrainFeaturesOptions bad = o;
-  bad.model.global_head = "tensor_mean";
-  EXPECT_THROW(bad.Check(), InputError);
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.model.global_head = "tensor_mean"; }});
 }
 
 TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
@@ -245,8 +279,8 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   // 2.38 over the first 10 and 1.94 over the last 10), and training still lowers it.
   TrainFeaturesOptions o = GlobalBranchTraining("hard", "image_halves");
   o.model.global_cell_norm = "running_mean";
-  o.hard_negatives = 2;
-  o.hard_negative_distance_m = 30;
+  o.hard_negatives.count = 2;
+  o.hard_negatives.distance_m = 30;
   o.bank_every = 20;
   o.steps = 40;
   const TrainSummary s = TrainEveryStep(o);
@@ -262,17 +296,14 @@ TEST_F(TrainFeaturesTest, HardNegativesFromTheBankEnterThePlaceLoss) {
   EXPECT_GT(centre.abs().sum().item<double>(), 1e-3);
   const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 5);
   EXPECT_EQ(model->GlobalOfImage(img), LearnedModel::Load(s.model)->GlobalOfImage(img));
-  TrainFeaturesOptions bad = o;
-  bad.model.global_cell_norm = "batch";
-  EXPECT_THROW(bad.Check(), InputError);
-  // Hard negatives need the image_halves head; a negative count is refused.
-  bad = o;
-  bad.global_only = false;
-  bad.model.global_head = "tensor_mean";
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.hard_negatives = -1;
-  EXPECT_THROW(bad.Check(), InputError);
+  // An unknown centring is refused; hard negatives need the image_halves head; a negative
+  // count is refused.
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.model.global_cell_norm = "batch"; },
+                        [](TrainFeaturesOptions& b) {
+                          b.global_only = false;
+                          b.model.global_head = "tensor_mean";
+                        },
+                        [](TrainFeaturesOptions& b) { b.hard_negatives.count = -1; }});
 }
 
 // Mean pooling weight (softplus of the branch's logits) of an image_halves model on the
@@ -322,7 +353,7 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   o.steps = 100;
   TrainFeaturesOptions plain = o;
   plain.output = tmp_->path() / "attention-off" / "tiny-model.yaml";
-  o.attention_weight = 5;  // The tiny run is short: the attention loss weighs more than in real training.
+  o.attention.weight = 5;  // The tiny run is short: the attention loss weighs more than in real training.
   const auto with = LearnedModel::Load(TrainFeatures(o).model);
   const auto without = LearnedModel::Load(TrainFeatures(plain).model);
   const double r_with = NearBuildingWeightRatio(*with, Dataset());
@@ -331,27 +362,22 @@ TEST_F(TrainFeaturesTest, AttentionLossTeachesTheBranchToLookAtNearBuildings) {
   // learn them from the attention loss alone (measured 2.80).
   TrainFeaturesOptions taught = o;
   taught.output = tmp_->path() / "attention-teacher" / "tiny-model.yaml";
-  taught.attention_teacher = true;
+  taught.attention.teacher = true;
   const double r_taught = NearBuildingWeightRatio(*LearnedModel::Load(TrainFeatures(taught).model), Dataset());
   std::printf("near-building / elsewhere pooling weight: with attention %.2f, without %.2f, teacher %.2f\n",
               r_with, r_without, r_taught);
   EXPECT_GT(r_with, 2.0);
   EXPECT_GT(r_with, 1.5 * r_without);
   EXPECT_GT(r_taught, 2.0);
-  // Attention supervises the image_halves branch only; a negative weight is refused.
-  TrainFeaturesOptions bad = o;
-  bad.global_only = false;
-  bad.model.global_head = "tensor_mean";
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.attention_weight = -1;
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.attention_depth_m = 0;
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = plain;  // The teacher needs the attention targets.
-  bad.attention_teacher = true;
-  EXPECT_THROW(bad.Check(), InputError);
+  // Attention supervises the image_halves branch only; a negative weight or depth is refused.
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) {
+                          b.global_only = false;
+                          b.model.global_head = "tensor_mean";
+                        },
+                        [](TrainFeaturesOptions& b) { b.attention.weight = -1; },
+                        [](TrainFeaturesOptions& b) { b.attention.depth_m = 0; }});
+  // The teacher needs the attention targets.
+  ExpectEachRefused(plain, {[](TrainFeaturesOptions& b) { b.attention.teacher = true; }});
 }
 
 // The facade_colour histograms of an image computed independently with OpenCV: the image as
@@ -402,7 +428,7 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   TrainFeaturesOptions o = GlobalBranchTraining("facade-colour", "facade_colour");
   o.model.global_dims = 128;
   o.global_weight = 0;
-  o.attention_weight = 1;
+  o.attention.weight = 1;
   o.steps = 60;
   const auto model = LearnedModel::Load(TrainFeatures(o).model);
   EXPECT_TRUE(model->GlobalFromImage());
@@ -478,35 +504,24 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
     }
     for (size_t i = 128; i < g.size(); ++i) EXPECT_EQ(g[i], before[i]);
   }
-  TrainFeaturesOptions bad = fused;
-  bad.model.global_dims = 128;  // No room for the tensor part.
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.model.global_head = "image_halves";  // The weight belongs to facade_colour.
-  bad.model.global_dims = 128;
-  bad.model.global_tensor_weight = 0.5;
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = fused;
-  bad.model.global_tensor_weight = 1;  // Then there is no colour: use tensor_mean.
-  EXPECT_THROW(bad.Check(), InputError);
-  // The tensor part is trained by no loss of this run: it must come from --init-from and
-  // stay frozen (--global-only).
-  bad = fused;
-  bad.init_from.clear();
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = fused;
-  bad.global_only = false;
-  EXPECT_THROW(bad.Check(), InputError);
+  // Refused for the fused head: no room for the tensor part; a weight of 1 (then there is
+  // no colour: use tensor_mean); and a tensor part that no loss of this run trains unless
+  // it comes from --init-from and stays frozen (--global-only).
+  ExpectEachRefused(fused, {[](TrainFeaturesOptions& b) { b.model.global_dims = 128; },
+                            [](TrainFeaturesOptions& b) { b.model.global_tensor_weight = 1; },
+                            [](TrainFeaturesOptions& b) { b.init_from.clear(); },
+                            [](TrainFeaturesOptions& b) { b.global_only = false; }});
   EXPECT_NO_THROW(fused.Check());
 
-  // The histogram has 2 x 64 bins: any other length is refused, as is --global-only with
-  // nothing to train.
-  bad = o;
-  bad.model.global_dims = 64;
-  EXPECT_THROW(bad.Check(), InputError);
-  bad = o;
-  bad.attention_weight = 0;
-  EXPECT_THROW(bad.Check(), InputError);
+  // The weight belongs to facade_colour. The histogram has 2 x 64 bins: any other length is
+  // refused, as is --global-only with nothing to train.
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) {
+                          b.model.global_head = "image_halves";
+                          b.model.global_dims = 128;
+                          b.model.global_tensor_weight = 0.5;
+                        },
+                        [](TrainFeaturesOptions& b) { b.model.global_dims = 64; },
+                        [](TrainFeaturesOptions& b) { b.attention.weight = 0; }});
 }
 
 TEST(DenseLoss, NearTargetMaskLeavesOutTheTargetsNeighboursInItsOwnFrameOnly) {
@@ -734,9 +749,7 @@ std::vector<double> FrameLossColumn(const fs::path& log_csv) {
   std::ifstream log(log_csv);
   std::string line;
   std::getline(log, line);
-  EXPECT_EQ(line,
-            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame,"
-            "frame_infonce");
+  EXPECT_EQ(line, std::string(kCommonLogColumns) + ",frame_infonce");
   std::vector<double> values;
   while (std::getline(log, line)) values.push_back(std::stod(line.substr(line.rfind(',') + 1)));
   return values;
@@ -820,10 +833,10 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "frame");
   o.init_from = {summary_->model};  // A random trunk gives every cell the same vector (cosine 0.9995).
   o.max_pair_distance_m = 20;
-  o.frame_weight = 3;
-  o.frame_negatives = 2;
-  o.frame_negative_min_m = 40;
-  o.frame_negative_max_m = 100;
+  o.frame.weight = 3;
+  o.frame.negatives = 2;
+  o.frame.negative_min_m = 40;
+  o.frame.negative_max_m = 100;
   o.steps = 75;
   const TrainSummary s = TrainEveryStep(o);
   const std::vector<double> frame = FrameLossColumn(tmp_->path() / "frame" / "tiny-model.ckpt" / "train_log.csv");
@@ -835,7 +848,7 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   // The same run without the frame loss ends with other weights.
   TrainFeaturesOptions off = o;
   off.output = tmp_->path() / "frame-off" / "tiny-model.yaml";
-  off.frame_weight = 0;
+  off.frame.weight = 0;
   const TrainSummary s_off = TrainFeatures(off);
   const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
   const DenseTensor with = LearnedModel::Load(s.model)->Extract(img);
@@ -845,33 +858,21 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   EXPECT_GT(diff / with.data.size(), 1e-4);
   // Out-of-range options are refused.
   const std::vector<std::function<void(TrainFeaturesOptions&)>> breakers = {
-      [](TrainFeaturesOptions& b) { b.frame_negative_max_m = 30; },  // Below the minimum.
-      [](TrainFeaturesOptions& b) { b.frame_depth_m = 0; },
-      [](TrainFeaturesOptions& b) { b.frame_weight = std::nan(""); },
-      [](TrainFeaturesOptions& b) { b.frame_temperature = 0; }};
+      [](TrainFeaturesOptions& b) { b.frame.negative_max_m = 30; },  // Below the minimum.
+      [](TrainFeaturesOptions& b) { b.frame.depth_m = 0; },
+      [](TrainFeaturesOptions& b) { b.frame.weight = std::nan(""); },
+      [](TrainFeaturesOptions& b) { b.frame.temperature = 0; }};
   ExpectEachRefused(o, breakers);
 }
 
 TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
   const TrainFeaturesOptions o = KeypointFrameTraining(tmp_->path() / "keypoint-frame");
-  std::string header;
-  const auto rows = TrainAndReadLog(o, &header);
-  EXPECT_EQ(header,
-            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame,"
-            "keypoint_frame_infonce,keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin");
-  ASSERT_EQ(rows.size(), 1u);
-  const std::vector<double>& v = rows[0];
-  ASSERT_EQ(v.size(), 10u);
-  EXPECT_GT(v[7], 0);  // A cross-entropy.
-  EXPECT_GE(v[8], 0);  // A share.
-  EXPECT_LE(v[8], 1);
-  EXPECT_GE(v[9], -2);  // A difference of cosines.
-  EXPECT_LE(v[9], 2);
+  EXPECT_EQ(TrainAndCheckLog(o, kKeypointFrameColumns).size(), 1u);
   // One pair a step has no other pair to rank against; near negatives need frame negatives.
   ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.pairs_per_step = 1; },
-                        [](TrainFeaturesOptions& b) { b.keypoint_frame_weight = -1; },
-                        [](TrainFeaturesOptions& b) { b.keypoint_frame_temperature = 0; },
-                        [](TrainFeaturesOptions& b) { b.frame_negatives = 0; }});
+                        [](TrainFeaturesOptions& b) { b.keypoint.frame_weight = -1; },
+                        [](TrainFeaturesOptions& b) { b.keypoint.frame_temperature = 0; },
+                        [](TrainFeaturesOptions& b) { b.frame.negatives = 0; }});
 }
 
 TEST(MostSimilarFramesBeyond, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
@@ -896,11 +897,10 @@ TEST_F(TrainFeaturesTest, MinedFrameNegativesAreHarderThanDrawnOnes) {
   // threads): cross-entropy 3.42 mined against 3.18 drawn, own pair first 0.240 against 0.265.
   auto run = [&](bool mined) {
     TrainFeaturesOptions o = KeypointFrameTraining(tmp_->path() / (mined ? "mined" : "drawn"));
-    o.frame_negatives_mined = mined;
+    o.frame.negatives_mined = mined;
     o.bank_every = 10;
     o.seed = 5;
-    std::string header;
-    const auto rows = TrainAndReadLog(o, &header);
+    const auto rows = TrainAndCheckLog(o, kKeypointFrameColumns);
     EXPECT_EQ(rows.size(), 1u);
     return rows.empty() ? std::vector<double>(10, 0) : rows[0];
   };
@@ -911,11 +911,11 @@ TEST_F(TrainFeaturesTest, MinedFrameNegativesAreHarderThanDrawnOnes) {
   EXPECT_LT(mined[8], drawn[8]) << "own pair first share";
   // Mined negatives need a frame loss that uses them.
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "refused");
-  o.frame_negatives_mined = true;
+  o.frame.negatives_mined = true;
   ExpectEachRefused(o, {[](TrainFeaturesOptions&) {}});
-  o.keypoint_frame_weight = 1;
-  o.keypoint_frame_near_negatives = true;
-  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.frame_negatives = 0; }});
+  o.keypoint.frame_weight = 1;
+  o.keypoint.frame_near_negatives = true;
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.frame.negatives = 0; }});
 }
 
 TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
@@ -924,29 +924,19 @@ TEST_F(TrainFeaturesTest, KeypointLossEntersTrainingAndItsLog) {
   // channels; the spread lies between 0 and log(cells) (15 x 20 cells at 320 x 240).
   TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "keypoint");
   o.init_from = {summary_->model};
-  o.keypoint_weight = 1;
-  o.keypoint_whole_image = true;
-  o.keypoint_spread_weight = 1;
+  o.keypoint.weight = 1;
+  o.keypoint.whole_image = true;
+  o.keypoint.spread_weight = 1;
   o.steps = 50;
-  std::string header;
-  const auto rows = TrainAndReadLog(o, &header);
-  EXPECT_EQ(header,
-            "step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,dense_mass_on_target_frame,"
-            "keypoint_cross_entropy,keypoint_argmax_agreement,keypoint_spread");
+  const auto rows = TrainAndCheckLog(o, {{"keypoint_cross_entropy", 1e-12, kInf},
+                                         {"keypoint_argmax_agreement", 0, 1},
+                                         {"keypoint_spread", 0, std::log(300.0) + 1e-6}});
   EXPECT_EQ(rows.size(), 2u);
-  for (const std::vector<double>& v : rows) {
-    ASSERT_EQ(v.size(), 10u);
-    EXPECT_GT(v[7], 0);  // A cross-entropy.
-    EXPECT_GE(v[8], 0);
-    EXPECT_LE(v[8], 1);
-    EXPECT_GE(v[9], 0);
-    EXPECT_LE(v[9], std::log(300.0) + 1e-6);
-  }
   // Out-of-range options are refused: the spread needs the keypoint loss.
-  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.keypoint_weight = 0; },
-                        [](TrainFeaturesOptions& b) { b.keypoint_spread_weight = -1; },
-                        [](TrainFeaturesOptions& b) { b.keypoint_weight = std::nan(""); },
-                        [](TrainFeaturesOptions& b) { b.keypoint_temperature = 0; }});
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.keypoint.weight = 0; },
+                        [](TrainFeaturesOptions& b) { b.keypoint.spread_weight = -1; },
+                        [](TrainFeaturesOptions& b) { b.keypoint.weight = std::nan(""); },
+                        [](TrainFeaturesOptions& b) { b.keypoint.temperature = 0; }});
 }
 
 TEST_F(TrainFeaturesTest, ResumeContinuesFromTheCheckpoint) {

@@ -28,21 +28,24 @@ TEST(Condition, EveryPresetExistsIsValidAndDistinct) {
 }
 
 TEST(Condition, PresetsMeanWhatTheySay) {
-  EXPECT_EQ(ConditionPreset("night_autumn").night, 1);
-  EXPECT_EQ(ConditionPreset("night_autumn").sun_intensity, 0);
-  EXPECT_GT(ConditionPreset("night_autumn").street_lamps, 0.5);
-  EXPECT_EQ(ConditionPreset("overcast_summer").night, 0);
-  EXPECT_GT(ConditionPreset("overcast_summer").overcast, 0.5);
+  const Condition night = ConditionPreset("night_autumn");
+  EXPECT_EQ(night.night, 1);
+  EXPECT_EQ(night.sun_intensity, 0);
+  EXPECT_GT(night.street_lamps, 0.5);
+  const Condition summer = ConditionPreset("overcast_summer");
+  EXPECT_EQ(summer.night, 0);
+  EXPECT_GT(summer.overcast, 0.5);
+  // Autumn leaves are redder than summer ones.
+  EXPECT_GT(ConditionPreset("overcast_autumn").foliage_color_r, summer.foliage_color_r);
   EXPECT_GT(ConditionPreset("fog").fog_density, 0.01);
   EXPECT_GT(ConditionPreset("rain").wetness, 0.5);
   EXPECT_GT(ConditionPreset("snow").snow_cover, 0.5);
-  EXPECT_EQ(ConditionPreset("dawn_winter").bare_trees, 1);
-  EXPECT_LT(ConditionPreset("dawn_winter").sun_elevation_deg, 10);
-  EXPECT_GT(ConditionPreset("sunny_noon").sun_intensity, 0.9);
-  EXPECT_LT(ConditionPreset("sunny_noon").overcast, 0.1);
-  // Autumn leaves are redder than summer ones.
-  EXPECT_GT(ConditionPreset("overcast_autumn").foliage_color_r,
-            ConditionPreset("overcast_summer").foliage_color_r);
+  const Condition winter = ConditionPreset("dawn_winter");
+  EXPECT_EQ(winter.bare_trees, 1);
+  EXPECT_LT(winter.sun_elevation_deg, 10);
+  const Condition noon = ConditionPreset("sunny_noon");
+  EXPECT_GT(noon.sun_intensity, 0.9);
+  EXPECT_LT(noon.overcast, 0.1);
 }
 
 TEST(Condition, MapRoundTrip) {
