@@ -121,6 +121,9 @@ void RegisterTrainFeatures(CLI::App* train) {
                   "Weight of the absolute cosine loss: corresponding cells toward cosine 1, other "
                   "cells toward 0 (default 0 = off)");
   cmd->add_flag("!--no-augment", o->augment, "No photometric augmentation");
+  cmd->add_flag("!--no-colour-augment", o->augment_colour,
+                "Photometric augmentation without its saturation and tint jitter (brightness, contrast, gamma, "
+                "noise and blur stay)");
   cmd->add_flag("--global-through-trunk", o->global_through_trunk,
                 "The place loss trains the trunk too (default: the global head only)");
   cmd->add_flag("--mirror", o->mirror, "Mirror B left-right in half of the pairs");

@@ -30,7 +30,7 @@ double WarmupCosineLearningRate(double base, long steps, long step) {
   return base * (0.01 + 0.99 * 0.5 * (1 + std::cos(M_PI * t)));
 }
 
-cv::Mat AugmentPhotometric(const cv::Mat& bgr, Rng& rng) {
+cv::Mat AugmentPhotometric(const cv::Mat& bgr, Rng& rng, bool colour) {
   cv::Mat f;
   bgr.convertTo(f, CV_32FC3, 1.0 / 255.0);
   if (rng.Bernoulli(0.25)) {
@@ -39,11 +39,15 @@ cv::Mat AugmentPhotometric(const cv::Mat& bgr, Rng& rng) {
   }
   const float brightness = static_cast<float>(rng.Uniform(0.6, 1.5));
   const float contrast = static_cast<float>(rng.Uniform(0.7, 1.3));
-  const float saturation = static_cast<float>(rng.Uniform(0.5, 1.5));
+  const float drawn_saturation = static_cast<float>(rng.Uniform(0.5, 1.5));
+  const float saturation = colour ? drawn_saturation : 1.f;
   const float gamma = static_cast<float>(rng.Uniform(0.7, 1.5));
   const float noise = static_cast<float>(rng.Uniform(0.0, 0.03));
-  const float tint[3] = {static_cast<float>(rng.Uniform(0.9, 1.1)), static_cast<float>(rng.Uniform(0.9, 1.1)),
-                         static_cast<float>(rng.Uniform(0.9, 1.1))};
+  float tint[3];
+  for (float& t : tint) {
+    const float drawn = static_cast<float>(rng.Uniform(0.9, 1.1));
+    t = colour ? drawn : 1.f;
+  }
   const cv::Scalar mean = cv::mean(f);
   const float m = static_cast<float>((mean[0] + mean[1] + mean[2]) / 3);
   for (int y = 0; y < f.rows; ++y) {

@@ -39,8 +39,9 @@ double WarmupCosineLearningRate(double base, long steps, long step);
 
 // Photometric augmentation of a BGR image (seeded by rng): blur (25 %), brightness 0.6-1.5,
 // contrast 0.7-1.3, saturation 0.5-1.5, gamma 0.7-1.5, tint 0.9-1.1 per channel, Gaussian
-// noise up to 0.03.
-cv::Mat AugmentPhotometric(const cv::Mat& bgr, Rng& rng);
+// noise up to 0.03. With colour false the saturation and the tint stay 1 (the hues and the
+// channels' ratios of the image are kept); the same numbers are drawn from rng either way.
+cv::Mat AugmentPhotometric(const cv::Mat& bgr, Rng& rng, bool colour = true);
 
 // While alive, SIGINT and SIGTERM only set a flag (the loop finishes its step, checkpoints
 // and returns); the previous handlers come back on destruction.

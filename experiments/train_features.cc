@@ -770,8 +770,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
         masks[p] = ma;
         masks[pairs.size() + p] = mb;
       }
-      images[p] = o.augment ? AugmentPhotometric(a, rng) : a;
-      images[pairs.size() + p] = o.augment ? AugmentPhotometric(b, rng) : b;
+      images[p] = o.augment ? AugmentPhotometric(a, rng, o.augment_colour) : a;
+      images[pairs.size() + p] = o.augment ? AugmentPhotometric(b, rng, o.augment_colour) : b;
     }
     // Hard negatives after every pair (their draws leave the pairs' as without them), each
     // flipped as its pair's B.
@@ -780,7 +780,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
         cv::Mat n = views[pairs[p].view_b].rgb[j];
         const bool flip = pairs[p].mirror_b != static_cast<bool>(both_mirrored[p]);
         if (flip) n = flipped(n);
-        images.push_back(o.augment ? AugmentPhotometric(n, rng) : n);
+        images.push_back(o.augment ? AugmentPhotometric(n, rng, o.augment_colour) : n);
         if (attend) {
           const cv::Mat& m = views[pairs[p].view_b].attention[j];
           masks.push_back(flip ? flipped(m) : m);
@@ -797,7 +797,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
         for (int j : pairs[p].frame_negatives_b) {
           cv::Mat n = views[pairs[p].view_b].rgb[j];
           if (b_flipped[p]) n = flipped(n);
-          images.push_back(o.augment ? AugmentPhotometric(n, rng) : n);
+          images.push_back(o.augment ? AugmentPhotometric(n, rng, o.augment_colour) : n);
         }
       frames = std::make_unique<FrameBatch>(MakeFrameBatch(views, pairs, b_flipped, o));
     }

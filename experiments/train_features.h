@@ -136,6 +136,9 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // tensor the dense loss shapes: measured to be the stable choice, docs/learning.md).
   bool global_through_trunk = false;
   bool augment = true;                // Photometric augmentation.
+  // With augment: also the saturation and tint jitter (false: brightness, contrast, gamma,
+  // noise and blur only, so that the dense descriptors may keep the facades' colours).
+  bool augment_colour = true;
   bool mirror = false;                // Mirror B left-right in half of the pairs.
   // Train only the global branch of an image_halves model (model.global_head): the trunk and
   // the dense head keep what --init-from gave them, the dense loss is not computed, and both

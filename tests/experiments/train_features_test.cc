@@ -22,6 +22,7 @@
 #include "experiments/dense_loss.h"
 #include "experiments/frame_loss.h"
 #include "experiments/keypoint_loss.h"
+#include "experiments/train_common.h"
 #include "experiments/train_features.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/learned_features.h"
@@ -522,6 +523,27 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
                         },
                         [](TrainFeaturesOptions& b) { b.model.global_dims = 64; },
                         [](TrainFeaturesOptions& b) { b.attention.weight = 0; }});
+}
+
+// Without its colour part the augmentation keeps a grey image grey (the channels' means agree
+// to within the noise: 64 x 64 pixels of noise sigma at most 0.03 x 255 average to about 0.1)
+// and draws the same numbers, so the rest of a run's stream is that of the colour run. With
+// it, the tint moves the channels apart: by 2 or more of 255 in most of 20 seeds (measured:
+// 20 of 20).
+TEST(AugmentPhotometric, WithoutColourKeepsGreyGreyAndDrawsTheSameNumbers) {
+  const cv::Mat grey(64, 64, CV_8UC3, cv::Scalar(128, 128, 128));
+  int tinted = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    Rng with_colour(seed), without_colour(seed);
+    const cv::Scalar c = cv::mean(AugmentPhotometric(grey, with_colour, true));
+    const cv::Scalar n = cv::mean(AugmentPhotometric(grey, without_colour, false));
+    EXPECT_EQ(with_colour.Next(), without_colour.Next()) << "seed " << seed;
+    EXPECT_NEAR(n[0], n[2], 0.5) << "seed " << seed;
+    EXPECT_NEAR(n[1], n[2], 0.5) << "seed " << seed;
+    if (std::max({std::abs(c[0] - c[1]), std::abs(c[1] - c[2]), std::abs(c[0] - c[2])}) >= 2) ++tinted;
+  }
+  std::printf("tinted with colour: %d of 20 seeds\n", tinted);
+  EXPECT_GE(tinted, 15);
 }
 
 TEST(DenseLoss, NearTargetMaskLeavesOutTheTargetsNeighboursInItsOwnFrameOnly) {
