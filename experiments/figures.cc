@@ -88,11 +88,11 @@ std::string Slug(std::string s) {
   return s;
 }
 
-// A method's name in figures and tables: vlad_top1 is the retrieval's top-1, with learned
-// retrieval the learned head's.
+// A method's name in figures and tables: a retrieval matcher (vlad_top1) is the retrieval's
+// top-1, with learned retrieval the learned head's.
 std::string MethodLabel(const SweepSpec& spec, const std::string& method) {
   const std::string m = MethodName(method);
-  return m == "vlad_top1" && spec.ResolvedRetrieval() == "learned" ? "learned global top-1 (vlad_top1)" : m;
+  return IsRetrievalMatcher(m) && spec.ResolvedRetrieval() == "learned" ? "learned global top-1 (" + m + ")" : m;
 }
 
 }  // namespace
@@ -424,13 +424,16 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
       }
   }
 
-  // 5. Retrieval recall@N.
-  {
+  // 5. Retrieval recall@N: the rows of the retrieval's own matcher (vlad_top1), where the
+  // sweep has one.
+  const auto retrieval_method = std::find_if(spec.methods.begin(), spec.methods.end(),
+                                             [](const std::string& m) { return IsRetrievalMatcher(MethodName(m)); });
+  if (retrieval_method != spec.methods.end()) {
     std::vector<std::vector<std::string>> t;
     for (const auto& q : spec.queries) {
       std::vector<std::string> row = {q.traverse};
       for (int n : {1, 5, 10, 20})
-        row.push_back(Fixed(index.Value({{"method", "vlad_top1"}, {"query_traverse", q.traverse}},
+        row.push_back(Fixed(index.Value({{"method", MethodName(*retrieval_method)}, {"query_traverse", q.traverse}},
                                         "recall@" + std::to_string(n))));
       t.push_back(row);
     }

@@ -303,7 +303,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
       const Metrics m = Evaluate(matches, gt, eopt);
       auto params = base;
       params["method"] = matcher->Name();  // The canonical name (netvlad_top1 -> vlad_top1).
-      AddMetricRows(params, m, spec, matcher->Name() == "vlad_top1", &rows);
+      AddMetricRows(params, m, spec, matcher->Capabilities().is_retrieval, &rows);
       AddOffsetRows(params, matches, gt, &rows);
     }
     // The chance level of every recall: a reference frame drawn at random.

@@ -127,6 +127,10 @@ bool IsSequenceMatcher(const std::string& name) {
   return CreatePlaceMatcher(name)->Capabilities().uses_sequence;
 }
 
+bool IsRetrievalMatcher(const std::string& name) {
+  return CreatePlaceMatcher(name)->Capabilities().is_retrieval;
+}
+
 std::vector<std::string> PlaceMatcherNames() {
   RegisterBuiltinPlaceMatchers();
   std::lock_guard<std::mutex> lock(RegistryMutex());
@@ -154,6 +158,7 @@ std::string PlaceMatcherCapabilities::Describe() const {
   add(needs_labels ? "needs label maps" : "no labels needed");
   if (uses_depth) add("depth filter d if the reference has depth");
   if (uses_sequence) add("sequence l, s");
+  if (is_retrieval) add("the retrieval's own ranking");
   return s;
 }
 

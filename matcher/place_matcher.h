@@ -59,6 +59,9 @@ struct PlaceMatcherCapabilities {
   bool needs_labels = false;    // Needs label maps (labels/) of both traverses.
   bool uses_depth = false;      // Filters by reference depth when there is some (none: no filter).
   bool uses_sequence = false;   // Scores a sequence of reference frames around each candidate.
+  // Its ranking is the retrieval's own (the candidates in retrieval order), so the
+  // retrieval's recall@N is reported with its rows and its label names the retrieval.
+  bool is_retrieval = false;
   std::string Describe() const;  // "needs labels; uses reference depth if present; ..."
 };
 
@@ -126,6 +129,8 @@ void RegisterSequenceMatcher(const std::string& name, SequenceMatcherFactory fac
 std::unique_ptr<PlaceMatcher> CreateSequenceMatcher(const std::string& name, const SequenceCell& cell);
 // Capabilities().uses_sequence of the registered matcher `name` (or its alias).
 bool IsSequenceMatcher(const std::string& name);
+// Capabilities().is_retrieval of the registered matcher `name` (or its alias).
+bool IsRetrievalMatcher(const std::string& name);
 
 // InputError naming the matcher, the traverse and what is missing when the data cannot give
 // what `matcher` needs (label maps of both sides; a null dataset = seq2single folders, which

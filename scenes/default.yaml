@@ -1,4 +1,4 @@
-# The default world of the paper job (issue 6): ~800 m of street, a reference traverse
+# The default world of the paper job: ~800 m of street, a reference traverse
 # (forward, overcast_autumn; the experiments use its rear camera) and query traverses
 # (forward; front camera) under overcast_summer, dawn_winter and night_autumn, plus a
 # backward traverse. 320x240 at 4 m spacing: 201 frames per traverse. The reference

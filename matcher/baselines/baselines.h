@@ -17,7 +17,10 @@ class VladTop1Matcher : public PlaceMatcher {
   std::string Name() const override { return "vlad_top1"; }
   std::string ConfigString() const override { return "vlad_top1"; }
   PlaceMatcherCapabilities Capabilities() const override {
-    return {"the retrieval's top-1 (VLAD over the dense features, or imported descriptors)"};
+    PlaceMatcherCapabilities c;
+    c.summary = "the retrieval's top-1 (VLAD over the dense features, or imported descriptors)";
+    c.is_retrieval = true;
+    return c;
   }
   std::vector<double> Score(int query, const std::vector<int>& candidates) const override;
 };

@@ -48,6 +48,23 @@ TEST(Condition, PresetsMeanWhatTheySay) {
   EXPECT_LT(noon.overcast, 0.1);
 }
 
+// ConditionParameters() is the appearance model: a field of Condition without its row would be
+// neither range-checked, written to traverse.yaml, interpolated nor rendered. Condition holds
+// its name and doubles only, so its size counts the doubles; each row names a field of its
+// own (setting one row's field changes that row only), so together the rows name them all.
+TEST(Condition, EveryFieldHasItsRowInTheParameterTable) {
+  const auto& rows = ConditionParameters();
+  EXPECT_EQ(sizeof(Condition), sizeof(std::string) + rows.size() * sizeof(double))
+      << "a double field of Condition has no row in ConditionParameters() (sim/condition.cc)";
+  for (size_t i = 0; i < rows.size(); ++i) {
+    Condition c;
+    for (const auto& r : rows) c.*r.member = 0;
+    c.*rows[i].member = 1;
+    for (size_t j = 0; j < rows.size(); ++j)
+      EXPECT_EQ(c.*rows[j].member, i == j ? 1 : 0) << rows[i].name << " " << rows[j].name;
+  }
+}
+
 TEST(Condition, MapRoundTrip) {
   const Condition c = ConditionPreset("sunset");
   const auto m = c.ToMap();
