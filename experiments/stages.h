@@ -1,7 +1,10 @@
 // The stages of a sweep, each a function of its inputs and the stage cache
 // (experiments/cache.h) that owns its cache key: the retrieval stages a sweep shares between
 // its units (vlad, global; the runner and the Slurm planning step call them) and the
-// per-unit stages (kpdepth, dist; the runner). No other code builds their keys.
+// per-unit stages (kpdepth, dist; the runner). No other code builds their keys. (`janus
+// match` caches its VLAD codebook under a key of its own, apps/cmd_match.cc: a store it reads
+// may be rewritten in place by `janus extract --overwrite`, so its key holds the tensors'
+// write time, where a sweep's stores are never rewritten under the same folder.)
 #pragma once
 
 #include <filesystem>
