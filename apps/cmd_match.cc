@@ -13,6 +13,7 @@
 #include "core/logging.h"
 #include "core/safe_path.h"
 #include "experiments/cache.h"
+#include "experiments/stages.h"
 #include "matcher/seq2single.h"
 
 namespace janus::apps {
@@ -46,7 +47,7 @@ CachedCodebook CodebookFromCache(const LoadedTraverse& ref, const VladOptions& o
   const long long mtime = static_cast<long long>(fs::last_write_time(tensors).time_since_epoch().count());
   const std::string key = "vlad;store=" + fs::weakly_canonical(ref.store->folder()).string() +
                           ";tensors_mtime=" + std::to_string(mtime) + ";" + options.ConfigString();
-  experiments::StageCache cache(ref.dataset->root() / "cache" / "stages");
+  experiments::StageCache cache = experiments::DatasetStageCache(*ref.dataset);
   CachedCodebook out;
   out.hit = cache.Has("vlad", key);
   out.entry = cache.GetOrBuild("vlad", key, [&](const fs::path& tmp) {

@@ -248,10 +248,9 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
 
   // Query features (cached in the store) and retrieval.
   auto t0 = Clock::now();
-  const fs::path qfolder =
-      ExtractTraverse(dataset, qtc.traverse, qtc.camera, *sh.extractor, sh.store_root);
-  auto qstore = FeatureStore::Open(qfolder);
-  MatchTraverse query = TraverseFromStore(*qstore, dataset, qtc, sh.threads);
+  const StoredFeatures qfeatures = FeaturesStage(dataset, qtc, *sh.extractor, sh.store_root);
+  const fs::path& qfolder = qfeatures.folder;
+  MatchTraverse query = TraverseFromStore(*qfeatures.store, dataset, qtc, sh.threads);
   CheckCompatible(sh.ref, query);
   timer.Add("features", t0, query.num_frames());
 
@@ -516,15 +515,11 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
     if (!todo.empty()) {
       sh.extractor = FeatureExtractor::Create(spec.features);
       sh.store_root = DefaultFeatureStoreRoot(*sh.dataset);
-      // Like cache/features: the stage cache is written there, so it stays in the dataset.
-      CheckInside(sh.dataset->root(), sh.dataset->root() / "cache" / "stages",
-                  "the stage cache (cache/stages)");
-      sh.cache = StageCache(sh.dataset->root() / "cache" / "stages");
+      sh.cache = DatasetStageCache(*sh.dataset);
       auto t0 = Clock::now();
-      const fs::path ref_folder = ExtractTraverse(*sh.dataset, spec.reference.traverse,
-                                                  spec.reference.camera, *sh.extractor,
-                                                  sh.store_root);
-      sh.ref_store = FeatureStore::Open(ref_folder);
+      StoredFeatures ref_features = FeaturesStage(*sh.dataset, spec.reference, *sh.extractor, sh.store_root);
+      const fs::path ref_folder = ref_features.folder;
+      sh.ref_store = std::move(ref_features.store);
       sh.ref = TraverseFromStore(*sh.ref_store, *sh.dataset, spec.reference, sh.threads);
       sh.ref_calib = sh.dataset->ReadCalib(spec.reference.traverse, spec.reference.camera);
       timer.Add("features", t0, sh.ref.num_frames());

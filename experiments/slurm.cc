@@ -94,30 +94,20 @@ void PlanningStep(const SweepSpec& spec) {
   const fs::path store_root = DefaultFeatureStoreRoot(dataset);
   JANUS_LOG_INFO("slurm planning step: features of {}/{} and {} query traverse(s)",
                  spec.reference.traverse, spec.reference.camera, spec.queries.size());
-  const fs::path ref_folder = ExtractTraverse(dataset, spec.reference.traverse,
-                                              spec.reference.camera, *extractor, store_root);
-  std::vector<fs::path> query_folders;
-  for (const auto& q : spec.queries)
-    query_folders.push_back(ExtractTraverse(dataset, q.traverse, q.camera, *extractor, store_root));
+  const StoredFeatures ref = FeaturesStage(dataset, spec.reference, *extractor, store_root);
+  std::vector<StoredFeatures> queries;
+  for (const auto& q : spec.queries) queries.push_back(FeaturesStage(dataset, q, *extractor, store_root));
   // The learned global head has no codebook to fit; each shard encodes its own traverses.
   if (spec.ResolvedRetrieval() == "learned") return;
 
-  StageCache cache(dataset.root() / "cache" / "stages");
-  auto ref_store = FeatureStore::Open(ref_folder);
-  std::vector<TensorView> ref_tensors;
-  for (int f = 0; f < ref_store->num_frames(); ++f) ref_tensors.push_back(ref_store->Frame(f));
+  StageCache cache = DatasetStageCache(dataset);
   std::string vlad_key;
-  const Vlad vlad = VladStage(cache, ref_folder, ref_tensors, spec.vlad, &vlad_key);
-  auto encode = [&](const fs::path& folder) {
-    GlobalStage(cache, folder, vlad_key, false, [&] {
-      auto store = FeatureStore::Open(folder);
-      std::vector<TensorView> tensors;
-      for (int f = 0; f < store->num_frames(); ++f) tensors.push_back(store->Frame(f));
-      return EncodeAll(vlad, tensors);
-    });
+  const Vlad vlad = VladStage(cache, ref.folder, ref.Frames(), spec.vlad, &vlad_key);
+  auto encode = [&](const StoredFeatures& features) {
+    GlobalStage(cache, features.folder, vlad_key, false, [&] { return EncodeAll(vlad, features.Frames()); });
   };
-  encode(ref_folder);
-  for (const auto& q : query_folders) encode(q);
+  encode(ref);
+  for (const auto& q : queries) encode(q);
 }
 
 struct JobFile {

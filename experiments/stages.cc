@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/io.h"
 #include "core/progress.h"
+#include "core/safe_path.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/keypoints.h"
 #include "matcher/parallel.h"
@@ -12,6 +13,26 @@
 namespace fs = std::filesystem;
 
 namespace janus::experiments {
+
+StageCache DatasetStageCache(const Dataset& dataset) {
+  const fs::path dir = dataset.root() / "cache" / "stages";
+  CheckInside(dataset.root(), dir, "the stage cache (cache/stages)");
+  return StageCache(dir);
+}
+
+std::vector<TensorView> StoredFeatures::Frames() const {
+  std::vector<TensorView> frames;
+  for (int f = 0; f < store->num_frames(); ++f) frames.push_back(store->Frame(f));
+  return frames;
+}
+
+StoredFeatures FeaturesStage(const Dataset& dataset, const TraverseCamera& tc, const FeatureExtractor& extractor,
+                             const fs::path& store_root) {
+  StoredFeatures out;
+  out.folder = ExtractTraverse(dataset, tc.traverse, tc.camera, extractor, store_root);
+  out.store = FeatureStore::Open(out.folder);
+  return out;
+}
 
 std::string VladStageKey(const fs::path& ref_store, const VladOptions& vlad) {
   return "vlad;store=" + ref_store.string() + ";" + vlad.ConfigString();

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,11 +17,29 @@
 #include "experiments/cache.h"
 #include "experiments/sweep_spec.h"
 #include "matcher/dense_tensor.h"
+#include "matcher/feature_extractor.h"
+#include "matcher/feature_store.h"
 #include "matcher/global_descriptor.h"
 #include "matcher/retrieval.h"
 #include "matcher/seq2single.h"
 
 namespace janus::experiments {
+
+// The stage cache of `dataset`: <dataset>/cache/stages, checked to lie inside the dataset
+// (like cache/features, it is written there and stays with the dataset).
+StageCache DatasetStageCache(const Dataset& dataset);
+
+// Stage "features": the dense tensors of the traverse camera `tc` of `dataset` by `extractor`,
+// extracted into their feature store under `store_root` on a miss (matcher/feature_store.h
+// ExtractTraverse: the store's folder is keyed by the traverse, the camera and the extractor's
+// configuration), then opened.
+struct StoredFeatures {
+  std::filesystem::path folder;
+  std::unique_ptr<FeatureStore> store;
+  std::vector<TensorView> Frames() const;  // Every frame's tensor (views into the store).
+};
+StoredFeatures FeaturesStage(const Dataset& dataset, const TraverseCamera& tc, const FeatureExtractor& extractor,
+                             const std::filesystem::path& store_root);
 
 // Stage "vlad": the VLAD codebook trained on the reference traverse's tensors (its feature
 // store folder `ref_store`), loaded from the cache or trained and cached. *retrieval_key gets

@@ -1,5 +1,6 @@
 janus_add_test(NAME results_db_test SRCS results_db_test.cc LINK_LIBS janus_experiments)
 janus_add_test(NAME cache_test SRCS cache_test.cc LINK_LIBS janus_experiments)
+janus_add_test(NAME stages_test SRCS stages_test.cc LINK_LIBS janus_experiments)
 janus_add_test(NAME paper_test SRCS paper_test.cc LINK_LIBS janus_experiments)
 janus_add_test(NAME figures_test SRCS figures_test.cc LINK_LIBS janus_experiments)
 janus_add_test(NAME sweep_test SRCS sweep_test.cc LINK_LIBS janus_experiments TIMEOUT 600 OPENGL_LEAKS)
