@@ -2,6 +2,10 @@
 // interpolating between presets changes it monotonically.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <map>
+
 #include "core/dataset.h"
 #include "core/error.h"
 #include "sim/condition.h"
@@ -75,6 +79,32 @@ TEST_F(RenderConditionsTest, EveryPresetRendersAndDiffersFromOvercastSummer) {
     for (int v = 0; v < r.depth.rows; ++v)
       for (int u = 0; u < r.depth.cols; ++u)
         ASSERT_EQ(r.depth.at<float>(v, u) == 0.0f, r.labels.at<uint8_t>(v, u) == kSky) << name;
+  }
+}
+
+// Every parameter of the one appearance model (ConditionParameters()) reaches the VTK image:
+// moving any one of them alone (angles by 40 degrees, every other parameter by half its
+// range or by 0.5, whichever is less) changes the front view by day (sunny_noon), at night
+// (night_autumn, where the lamps, lit windows and headlights show) or in fog (fog, where the
+// fog's colour shows). The renders are deterministic, so a parameter no renderer code reads
+// changes nothing at all. The smallest change measured: 0.004 grey levels (the grass colour:
+// little grass in view); the check is that it exceeds 0.001.
+TEST_F(RenderConditionsTest, EveryConditionParameterChangesTheImage) {
+  std::map<std::string, RenderResult> base;
+  for (const char* preset : {"sunny_noon", "night_autumn", "fog"}) base[preset] = RenderWith(ConditionPreset(preset).ToMap());
+  for (const ConditionParameter& p : ConditionParameters()) {
+    const std::string name = p.name;
+    const bool angle = name.size() > 4 && name.substr(name.size() - 4) == "_deg";
+    const double delta = angle ? 40.0 : std::min(0.5 * (p.max - p.min), 0.5);
+    double largest = 0;
+    for (const auto& [preset, image] : base) {
+      ConditionParams params = ConditionPreset(preset).ToMap();
+      double& v = params.at(name);
+      v = v + delta <= p.max ? v + delta : v - delta;
+      largest = std::max(largest, MeanAbsDiff(RenderWith(params).rgb, image.rgb));
+    }
+    std::printf("%-22s %.3f\n", p.name, largest);
+    EXPECT_GT(largest, 0.001) << name << " changes no image: does the VTK renderer read it?";
   }
 }
 
