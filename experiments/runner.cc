@@ -526,9 +526,11 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
 
       t0 = Clock::now();
       if (spec.ResolvedRetrieval() == "learned") {
-        // The learned model's global head: nothing to fit on the reference.
-        sh.learned = &dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).model();
-        sh.vlad_key = dynamic_cast<const LearnedFeatureExtractor&>(*sh.extractor).GlobalConfigString();
+        // The model's own global head: nothing to fit on the reference.
+        const FeatureExtractorCapabilities caps = sh.extractor->Capabilities();
+        JANUS_CHECK(caps.global_head != nullptr);  // SweepSpec::Check: learned retrieval needs learned features.
+        sh.learned = caps.global_head;
+        sh.vlad_key = caps.global_head_key;
       } else {
         sh.vlad = std::make_unique<Vlad>(VladStage(sh.cache, ref_folder, sh.ref.tensors, spec.vlad, &sh.vlad_key));
       }

@@ -33,6 +33,7 @@ class Emitter;
 namespace janus {
 
 class FeatureExtractor;
+class LearnedModel;
 class YamlMap;
 
 // The options one backend owns: the keys of its YAML sub-map (`<type>: {...}` beside
@@ -125,6 +126,11 @@ struct FeatureExtractorCapabilities {
   // Non-null when the tensors are read rather than computed (npz): frames come from here
   // (owned by the extractor) and Extract is unavailable. Null: Extract(image) computes them.
   const PrecomputedTensors* precomputed = nullptr;
+  // Non-null when the backend's model has a global descriptor head of its own (learned):
+  // the model (owned by the extractor), for top-N retrieval without a VLAD codebook, and the
+  // key of the descriptors it gives (for the stage cache).
+  const LearnedModel* global_head = nullptr;
+  std::string global_head_key;
 };
 
 class FeatureExtractor {

@@ -82,6 +82,13 @@ std::string LearnedFeatureExtractor::GlobalConfigString() const {
   return "learned-global;" + ConfigString() + ";description=" + description_id_;
 }
 
+FeatureExtractorCapabilities LearnedFeatureExtractor::Capabilities() const {
+  FeatureExtractorCapabilities c;
+  c.global_head = model_.get();
+  c.global_head_key = GlobalConfigString();
+  return c;
+}
+
 DenseTensor LearnedFeatureExtractor::Extract(const cv::Mat& image) const { return model_->Extract(image); }
 
 GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const MatchTraverse& traverse,

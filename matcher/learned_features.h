@@ -51,6 +51,8 @@ class LearnedFeatureExtractor : public FeatureExtractor {
   // key) plus the size:hash of the model YAML's description (as LearnedFeatureOptions's),
   // whose inference-time keys change the descriptors but not the tensor.
   std::string GlobalConfigString() const;
+  // The model's global head (and GlobalConfigString) for top-N retrieval.
+  FeatureExtractorCapabilities Capabilities() const override;
   DenseTensor Extract(const cv::Mat& image) const override;
   const LearnedModel& model() const { return *model_; }
 
