@@ -513,6 +513,11 @@ SweepSummary RunSweep(const SweepSpec& spec, const RunOptions& options) {
     }
     fs::create_directories(spec.output);
     if (!todo.empty()) {
+      // What each method needs of the data (label maps), before any feature is extracted.
+      for (const auto& method : spec.methods)
+        for (const auto& q : spec.queries)
+          CheckCapabilities(*CreatePlaceMatcher(method), sh.dataset.get(), spec.reference.traverse,
+                            spec.reference.camera, q.traverse, q.camera);
       sh.extractor = FeatureExtractor::Create(spec.features);
       sh.store_root = DefaultFeatureStoreRoot(*sh.dataset);
       sh.cache = DatasetStageCache(*sh.dataset);

@@ -156,6 +156,28 @@ TEST(SweepHostile, WhatASweepWritesStaysInItsOutput) {
   EXPECT_TRUE(fs::is_empty(tmp.path() / "elsewhere" / "r.csv"));
 }
 
+// A method that needs label maps (lostx) on a dataset without them is refused before any
+// feature is extracted, naming the missing folder and the matchers that need none.
+TEST(SweepHostile, AMethodThatNeedsLabelsIsRefusedBeforeAnyFeatureIsExtracted) {
+  TempDir tmp;
+  const fs::path data = tmp.path() / "data";
+  testing_util::WriteDatasetHeader(data, "t0", 2, "tiny", "overcast_summer", {"front", "rear"});
+  for (const char* camera : {"front", "rear"}) fs::create_directories(data / "t0" / camera / "depth");
+  std::ofstream(tmp.path() / "s.yaml") << "name: x\ndataset: " << data.string()
+                                       << "\nreference: {traverse: t0, camera: rear}\n"
+                                          "queries: [{traverse: t0, camera: front}]\nmethods: [lostx]\noutput: "
+                                       << (tmp.path() / "out").string() << "\n";
+  try {
+    RunSweep(LoadSweepSpec(tmp.path() / "s.yaml"), RunOptions{});
+    ADD_FAILURE() << "lostx ran on a dataset without label maps";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr((data / "t0" / "rear" / "labels").string() +
+                                    ": place matcher 'lostx' needs label maps"));
+    EXPECT_THAT(e.what(), HasSubstr("matchers that need no labels: "));
+  }
+  EXPECT_FALSE(fs::exists(data / "cache" / "features"));
+}
+
 // --store (or the default <dataset>/cache/features) is the root of the feature store: a
 // dataset, traverse or camera folder symlinked out of it is refused.
 TEST(SweepHostile, FeatureStoreFoldersStayInTheirStore) {
