@@ -27,7 +27,11 @@ class NpzFeatureExtractor : public FeatureExtractor, public PrecomputedTensors {
   // Lists the folder; InputError if it is missing, empty or not numbered 0..N-1.
   explicit NpzFeatureExtractor(const NpzFeatureOptions& options);
   std::string Name() const override { return "npz"; }
-  FeatureExtractorCapabilities Capabilities() const override { return {this}; }
+  FeatureExtractorCapabilities Capabilities() const override {
+    FeatureExtractorCapabilities c;
+    c.precomputed = this;
+    return c;
+  }
   std::string ConfigString() const override { return options_.ConfigString(); }
   // Failure: npz tensors are loaded by frame.
   DenseTensor Extract(const cv::Mat& image) const override;
