@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
 #include <random>
 
 #include "tests/test_util.h"
@@ -32,12 +33,8 @@ Tensors RandomTensors(int frames, unsigned seed) {
   return t;
 }
 
-int Entries(const fs::path& dir) {
-  int n = 0;
-  if (fs::exists(dir))
-    for (const auto& e : fs::directory_iterator(dir)) (void)e, ++n;
-  return n;
-}
+// The stage's cache entries.
+long Entries(const fs::path& dir) { return std::distance(fs::directory_iterator(dir), fs::directory_iterator()); }
 
 TEST(Stages, VladIsKeyedByTheStoreFolderAndItsOptionsAndReadBackFromTheCache) {
   TempDir tmp;
