@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/io.h"
@@ -18,20 +19,12 @@ namespace fs = std::filesystem;
 namespace janus::experiments {
 namespace {
 
-std::vector<std::string> SplitKey(const std::string& key) {
-  std::vector<std::string> parts;
-  std::stringstream s(key);
-  std::string part;
-  while (std::getline(s, part, '.')) parts.push_back(part);
-  return parts;
-}
-
 // The world YAML text with `key` (dotted) set to `value`; the maps on the way are created
 // when the file leaves them out (the world's defaults apply to everything else).
 std::string WorldWithValue(const SweepSpec& spec, double value) {
   YAML::Node root = YAML::Clone(LoadYamlFile(spec.world));
   if (!root.IsMap()) JANUS_INPUT_ERROR(spec.world.string() << ": a world YAML must be a map");
-  const std::vector<std::string> parts = SplitKey(spec.world_key);
+  const std::vector<std::string> parts = SplitFields(spec.world_key, '.');
   YAML::Node node = root;
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node child = node[parts[i]];
@@ -76,7 +69,7 @@ std::vector<WorldVariant> PlanWorldVariants(const SweepSpec& spec) {
     variants.push_back(v);
     return variants;
   }
-  const std::string short_key = SplitKey(spec.world_key).back();
+  const std::string short_key = SplitFields(spec.world_key, '.').back();
   for (double value : spec.world_values) {
     WorldVariant v;
     v.value = value;
