@@ -141,6 +141,9 @@ void RegisterTrainFeatures(CLI::App* train) {
   cmd->add_option("--colour-balance", o->model.colour_balance,
                   "facade_colour: none (default) or grey_world (each channel scaled so that the image's mean "
                   "is grey before hue and saturation are binned; written to the model YAML)");
+  cmd->add_option("--descriptor-pooling", o->model.descriptor_pooling,
+                  "image_halves, facade_colour: the matcher's tensor is the mean of each cell's k x k neighbourhood "
+                  "(odd k; training sees the network's own cells; written to the model YAML; default 1 = off)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");

@@ -75,6 +75,8 @@ std::string LearnedFeatureExtractor::ConfigString() const {
   std::ostringstream s;
   s << "learned;v1;weights=" << model_->weights_id() << ";C=" << model_->info().channels
     << ";in=" << model_->info().input_width << "x" << model_->info().input_height;
+  // Absent at 1, so the stores of models without the key keep their entries.
+  if (model_->info().descriptor_pooling != 1) s << ";pool=" << model_->info().descriptor_pooling;
   return s.str();
 }
 

@@ -91,6 +91,10 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, colour_balance,
                      (colour_balance == "none" || colour_balance == "grey_world") &&
                          (colour_balance == "none" || global_head == "facade_colour"));
+  // A tensor_mean head reads the stored (matcher's) tensor, so it cannot have its own cells.
+  JANUS_CHECK_OPTION(LearnedModelInfo, descriptor_pooling,
+                     descriptor_pooling >= 1 && descriptor_pooling <= 9 && descriptor_pooling % 2 == 1 &&
+                         (descriptor_pooling == 1 || GlobalFromImage()));
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -334,6 +338,8 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   if (info_.colour_min_luminance > 0)
     e << YAML::Key << "colour_min_luminance" << YAML::Value << info_.colour_min_luminance;
   if (info_.colour_balance != "none") e << YAML::Key << "colour_balance" << YAML::Value << info_.colour_balance;
+  if (info_.descriptor_pooling != 1)
+    e << YAML::Key << "descriptor_pooling" << YAML::Value << info_.descriptor_pooling;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -358,6 +364,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("global_tensor_weight", &info.global_tensor_weight);  // Absent: 0 (colours only or no facade_colour head).
   map.Get("colour_min_luminance", &info.colour_min_luminance);  // Absent: 0 (the colours always count).
   map.Get("colour_balance", &info.colour_balance);              // Absent: none.
+  map.Get("descriptor_pooling", &info.descriptor_pooling);      // Absent: 1 (the network's own cells).
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
@@ -383,10 +390,23 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   return m;
 }
 
+namespace {
+
+// The dense tensor the matcher sees (LearnedModelInfo::descriptor_pooling).
+torch::Tensor MatcherDense(LearnedNetImpl& net, const LearnedModelInfo& info, const torch::Tensor& input) {
+  const torch::Tensor dense = net.Dense(input);
+  const int k = info.descriptor_pooling;
+  if (k == 1) return dense;
+  namespace F = torch::nn::functional;
+  return F::avg_pool2d(dense, F::AvgPool2dFuncOptions(k).stride(1).padding(k / 2).count_include_pad(false));
+}
+
+}  // namespace
+
 DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
   c10::InferenceMode guard;
   const torch::Tensor input = ImagesToInput({image}, info_);
-  const torch::Tensor dense = holder_->net->Dense(input).permute({0, 2, 3, 1}).contiguous();
+  const torch::Tensor dense = MatcherDense(*holder_->net, info_, input).permute({0, 2, 3, 1}).contiguous();
   const int rows = static_cast<int>(dense.size(1)), cols = static_cast<int>(dense.size(2));
   const int stride = std::max(1, image.cols / cols);
   DenseTensor t(rows, cols, info_.channels, stride);
@@ -428,9 +448,9 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
   if (info_.global_tensor_weight > 0) {  // [sqrt(1 - w) colour, sqrt(w) tensor_mean].
     const float w = static_cast<float>(info_.global_tensor_weight);
     std::vector<float> t;
-    if (tensor) {
+    if (tensor && info_.descriptor_pooling == 1) {
       t = TensorMean(*tensor);
-    } else {
+    } else {  // The head reads the network's own cells, not the matcher's pooled ones.
       const torch::Tensor dense = holder_->net->Global(holder_->net->Dense(input)).contiguous();
       t.assign(dense.data_ptr<float>(), dense.data_ptr<float>() + dense.numel());
     }

@@ -79,6 +79,14 @@ struct LearnedModelInfo : ModelProvenance {
   //               of the YAML; a branch trained with the attention loss alone never saw the
   //               colours, one trained with the place loss saw them unbalanced.
   std::string colour_balance = "none";
+  // The dense tensor the matcher sees: each cell's descriptor replaced by the mean of the
+  // descriptors of the k x k cells around it (odd k; cells beyond the border are left out of
+  // the mean). 1 = the network's own cells. A mean over neighbouring cells puts more
+  // channels' argmax keypoints on the same surface in two views (docs/learning.md). The global
+  // head still reads the network's own cells, so only models whose global descriptor comes
+  // from the image (image_halves, facade_colour) may set it. An inference-time key of the
+  // YAML: training sees the network's own cells.
+  int descriptor_pooling = 1;
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):
@@ -127,7 +135,8 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   // tensor_mean ones).
   // Thread-safe and deterministic like Extract.
   // With a global_tensor_weight the tensor_mean part needs the image's dense tensor: `tensor`
-  // when given (Extract of the same image: the result is identical), else computed here.
+  // when given (Extract of the same image: the result is identical), else computed here; with
+  // a descriptor_pooling it is always computed here (the head reads the unpooled cells).
   std::vector<float> GlobalOfImage(const cv::Mat& image, const TensorView* tensor = nullptr) const;
   // Exchanges the left and right halves of a global descriptor in place (its first
   // info().HalvesDims() values): what a view from the opposite direction would give for the

@@ -473,10 +473,12 @@ TEST_F(TrainFeaturesTest, FacadeColourHeadIsTheColourHistogramOfWhereItLearnedTh
   fused.init_from = {summary_->model, o.output};
   fused.model.global_tensor_weight = 0.5;
   fused.model.colour_min_luminance = 0.01;  // Below every tiny frame: written, read back, no effect here.
+  fused.model.descriptor_pooling = 3;  // The matcher's tensor only: written, read back.
   fused.model.global_dims = 128 + TinyModel().global_dims;
   fused.steps = 1;
   const auto fused_model = LearnedModel::Load(TrainFeatures(fused).model);
   EXPECT_EQ(fused_model->info().colour_min_luminance, 0.01);
+  EXPECT_EQ(fused_model->info().descriptor_pooling, 3);
   const auto tensor_model = LearnedModel::Load(summary_->model);
   {
     const cv::Mat bgr = ds.ReadRgb("forward_summer", "front", 3);

@@ -427,6 +427,96 @@ TEST(LearnedFeatures, GreyWorldUndoesAColourCast) {
   }
 }
 
+// descriptor_pooling k: each cell of the matcher's tensor is the mean of the k x k cells
+// around it in the network's own tensor (fewer at the border: only cells inside count), computed
+// here by hand from the unpooled tensor; the key changes the tensor store's key (and only when
+// set), and even, out-of-range values are refused naming the key.
+TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
+  TempDir tmp;
+  LearnedModelInfo info;
+  info.input_width = 96;  // 6 x 4 cells.
+  info.input_height = 64;
+  info.widths = {4, 4, 8, 8};
+  info.channels = 8;
+  info.global_head = "facade_colour";  // With a tensor_mean part, which must read the unpooled cells.
+  info.global_tensor_weight = 0.5;
+  info.global_dims = 128 + 8;
+  info.global_widths = {4, 4, 8, 8};
+  LearnedModel::Create(info, 3)->Save(tmp.path() / "plain.yaml");
+  const std::string yaml = ReadFile(tmp.path() / "plain.yaml");
+  ASSERT_EQ(yaml.find("descriptor_pooling"), std::string::npos);  // Not written at 1.
+  const size_t at = yaml.find("global_head: ");
+  ASSERT_NE(at, std::string::npos);
+  const auto with = [&](const std::string& value) {
+    std::string y = yaml;
+    y.insert(at, "descriptor_pooling: " + value + "\n");
+    const std::filesystem::path p = tmp.path() / ("pool" + value + ".yaml");
+    WriteFileAtomic(p, y);
+    return p;
+  };
+  const cv::Mat image = RandomScene(8, 96, 64);
+  const auto plain_model = LearnedModel::Load(tmp.path() / "plain.yaml");
+  const DenseTensor raw = plain_model->Extract(image);
+  const std::vector<float> plain_global = plain_model->GlobalOfImage(image);
+  ASSERT_EQ(raw.rows, 4);
+  ASSERT_EQ(raw.cols, 6);
+  const int C = raw.channels;
+  for (int k : {3, 5}) {
+    const auto pooled_model = LearnedModel::Load(with(std::to_string(k)));
+    EXPECT_EQ(pooled_model->info().descriptor_pooling, k);
+    const DenseTensor pooled = pooled_model->Extract(image);
+    ASSERT_EQ(pooled.rows, raw.rows);
+    ASSERT_EQ(pooled.cols, raw.cols);
+    double largest_change = 0;
+    for (int r = 0; r < raw.rows; ++r)
+      for (int c = 0; c < raw.cols; ++c)
+        for (int ch = 0; ch < C; ++ch) {
+          double sum = 0;
+          int n = 0;
+          for (int dr = -k / 2; dr <= k / 2; ++dr)
+            for (int dc = -k / 2; dc <= k / 2; ++dc) {
+              const int rr = r + dr, cc = c + dc;
+              if (rr < 0 || cc < 0 || rr >= raw.rows || cc >= raw.cols) continue;
+              sum += raw.data[(static_cast<size_t>(rr) * raw.cols + cc) * C + ch];
+              ++n;
+            }
+          const float got = pooled.data[(static_cast<size_t>(r) * raw.cols + c) * C + ch];
+          EXPECT_NEAR(got, sum / n, 1e-5) << k << " " << r << " " << c << " " << ch;
+          largest_change = std::max<double>(largest_change,
+                                     std::abs(got - raw.data[(static_cast<size_t>(r) * raw.cols + c) * C + ch]));
+        }
+    EXPECT_GT(largest_change, 1e-3) << k;  // The pooling did something.
+    // The global descriptor is the unpooled model's, given the pooled tensor or not.
+    const TensorView view{pooled.data.data(), pooled.rows, pooled.cols, pooled.channels};
+    EXPECT_EQ(pooled_model->GlobalOfImage(image, &view), plain_global) << k;
+    EXPECT_EQ(pooled_model->GlobalOfImage(image), plain_global) << k;
+    // Saved again, the key stays.
+    pooled_model->Save(tmp.path() / "resaved.yaml");
+    EXPECT_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().descriptor_pooling, k);
+  }
+  LearnedFeatureOptions plain, pooled;
+  plain.model = (tmp.path() / "plain.yaml").string();
+  pooled.model = with("3").string();
+  EXPECT_EQ(LearnedFeatureExtractor(plain).ConfigString().find("pool"), std::string::npos);
+  EXPECT_NE(LearnedFeatureExtractor(pooled).ConfigString(), LearnedFeatureExtractor(plain).ConfigString());
+  for (const std::string bad : {"2", "0", "11", "-1"}) {
+    try {
+      LearnedModel::Load(with(bad));
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("descriptor_pooling"), std::string::npos) << e.what();
+    }
+  }
+  LearnedModelInfo tensor_mean;  // Its head reads the stored tensor: pooling is refused.
+  tensor_mean.descriptor_pooling = 3;
+  try {
+    tensor_mean.Check();
+    ADD_FAILURE() << "descriptor_pooling accepted on a tensor_mean head";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("descriptor_pooling"), std::string::npos) << e.what();
+  }
+}
+
 // A model YAML whose weights pass the size:hash check but which describes a far larger
 // network (here four 4096-wide stages: 3 GB of parameters for a file of a few KB) is refused
 // before the network is built; out-of-range normalisation is refused at the key.
