@@ -10,6 +10,8 @@
 #include <map>
 
 #include "core/error.h"
+#include "experiments/sweep_spec.h"
+#include "matcher/learned_features.h"
 #include "tests/test_util.h"
 
 namespace janus::experiments {
@@ -97,6 +99,41 @@ TEST(PaperPresets, EachIsTheSweepTheDocsDescribe) {
               ElementsAre("query_autumn", "alpha_night_025", "alpha_night_050", "alpha_night_075",
                           "query_night", "alpha_winter_025", "alpha_winter_050",
                           "alpha_winter_075", "query_winter"));
+}
+
+// scenes/sweeps/validate-model.yaml judges models on the validation world with the grid presets'
+// own measure: the same d and l grid, top-N, anchor, radius and depth, a world no evaluation
+// or training uses, and the committed model. If a preset changes, this sweep must follow.
+TEST(PaperPresets, TheValidationSweepUsesTheGridPresetsMeasure) {
+  const fs::path root = testing_util::SourceDir();
+  const fs::path before = fs::current_path();
+  fs::current_path(root);  // Its relative paths resolve against the current directory.
+  SweepSpec v;
+  try {
+    v = LoadSweepSpec("scenes/sweeps/validate-model.yaml");
+  } catch (...) {
+    fs::current_path(before);
+    throw;
+  }
+  fs::current_path(before);
+  const SweepSpec g = PaperPreset("grid-similar", "/data/paper", "/out", 0);
+  EXPECT_EQ(v.depth_threshold_m, g.depth_threshold_m);
+  EXPECT_EQ(v.seq_len, g.seq_len);
+  EXPECT_EQ(v.top_n, g.top_n);
+  EXPECT_EQ(v.sequence_anchor, g.sequence_anchor);
+  EXPECT_EQ(v.radius_m, g.radius_m);
+  EXPECT_EQ(v.frame_skip, g.frame_skip);
+  ASSERT_EQ(v.depth_sources.size(), 1u);
+  EXPECT_EQ(v.depth_sources[0].options.type, g.depth_sources[0].options.type);
+  EXPECT_EQ(v.reference.camera, "rear");
+  for (const auto& q : v.queries) EXPECT_EQ(q.camera, "front") << q.traverse;
+  EXPECT_EQ(v.world.filename(), "val_long.yaml");
+  const FeatureExtractorOptions paper = PaperFeatures(PaperOptions{});
+  ASSERT_EQ(v.features.type, paper.type);
+  const std::string model = v.features.Backend<LearnedFeatureOptions>().ResolvedModel();
+  const std::string paper_model = paper.Backend<LearnedFeatureOptions>().ResolvedModel();
+  EXPECT_TRUE(fs::equivalent(fs::absolute(root / model), fs::absolute(root / paper_model)))
+      << model << " against the paper job's " << paper_model;
 }
 
 TEST(PaperPresets, UnknownPresetOrScaleIsAnInputErrorNamingIt) {
