@@ -106,16 +106,15 @@ TEST(PaperPresets, EachIsTheSweepTheDocsDescribe) {
 // or training uses, and the committed model. If a preset changes, this sweep must follow.
 TEST(PaperPresets, TheValidationSweepUsesTheGridPresetsMeasure) {
   const fs::path root = testing_util::SourceDir();
-  const fs::path before = fs::current_path();
-  fs::current_path(root);  // Its relative paths resolve against the current directory.
-  SweepSpec v;
-  try {
-    v = LoadSweepSpec("scenes/sweeps/validate-model.yaml");
-  } catch (...) {
-    fs::current_path(before);
-    throw;
-  }
-  fs::current_path(before);
+  struct InDirectory {  // Its relative paths resolve against the current directory.
+    explicit InDirectory(const fs::path& dir) : before(fs::current_path()) { fs::current_path(dir); }
+    ~InDirectory() { fs::current_path(before); }
+    fs::path before;
+  };
+  const SweepSpec v = [&] {
+    InDirectory in_root(root);
+    return LoadSweepSpec("scenes/sweeps/validate-model.yaml");
+  }();
   const SweepSpec g = PaperPreset("grid-similar", "/data/paper", "/out", 0);
   EXPECT_EQ(v.depth_threshold_m, g.depth_threshold_m);
   EXPECT_EQ(v.seq_len, g.seq_len);

@@ -487,7 +487,7 @@ TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
         }
     EXPECT_GT(largest_change, 1e-3) << k;  // The pooling did something.
     // The global descriptor is the unpooled model's, given the pooled tensor or not.
-    const TensorView view{pooled.data.data(), pooled.rows, pooled.cols, pooled.channels};
+    const TensorView view = pooled.View();
     EXPECT_EQ(pooled_model->GlobalOfImage(image, &view), plain_global) << k;
     EXPECT_EQ(pooled_model->GlobalOfImage(image), plain_global) << k;
     // Saved again, the key stays.
