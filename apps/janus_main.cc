@@ -8,6 +8,7 @@
 
 #include "apps/command_line.h"
 #include "apps/commands.h"
+#include "core/allocator.h"
 #include "core/version.h"
 #include "core/error.h"
 #include "core/logging.h"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   // Over a file-size limit (ulimit -f) a write fails with EFBIG, which janus reports as a
   // failed write (exit 1, the temporary removed), instead of SIGXFSZ killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
+  KeepFreedMemoryForReuse();  // Large tensors reuse the heap's pages (core/allocator.h).
   apps::SetInvokedCommandLine(argc, argv);
   CLI::App app{"janus: visual place recognition from opposing viewpoints under appearance "
                "change (simulation, sequence-to-single matching, characterisation)"};

@@ -1,5 +1,6 @@
 janus_add_library(NAME janus_core
   SRCS
+    allocator.cc
     csv.cc
     dataset.cc
     error.cc
