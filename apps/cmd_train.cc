@@ -144,6 +144,9 @@ void RegisterTrainFeatures(CLI::App* train) {
   cmd->add_option("--descriptor-pooling", o->model.descriptor_pooling,
                   "image_halves, facade_colour: the matcher's tensor is the mean of each cell's k x k neighbourhood "
                   "(odd k; training sees the network's own cells; written to the model YAML; default 1 = off)");
+  cmd->add_option("--cell-context-weight", o->model.cell_context_weight,
+                  "facade_colour: extend each cell's descriptor by the colours of its image half, weighted w in the "
+                  "cosine (written to the model YAML; an inference-time key; default 0 = off)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");

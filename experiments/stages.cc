@@ -70,7 +70,7 @@ std::vector<std::vector<float>> KeypointDepthStage(StageCache& cache, const fs::
                                                    const MatchTraverse& ref, const MountedCamera& ref_calib,
                                                    int threads) {
   const int F = ref.num_frames();
-  const int C = ref.tensors.empty() ? 0 : ref.tensors[0].channels;
+  const int C = ref.tensors.empty() ? 0 : ref.tensors[0].KeypointChannels();  // Keypoints per frame.
   const fs::path entry = cache.GetOrBuild(
       "kpdepth", KeypointDepthStageKey(ref_store, source, sample_cell_centre), [&](const fs::path& tmp) {
         auto depth_source = DepthSource::Create(source.options);

@@ -13,6 +13,10 @@ void CheckSameShape(const TensorView& a, const TensorView& b, const std::string&
     JANUS_INPUT_ERROR(what << ": tensor shape " << ShapeString(b) << " (rows x cols x C) differs from "
                            << ShapeString(a)
                            << ". Violated constraint: every tensor of a match has the same grid and C");
+  if (a.KeypointChannels() != b.KeypointChannels())
+    JANUS_INPUT_ERROR(what << ": " << b.KeypointChannels() << " keypoint channels differ from "
+                           << a.KeypointChannels()
+                           << ". Violated constraint: every tensor of a match has the same keypoint channels");
 }
 
 }  // namespace janus

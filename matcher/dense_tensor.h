@@ -16,9 +16,14 @@ struct TensorView {
   int cols = 0;                 // Grid columns.
   int channels = 0;             // Channels C.
   int stride = 16;              // Input pixels per grid cell (conv5 of VGG: 16).
+  // Channels whose argmax cells are keypoints: the first keypoint_channels (0: all). The
+  // channels after them only extend every keypoint's descriptor (a learned model's
+  // cell_context_weight: the colours of the cell's image half).
+  int keypoint_channels = 0;
 
   int cells() const { return rows * cols; }
   size_t size() const { return static_cast<size_t>(rows) * cols * channels; }
+  int KeypointChannels() const { return keypoint_channels > 0 ? keypoint_channels : channels; }
   // The C-vector of cell (r, c).
   const float* Cell(int r, int c) const { return data + (static_cast<size_t>(r) * cols + c) * channels; }
   const float* Cell(int index) const { return data + static_cast<size_t>(index) * channels; }
@@ -31,6 +36,7 @@ struct DenseTensor {
   int cols = 0;             // Grid columns.
   int channels = 0;         // Channels C.
   int stride = 16;          // Input pixels per grid cell.
+  int keypoint_channels = 0;  // As TensorView::keypoint_channels (0: all).
   std::vector<float> data;  // rows * cols * channels, channel fastest.
 
   DenseTensor() = default;
@@ -44,7 +50,7 @@ struct DenseTensor {
   const float* Cell(int r, int c) const { return View().Cell(r, c); }
   float& At(int r, int c, int k) { return Cell(r, c)[k]; }
   float At(int r, int c, int k) const { return View().At(r, c, k); }
-  TensorView View() const { return TensorView{data.data(), rows, cols, channels, stride}; }
+  TensorView View() const { return TensorView{data.data(), rows, cols, channels, stride, keypoint_channels}; }
 };
 
 // InputError "<what>: tensor shape RxCxK differs from RxCxK" when the grids or channel

@@ -50,12 +50,17 @@ std::unique_ptr<FeatureStore> FeatureStore::Open(const fs::path& folder) {
   YamlMap map(LoadYamlFile(hfile), hfile.string());
   FeatureStoreHeader& h = s->header_;
   RequireYamlFields(&map, &h);
+  map.Get("keypoint_channels", &h.keypoint_channels);
   map.Get("extractor", &h.extractor);
   map.Get("config", &h.config);
   map.Get("source", &h.source);
   map.Finish();
   if (h.rows <= 0 || h.cols <= 0 || h.channels <= 0 || h.num_frames < 0)
     JANUS_INPUT_ERROR(hfile.string() << ": rows, cols, channels must be > 0 and num_frames >= 0");
+  if (h.keypoint_channels < 0 || h.keypoint_channels > h.channels)
+    JANUS_INPUT_ERROR(hfile.string() << ": key keypoint_channels is " << h.keypoint_channels
+                                     << ". Violated constraint: 0 <= keypoint_channels <= channels (" << h.channels
+                                     << "; 0 or absent: every channel)");
   const size_t expected = static_cast<size_t>(h.num_frames) * h.rows * h.cols * h.channels * 4;
   const int fd = ::open(tfile.c_str(), O_RDONLY);
   if (fd < 0) JANUS_INPUT_ERROR(tfile.string() << ": cannot open (" << std::strerror(errno) << ")");
@@ -87,7 +92,8 @@ FeatureStore::~FeatureStore() {
 TensorView FeatureStore::Frame(int f) const {
   JANUS_CHECK(f >= 0 && f < header_.num_frames);
   const size_t n = static_cast<size_t>(header_.rows) * header_.cols * header_.channels;
-  return TensorView{data_ + n * f, header_.rows, header_.cols, header_.channels, header_.stride};
+  return TensorView{data_ + n * f, header_.rows, header_.cols, header_.channels, header_.stride,
+                    header_.keypoint_channels};
 }
 
 void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
@@ -112,8 +118,10 @@ void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
             header.cols = t.cols;
             header.channels = t.channels;
             header.stride = t.stride;
+            header.keypoint_channels = t.keypoint_channels == t.channels ? 0 : t.keypoint_channels;
           }
-          if (t.rows != header.rows || t.cols != header.cols || t.channels != header.channels)
+          if (t.rows != header.rows || t.cols != header.cols || t.channels != header.channels ||
+              (t.keypoint_channels == t.channels ? 0 : t.keypoint_channels) != header.keypoint_channels)
             JANUS_INPUT_ERROR(header.source << " frame " << i << ": tensor " << ShapeString(t.View())
                                             << " differs from frame 0's " << header.rows << "x"
                                             << header.cols << "x" << header.channels
@@ -138,6 +146,7 @@ void WriteFeatureStore(const fs::path& folder, FeatureStoreHeader header,
   YAML::Emitter e;
   e << YAML::BeginMap;
   EmitYamlFields(e, header);
+  if (header.keypoint_channels > 0) e << YAML::Key << "keypoint_channels" << YAML::Value << header.keypoint_channels;
   e << YAML::Key << "extractor" << YAML::Value << header.extractor;
   e << YAML::Key << "config" << YAML::Value << YAML::DoubleQuoted << header.config;
   e << YAML::Key << "source" << YAML::Value << YAML::DoubleQuoted << header.source;

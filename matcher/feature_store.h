@@ -25,6 +25,9 @@ class FeatureExtractor;
 struct FeatureStoreHeader {
   int rows = 0, cols = 0, channels = 0, stride = 16;  // Every tensor's shape; stride: pixels per cell.
   int num_frames = 0;
+  // Keypoint channels, the first ones (TensorView::keypoint_channels; optional in header.yaml,
+  // written only when a model extends its cells, absent: 0 = all channels).
+  int keypoint_channels = 0;
   std::string extractor;    // Extractor name.
   std::string config;       // Extractor ConfigString().
   std::string source;       // What the tensors were computed from (dataset/traverse/camera).

@@ -10,39 +10,42 @@ FrameKeypoints ComputeKeypoints(const TensorView& t) {
   FrameKeypoints kp;
   kp.rows = t.rows;
   kp.cols = t.cols;
-  kp.channels = t.channels;
-  const int C = t.channels, n = t.cells();
-  kp.cell.assign(C, 0);
+  JANUS_CHECK(t.keypoint_channels >= 0 && t.keypoint_channels <= t.channels);
+  const int C = t.channels, K = t.KeypointChannels(), n = t.cells();
+  kp.channels = K;
+  kp.dims = C;
+  kp.cell.assign(K, 0);
   kp.inv_norm.assign(n, 0.f);
-  std::vector<float> best(C);
+  std::vector<float> best(K);
   if (n == 0) return kp;
   const float* first = t.Cell(0);
-  for (int k = 0; k < C; ++k) best[k] = first[k];
+  for (int k = 0; k < K; ++k) best[k] = first[k];
   for (int i = 0; i < n; ++i) {
     const float* v = t.Cell(i);
     double sq = 0;
-    for (int k = 0; k < C; ++k) {
+    for (int k = 0; k < K; ++k) {
       sq += static_cast<double>(v[k]) * v[k];
       if (v[k] > best[k]) {  // strict: the first maximum wins, as numpy.argmax
         best[k] = v[k];
         kp.cell[k] = i;
       }
     }
+    for (int k = K; k < C; ++k) sq += static_cast<double>(v[k]) * v[k];
     kp.inv_norm[i] = sq > 0 ? static_cast<float>(1.0 / std::sqrt(sq)) : 0.f;
   }
   // Counting sort of channels by cell.
   std::vector<int32_t> start(n + 1, 0);
-  for (int k = 0; k < C; ++k) ++start[kp.cell[k] + 1];
+  for (int k = 0; k < K; ++k) ++start[kp.cell[k] + 1];
   for (int i = 0; i < n; ++i) start[i + 1] += start[i];
-  kp.order.assign(C, 0);
-  for (int k = 0; k < C; ++k) kp.order[start[kp.cell[k]]++] = k;
+  kp.order.assign(K, 0);
+  for (int k = 0; k < K; ++k) kp.order[start[kp.cell[k]]++] = k;
   return kp;
 }
 
 void FrameKeypoints::Descriptor(const TensorView& tensor, int k, float* out) const {
   const float* v = tensor.Cell(cell[k]);
   const float s = inv_norm[cell[k]];
-  for (int i = 0; i < channels; ++i) out[i] = v[i] * s;
+  for (int i = 0; i < dims; ++i) out[i] = v[i] * s;
 }
 
 namespace {
@@ -54,11 +57,11 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_inv,
                      const int32_t* a_order, const float* b_data, const int32_t* b_cell,
-                     const float* b_inv, int C, float* out, const float* b_depth,
+                     const float* b_inv, int K, int C, float* out, const float* b_depth,
                      double max_depth_m) {
   // Channels are visited grouped by their cell in `a`, so a's row stays in L1; every out[k]
   // is computed independently, so the order does not change any result.
-  for (int i_k = 0; i_k < C; ++i_k) {
+  for (int i_k = 0; i_k < K; ++i_k) {
     const int k = a_order[i_k];
     if (b_depth && !(b_depth[k] > 0 && static_cast<double>(b_depth[k]) < max_depth_m)) {
       out[k] = 1.f;  // Filtered out by the depth threshold: never read.
@@ -67,7 +70,7 @@ void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_
     const float* a = a_data + static_cast<size_t>(a_cell[k]) * C;
     const float* b = b_data + static_cast<size_t>(b_cell[k]) * C;
     float acc[16] = {0};
-    if (i_k + 1 < C) __builtin_prefetch(b_data + static_cast<size_t>(b_cell[a_order[i_k + 1]]) * C);
+    if (i_k + 1 < K) __builtin_prefetch(b_data + static_cast<size_t>(b_cell[a_order[i_k + 1]]) * C);
     int i = 0;
     for (; i + 16 <= C; i += 16)
       for (int j = 0; j < 16; ++j) acc[j] += a[i + j] * b[i + j];
@@ -85,10 +88,11 @@ void DistancesKernel(const float* a_data, const int32_t* a_cell, const float* a_
 void KeypointDistances(const TensorView& a, const FrameKeypoints& ka, const TensorView& b,
                        const FrameKeypoints& kb, float* out, const float* b_depth,
                        double max_depth_m) {
-  JANUS_CHECK(a.channels == b.channels && ka.channels == a.channels && kb.channels == b.channels);
-  JANUS_CHECK(static_cast<int>(ka.order.size()) == a.channels);
+  JANUS_CHECK(a.channels == b.channels && ka.dims == a.channels && kb.dims == b.channels);
+  JANUS_CHECK(ka.channels == a.KeypointChannels() && kb.channels == b.KeypointChannels() && ka.channels == kb.channels);
+  JANUS_CHECK(static_cast<int>(ka.order.size()) == ka.channels);
   DistancesKernel(a.data, ka.cell.data(), ka.inv_norm.data(), ka.order.data(), b.data,
-                  kb.cell.data(), kb.inv_norm.data(), a.channels, out, b_depth, max_depth_m);
+                  kb.cell.data(), kb.inv_norm.data(), ka.channels, a.channels, out, b_depth, max_depth_m);
 }
 
 cv::Point KeypointPixel(int row, int col, int rows, int cols, int width, int height,

@@ -1,7 +1,9 @@
 // Per-channel keypoints of a dense tensor (Garg et al., ICRA 2019, section III-A).
 //
 // Keypoint k of a frame is the spatial argmax of channel k (first maximum in row-major order,
-// as numpy.argmax); its descriptor is the C-vector at that cell, L2-normalised, so keypoints
+// as numpy.argmax) for each of the tensor's keypoint channels (TensorView::KeypointChannels(),
+// all C unless a model extends its cells); its descriptor is the C-vector at that cell,
+// L2-normalised, so keypoints
 // of two frames correspond by channel index and compare by cosine distance. Computed once per
 // frame: the argmax cell of every channel and the inverse norm of every cell, so the
 // normalised descriptor of keypoint k is tensor.Cell(cell[k]) * inv_norm[cell[k]] and the
@@ -20,14 +22,15 @@ namespace janus {
 struct FrameKeypoints {
   int rows = 0;                  // Grid rows of the tensor.
   int cols = 0;                  // Grid columns.
-  int channels = 0;              // C (= number of keypoints).
-  std::vector<int32_t> cell;     // [C] argmax cell (row * cols + col) of channel k.
+  int channels = 0;              // K, the number of keypoints (the tensor's keypoint channels).
+  int dims = 0;                  // C, the descriptor's length (the tensor's channels; >= K).
+  std::vector<int32_t> cell;     // [K] argmax cell (row * cols + col) of channel k.
   std::vector<float> inv_norm;   // [rows * cols] 1 / L2 norm of each cell's C-vector; 0 for a zero vector.
-  std::vector<int32_t> order;    // [C] channels sorted by cell (stable): the cache-friendly visit order.
+  std::vector<int32_t> order;    // [K] channels sorted by cell (stable): the cache-friendly visit order.
 
   int Row(int k) const { return cell[k] / cols; }
   int Col(int k) const { return cell[k] % cols; }
-  // Writes keypoint k's normalised descriptor (C floats) of `tensor` into `out`.
+  // Writes keypoint k's normalised descriptor (dims floats) of `tensor` into `out`.
   void Descriptor(const TensorView& tensor, int k, float* out) const;
 };
 
@@ -35,7 +38,8 @@ FrameKeypoints ComputeKeypoints(const TensorView& tensor);
 
 // Cosine distance 1 - <a, b> between keypoint k of frame a and keypoint k of frame b, for
 // every channel k: out[k]. A zero descriptor has cosine 0 with anything (distance 1).
-// Both tensors must have the same channel count (checked by the caller).
+// Both tensors must have the same channel and keypoint-channel counts (checked by the caller);
+// out holds ka.channels values.
 // With `b_depth` (frame b's keypoint depths), channels whose b keypoint fails the depth
 // filter (!(0 < depth < max_depth_m)) are not computed (out[k] = 1): seq2single never reads
 // them for that threshold.

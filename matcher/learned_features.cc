@@ -77,6 +77,7 @@ std::string LearnedFeatureExtractor::ConfigString() const {
     << ";in=" << model_->info().input_width << "x" << model_->info().input_height;
   // Absent at 1, so the stores of models without the key keep their entries.
   if (model_->info().descriptor_pooling != 1) s << ";pool=" << model_->info().descriptor_pooling;
+  if (model_->info().cell_context_weight > 0) s << ";context=" << model_->info().cell_context_weight;
   return s.str();
 }
 

@@ -95,6 +95,9 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, descriptor_pooling,
                      descriptor_pooling >= 1 && descriptor_pooling <= 9 && descriptor_pooling % 2 == 1 &&
                          (descriptor_pooling == 1 || GlobalFromImage()));
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_context_weight,
+                     cell_context_weight >= 0 && cell_context_weight < 1 &&
+                         (cell_context_weight == 0 || global_head == "facade_colour"));
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -340,6 +343,8 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
   if (info_.colour_balance != "none") e << YAML::Key << "colour_balance" << YAML::Value << info_.colour_balance;
   if (info_.descriptor_pooling != 1)
     e << YAML::Key << "descriptor_pooling" << YAML::Value << info_.descriptor_pooling;
+  if (info_.cell_context_weight > 0)
+    e << YAML::Key << "cell_context_weight" << YAML::Value << info_.cell_context_weight;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -365,6 +370,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("colour_min_luminance", &info.colour_min_luminance);  // Absent: 0 (the colours always count).
   map.Get("colour_balance", &info.colour_balance);              // Absent: none.
   map.Get("descriptor_pooling", &info.descriptor_pooling);      // Absent: 1 (the network's own cells).
+  map.Get("cell_context_weight", &info.cell_context_weight);    // Absent: 0 (the cells alone).
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
@@ -401,6 +407,15 @@ torch::Tensor MatcherDense(LearnedNetImpl& net, const LearnedModelInfo& info, co
   return F::avg_pool2d(dense, F::AvgPool2dFuncOptions(k).stride(1).padding(k / 2).count_include_pad(false));
 }
 
+// True when the image is too dark for its colours to count (colour_min_luminance).
+bool TooDarkForColours(const cv::Mat& image, const LearnedModelInfo& info) {
+  if (info.colour_min_luminance <= 0) return false;
+  const cv::Scalar m = cv::mean(image);
+  const double luminance =
+      image.channels() == 1 ? m[0] / 255.0 : (0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2]) / 255.0;
+  return luminance < info.colour_min_luminance;
+}
+
 }  // namespace
 
 DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
@@ -409,8 +424,48 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
   const torch::Tensor dense = MatcherDense(*holder_->net, info_, input).permute({0, 2, 3, 1}).contiguous();
   const int rows = static_cast<int>(dense.size(1)), cols = static_cast<int>(dense.size(2));
   const int stride = std::max(1, image.cols / cols);
-  DenseTensor t(rows, cols, info_.channels, stride);
-  std::memcpy(t.data.data(), dense.data_ptr<float>(), t.data.size() * sizeof(float));
+  const int C = info_.channels;
+  const double w = info_.cell_context_weight;
+  if (w == 0) {
+    DenseTensor t(rows, cols, C, stride);
+    std::memcpy(t.data.data(), dense.data_ptr<float>(), t.data.size() * sizeof(float));
+    return t;
+  }
+  // The branch's colours of each half, each L2-normalised (Hellinger: their dot product is the
+  // Bhattacharyya coefficient of the two histograms); none for a dark image.
+  namespace F = torch::nn::functional;
+  const torch::Tensor colours = holder_->net->GlobalOfImage(input).contiguous();  // [1, 2 x bins]
+  const int bins = static_cast<int>(colours.size(1) / 2);
+  const bool dark = TooDarkForColours(image, info_);
+  auto half = [&](int h) {
+    return F::normalize(colours.narrow(1, h * bins, bins), F::NormalizeFuncOptions().dim(1).eps(1e-12)).contiguous();
+  };
+  const torch::Tensor left = half(0), right = half(1);
+  const float* dl = left.data_ptr<float>();
+  const float* dr = right.data_ptr<float>();
+  // A cell's colour part is scaled by its own norm so that its cosine with another cell is
+  // (1 - w) cos(cells) + w cos(colours).
+  const double scale = std::sqrt(w / (1 - w));
+  DenseTensor t(rows, cols, C + bins, stride);
+  t.keypoint_channels = C;
+  const float* src = dense.data_ptr<float>();
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const size_t i = static_cast<size_t>(r) * cols + c;
+      const float* x = src + i * C;
+      float* out = t.data.data() + i * (C + bins);
+      double xx = 0;
+      for (int k = 0; k < C; ++k) {
+        out[k] = x[k];
+        xx += static_cast<double>(x[k]) * x[k];
+      }
+      // The middle column of an odd grid belongs to neither half, as in the branch.
+      const bool middle = cols % 2 == 1 && c == cols / 2;
+      if (dark || middle) continue;
+      const float* h = c < cols / 2 ? dl : dr;
+      const double s = std::sqrt(xx) * scale;
+      for (int k = 0; k < bins; ++k) out[C + k] = static_cast<float>(s * h[k]);
+    }
   return t;
 }
 
@@ -421,12 +476,25 @@ std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
 }
 
 std::vector<float> LearnedModel::TensorMean(const TensorView& tensor) const {
-  if (tensor.channels != info_.channels)
-    JANUS_INPUT_ERROR("learned global descriptor: tensor has " << tensor.channels
-                      << " channels, the model's head expects " << info_.channels);
+  // The head reads the network's C channels; a cell_context_weight's colour channels after
+  // them are not its input.
+  if (tensor.KeypointChannels() != info_.channels ||
+      (tensor.channels != info_.channels && info_.cell_context_weight == 0))
+    JANUS_INPUT_ERROR("learned global descriptor: tensor has " << tensor.channels << " channels ("
+                      << tensor.KeypointChannels() << " keypoint channels), the model's head expects "
+                      << info_.channels);
+  // The network's channels, contiguous as a plain tensor's, so the head computes exactly what
+  // it computes for the model without the key.
+  const int C = info_.channels, D = tensor.channels;
+  std::vector<float> cells;
+  const float* data = tensor.data;
+  if (D != C) {
+    cells.resize(static_cast<size_t>(tensor.cells()) * C);
+    for (int i = 0; i < tensor.cells(); ++i) std::copy_n(tensor.Cell(i), C, cells.data() + static_cast<size_t>(i) * C);
+    data = cells.data();
+  }
   const torch::Tensor t =
-      torch::from_blob(const_cast<float*>(tensor.data), {1, tensor.rows, tensor.cols, tensor.channels},
-                       torch::kFloat32)
+      torch::from_blob(const_cast<float*>(data), {1, tensor.rows, tensor.cols, C}, torch::kFloat32)
           .permute({0, 3, 1, 2});
   c10::InferenceMode guard;
   const torch::Tensor g = holder_->net->Global(t).contiguous();
@@ -455,13 +523,7 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
       t.assign(dense.data_ptr<float>(), dense.data_ptr<float>() + dense.numel());
     }
     // Under street lights (a dark image) the colour part is zeros: the tensor part ranks alone.
-    float colour_scale = std::sqrt(1 - w);
-    if (info_.colour_min_luminance > 0) {
-      const cv::Scalar m = cv::mean(image);
-      const double luminance =
-          image.channels() == 1 ? m[0] / 255.0 : (0.114 * m[0] + 0.587 * m[1] + 0.299 * m[2]) / 255.0;
-      if (luminance < info_.colour_min_luminance) colour_scale = 0;
-    }
+    const float colour_scale = TooDarkForColours(image, info_) ? 0.f : std::sqrt(1 - w);
     for (float& v : out) v *= colour_scale;
     for (float v : t) out.push_back(v * std::sqrt(w));
   }

@@ -87,6 +87,15 @@ struct LearnedModelInfo : ModelProvenance {
   // from the image (image_halves, facade_colour) may set it. An inference-time key of the
   // YAML: training sees the network's own cells.
   int descriptor_pooling = 1;
+  // facade_colour: each cell's descriptor extended by the colours of its own image half, the
+  // near-facade hue-saturation histogram of the branch (64 bins, Hellinger), so that the cosine
+  // of two cells is (1 - w) cos(cells) + w Bhattacharyya(their halves' colours). Opposing views
+  // show a facade in opposite halves, so a surface's cell is compared with the colours of the
+  // half that shows the same buildings in the other view. The 64 channels extend the keypoints'
+  // descriptors and are no keypoints themselves (TensorView::keypoint_channels = channels). An
+  // image darker than colour_min_luminance has no colour part. An inference-time key of the
+  // YAML; 0 = off (docs/learning.md).
+  double cell_context_weight = 0;
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):

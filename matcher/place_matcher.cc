@@ -34,9 +34,10 @@ void CheckCompatible(const MatchTraverse& ref, const MatchTraverse& query) {
         JANUS_INPUT_ERROR(t->name << ": depth for " << t->keypoint_depth_m.size()
                                   << " frames, expected " << t->tensors.size());
       for (size_t f = 0; f < t->keypoint_depth_m.size(); ++f)
-        if (static_cast<int>(t->keypoint_depth_m[f].size()) != first.channels)
+        if (static_cast<int>(t->keypoint_depth_m[f].size()) != first.KeypointChannels())
           JANUS_INPUT_ERROR(t->name << " frame " << f << ": " << t->keypoint_depth_m[f].size()
-                                    << " keypoint depths, expected C = " << first.channels);
+                                    << " keypoint depths, expected one per keypoint, "
+                                    << first.KeypointChannels());
     }
   }
 }

@@ -90,7 +90,7 @@ QueryDistances ComputeDistances(const MatchTraverse& ref, const MatchTraverse& q
   qd.query = q;
   qd.candidates = candidates;
   const TensorView& qt = query.tensors[q];
-  qd.channels = qt.channels;
+  qd.channels = qt.KeypointChannels();  // One distance per keypoint.
   const int nref = ref.num_frames();
   std::vector<int> offsets;
   for (int s : windows.frame_skips) {

@@ -170,7 +170,7 @@ double LostXMatcher::ScorePair(int q, int r) const {
   const TensorView& tq = Q.tensors[q];
   const FrameKeypoints& kr = R.keypoints[r];
   const FrameKeypoints& kq = Q.keypoints[q];
-  const int C = tr.channels;
+  const int C = kr.channels;  // Keypoints.
   std::vector<float> dist(C);
   KeypointDistances(tq, kq, tr, kr, dist.data());
   std::vector<float> d, xr, xq;

@@ -16,6 +16,7 @@
 #include "matcher/dnn_features.h"
 #include "matcher/feature_store.h"
 #include "matcher/global_descriptor.h"
+#include "matcher/keypoints.h"
 #include "matcher/learned_features.h"
 #include "matcher/learned_model.h"
 #include "matcher/npz_features.h"
@@ -514,6 +515,150 @@ TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
     ADD_FAILURE() << "descriptor_pooling accepted on a tensor_mean head";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("descriptor_pooling"), std::string::npos) << e.what();
+  }
+}
+
+// cell_context_weight w: each cell of the matcher's tensor is the network's cell followed by
+// the colours of its own image half (the facade_colour branch's 64 bins, L2-normalised), scaled
+// so that two cells' cosine is (1 - w) cos(cells) + w cos(colours), checked here by hand for a
+// left-half cell of one image against a right-half cell of another (the pairing of opposing
+// views). The colour channels give no keypoints, a dark image has none, the global descriptor
+// is the plain model's, and the key changes the store key, survives a save and is range-checked.
+TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
+  TempDir tmp;
+  LearnedModelInfo info;
+  info.input_width = 96;  // 6 x 4 cells.
+  info.input_height = 64;
+  info.widths = {4, 4, 8, 8};
+  info.channels = 8;
+  info.global_head = "facade_colour";
+  info.global_tensor_weight = 0.5;
+  info.colour_min_luminance = 0.23;
+  info.global_dims = 128 + 8;
+  info.global_widths = {4, 4, 8, 8};
+  LearnedModel::Create(info, 3)->Save(tmp.path() / "plain.yaml");
+  const std::string yaml = ReadFile(tmp.path() / "plain.yaml");
+  ASSERT_EQ(yaml.find("cell_context_weight"), std::string::npos);  // Not written at 0.
+  const size_t at = yaml.find("global_head: ");
+  ASSERT_NE(at, std::string::npos);
+  const auto with = [&](const std::string& value) {
+    std::string y = yaml;
+    y.insert(at, "cell_context_weight: " + value + "\n");
+    const std::filesystem::path p = tmp.path() / ("context" + value + ".yaml");
+    WriteFileAtomic(p, y);
+    return p;
+  };
+  const auto plain = LearnedModel::Load(tmp.path() / "plain.yaml");
+  const auto context = LearnedModel::Load(with("0.2"));
+  EXPECT_DOUBLE_EQ(context->info().cell_context_weight, 0.2);
+  const cv::Mat a = RandomScene(8, 96, 64), b = RandomScene(9, 96, 64);
+  const DenseTensor pa = plain->Extract(a), pb = plain->Extract(b);
+  const DenseTensor ca = context->Extract(a), cb = context->Extract(b);
+  const int C = pa.channels, bins = 64;
+  ASSERT_EQ(ca.channels, C + bins);
+  EXPECT_EQ(ca.keypoint_channels, C);
+  ASSERT_EQ(ca.rows, pa.rows);
+  ASSERT_EQ(ca.cols, 6);
+  // The network's channels are the plain model's, so are the keypoints.
+  for (int i = 0; i < pa.cells(); ++i)
+    for (int k = 0; k < C; ++k) ASSERT_EQ(ca.data[static_cast<size_t>(i) * (C + bins) + k], pa.data[static_cast<size_t>(i) * C + k]);
+  EXPECT_EQ(ComputeKeypoints(ca.View()).cell, ComputeKeypoints(pa.View()).cell);
+  // The halves' colours, from the plain model's global descriptor (its first 2 x 64 values).
+  const auto half = [&](const cv::Mat& image, int h) {
+    const std::vector<float> g = plain->GlobalOfImage(image);
+    std::vector<double> v(g.begin() + h * bins, g.begin() + (h + 1) * bins);
+    double n = 0;
+    for (double x : v) n += x * x;
+    for (double& x : v) x /= std::sqrt(n);
+    return v;
+  };
+  const auto dot = [](const float* x, const float* y, int n) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += static_cast<double>(x[i]) * y[i];
+    return s;
+  };
+  const std::vector<double> left_a = half(a, 0), right_b = half(b, 1);
+  double colours = 0;
+  for (int k = 0; k < bins; ++k) colours += left_a[k] * right_b[k];
+  for (int r = 0; r < pa.rows; ++r)
+    for (int c = 0; c < 3; ++c) {  // A left-half cell of a against a right-half cell of b.
+      const int i = r * 6 + c, j = r * 6 + 5 - c;
+      const float *xa = &pa.data[static_cast<size_t>(i) * C], *xb = &pb.data[static_cast<size_t>(j) * C];
+      const double cos_cells = dot(xa, xb, C) / std::sqrt(dot(xa, xa, C) * dot(xb, xb, C));
+      const float *ya = &ca.data[static_cast<size_t>(i) * (C + bins)], *yb = &cb.data[static_cast<size_t>(j) * (C + bins)];
+      const double cos_context = dot(ya, yb, C + bins) / std::sqrt(dot(ya, ya, C + bins) * dot(yb, yb, C + bins));
+      EXPECT_NEAR(cos_context, 0.8 * cos_cells + 0.2 * colours, 1e-5) << r << " " << c;
+    }
+  // A dark image (below colour_min_luminance) has no colour part.
+  const cv::Mat dark = a * 0.1;
+  const DenseTensor cd = context->Extract(dark);
+  for (int i = 0; i < cd.cells(); ++i)
+    for (int k = C; k < C + bins; ++k) ASSERT_EQ(cd.data[static_cast<size_t>(i) * (C + bins) + k], 0.f);
+  // The global descriptor is the plain model's, given the extended tensor or not.
+  const TensorView view = ca.View(), plain_view = pa.View();
+  EXPECT_EQ(context->GlobalOfImage(a, &view), plain->GlobalOfImage(a, &plain_view));
+  EXPECT_EQ(context->GlobalOfImage(a), plain->GlobalOfImage(a));
+  context->Save(tmp.path() / "resaved.yaml");
+  EXPECT_DOUBLE_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().cell_context_weight, 0.2);
+  LearnedFeatureOptions po, co;
+  po.model = (tmp.path() / "plain.yaml").string();
+  co.model = with("0.2").string();
+  EXPECT_EQ(LearnedFeatureExtractor(po).ConfigString().find("context"), std::string::npos);
+  EXPECT_NE(LearnedFeatureExtractor(co).ConfigString().find("context=0.2"), std::string::npos);
+  for (const std::string bad : {"1", "-0.1", "1.5", ".nan"}) {
+    try {
+      LearnedModel::Load(with(bad));
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cell_context_weight"), std::string::npos) << e.what();
+    }
+  }
+  LearnedModelInfo tensor_mean;  // No colour branch: nothing to append.
+  tensor_mean.cell_context_weight = 0.1;
+  try {
+    tensor_mean.Check();
+    ADD_FAILURE() << "cell_context_weight accepted on a tensor_mean head";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cell_context_weight"), std::string::npos) << e.what();
+  }
+}
+
+// The feature store keeps a tensor's keypoint channels: written to header.yaml only when they
+// are fewer than its channels, read back into every frame, and refused out of range.
+TEST(FeatureStore, KeypointChannelsAreKeptAndChecked) {
+  TempDir tmp;
+  const std::filesystem::path folder = tmp.path() / "entry";
+  FeatureStoreHeader header;
+  header.num_frames = 2;
+  header.source = "test";
+  WriteFeatureStore(folder, header, [](int f) {
+    DenseTensor t(2, 3, 5);
+    t.keypoint_channels = 4;
+    for (size_t i = 0; i < t.data.size(); ++i) t.data[i] = static_cast<float>(f * 100 + i);
+    return t;
+  });
+  const std::string text = ReadFile(folder / "header.yaml");
+  EXPECT_NE(text.find("keypoint_channels: 4"), std::string::npos) << text;
+  const auto store = FeatureStore::Open(folder);
+  EXPECT_EQ(store->Frame(1).keypoint_channels, 4);
+  EXPECT_EQ(store->Frame(1).KeypointChannels(), 4);
+  EXPECT_EQ(store->Frame(1).data[7], 107.f);
+  // A plain tensor writes no key.
+  WriteFeatureStore(tmp.path() / "plain", header, [](int) { return DenseTensor(2, 3, 5); });
+  EXPECT_EQ(ReadFile(tmp.path() / "plain" / "header.yaml").find("keypoint_channels"), std::string::npos);
+  EXPECT_EQ(FeatureStore::Open(tmp.path() / "plain")->Frame(0).KeypointChannels(), 5);
+  for (const std::string bad : {"6", "-1"}) {
+    std::string edited = text;
+    edited.replace(edited.find("keypoint_channels: 4"), 20, "keypoint_channels: " + bad);
+    WriteFileAtomic(folder / "header.yaml", edited);
+    try {
+      FeatureStore::Open(folder);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("header.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find("keypoint_channels"), std::string::npos) << what;
+    }
   }
 }
 

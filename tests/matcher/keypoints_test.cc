@@ -40,6 +40,41 @@ TEST(Keypoints, ArgmaxFirstMaximumNormsAndDistances) {
   EXPECT_NEAR(out[1], 0.0f, 1e-6);
 }
 
+// keypoint_channels K < C: only the first K channels give keypoints; the channels after them
+// extend every keypoint's descriptor (its norm and its cosines). 1 x 3 grid, C = 3, K = 2.
+TEST(Keypoints, OnlyTheKeypointChannelsGiveKeypointsAndEveryChannelDescribes) {
+  DenseTensor t(1, 3, 3);
+  t.keypoint_channels = 2;
+  t.At(0, 0, 0) = 3; t.At(0, 0, 1) = 0; t.At(0, 0, 2) = 4;  // norm 5
+  t.At(0, 1, 0) = 0; t.At(0, 1, 1) = 2; t.At(0, 1, 2) = 9;  // channel 2 peaks here: no keypoint
+  const FrameKeypoints kp = ComputeKeypoints(t.View());
+  ASSERT_EQ(kp.channels, 2);
+  EXPECT_EQ(kp.dims, 3);
+  ASSERT_EQ(kp.cell.size(), 2u);
+  ASSERT_EQ(kp.order.size(), 2u);
+  EXPECT_EQ(kp.cell[0], 0);
+  EXPECT_EQ(kp.cell[1], 1);
+  EXPECT_FLOAT_EQ(kp.inv_norm[0], 0.2f);  // Over all three channels.
+  float d[3];
+  kp.Descriptor(t.View(), 0, d);
+  EXPECT_FLOAT_EQ(d[0], 0.6f);
+  EXPECT_FLOAT_EQ(d[1], 0.f);
+  EXPECT_FLOAT_EQ(d[2], 0.8f);
+  DenseTensor u(1, 3, 3);
+  u.keypoint_channels = 2;
+  u.At(0, 2, 0) = 1; u.At(0, 2, 1) = 0; u.At(0, 2, 2) = 1;  // channel 0's keypoint: (1, 0, 1) / sqrt 2
+  u.At(0, 0, 1) = 1;                                           // channel 1's keypoint: (0, 1, 0)
+  const FrameKeypoints ku = ComputeKeypoints(u.View());
+  float out[2];
+  KeypointDistances(t.View(), kp, u.View(), ku, out);
+  // channel 0: (0.6, 0, 0.8) . (1, 0, 1) / sqrt 2 = 1.4 / sqrt 2; channel 1: (0, 2, 9) / sqrt 85 . (0, 1, 0).
+  EXPECT_NEAR(out[0], 1 - 1.4 / std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(out[1], 1 - 2 / std::sqrt(85.0), 1e-6);
+  // Two tensors whose keypoint channels differ cannot be matched.
+  DenseTensor all(1, 3, 3);
+  EXPECT_THROW(CheckSameShape(t.View(), all.View(), "frame"), InputError);
+}
+
 TEST(Keypoints, ZeroVectorHasDistanceOne) {
   DenseTensor a(1, 1, 3), b(1, 1, 3);
   b.At(0, 0, 1) = 1;
