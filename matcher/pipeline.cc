@@ -225,6 +225,13 @@ PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& quer
 void ExportSeq2Single(const LoadedTraverse& t, const fs::path& root, const std::string& name,
                       const VladOptions& vlad_options, const Vlad* codebook) {
   const int n = t.match.num_frames();
+  // seq2single's reference code takes a keypoint from every channel of a tensor.
+  if (n > 0 && t.match.tensors[0].KeypointChannels() != t.match.tensors[0].channels)
+    JANUS_INPUT_ERROR("export " << name << ": the tensors have " << t.match.tensors[0].channels << " channels of which only "
+                                << t.match.tensors[0].KeypointChannels()
+                                << " give keypoints (a learned model's cell_context_weight), which seq2single's layout cannot "
+                                   "express. Violated constraint: every channel a keypoint channel; export with a model "
+                                   "without the key (for instance --model models/janus-features-v7.yaml)");
   const fs::path kdir = root / "kpDesc_C5Tensor" / name;
   fs::create_directories(kdir);
   Progress progress("export " + name, n);
