@@ -66,6 +66,22 @@ TEST(PipelineHostile, FeatureCacheSymlinkedOutsideIsRefused) {
   EXPECT_TRUE(fs::is_empty(outside.path()));
 }
 
+// seq2single's layout takes a keypoint from every channel: tensors whose last channels only
+// describe (a learned model's cell_context_weight) are refused before anything is written.
+TEST(PipelineHostile, ExportRefusesTensorsWithDescriptorOnlyChannels) {
+  TempDir tmp;
+  WriteDataset(tmp.path() / "ds", 3, 3);
+  const auto t = LoadTraverse(TraverseSource::InDataset(tmp.path() / "ds", "a"), Small());
+  ASSERT_GT(t->match.tensors.at(0).channels, 1);
+  for (TensorView& v : t->match.tensors) v.keypoint_channels = v.channels - 1;
+  VladOptions vo;
+  vo.num_clusters = 2;
+  const std::string error = ErrorOf([&] { ExportSeq2Single(*t, tmp.path() / "s2s", "a_front", vo); });
+  EXPECT_THAT(error, HasSubstr("give keypoints"));
+  EXPECT_THAT(error, HasSubstr("Violated constraint"));
+  EXPECT_FALSE(fs::exists(tmp.path() / "s2s"));
+}
+
 TEST(PipelineHostile, DepthDataOfTheWrongSizeIsRefusedBeforeInflating) {
   TempDir tmp;
   WriteDataset(tmp.path() / "ds", 3, 3);
