@@ -428,35 +428,48 @@ TEST(LearnedFeatures, GreyWorldUndoesAColourCast) {
   }
 }
 
+// A small facade_colour model with a tensor_mean part (6 x 4 cells of 8 channels at 96 x 64),
+// saved as <dir>/plain.yaml, and copies of its YAML with one more key.
+struct SmallColourModel {
+  explicit SmallColourModel(const std::filesystem::path& dir, double colour_min_luminance = 0) : dir(dir) {
+    LearnedModelInfo info;
+    info.input_width = 96;
+    info.input_height = 64;
+    info.widths = {4, 4, 8, 8};
+    info.channels = 8;
+    info.global_head = "facade_colour";
+    info.global_tensor_weight = 0.5;
+    info.colour_min_luminance = colour_min_luminance;
+    info.global_dims = 128 + 8;
+    info.global_widths = {4, 4, 8, 8};
+    LearnedModel::Create(info, 3)->Save(plain());
+    yaml = ReadFile(plain());
+  }
+  std::filesystem::path plain() const { return dir / "plain.yaml"; }
+  // plain.yaml with "key: value" before global_head, saved as <dir>/<key><value>.yaml.
+  std::filesystem::path With(const std::string& key, const std::string& value) const {
+    std::string y = yaml;
+    y.insert(y.find("global_head: "), key + ": " + value + "\n");
+    const std::filesystem::path p = dir / (key + value + ".yaml");
+    WriteFileAtomic(p, y);
+    return p;
+  }
+  std::filesystem::path dir;
+  std::string yaml;
+};
+
 // descriptor_pooling k: each cell of the matcher's tensor is the mean of the k x k cells
 // around it in the network's own tensor (fewer at the border: only cells inside count), computed
 // here by hand from the unpooled tensor; the key changes the tensor store's key (and only when
 // set), and even, out-of-range values are refused naming the key.
 TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
   TempDir tmp;
-  LearnedModelInfo info;
-  info.input_width = 96;  // 6 x 4 cells.
-  info.input_height = 64;
-  info.widths = {4, 4, 8, 8};
-  info.channels = 8;
-  info.global_head = "facade_colour";  // With a tensor_mean part, which must read the unpooled cells.
-  info.global_tensor_weight = 0.5;
-  info.global_dims = 128 + 8;
-  info.global_widths = {4, 4, 8, 8};
-  LearnedModel::Create(info, 3)->Save(tmp.path() / "plain.yaml");
-  const std::string yaml = ReadFile(tmp.path() / "plain.yaml");
-  ASSERT_EQ(yaml.find("descriptor_pooling"), std::string::npos);  // Not written at 1.
-  const size_t at = yaml.find("global_head: ");
-  ASSERT_NE(at, std::string::npos);
-  const auto with = [&](const std::string& value) {
-    std::string y = yaml;
-    y.insert(at, "descriptor_pooling: " + value + "\n");
-    const std::filesystem::path p = tmp.path() / ("pool" + value + ".yaml");
-    WriteFileAtomic(p, y);
-    return p;
-  };
+  // Its tensor_mean part must read the unpooled cells.
+  const SmallColourModel m(tmp.path());
+  ASSERT_EQ(m.yaml.find("descriptor_pooling"), std::string::npos);  // Not written at 1.
+  const auto with = [&](const std::string& value) { return m.With("descriptor_pooling", value); };
   const cv::Mat image = RandomScene(8, 96, 64);
-  const auto plain_model = LearnedModel::Load(tmp.path() / "plain.yaml");
+  const auto plain_model = LearnedModel::Load(m.plain());
   const DenseTensor raw = plain_model->Extract(image);
   const std::vector<float> plain_global = plain_model->GlobalOfImage(image);
   ASSERT_EQ(raw.rows, 4);
@@ -496,7 +509,7 @@ TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
     EXPECT_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().descriptor_pooling, k);
   }
   LearnedFeatureOptions plain, pooled;
-  plain.model = (tmp.path() / "plain.yaml").string();
+  plain.model = m.plain().string();
   pooled.model = with("3").string();
   EXPECT_EQ(LearnedFeatureExtractor(plain).ConfigString().find("pool"), std::string::npos);
   EXPECT_NE(LearnedFeatureExtractor(pooled).ConfigString(), LearnedFeatureExtractor(plain).ConfigString());
@@ -526,29 +539,10 @@ TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
 // is the plain model's, and the key changes the store key, survives a save and is range-checked.
 TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
   TempDir tmp;
-  LearnedModelInfo info;
-  info.input_width = 96;  // 6 x 4 cells.
-  info.input_height = 64;
-  info.widths = {4, 4, 8, 8};
-  info.channels = 8;
-  info.global_head = "facade_colour";
-  info.global_tensor_weight = 0.5;
-  info.colour_min_luminance = 0.23;
-  info.global_dims = 128 + 8;
-  info.global_widths = {4, 4, 8, 8};
-  LearnedModel::Create(info, 3)->Save(tmp.path() / "plain.yaml");
-  const std::string yaml = ReadFile(tmp.path() / "plain.yaml");
-  ASSERT_EQ(yaml.find("cell_context_weight"), std::string::npos);  // Not written at 0.
-  const size_t at = yaml.find("global_head: ");
-  ASSERT_NE(at, std::string::npos);
-  const auto with = [&](const std::string& value) {
-    std::string y = yaml;
-    y.insert(at, "cell_context_weight: " + value + "\n");
-    const std::filesystem::path p = tmp.path() / ("context" + value + ".yaml");
-    WriteFileAtomic(p, y);
-    return p;
-  };
-  const auto plain = LearnedModel::Load(tmp.path() / "plain.yaml");
+  const SmallColourModel m(tmp.path(), /*colour_min_luminance=*/0.23);
+  ASSERT_EQ(m.yaml.find("cell_context_weight"), std::string::npos);  // Not written at 0.
+  const auto with = [&](const std::string& value) { return m.With("cell_context_weight", value); };
+  const auto plain = LearnedModel::Load(m.plain());
   const auto context = LearnedModel::Load(with("0.2"));
   EXPECT_DOUBLE_EQ(context->info().cell_context_weight, 0.2);
   const cv::Mat a = RandomScene(8, 96, 64), b = RandomScene(9, 96, 64);
@@ -601,7 +595,7 @@ TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
   context->Save(tmp.path() / "resaved.yaml");
   EXPECT_DOUBLE_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().cell_context_weight, 0.2);
   LearnedFeatureOptions po, co;
-  po.model = (tmp.path() / "plain.yaml").string();
+  po.model = m.plain().string();
   co.model = with("0.2").string();
   EXPECT_EQ(LearnedFeatureExtractor(po).ConfigString().find("context"), std::string::npos);
   EXPECT_NE(LearnedFeatureExtractor(co).ConfigString().find("context=0.2"), std::string::npos);
