@@ -9,7 +9,7 @@ namespace janus {
 // activations and gradients of 20-200 MB each, so each step the kernel faulted in and
 // zeroed every page of them again. Disabling mmap for the main heap and raising the trim
 // threshold to 1 GB lets the next step reuse those pages. On the 2-core VM the keypoint
-// recipe runs 2.3 times as fast, with byte-identical weights and a peak resident set 2 %
+// recipe runs 2.1 times as fast, with byte-identical weights and a peak resident set 2 %
 // larger (docs/performance.md). Results do not depend on it: only where blocks live changes.
 // Called once at the start of main(); a no-op without glibc and under AddressSanitizer, whose
 // allocator is its own.
