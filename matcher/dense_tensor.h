@@ -18,7 +18,8 @@ struct TensorView {
   int stride = 16;              // Input pixels per grid cell (conv5 of VGG: 16).
   // Channels whose argmax cells are keypoints: the first keypoint_channels (0: all). The
   // channels after them only extend every keypoint's descriptor (a learned model's
-  // cell_context_weight: the colours of the cell's image half).
+  // cell_context_weight and cell_half_mean_weight: the colours and the mean cell of the cell's
+  // image half).
   int keypoint_channels = 0;
 
   int cells() const { return rows * cols; }

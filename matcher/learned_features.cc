@@ -78,6 +78,7 @@ std::string LearnedFeatureExtractor::ConfigString() const {
   // Absent at 1, so the stores of models without the key keep their entries.
   if (model_->info().descriptor_pooling != 1) s << ";pool=" << model_->info().descriptor_pooling;
   if (model_->info().cell_context_weight > 0) s << ";context=" << model_->info().cell_context_weight;
+  if (model_->info().cell_half_mean_weight > 0) s << ";half_mean=" << model_->info().cell_half_mean_weight;
   return s.str();
 }
 

@@ -98,6 +98,8 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, cell_context_weight,
                      cell_context_weight >= 0 && cell_context_weight < 1 &&
                          (cell_context_weight == 0 || global_head == "facade_colour"));
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_half_mean_weight,
+                     cell_half_mean_weight >= 0 && cell_context_weight + cell_half_mean_weight < 1);
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -345,6 +347,8 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
     e << YAML::Key << "descriptor_pooling" << YAML::Value << info_.descriptor_pooling;
   if (info_.cell_context_weight > 0)
     e << YAML::Key << "cell_context_weight" << YAML::Value << info_.cell_context_weight;
+  if (info_.cell_half_mean_weight > 0)
+    e << YAML::Key << "cell_half_mean_weight" << YAML::Value << info_.cell_half_mean_weight;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -371,6 +375,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("colour_balance", &info.colour_balance);              // Absent: none.
   map.Get("descriptor_pooling", &info.descriptor_pooling);      // Absent: 1 (the network's own cells).
   map.Get("cell_context_weight", &info.cell_context_weight);    // Absent: 0 (the cells alone).
+  map.Get("cell_half_mean_weight", &info.cell_half_mean_weight);  // Absent: 0.
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
@@ -425,46 +430,74 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
   const int rows = static_cast<int>(dense.size(1)), cols = static_cast<int>(dense.size(2));
   const int stride = std::max(1, image.cols / cols);
   const int C = info_.channels;
-  const double w = info_.cell_context_weight;
-  if (w == 0) {
+  if (!info_.HasCellContext()) {
     DenseTensor t(rows, cols, C, stride);
     std::memcpy(t.data.data(), dense.data_ptr<float>(), t.data.size() * sizeof(float));
     return t;
   }
-  // The branch's colours of each half, each L2-normalised (Hellinger: their dot product is the
-  // Bhattacharyya coefficient of the two histograms); none for a dark image.
-  namespace F = torch::nn::functional;
-  const torch::Tensor colours = holder_->net->GlobalOfImage(input).contiguous();  // [1, 2 x bins]
-  const int bins = static_cast<int>(colours.size(1) / 2);
-  const bool dark = TooDarkForColours(image, info_);
-  auto half = [&](int h) {
-    return F::normalize(colours.narrow(1, h * bins, bins), F::NormalizeFuncOptions().dim(1).eps(1e-12)).contiguous();
-  };
-  const torch::Tensor left = half(0), right = half(1);
-  const float* dl = left.data_ptr<float>();
-  const float* dr = right.data_ptr<float>();
-  // A cell's colour part is scaled by its own norm so that its cosine with another cell is
-  // (1 - w) cos(cells) + w cos(colours).
-  const double scale = std::sqrt(w / (1 - w));
-  DenseTensor t(rows, cols, C + bins, stride);
-  t.keypoint_channels = C;
   const float* src = dense.data_ptr<float>();
+  // The middle column of an odd grid belongs to neither half, as in the colour branch.
+  auto half_of = [&](int c) { return cols % 2 == 1 && c == cols / 2 ? -1 : (c < cols / 2 ? 0 : 1); };
+  auto norm = [](const float* x, int n) {
+    double xx = 0;
+    for (int k = 0; k < n; ++k) xx += static_cast<double>(x[k]) * x[k];
+    return std::sqrt(xx);
+  };
+  // Each half's context, [half][dims], L2-normalised; all zeros where a half has none.
+  std::vector<std::vector<float>> context(2);
+  const double w = info_.cell_context_weight, v = info_.cell_half_mean_weight;
+  int bins = 0;
+  if (w > 0) {
+    // The branch's colours of each half, each L2-normalised (Hellinger: their dot product is the
+    // Bhattacharyya coefficient of the two histograms); none for a dark image.
+    namespace F = torch::nn::functional;
+    const torch::Tensor colours = holder_->net->GlobalOfImage(input).contiguous();  // [1, 2 x bins]
+    bins = static_cast<int>(colours.size(1) / 2);
+    const bool dark = TooDarkForColours(image, info_);
+    for (int h = 0; h < 2; ++h) {
+      const torch::Tensor one =
+          F::normalize(colours.narrow(1, h * bins, bins), F::NormalizeFuncOptions().dim(1).eps(1e-12)).contiguous();
+      context[h].assign(bins, 0.f);
+      if (!dark) std::copy_n(one.data_ptr<float>(), bins, context[h].begin());
+    }
+  }
+  if (v > 0) {
+    // The mean of each half's unit cells, in double and in the cells' order (deterministic).
+    std::vector<double> mean(2 * static_cast<size_t>(C), 0.0);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const int h = half_of(c);
+        if (h < 0) continue;
+        const float* x = src + (static_cast<size_t>(r) * cols + c) * C;
+        const double n = norm(x, C);
+        if (n == 0) continue;
+        for (int k = 0; k < C; ++k) mean[h * C + k] += x[k] / n;
+      }
+    for (int h = 0; h < 2; ++h) {
+      double mm = 0;
+      for (int k = 0; k < C; ++k) mm += mean[h * C + k] * mean[h * C + k];
+      const double n = std::sqrt(mm);
+      for (int k = 0; k < C; ++k) context[h].push_back(n > 0 ? static_cast<float>(mean[h * C + k] / n) : 0.f);
+    }
+  }
+  // A cell's context parts are scaled by its own norm so that its cosine with another cell is
+  // (1 - w - v) cos(cells) + w cos(colours) + v cos(half means).
+  const double colour_scale = std::sqrt(w / (1 - w - v)), mean_scale = std::sqrt(v / (1 - w - v));
+  const int D = C + static_cast<int>(context[0].size());
+  DenseTensor t(rows, cols, D, stride);
+  t.keypoint_channels = C;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
       const size_t i = static_cast<size_t>(r) * cols + c;
       const float* x = src + i * C;
-      float* out = t.data.data() + i * (C + bins);
-      double xx = 0;
-      for (int k = 0; k < C; ++k) {
-        out[k] = x[k];
-        xx += static_cast<double>(x[k]) * x[k];
-      }
-      // The middle column of an odd grid belongs to neither half, as in the branch.
-      const bool middle = cols % 2 == 1 && c == cols / 2;
-      if (dark || middle) continue;
-      const float* h = c < cols / 2 ? dl : dr;
-      const double s = std::sqrt(xx) * scale;
-      for (int k = 0; k < bins; ++k) out[C + k] = static_cast<float>(s * h[k]);
+      float* out = t.data.data() + i * D;
+      std::copy_n(x, C, out);
+      const int h = half_of(c);
+      if (h < 0) continue;
+      const double n = norm(x, C);
+      const std::vector<float>& ctx = context[h];
+      for (int k = 0; k < bins; ++k) out[C + k] = static_cast<float>(n * colour_scale * ctx[k]);
+      for (size_t k = bins; k < ctx.size(); ++k) out[C + k] = static_cast<float>(n * mean_scale * ctx[k]);
     }
   return t;
 }
@@ -476,10 +509,10 @@ std::vector<float> LearnedModel::Global(const TensorView& tensor) const {
 }
 
 std::vector<float> LearnedModel::TensorMean(const TensorView& tensor) const {
-  // The head reads the network's C channels; a cell_context_weight's colour channels after
-  // them are not its input.
+  // The head reads the network's C channels; the context channels after them
+  // (cell_context_weight, cell_half_mean_weight) are not its input.
   if (tensor.KeypointChannels() != info_.channels ||
-      (tensor.channels != info_.channels && info_.cell_context_weight == 0))
+      (tensor.channels != info_.channels && !info_.HasCellContext()))
     JANUS_INPUT_ERROR("learned global descriptor: tensor has " << tensor.channels << " channels ("
                       << tensor.KeypointChannels() << " keypoint channels), the model's head expects "
                       << info_.channels);

@@ -96,6 +96,18 @@ struct LearnedModelInfo : ModelProvenance {
   // image darker than colour_min_luminance has no colour part. An inference-time key of the
   // YAML; 0 = off (docs/learning.md).
   double cell_context_weight = 0;
+  // Each cell's descriptor extended (after any cell_context_weight colours) by the mean of its
+  // own image half's cells: each of the half's cells L2-normalised, their mean L2-normalised, so
+  // that the cosine of two cells is (1 - w - v) cos(cells) + w Bhattacharyya(colours) + v
+  // cos(their halves' mean cells), w = cell_context_weight, v this. As for the colours, opposing
+  // views show a facade in opposite halves, and a keypoint is compared together with what the
+  // rest of its half shows; unlike them it holds at night too. Any global head (the global
+  // descriptor still reads the network's cells); keypoints as for cell_context_weight. An
+  // inference-time key of the YAML; 0 = off (docs/learning.md).
+  double cell_half_mean_weight = 0;
+  // True when the matcher's cells carry channels after the network's (cell_context_weight,
+  // cell_half_mean_weight), which describe the keypoints but are no keypoints themselves.
+  bool HasCellContext() const { return cell_context_weight > 0 || cell_half_mean_weight > 0; }
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):

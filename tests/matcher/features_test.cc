@@ -446,11 +446,12 @@ struct SmallColourModel {
     yaml = ReadFile(plain());
   }
   std::filesystem::path plain() const { return dir / "plain.yaml"; }
-  // plain.yaml with "key: value" before global_head, saved as <dir>/<key><value>.yaml.
-  std::filesystem::path With(const std::string& key, const std::string& value) const {
+  // plain.yaml with "key: value" (and the lines `more`) before global_head, saved as
+  // <dir>/<key><value><n>.yaml.
+  std::filesystem::path With(const std::string& key, const std::string& value, const std::string& more = "") const {
     std::string y = yaml;
-    y.insert(y.find("global_head: "), key + ": " + value + "\n");
-    const std::filesystem::path p = dir / (key + value + ".yaml");
+    y.insert(y.find("global_head: "), key + ": " + value + "\n" + more);
+    const std::filesystem::path p = dir / (key + value + std::to_string(more.size()) + ".yaml");
     WriteFileAtomic(p, y);
     return p;
   }
@@ -614,6 +615,107 @@ TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
     ADD_FAILURE() << "cell_context_weight accepted on a tensor_mean head";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cell_context_weight"), std::string::npos) << e.what();
+  }
+}
+
+// cell_half_mean_weight v (with cell_context_weight w): each cell of the matcher's tensor is the
+// network's cell, then its half's colours, then the mean of its own image half's unit cells
+// (L2-normalised), scaled so that two cells' cosine is (1 - w - v) cos(cells) + w cos(colours) +
+// v cos(half means), checked here by hand from the plain model's tensor for a left-half cell of
+// one image against a right-half cell of another. A dark image loses its colours but keeps its
+// half means; the key works without the colours too, keeps the plain model's keypoints and
+// global descriptor, changes the store key, survives a save and is range-checked.
+TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
+  TempDir tmp;
+  const SmallColourModel m(tmp.path(), /*colour_min_luminance=*/0.23);
+  ASSERT_EQ(m.yaml.find("cell_half_mean_weight"), std::string::npos);  // Not written at 0.
+  const auto plain = LearnedModel::Load(m.plain());
+  const auto both = LearnedModel::Load(m.With("cell_half_mean_weight", "0.3", "cell_context_weight: 0.2\n"));
+  const auto means_only = LearnedModel::Load(m.With("cell_half_mean_weight", "0.3"));
+  EXPECT_DOUBLE_EQ(both->info().cell_half_mean_weight, 0.3);
+  const cv::Mat a = RandomScene(8, 96, 64), b = RandomScene(9, 96, 64), dark = a * 0.1;
+  const DenseTensor pa = plain->Extract(a), pb = plain->Extract(b), pd = plain->Extract(dark);
+  const int C = pa.channels, bins = 64, cols = pa.cols;
+  ASSERT_EQ(cols, 6);
+  const auto dot = [](const auto* x, const auto* y, int n) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += static_cast<double>(x[i]) * y[i];
+    return s;
+  };
+  const auto cosine = [&](const float* x, const float* y, int n) { return dot(x, y, n) / std::sqrt(dot(x, x, n) * dot(y, y, n)); };
+  // The mean of half h's unit cells, by hand.
+  const auto half_mean = [&](const DenseTensor& t, int h) {
+    std::vector<double> mean(C, 0.0);
+    for (int r = 0; r < t.rows; ++r)
+      for (int c = h * cols / 2; c < (h + 1) * cols / 2; ++c) {
+        const float* x = &t.data[(static_cast<size_t>(r) * cols + c) * C];
+        const double n = std::sqrt(dot(x, x, C));
+        for (int k = 0; k < C; ++k) mean[k] += x[k] / n;
+      }
+    return mean;
+  };
+  const std::vector<double> mean_left_a = half_mean(pa, 0), mean_right_b = half_mean(pb, 1);
+  const double cos_means = dot(mean_left_a.data(), mean_right_b.data(), C) /
+                           std::sqrt(dot(mean_left_a.data(), mean_left_a.data(), C) *
+                                     dot(mean_right_b.data(), mean_right_b.data(), C));
+  // The halves' colours, from the plain model's global descriptor (its first 2 x 64 values).
+  const std::vector<float> ga = plain->GlobalOfImage(a), gb = plain->GlobalOfImage(b);
+  const double colours = cosine(ga.data(), gb.data() + bins, bins);  // Left of a, right of b.
+  const DenseTensor ba = both->Extract(a), bb = both->Extract(b), bd = both->Extract(dark);
+  const DenseTensor ma = means_only->Extract(a), mb = means_only->Extract(b);
+  const int D = C + bins + C;
+  ASSERT_EQ(ba.channels, D);
+  ASSERT_EQ(ma.channels, 2 * C);
+  EXPECT_EQ(ba.keypoint_channels, C);
+  EXPECT_EQ(ma.keypoint_channels, C);
+  for (int i = 0; i < pa.cells(); ++i)
+    for (int k = 0; k < C; ++k) {
+      ASSERT_EQ(ba.data[static_cast<size_t>(i) * D + k], pa.data[static_cast<size_t>(i) * C + k]);
+      ASSERT_EQ(ma.data[static_cast<size_t>(i) * 2 * C + k], pa.data[static_cast<size_t>(i) * C + k]);
+    }
+  EXPECT_EQ(ComputeKeypoints(ba.View()).cell, ComputeKeypoints(pa.View()).cell);
+  EXPECT_EQ(ComputeKeypoints(ma.View()).cell, ComputeKeypoints(pa.View()).cell);
+  for (int r = 0; r < pa.rows; ++r)
+    for (int c = 0; c < 3; ++c) {  // A left-half cell of a against a right-half cell of b.
+      const int i = r * cols + c, j = r * cols + cols - 1 - c;
+      const double cos_cells = cosine(&pa.data[static_cast<size_t>(i) * C], &pb.data[static_cast<size_t>(j) * C], C);
+      EXPECT_NEAR(cosine(&ba.data[static_cast<size_t>(i) * D], &bb.data[static_cast<size_t>(j) * D], D),
+                  0.5 * cos_cells + 0.2 * colours + 0.3 * cos_means, 1e-5)
+          << r << " " << c;
+      EXPECT_NEAR(cosine(&ma.data[static_cast<size_t>(i) * 2 * C], &mb.data[static_cast<size_t>(j) * 2 * C], 2 * C),
+                  0.7 * cos_cells + 0.3 * cos_means, 1e-5)
+          << r << " " << c;
+    }
+  // A dark image: no colours, its own half means, each cell's part scaled to sqrt(0.3 / 0.5) of its norm.
+  const std::vector<double> mean_right_dark = half_mean(pd, 1);
+  const double n_mean = std::sqrt(dot(mean_right_dark.data(), mean_right_dark.data(), C));
+  for (int r = 0; r < pd.rows; ++r)
+    for (int c = 3; c < cols; ++c) {
+      const size_t i = static_cast<size_t>(r) * cols + c;
+      const double n = std::sqrt(dot(&pd.data[i * C], &pd.data[i * C], C));
+      for (int k = 0; k < bins; ++k) ASSERT_EQ(bd.data[i * D + C + k], 0.f);
+      for (int k = 0; k < C; ++k)
+        EXPECT_NEAR(bd.data[i * D + C + bins + k], n * std::sqrt(0.3 / 0.5) * mean_right_dark[k] / n_mean, 1e-5 * n);
+    }
+  // The global descriptor is the plain model's, given the extended tensor or not.
+  const TensorView view = ba.View(), plain_view = pa.View();
+  EXPECT_EQ(both->GlobalOfImage(a, &view), plain->GlobalOfImage(a, &plain_view));
+  EXPECT_EQ(both->GlobalOfImage(a), plain->GlobalOfImage(a));
+  both->Save(tmp.path() / "resaved.yaml");
+  EXPECT_DOUBLE_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().cell_half_mean_weight, 0.3);
+  LearnedFeatureOptions po, mo;
+  po.model = m.plain().string();
+  mo.model = m.With("cell_half_mean_weight", "0.3").string();
+  EXPECT_EQ(LearnedFeatureExtractor(po).ConfigString().find("half_mean"), std::string::npos);
+  EXPECT_NE(LearnedFeatureExtractor(mo).ConfigString().find("half_mean=0.3"), std::string::npos);
+  for (const auto& [bad, more] : std::vector<std::pair<std::string, std::string>>{
+           {"1", ""}, {"-0.1", ""}, {".nan", ""}, {"0.8", "cell_context_weight: 0.2\n"}}) {
+    try {
+      LearnedModel::Load(m.With("cell_half_mean_weight", bad, more));
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("cell_half_mean_weight"), std::string::npos) << e.what();
+    }
   }
 }
 
