@@ -623,7 +623,7 @@ TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
 // (L2-normalised), scaled so that two cells' cosine is (1 - w - v) cos(cells) + w cos(colours) +
 // v cos(half means), checked here by hand from the plain model's tensor for a left-half cell of
 // one image against a right-half cell of another. A dark image loses its colours but keeps its
-// half means; the key works without the colours too, keeps the plain model's keypoints and
+// half means; the key works without the colours and with a tensor_mean head too, keeps the plain model's keypoints and
 // global descriptor, changes the store key, survives a save and is range-checked.
 TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
   TempDir tmp;
@@ -708,6 +708,21 @@ TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
   mo.model = m.With("cell_half_mean_weight", "0.3").string();
   EXPECT_EQ(LearnedFeatureExtractor(po).ConfigString().find("half_mean"), std::string::npos);
   EXPECT_NE(LearnedFeatureExtractor(mo).ConfigString().find("half_mean=0.3"), std::string::npos);
+  // A tensor_mean model may have the key: its global descriptor reads the network's channels.
+  LearnedModelInfo tensor_mean;
+  tensor_mean.input_width = 96;
+  tensor_mean.input_height = 64;
+  tensor_mean.widths = {4, 4, 8, 8};
+  tensor_mean.channels = 8;
+  tensor_mean.global_dims = 8;
+  LearnedModel::Create(tensor_mean, 5)->Save(tmp.path() / "tm.yaml");
+  tensor_mean.cell_half_mean_weight = 0.3;
+  LearnedModel::Create(tensor_mean, 5)->Save(tmp.path() / "tm_means.yaml");
+  const auto tm_plain = LearnedModel::Load(tmp.path() / "tm.yaml");
+  const auto tm_means = LearnedModel::Load(tmp.path() / "tm_means.yaml");
+  const DenseTensor tp = tm_plain->Extract(a), tq = tm_means->Extract(a);
+  ASSERT_EQ(tq.channels, 2 * C);
+  EXPECT_EQ(tm_means->Global(tq.View()), tm_plain->Global(tp.View()));
   for (const auto& [bad, more] : std::vector<std::pair<std::string, std::string>>{
            {"1", ""}, {"-0.1", ""}, {".nan", ""}, {"0.8", "cell_context_weight: 0.2\n"}}) {
     try {
