@@ -54,7 +54,7 @@ void RegisterBenchFeatures(CLI::App* bench) {
     };
     global(0);
     std::printf("bench features: global descriptor given the tensor (%s head, %d values)\n",
-                model.info().global_head.c_str(), model.info().global_dims);
+                model.info().global_head.c_str(), model.info().GlobalDescriptorDims());
     for (int t : a->threads) {
       const auto t0 = std::chrono::steady_clock::now();
       ParallelFor(a->frames, t, [&](long i) { global(i); });

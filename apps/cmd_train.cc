@@ -150,6 +150,10 @@ void RegisterTrainFeatures(CLI::App* train) {
   cmd->add_option("--cell-half-mean-weight", o->model.cell_half_mean_weight,
                   "extend each cell's descriptor by the mean of its image half's cells, weighted v in the cosine "
                   "(written to the model YAML; an inference-time key; default 0 = off)");
+  cmd->add_option("--global-half-mean-weight", o->model.global_half_mean_weight,
+                  "facade_colour: append the means of the image halves' cells to the global descriptor, weighted h in "
+                  "the cosine; a dark image is described by them alone (written to the model YAML; an inference-time "
+                  "key; default 0 = off)");
   cmd->add_option("--global-cell-norm", o->model.global_cell_norm,
                   "image_halves: centre each cell's descriptor by the image's own statistics (instance) or by the "
                   "training batches' running mean (running_mean; default instance)");

@@ -100,7 +100,7 @@ GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const Matc
   GlobalDescriptors out;
   out.source = traverse.name + " (learned " + model.info().global_head + ")";
   const long n = traverse.num_frames();
-  const int dims = model.info().global_dims;
+  const int dims = model.info().GlobalDescriptorDims();
   out.rows.resize(n, dims);
   const bool from_image = model.GlobalFromImage();
   if (from_image && traverse.dataset == nullptr)

@@ -98,6 +98,9 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, cell_context_weight,
                      cell_context_weight >= 0 && cell_context_weight < 1 &&
                          (cell_context_weight == 0 || global_head == "facade_colour"));
+  JANUS_CHECK_OPTION(LearnedModelInfo, global_half_mean_weight,
+                     global_half_mean_weight >= 0 && global_half_mean_weight < 1 &&
+                         (global_half_mean_weight == 0 || global_head == "facade_colour"));
   JANUS_CHECK_OPTION(LearnedModelInfo, cell_half_mean_weight,
                      cell_half_mean_weight >= 0 && cell_context_weight + cell_half_mean_weight < 1);
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
@@ -349,6 +352,8 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
     e << YAML::Key << "cell_context_weight" << YAML::Value << info_.cell_context_weight;
   if (info_.cell_half_mean_weight > 0)
     e << YAML::Key << "cell_half_mean_weight" << YAML::Value << info_.cell_half_mean_weight;
+  if (info_.global_half_mean_weight > 0)
+    e << YAML::Key << "global_half_mean_weight" << YAML::Value << info_.global_half_mean_weight;
   if (info_.GlobalFromImage()) {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
@@ -376,6 +381,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("descriptor_pooling", &info.descriptor_pooling);      // Absent: 1 (the network's own cells).
   map.Get("cell_context_weight", &info.cell_context_weight);    // Absent: 0 (the cells alone).
   map.Get("cell_half_mean_weight", &info.cell_half_mean_weight);  // Absent: 0.
+  map.Get("global_half_mean_weight", &info.global_half_mean_weight);  // Absent: 0.
   ReadTrainingRecord(map, &info);
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
@@ -421,6 +427,34 @@ bool TooDarkForColours(const cv::Mat& image, const LearnedModelInfo& info) {
   return luminance < info.colour_min_luminance;
 }
 
+// The mean of each image half's unit cells, each mean L2-normalised (zeros for a half without
+// cells): [left (C), right (C)]. `cells` is rows x cols cells of `stride` floats, of which the
+// first C are the network's. The middle column of an odd grid belongs to neither half, as in
+// the colour branch. Summed in double in the cells' order (deterministic).
+std::vector<float> HalfMeans(const float* cells, int rows, int cols, int C, int stride) {
+  std::vector<double> mean(2 * static_cast<size_t>(C), 0.0);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      if (cols % 2 == 1 && c == cols / 2) continue;
+      const int h = c < cols / 2 ? 0 : 1;
+      const float* x = cells + (static_cast<size_t>(r) * cols + c) * stride;
+      double xx = 0;
+      for (int k = 0; k < C; ++k) xx += static_cast<double>(x[k]) * x[k];
+      const double n = std::sqrt(xx);
+      if (n == 0) continue;
+      for (int k = 0; k < C; ++k) mean[h * C + k] += x[k] / n;
+    }
+  std::vector<float> out(2 * static_cast<size_t>(C), 0.f);
+  for (int h = 0; h < 2; ++h) {
+    double mm = 0;
+    for (int k = 0; k < C; ++k) mm += mean[h * C + k] * mean[h * C + k];
+    const double n = std::sqrt(mm);
+    if (n > 0)
+      for (int k = 0; k < C; ++k) out[h * C + k] = static_cast<float>(mean[h * C + k] / n);
+  }
+  return out;
+}
+
 }  // namespace
 
 DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
@@ -462,23 +496,8 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
     }
   }
   if (v > 0) {
-    // The mean of each half's unit cells, in double and in the cells' order (deterministic).
-    std::vector<double> mean(2 * static_cast<size_t>(C), 0.0);
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < cols; ++c) {
-        const int h = half_of(c);
-        if (h < 0) continue;
-        const float* x = src + (static_cast<size_t>(r) * cols + c) * C;
-        const double n = norm(x, C);
-        if (n == 0) continue;
-        for (int k = 0; k < C; ++k) mean[h * C + k] += x[k] / n;
-      }
-    for (int h = 0; h < 2; ++h) {
-      double mm = 0;
-      for (int k = 0; k < C; ++k) mm += mean[h * C + k] * mean[h * C + k];
-      const double n = std::sqrt(mm);
-      for (int k = 0; k < C; ++k) context[h].push_back(n > 0 ? static_cast<float>(mean[h * C + k] / n) : 0.f);
-    }
+    const std::vector<float> means = HalfMeans(src, rows, cols, C, C);
+    for (int h = 0; h < 2; ++h) context[h].insert(context[h].end(), means.begin() + h * C, means.begin() + (h + 1) * C);
   }
   // A cell's context parts are scaled by its own norm so that its cosine with another cell is
   // (1 - w - v) cos(cells) + w cos(colours) + v cos(half means).
@@ -537,6 +556,10 @@ std::vector<float> LearnedModel::TensorMean(const TensorView& tensor) const {
 void LearnedModel::ExchangeHalves(float* descriptor) const {
   const int n = info_.HalvesDims();
   std::rotate(descriptor, descriptor + n / 2, descriptor + n);
+  if (info_.global_half_mean_weight > 0) {  // The half means after global_dims values.
+    float* means = descriptor + info_.global_dims;
+    std::rotate(means, means + info_.channels, means + 2 * info_.channels);
+  }
 }
 
 std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const TensorView* tensor) const {
@@ -559,6 +582,22 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
     const float colour_scale = TooDarkForColours(image, info_) ? 0.f : std::sqrt(1 - w);
     for (float& v : out) v *= colour_scale;
     for (float v : t) out.push_back(v * std::sqrt(w));
+  }
+  const double h = info_.global_half_mean_weight;
+  if (h > 0) {  // [sqrt(1 - h) (colour, tensor_mean), sqrt(h) [left, right] / sqrt(2)].
+    const int C = info_.channels;
+    std::vector<float> means;
+    if (tensor && info_.descriptor_pooling == 1) {  // Else the network's own cells, as for tensor_mean.
+      means = HalfMeans(tensor->data, tensor->rows, tensor->cols, C, tensor->channels);
+    } else {
+      const torch::Tensor d = holder_->net->Dense(input).permute({0, 2, 3, 1}).contiguous();
+      means = HalfMeans(d.data_ptr<float>(), static_cast<int>(d.size(1)), static_cast<int>(d.size(2)), C, C);
+    }
+    // A dark image: its half means alone, at unit length.
+    const bool dark = TooDarkForColours(image, info_);
+    const double rest = dark ? 0.0 : std::sqrt(1 - h), halves = (dark ? 1.0 : std::sqrt(h)) / std::sqrt(2.0);
+    for (float& v : out) v = static_cast<float>(v * rest);
+    for (float v : means) out.push_back(static_cast<float>(v * halves));
   }
   return out;
 }

@@ -105,6 +105,17 @@ struct LearnedModelInfo : ModelProvenance {
   // descriptor still reads the network's cells); keypoints as for cell_context_weight. An
   // inference-time key of the YAML; 0 = off (docs/learning.md).
   double cell_half_mean_weight = 0;
+  // facade_colour: the share of the global descriptor's similarity that comes from the means of
+  // the image halves' cells (each of a half's cells L2-normalised, their mean L2-normalised, as
+  // for cell_half_mean_weight), appended after the colours and the tensor_mean part:
+  // [sqrt(1 - h) (colour, tensor_mean), sqrt(h) [left mean, right mean] / sqrt(2)], 2 x channels
+  // values more, exchanged across opposing views like the colours. An image darker than
+  // colour_min_luminance is described by its half means alone ([0, [left, right] / sqrt(2)]):
+  // under street lights they rank places better than the colours or the tensor_mean head
+  // (docs/learning.md). An inference-time key of the YAML; 0 = off.
+  double global_half_mean_weight = 0;
+  // The global descriptor's length: global_dims, plus 2 x channels with global_half_mean_weight.
+  int GlobalDescriptorDims() const { return global_dims + (global_half_mean_weight > 0 ? 2 * channels : 0); }
   // True when the matcher's cells carry channels after the network's (cell_context_weight,
   // cell_half_mean_weight), which describe the keypoints but are no keypoints themselves.
   bool HasCellContext() const { return cell_context_weight > 0 || cell_half_mean_weight > 0; }
@@ -149,7 +160,7 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   // True when the global descriptor is computed from the image (global_head image_halves or
   // facade_colour), false when from the dense tensor (tensor_mean).
   bool GlobalFromImage() const { return info_.GlobalFromImage(); }
-  // Global descriptor (L2-normalised, global_dims long) of a tensor from Extract
+  // Global descriptor (L2-normalised, info().GlobalDescriptorDims() long) of a tensor from Extract
   // (tensor_mean models; InputError for image_halves ones).
   std::vector<float> Global(const TensorView& tensor) const;
   // Global descriptor of an image (image_halves, facade_colour models; InputError for
@@ -160,8 +171,9 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   // a descriptor_pooling it is always computed here (the head reads the unpooled cells).
   std::vector<float> GlobalOfImage(const cv::Mat& image, const TensorView* tensor = nullptr) const;
   // Exchanges the left and right halves of a global descriptor in place (its first
-  // info().HalvesDims() values): what a view from the opposite direction would give for the
-  // same place. `descriptor` holds info().global_dims values; a no-op for tensor_mean models.
+  // info().HalvesDims() values, and the half means of a global_half_mean_weight): what a view
+  // from the opposite direction would give for the same place. `descriptor` holds
+  // info().GlobalDescriptorDims() values; a no-op for tensor_mean models.
   void ExchangeHalves(float* descriptor) const;
 
  private:

@@ -618,6 +618,23 @@ TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
   }
 }
 
+// The mean of half h's (0 left, 1 right) unit cells of a tensor's first C channels, by hand,
+// L2-normalised.
+std::vector<double> HalfMeanByHand(const DenseTensor& t, int C, int h) {
+  std::vector<double> mean(C, 0.0);
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = h * t.cols / 2; c < (h + 1) * t.cols / 2; ++c) {
+      const float* x = &t.data[(static_cast<size_t>(r) * t.cols + c) * t.channels];
+      double xx = 0;
+      for (int k = 0; k < C; ++k) xx += static_cast<double>(x[k]) * x[k];
+      for (int k = 0; k < C; ++k) mean[k] += x[k] / std::sqrt(xx);
+    }
+  double n = 0;
+  for (double x : mean) n += x * x;
+  for (double& x : mean) x /= std::sqrt(n);
+  return mean;
+}
+
 // cell_half_mean_weight v (with cell_context_weight w): each cell of the matcher's tensor is the
 // network's cell, then its half's colours, then the mean of its own image half's unit cells
 // (L2-normalised), scaled so that two cells' cosine is (1 - w - v) cos(cells) + w cos(colours) +
@@ -643,21 +660,8 @@ TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
     return s;
   };
   const auto cosine = [&](const float* x, const float* y, int n) { return dot(x, y, n) / std::sqrt(dot(x, x, n) * dot(y, y, n)); };
-  // The mean of half h's unit cells, by hand.
-  const auto half_mean = [&](const DenseTensor& t, int h) {
-    std::vector<double> mean(C, 0.0);
-    for (int r = 0; r < t.rows; ++r)
-      for (int c = h * cols / 2; c < (h + 1) * cols / 2; ++c) {
-        const float* x = &t.data[(static_cast<size_t>(r) * cols + c) * C];
-        const double n = std::sqrt(dot(x, x, C));
-        for (int k = 0; k < C; ++k) mean[k] += x[k] / n;
-      }
-    return mean;
-  };
-  const std::vector<double> mean_left_a = half_mean(pa, 0), mean_right_b = half_mean(pb, 1);
-  const double cos_means = dot(mean_left_a.data(), mean_right_b.data(), C) /
-                           std::sqrt(dot(mean_left_a.data(), mean_left_a.data(), C) *
-                                     dot(mean_right_b.data(), mean_right_b.data(), C));
+  const std::vector<double> mean_left_a = HalfMeanByHand(pa, C, 0), mean_right_b = HalfMeanByHand(pb, C, 1);
+  const double cos_means = dot(mean_left_a.data(), mean_right_b.data(), C);
   // The halves' colours, from the plain model's global descriptor (its first 2 x 64 values).
   const std::vector<float> ga = plain->GlobalOfImage(a), gb = plain->GlobalOfImage(b);
   const double colours = cosine(ga.data(), gb.data() + bins, bins);  // Left of a, right of b.
@@ -687,15 +691,14 @@ TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
           << r << " " << c;
     }
   // A dark image: no colours, its own half means, each cell's part scaled to sqrt(0.3 / 0.5) of its norm.
-  const std::vector<double> mean_right_dark = half_mean(pd, 1);
-  const double n_mean = std::sqrt(dot(mean_right_dark.data(), mean_right_dark.data(), C));
+  const std::vector<double> mean_right_dark = HalfMeanByHand(pd, C, 1);
   for (int r = 0; r < pd.rows; ++r)
     for (int c = 3; c < cols; ++c) {
       const size_t i = static_cast<size_t>(r) * cols + c;
       const double n = std::sqrt(dot(&pd.data[i * C], &pd.data[i * C], C));
       for (int k = 0; k < bins; ++k) ASSERT_EQ(bd.data[i * D + C + k], 0.f);
       for (int k = 0; k < C; ++k)
-        EXPECT_NEAR(bd.data[i * D + C + bins + k], n * std::sqrt(0.3 / 0.5) * mean_right_dark[k] / n_mean, 1e-5 * n);
+        EXPECT_NEAR(bd.data[i * D + C + bins + k], n * std::sqrt(0.3 / 0.5) * mean_right_dark[k], 1e-5 * n);
     }
   // The global descriptor is the plain model's, given the extended tensor or not.
   const TensorView view = ba.View(), plain_view = pa.View();
@@ -731,6 +734,92 @@ TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("cell_half_mean_weight"), std::string::npos) << e.what();
     }
+  }
+}
+
+// global_half_mean_weight h: the global descriptor is the plain model's scaled by sqrt(1 - h),
+// followed by sqrt(h) [left half mean, right half mean] / sqrt(2) (the means of each half's unit
+// cells, checked by hand), unit length; a dark image's is its half means alone. Exchanging
+// halves exchanges the colours' and the means' halves and leaves the tensor_mean part; the
+// result is the same given the (extended) tensor or not; the tensor store key stays, the global
+// one changes; the key survives a save and is range-checked.
+TEST(LearnedFeatures, GlobalHalfMeansFollowTheDescriptorAndDescribeDarkImagesAlone) {
+  TempDir tmp;
+  const SmallColourModel m(tmp.path(), /*colour_min_luminance=*/0.23);
+  ASSERT_EQ(m.yaml.find("global_half_mean_weight"), std::string::npos);  // Not written at 0.
+  const auto plain = LearnedModel::Load(m.plain());
+  const std::filesystem::path with_path = m.With("global_half_mean_weight", "0.3", "cell_half_mean_weight: 0.2\n");
+  const auto with = LearnedModel::Load(with_path);
+  const int C = plain->info().channels, G = plain->info().global_dims, bins = 64;
+  EXPECT_EQ(with->info().GlobalDescriptorDims(), G + 2 * C);
+  EXPECT_EQ(plain->info().GlobalDescriptorDims(), G);
+  const auto norm = [](const std::vector<float>& v) {
+    double s = 0;
+    for (float x : v) s += static_cast<double>(x) * x;
+    return std::sqrt(s);
+  };
+  const cv::Mat a = RandomScene(8, 96, 64), dark = a * 0.1;
+  for (const cv::Mat* image : {&a, &dark}) {
+    const bool is_dark = image == &dark;
+    const std::vector<float> p = plain->GlobalOfImage(*image), g = with->GlobalOfImage(*image);
+    ASSERT_EQ(g.size(), static_cast<size_t>(G + 2 * C));
+    const double rest = is_dark ? 0.0 : std::sqrt(0.7), halves = (is_dark ? 1.0 : std::sqrt(0.3)) / std::sqrt(2.0);
+    for (int i = 0; i < G; ++i) EXPECT_NEAR(g[i], rest * p[i], 1e-6) << is_dark << " " << i;
+    const DenseTensor cells = plain->Extract(*image);
+    for (int h = 0; h < 2; ++h) {
+      const std::vector<double> mean = HalfMeanByHand(cells, C, h);
+      for (int k = 0; k < C; ++k) EXPECT_NEAR(g[G + h * C + k], halves * mean[k], 1e-6) << is_dark << " " << h << " " << k;
+    }
+    EXPECT_NEAR(norm(g), 1.0, 1e-5) << is_dark;
+    // Given the tensor of Extract (with the cell half means after the network's channels): the same.
+    const DenseTensor t = with->Extract(*image);
+    ASSERT_EQ(t.channels, 2 * C);
+    const TensorView view = t.View();
+    const std::vector<float> given = with->GlobalOfImage(*image, &view);
+    ASSERT_EQ(given.size(), g.size());
+    double largest = 0;
+    for (size_t i = 0; i < g.size(); ++i) largest = std::max<double>(largest, std::abs(given[i] - g[i]));
+    EXPECT_LT(largest, 1e-6) << is_dark;
+    const TensorView plain_view = cells.View();  // The plain model given its tensor: the first part.
+    const std::vector<float> plain_given = plain->GlobalOfImage(*image, &plain_view);
+    for (int i = 0; i < G; ++i) EXPECT_EQ(given[i], static_cast<float>(rest * plain_given[i])) << is_dark << " " << i;
+  }
+  // Exchanging halves: the colours' halves and the means' halves, not the tensor_mean part.
+  const std::vector<float> g = with->GlobalOfImage(a);
+  std::vector<float> x = g;
+  with->ExchangeHalves(x.data());
+  for (int k = 0; k < bins; ++k) {
+    EXPECT_EQ(x[k], g[bins + k]);
+    EXPECT_EQ(x[bins + k], g[k]);
+  }
+  for (int i = 2 * bins; i < G; ++i) EXPECT_EQ(x[i], g[i]);
+  for (int k = 0; k < C; ++k) {
+    EXPECT_EQ(x[G + k], g[G + C + k]);
+    EXPECT_EQ(x[G + C + k], g[G + k]);
+  }
+  // The tensors are those of the model without the key; the global descriptors are not.
+  LearnedFeatureOptions wo, mo;
+  wo.model = m.With("cell_half_mean_weight", "0.2").string();
+  mo.model = with_path.string();
+  EXPECT_EQ(LearnedFeatureExtractor(mo).ConfigString(), LearnedFeatureExtractor(wo).ConfigString());
+  EXPECT_NE(LearnedFeatureExtractor(mo).GlobalConfigString(), LearnedFeatureExtractor(wo).GlobalConfigString());
+  with->Save(tmp.path() / "resaved.yaml");
+  EXPECT_DOUBLE_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().global_half_mean_weight, 0.3);
+  for (const std::string bad : {"1", "-0.1", ".nan"}) {
+    try {
+      LearnedModel::Load(m.With("global_half_mean_weight", bad));
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("global_half_mean_weight"), std::string::npos) << e.what();
+    }
+  }
+  LearnedModelInfo tensor_mean;  // Its descriptor has no halves to exchange.
+  tensor_mean.global_half_mean_weight = 0.3;
+  try {
+    tensor_mean.Check();
+    ADD_FAILURE() << "global_half_mean_weight accepted on a tensor_mean head";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("global_half_mean_weight"), std::string::npos) << e.what();
   }
 }
 
