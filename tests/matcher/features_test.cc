@@ -44,6 +44,26 @@ cv::Mat RandomScene(uint64_t seed, int w = 640, int h = 480) {
   return img;
 }
 
+// Loading `yaml` is refused with an InputError naming `key`.
+void ExpectLoadRefused(const std::filesystem::path& yaml, const std::string& key) {
+  try {
+    LearnedModel::Load(yaml);
+    ADD_FAILURE() << yaml << " accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
+// `info` fails its check with an InputError naming `key`.
+void ExpectCheckRefused(const LearnedModelInfo& info, const std::string& key) {
+  try {
+    info.Check();
+    ADD_FAILURE() << key << " accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
 TEST(BuiltinFeatures, ShapeDeterminismAndGreyscale) {
   BuiltinFeatureOptions o;
   BuiltinFeatureExtractor ex(o);
@@ -355,14 +375,7 @@ TEST(LearnedFeatures, DarkImagesLoseTheColourPartOnly) {
   EXPECT_GT(colour_off, 0.1);  // Without the key the dark image has colours.
   for (size_t i = colour; i < d_off.size(); ++i) EXPECT_EQ(d_gated[i], d_off[i]) << i;
   EXPECT_EQ(gated->GlobalOfImage(bright), off->GlobalOfImage(bright));
-  for (const std::string bad : {"1", "-0.1", "nan"}) {
-    try {
-      LearnedModel::Load(with(bad));
-      ADD_FAILURE() << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("colour_min_luminance"), std::string::npos) << e.what();
-    }
-  }
+  for (const std::string bad : {"1", "-0.1", "nan"}) ExpectLoadRefused(with(bad), "colour_min_luminance");
 }
 
 // colour_balance grey_world: an image seen under a coloured light (each channel scaled by its
@@ -514,22 +527,10 @@ TEST(LearnedFeatures, DescriptorPoolingIsTheMeanOfTheNeighbouringCells) {
   pooled.model = with("3").string();
   EXPECT_EQ(LearnedFeatureExtractor(plain).ConfigString().find("pool"), std::string::npos);
   EXPECT_NE(LearnedFeatureExtractor(pooled).ConfigString(), LearnedFeatureExtractor(plain).ConfigString());
-  for (const std::string bad : {"2", "0", "11", "-1"}) {
-    try {
-      LearnedModel::Load(with(bad));
-      ADD_FAILURE() << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("descriptor_pooling"), std::string::npos) << e.what();
-    }
-  }
+  for (const std::string bad : {"2", "0", "11", "-1"}) ExpectLoadRefused(with(bad), "descriptor_pooling");
   LearnedModelInfo tensor_mean;  // Its head reads the stored tensor: pooling is refused.
   tensor_mean.descriptor_pooling = 3;
-  try {
-    tensor_mean.Check();
-    ADD_FAILURE() << "descriptor_pooling accepted on a tensor_mean head";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("descriptor_pooling"), std::string::npos) << e.what();
-  }
+  ExpectCheckRefused(tensor_mean, "descriptor_pooling");
 }
 
 // cell_context_weight w: each cell of the matcher's tensor is the network's cell followed by
@@ -600,22 +601,10 @@ TEST(LearnedFeatures, CellContextAppendsTheColoursOfTheCellsHalf) {
   co.model = with("0.2").string();
   EXPECT_EQ(LearnedFeatureExtractor(po).ConfigString().find("context"), std::string::npos);
   EXPECT_NE(LearnedFeatureExtractor(co).ConfigString().find("context=0.2"), std::string::npos);
-  for (const std::string bad : {"1", "-0.1", "1.5", ".nan"}) {
-    try {
-      LearnedModel::Load(with(bad));
-      ADD_FAILURE() << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("cell_context_weight"), std::string::npos) << e.what();
-    }
-  }
+  for (const std::string bad : {"1", "-0.1", "1.5", ".nan"}) ExpectLoadRefused(with(bad), "cell_context_weight");
   LearnedModelInfo tensor_mean;  // No colour branch: nothing to append.
   tensor_mean.cell_context_weight = 0.1;
-  try {
-    tensor_mean.Check();
-    ADD_FAILURE() << "cell_context_weight accepted on a tensor_mean head";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("cell_context_weight"), std::string::npos) << e.what();
-  }
+  ExpectCheckRefused(tensor_mean, "cell_context_weight");
 }
 
 // The mean of half h's (0 left, 1 right) unit cells of a tensor's first C channels, by hand,
@@ -727,14 +716,8 @@ TEST(LearnedFeatures, CellHalfMeanAppendsTheMeanCellOfTheCellsHalf) {
   ASSERT_EQ(tq.channels, 2 * C);
   EXPECT_EQ(tm_means->Global(tq.View()), tm_plain->Global(tp.View()));
   for (const auto& [bad, more] : std::vector<std::pair<std::string, std::string>>{
-           {"1", ""}, {"-0.1", ""}, {".nan", ""}, {"0.8", "cell_context_weight: 0.2\n"}}) {
-    try {
-      LearnedModel::Load(m.With("cell_half_mean_weight", bad, more));
-      ADD_FAILURE() << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("cell_half_mean_weight"), std::string::npos) << e.what();
-    }
-  }
+           {"1", ""}, {"-0.1", ""}, {".nan", ""}, {"0.8", "cell_context_weight: 0.2\n"}})
+    ExpectLoadRefused(m.With("cell_half_mean_weight", bad, more), "cell_half_mean_weight");
 }
 
 // global_half_mean_weight h: the global descriptor is the plain model's scaled by sqrt(1 - h),
@@ -805,22 +788,11 @@ TEST(LearnedFeatures, GlobalHalfMeansFollowTheDescriptorAndDescribeDarkImagesAlo
   EXPECT_NE(LearnedFeatureExtractor(mo).GlobalConfigString(), LearnedFeatureExtractor(wo).GlobalConfigString());
   with->Save(tmp.path() / "resaved.yaml");
   EXPECT_DOUBLE_EQ(LearnedModel::Load(tmp.path() / "resaved.yaml")->info().global_half_mean_weight, 0.3);
-  for (const std::string bad : {"1", "-0.1", ".nan"}) {
-    try {
-      LearnedModel::Load(m.With("global_half_mean_weight", bad));
-      ADD_FAILURE() << bad << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("global_half_mean_weight"), std::string::npos) << e.what();
-    }
-  }
+  for (const std::string bad : {"1", "-0.1", ".nan"})
+    ExpectLoadRefused(m.With("global_half_mean_weight", bad), "global_half_mean_weight");
   LearnedModelInfo tensor_mean;  // Its descriptor has no halves to exchange.
   tensor_mean.global_half_mean_weight = 0.3;
-  try {
-    tensor_mean.Check();
-    ADD_FAILURE() << "global_half_mean_weight accepted on a tensor_mean head";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("global_half_mean_weight"), std::string::npos) << e.what();
-  }
+  ExpectCheckRefused(tensor_mean, "global_half_mean_weight");
 }
 
 // The feature store keeps a tensor's keypoint channels: written to header.yaml only when they
