@@ -427,20 +427,28 @@ bool TooDarkForColours(const cv::Mat& image, const LearnedModelInfo& info) {
   return luminance < info.colour_min_luminance;
 }
 
+// The image half of column c of a grid `cols` wide: 0 left, 1 right, -1 for the middle column
+// of an odd grid, which belongs to neither (as in the colour branch).
+int HalfOf(int c, int cols) { return cols % 2 == 1 && c == cols / 2 ? -1 : (c < cols / 2 ? 0 : 1); }
+
+// The L2 norm of x[0, n), summed in double.
+double Norm(const float* x, int n) {
+  double xx = 0;
+  for (int k = 0; k < n; ++k) xx += static_cast<double>(x[k]) * x[k];
+  return std::sqrt(xx);
+}
+
 // The mean of each image half's unit cells, each mean L2-normalised (zeros for a half without
 // cells): [left (C), right (C)]. `cells` is rows x cols cells of `stride` floats, of which the
-// first C are the network's. The middle column of an odd grid belongs to neither half, as in
-// the colour branch. Summed in double in the cells' order (deterministic).
+// first C are the network's. Summed in double in the cells' order (deterministic).
 std::vector<float> HalfMeans(const float* cells, int rows, int cols, int C, int stride) {
   std::vector<double> mean(2 * static_cast<size_t>(C), 0.0);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
-      if (cols % 2 == 1 && c == cols / 2) continue;
-      const int h = c < cols / 2 ? 0 : 1;
+      const int h = HalfOf(c, cols);
+      if (h < 0) continue;
       const float* x = cells + (static_cast<size_t>(r) * cols + c) * stride;
-      double xx = 0;
-      for (int k = 0; k < C; ++k) xx += static_cast<double>(x[k]) * x[k];
-      const double n = std::sqrt(xx);
+      const double n = Norm(x, C);
       if (n == 0) continue;
       for (int k = 0; k < C; ++k) mean[h * C + k] += x[k] / n;
     }
@@ -470,13 +478,6 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
     return t;
   }
   const float* src = dense.data_ptr<float>();
-  // The middle column of an odd grid belongs to neither half, as in the colour branch.
-  auto half_of = [&](int c) { return cols % 2 == 1 && c == cols / 2 ? -1 : (c < cols / 2 ? 0 : 1); };
-  auto norm = [](const float* x, int n) {
-    double xx = 0;
-    for (int k = 0; k < n; ++k) xx += static_cast<double>(x[k]) * x[k];
-    return std::sqrt(xx);
-  };
   // Each half's context, [half][dims], L2-normalised; all zeros where a half has none.
   std::vector<std::vector<float>> context(2);
   const double w = info_.cell_context_weight, v = info_.cell_half_mean_weight;
@@ -511,9 +512,9 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
       const float* x = src + i * C;
       float* out = t.data.data() + i * D;
       std::copy_n(x, C, out);
-      const int h = half_of(c);
+      const int h = HalfOf(c, cols);
       if (h < 0) continue;
-      const double n = norm(x, C);
+      const double n = Norm(x, C);
       const std::vector<float>& ctx = context[h];
       for (int k = 0; k < bins; ++k) out[C + k] = static_cast<float>(n * colour_scale * ctx[k]);
       for (size_t k = bins; k < ctx.size(); ++k) out[C + k] = static_cast<float>(n * mean_scale * ctx[k]);
@@ -569,17 +570,26 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
   const torch::Tensor input = ImagesToInput({image}, info_);
   const torch::Tensor g = holder_->net->GlobalOfImage(input).contiguous();
   std::vector<float> out(g.data_ptr<float>(), g.data_ptr<float>() + g.numel());
+  const bool dark = TooDarkForColours(image, info_);
+  // The heads below read the network's own cells: `tensor` when it holds them (it may have
+  // context channels after them), else computed once here (a pooled tensor is not them).
+  const bool use_tensor = tensor != nullptr && info_.descriptor_pooling == 1;
+  torch::Tensor own;  // [1, C, h, w]
+  auto own_cells = [&]() -> const torch::Tensor& {
+    if (!own.defined()) own = holder_->net->Dense(input);
+    return own;
+  };
   if (info_.global_tensor_weight > 0) {  // [sqrt(1 - w) colour, sqrt(w) tensor_mean].
     const float w = static_cast<float>(info_.global_tensor_weight);
     std::vector<float> t;
-    if (tensor && info_.descriptor_pooling == 1) {
+    if (use_tensor) {
       t = TensorMean(*tensor);
-    } else {  // The head reads the network's own cells, not the matcher's pooled ones.
-      const torch::Tensor dense = holder_->net->Global(holder_->net->Dense(input)).contiguous();
+    } else {
+      const torch::Tensor dense = holder_->net->Global(own_cells()).contiguous();
       t.assign(dense.data_ptr<float>(), dense.data_ptr<float>() + dense.numel());
     }
     // Under street lights (a dark image) the colour part is zeros: the tensor part ranks alone.
-    const float colour_scale = TooDarkForColours(image, info_) ? 0.f : std::sqrt(1 - w);
+    const float colour_scale = dark ? 0.f : std::sqrt(1 - w);
     for (float& v : out) v *= colour_scale;
     for (float v : t) out.push_back(v * std::sqrt(w));
   }
@@ -587,14 +597,13 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
   if (h > 0) {  // [sqrt(1 - h) (colour, tensor_mean), sqrt(h) [left, right] / sqrt(2)].
     const int C = info_.channels;
     std::vector<float> means;
-    if (tensor && info_.descriptor_pooling == 1) {  // Else the network's own cells, as for tensor_mean.
+    if (use_tensor) {
       means = HalfMeans(tensor->data, tensor->rows, tensor->cols, C, tensor->channels);
     } else {
-      const torch::Tensor d = holder_->net->Dense(input).permute({0, 2, 3, 1}).contiguous();
+      const torch::Tensor d = own_cells().permute({0, 2, 3, 1}).contiguous();
       means = HalfMeans(d.data_ptr<float>(), static_cast<int>(d.size(1)), static_cast<int>(d.size(2)), C, C);
     }
     // A dark image: its half means alone, at unit length.
-    const bool dark = TooDarkForColours(image, info_);
     const double rest = dark ? 0.0 : std::sqrt(1 - h), halves = (dark ? 1.0 : std::sqrt(h)) / std::sqrt(2.0);
     for (float& v : out) v = static_cast<float>(v * rest);
     for (float v : means) out.push_back(static_cast<float>(v * halves));

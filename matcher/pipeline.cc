@@ -229,10 +229,10 @@ void ExportSeq2Single(const LoadedTraverse& t, const fs::path& root, const std::
   if (n > 0 && t.match.tensors[0].KeypointChannels() != t.match.tensors[0].channels)
     JANUS_INPUT_ERROR("export " << name << ": the tensors have " << t.match.tensors[0].channels << " channels of which only "
                                 << t.match.tensors[0].KeypointChannels()
-                                << " give keypoints (a learned model's cell_context_weight or cell_half_mean_weight), which seq2single's "
-                                   "layout cannot "
-                                   "express. Violated constraint: every channel a keypoint channel; export with a model "
-                                   "without those keys (for instance --model models/janus-features-v7.yaml)");
+                                << " give keypoints (a learned model's cell_context_weight or cell_half_mean_weight), "
+                                   "which seq2single's layout cannot express. Violated constraint: every channel a "
+                                   "keypoint channel; export with a model without those keys (for instance --model "
+                                   "models/janus-features-v7.yaml)");
   const fs::path kdir = root / "kpDesc_C5Tensor" / name;
   fs::create_directories(kdir);
   Progress progress("export " + name, n);

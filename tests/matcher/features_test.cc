@@ -780,6 +780,39 @@ TEST(LearnedFeatures, GlobalHalfMeansFollowTheDescriptorAndDescribeDarkImagesAlo
     EXPECT_EQ(x[G + k], g[G + C + k]);
     EXPECT_EQ(x[G + C + k], g[G + k]);
   }
+  // What retrieval stores for a traverse (a bright and a dark frame), halves exchanged: the
+  // descriptors above, all GlobalDescriptorDims() of them.
+  const std::filesystem::path root = tmp.path() / "ds";
+  testing_util::WriteDatasetHeader(root, "a", 2, "tiny");
+  {
+    DatasetWriter w(root);
+    MountedCamera mc;
+    mc.name = "front";
+    mc.camera = Camera::FromHorizontalFov(96, 64, 90);
+    w.WriteCalib("a", mc);
+    std::vector<FramePose> poses(2);
+    poses[1].frame = 1;
+    w.WritePoses("a", poses);
+    w.WriteRgb("a", "front", 0, a);
+    w.WriteRgb("a", "front", 1, dark);
+  }
+  const Dataset ds = Dataset::Open(root);
+  std::vector<DenseTensor> frames;
+  MatchTraverse mt;
+  mt.name = "a";
+  mt.dataset = &ds;
+  mt.traverse = "a";
+  mt.camera = "front";
+  for (int f = 0; f < 2; ++f) frames.push_back(with->Extract(ds.ReadRgb("a", "front", f)));
+  for (const DenseTensor& t : frames) mt.tensors.push_back(t.View());
+  const GlobalDescriptors stored = LearnedGlobalDescriptors(*with, mt, 2, /*exchange_halves=*/true);
+  ASSERT_EQ(stored.rows.rows(), 2);
+  ASSERT_EQ(stored.rows.cols(), G + 2 * C);
+  for (int f = 0; f < 2; ++f) {
+    std::vector<float> expected = with->GlobalOfImage(ds.ReadRgb("a", "front", f), &mt.tensors[f]);
+    with->ExchangeHalves(expected.data());
+    for (int d = 0; d < G + 2 * C; ++d) EXPECT_EQ(stored.rows(f, d), expected[d]) << f << " " << d;
+  }
   // The tensors are those of the model without the key; the global descriptors are not.
   LearnedFeatureOptions wo, mo;
   wo.model = m.With("cell_half_mean_weight", "0.2").string();
