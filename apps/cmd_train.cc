@@ -120,6 +120,11 @@ void RegisterTrainFeatures(CLI::App* train) {
   cmd->add_option("--absolute-weight", o->absolute_weight,
                   "Weight of the absolute cosine loss: corresponding cells toward cosine 1, other "
                   "cells toward 0 (default 0 = off)");
+  cmd->add_option("--half-mean-place-weight", o->half_mean_weight,
+                  "Weight of the half-mean place loss on the dense tensor: the means of each image half's cells "
+                  "(what --cell-half-mean-weight and --global-half-mean-weight use) must rank the pair's B above "
+                  "the batch's other B's and the frame negatives (default 0 = off; not with --mirror)");
+  cmd->add_option("--half-mean-temperature", o->half_mean_temperature, "Half-mean place loss: InfoNCE temperature (default 0.1)");
   cmd->add_flag("!--no-augment", o->augment, "No photometric augmentation");
   cmd->add_flag("!--no-colour-augment", o->augment_colour,
                 "Photometric augmentation without its saturation and tint jitter (brightness, contrast, gamma, "

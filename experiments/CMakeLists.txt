@@ -32,6 +32,7 @@ janus_add_library(NAME janus_train
   SRCS
     dense_loss.cc
     frame_loss.cc
+    half_mean_loss.cc
     keypoint_loss.cc
     train_common.cc
     train_depth.cc

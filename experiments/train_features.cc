@@ -23,6 +23,7 @@
 #include "core/rng.h"
 #include "experiments/dense_loss.h"
 #include "experiments/frame_loss.h"
+#include "experiments/half_mean_loss.h"
 #include "experiments/keypoint_loss.h"
 #include "experiments/train_common.h"
 #include "matcher/learned_net.h"
@@ -332,6 +333,7 @@ struct StepLoss {
   torch::Tensor total;
   double dense = 0, global = 0;
   double absolute = 0;                            // The absolute cosine loss (0 when off).
+  double half_mean = 0;                           // The half-mean place loss (0 when off).
   double frame = 0;                               // The frame loss (0 when off).
   double keypoint = 0;                            // The keypoint loss (0 when off).
   double keypoint_agreement = 0;                  // Share of channels whose argmaxes correspond (KeypointLoss).
@@ -494,6 +496,17 @@ StepLoss Loss(LearnedNet& net, const std::vector<Pair>& pairs, const std::vector
       out.frame = frame.item<double>();
       dense_loss = dense_loss + o.frame.weight * frame;
     }
+    if (o.half_mean_weight > 0) {
+      // The B's, then the frame negatives (each of its pair's B's view), in their pairs' orientation.
+      std::vector<uint8_t> exchange;
+      for (const Pair& p : pairs) exchange.push_back(p.opposing);
+      if (frames)
+        for (const Pair& p : pairs) exchange.insert(exchange.end(), p.frame_negatives_b.size(), p.opposing);
+      const torch::Tensor half_mean = HalfMeanPlaceLoss(HalfMeanDescriptors(dense_all), P, exchange,
+                                                        frames ? frames->valid : torch::Tensor(), o.half_mean_temperature);
+      out.half_mean = half_mean.item<double>();
+      dense_loss = dense_loss + o.half_mean_weight * half_mean;
+    }
   }
   torch::Tensor weight_logits, target, teacher;
   if (o.attention.weight > 0) {
@@ -545,6 +558,9 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, global_weight, global_weight >= 0 && std::isfinite(global_weight));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, dense_exclude_radius, dense_exclude_radius >= 0 && dense_exclude_radius <= 4);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, absolute_weight, absolute_weight >= 0 && std::isfinite(absolute_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, half_mean_weight, half_mean_weight >= 0 && std::isfinite(half_mean_weight));
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, half_mean_temperature, half_mean_temperature > 0 && half_mean_temperature <= 10);
+  if (half_mean_weight > 0) JANUS_CHECK_OPTION(TrainFeaturesOptions, half_mean_weight, !global_only && !mirror);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, validate_every, validate_every >= 0);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, checkpoint_every, checkpoint_every >= 1);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, threads, threads >= 0 && threads <= 256);
@@ -721,7 +737,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   Progress progress("train features (steps)", o.steps - start.step, 10.0);
   long step = start.step;
   enum Term { kDense, kGlobal, kAbsolute, kAttention, kFrame, kCosCorresponding, kCosOther, kKeypoint, kKeypointAgreement, kKeypointSpread,
-             kKeypointFrame, kKeypointFrameTop1, kKeypointFrameMargin, kMassTarget, kMassTargetFrame, kTerms };
+             kKeypointFrame, kKeypointFrameTop1, kKeypointFrameMargin, kMassTarget, kMassTargetFrame, kHalfMean, kTerms };
   LossWindow window(kTerms);
   DescriptorBank bank;
   for (; step < o.steps; ++step) {
@@ -808,6 +824,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     loss.total.backward();
     adam.step();
     const double total = loss.dense + o.global_weight * loss.global + o.absolute_weight * loss.absolute +
+                         o.half_mean_weight * loss.half_mean +
                          o.attention.weight * loss.attention + o.frame.weight * loss.frame +
                          o.keypoint.weight * loss.keypoint + o.keypoint.spread_weight * loss.keypoint_spread +
                          o.keypoint.frame_weight * loss.keypoint_frame;
@@ -815,7 +832,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
     run.losses.push_back(total);
     window.Add({loss.dense, loss.global, loss.absolute, loss.attention, loss.frame, loss.cos_corresponding,
                 loss.cos_other, loss.keypoint, loss.keypoint_agreement, loss.keypoint_spread, loss.keypoint_frame,
-                loss.keypoint_frame_top1, loss.keypoint_frame_margin, loss.mass_target, loss.mass_target_frame});
+                loss.keypoint_frame_top1, loss.keypoint_frame_margin, loss.mass_target, loss.mass_target_frame,
+                loss.half_mean});
     progress.Tick();
     if ((step + 1) % 25 == 0) {
       std::ostringstream l;
@@ -827,6 +845,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
       if (o.keypoint.frame_weight > 0)
         l << "," << window.Mean(kKeypointFrame) << "," << window.Mean(kKeypointFrameTop1) << ","
           << window.Mean(kKeypointFrameMargin);
+      if (o.half_mean_weight > 0) l << "," << window.Mean(kHalfMean);
       AppendCsvLine(run.log_csv,
                     std::string("step,dense_infonce,place_infonce,learning_rate,seconds,dense_mass_on_target,"
                                 "dense_mass_on_target_frame") +
@@ -835,7 +854,8 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                         (o.keypoint.spread_weight > 0 ? ",keypoint_spread" : "") +
                         (o.keypoint.frame_weight > 0
                              ? ",keypoint_frame_infonce,keypoint_frame_own_pair_first_share,keypoint_frame_cosine_margin"
-                             : ""),
+                             : "") +
+                        (o.half_mean_weight > 0 ? ",half_mean_place_infonce" : ""),
                     l.str());
       const auto optional = [&](double weight, const char* name, Term term) {
         std::ostringstream text;
@@ -852,6 +872,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
                                << optional(o.keypoint.frame_weight, "keypoint frame", kKeypointFrame)
                                << optional(o.keypoint.frame_weight, "own pair first", kKeypointFrameTop1)
                                << optional(o.keypoint.frame_weight, "margin", kKeypointFrameMargin)
+                               << optional(o.half_mean_weight, "half-mean place", kHalfMean)
                                << " cosine corresponding "
                                << window.Mean(kCosCorresponding) << " other " << window.Mean(kCosOther)
                                << " dense mass on the target " << window.Mean(kMassTarget) << ", on its frame "

@@ -132,6 +132,13 @@ struct TrainFeaturesOptions : TrainRunOptions {
   // cosine 1, every other cell of the batch toward 0 (mean squared), because seq2single
   // compares keypoints by absolute cosine distance where InfoNCE only ranks. 0 = off.
   double absolute_weight = 0;
+  // Weight of the half-mean place loss on the dense tensor: each image's half means (the mean
+  // of each image half's L2-normalised cells, as the learned model's cell_half_mean_weight and
+  // global_half_mean_weight use them) must rank the pair's B, in the pair's orientation,
+  // above the batch's other B's and the frame negatives (InfoNCE at half_mean_temperature).
+  // It trains the trunk and the dense head. 0 = off; not with mirror.
+  double half_mean_weight = 0;
+  double half_mean_temperature = 0.1;
   // Let the place loss train the trunk too (else it trains the global head only, on the
   // tensor the dense loss shapes: measured to be the stable choice, docs/learning.md).
   bool global_through_trunk = false;

@@ -21,6 +21,7 @@
 #include "core/io.h"
 #include "experiments/dense_loss.h"
 #include "experiments/frame_loss.h"
+#include "experiments/half_mean_loss.h"
 #include "experiments/keypoint_loss.h"
 #include "experiments/train_common.h"
 #include "experiments/train_features.h"
@@ -897,6 +898,80 @@ TEST_F(TrainFeaturesTest, KeypointFrameLossEntersTrainingAndItsLog) {
                         [](TrainFeaturesOptions& b) { b.keypoint.frame_weight = -1; },
                         [](TrainFeaturesOptions& b) { b.keypoint.frame_temperature = 0; },
                         [](TrainFeaturesOptions& b) { b.frame.negatives = 0; }});
+}
+
+TEST(HalfMeanLoss, DescriptorsAreTheUnitMeansOfEachHalfsUnitCellsWithoutAnOddMiddleColumn) {
+  // C = 2, 2 rows x 3 columns. Left column: (3, 0) and (0, 1), unit (1, 0) and (0, 1), mean
+  // (0.5, 0.5), unit (0.7071, 0.7071). Right column: (2, 0) and (4, 0), unit mean (1, 0). The
+  // middle column, (0, 100) and (0, -7), is in neither half. Each half / sqrt(2).
+  const torch::Tensor dense = torch::tensor({3.f, 0.f, 2.f, 0.f, 1.f, 4.f,      // channel 0: rows 0 and 1
+                                             0.f, 100.f, 0.f, 1.f, -7.f, 0.f})  // channel 1
+                                  .view({1, 2, 2, 3});
+  const torch::Tensor hm = HalfMeanDescriptors(dense);
+  ASSERT_EQ(hm.sizes(), (std::vector<int64_t>{1, 4}));
+  const float want[4] = {0.5f, 0.5f, static_cast<float>(1 / std::sqrt(2.0)), 0.f};
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(hm[0][k].item<float>(), want[k], 1e-6) << k;
+  // An even width splits in the middle: columns 0-1 left, 2-3 right; unit length.
+  const torch::Tensor even = torch::tensor({1.f, 0.f, 0.f, 0.f, 0.f, 1.f, 1.f, 1.f}).view({1, 2, 1, 4});
+  const torch::Tensor he = HalfMeanDescriptors(even);
+  // Left: (1, 0) and (0, 1), unit mean (0.7071, 0.7071); right: (0, 1) twice, unit (0, 1).
+  const float want_e[4] = {0.5f, 0.5f, 0.f, static_cast<float>(1 / std::sqrt(2.0))};
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(he[0][k].item<float>(), want_e[k], 1e-6) << k;
+  EXPECT_NEAR(he.norm().item<float>(), 1.f, 1e-6);
+}
+
+TEST(HalfMeanLoss, PlaceLossIsTheCrossEntropyOverTheValidCandidatesInTheirPairsOrientation) {
+  // P = 2 anchors A_0 = [1, 0], A_1 = [0, 1] ([left, right], C = 1); candidates B_0 = [0, 1] and
+  // B_1 = [1, 0], both exchanged (opposing cameras: [1, 0] and [0, 1], each its anchor's), and a
+  // negative N = [1, 0] not exchanged. Scores: row 0 (1, 0, 1), row 1 (0, 1, 0).
+  const torch::Tensor hm =
+      torch::tensor({1.f, 0.f, 0.f, 1.f, 0.f, 1.f, 1.f, 0.f, 1.f, 0.f}).view({5, 2}).requires_grad_(true);
+  const double t = 0.5;
+  const auto ce = [&](std::vector<double> scores) {  // Column 0 is the row's positive here.
+    double z = 0;
+    for (double s : scores) z += std::exp(s / t);
+    return -(scores[0] / t - std::log(z));
+  };
+  torch::Tensor loss = HalfMeanPlaceLoss(hm, 2, {1, 1, 0}, torch::Tensor(), t);
+  EXPECT_NEAR(loss.item<double>(), 0.5 * (ce({1, 0, 1}) + ce({1, 0, 0})), 1e-5);
+  loss.backward();
+  EXPECT_GT(hm.grad().abs().sum().item<double>(), 0);  // The loss reaches the descriptors.
+  // A candidate too close to its row's anchor to be a negative does not count.
+  torch::Tensor valid = torch::ones({2, 3}, torch::kBool);
+  valid[0][2] = false;
+  EXPECT_NEAR(HalfMeanPlaceLoss(hm, 2, {1, 1, 0}, valid, t).item<double>(), 0.5 * (ce({1, 0}) + ce({1, 0, 0})), 1e-5);
+  // Without the exchange each anchor's positive is the other half: scores row 0 (0, 1, 1),
+  // row 1 (1, 0, 0).
+  EXPECT_NEAR(HalfMeanPlaceLoss(hm, 2, {0, 0, 0}, torch::Tensor(), t).item<double>(),
+              0.5 * (ce({0, 1, 1}) + ce({0, 1, 0})), 1e-5);
+}
+
+TEST_F(TrainFeaturesTest, HalfMeanPlaceLossEntersTrainingAndItsLog) {
+  // The half-mean place loss with the keypoint frame loss's near negatives (4 B's and 12
+  // negatives a step, some too close to A to count), on top of the first test's trunk:
+  // computed, logged, within its range, and it changes the weights.
+  TrainFeaturesOptions o = KeypointFrameTraining(tmp_->path() / "half-mean");
+  o.half_mean_weight = 1;
+  std::vector<LogColumn> columns = kKeypointFrameColumns;
+  columns.push_back({"half_mean_place_infonce", 1e-12, std::log(16.0) + 1e-6});
+  EXPECT_EQ(TrainAndCheckLog(o, columns).size(), 1u);
+  TrainFeaturesOptions off = o;
+  off.output = tmp_->path() / "half-mean-off" / "tiny-model.yaml";
+  off.half_mean_weight = 0;
+  TrainEveryStep(off);
+  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
+  const DenseTensor with = LearnedModel::Load(o.output)->Extract(img);
+  const DenseTensor without = LearnedModel::Load(off.output)->Extract(img);
+  double diff = 0;
+  for (size_t i = 0; i < with.data.size(); ++i) diff += std::abs(with.data[i] - without.data[i]);
+  EXPECT_GT(diff / with.data.size(), 1e-4);
+  // Out of range: a negative or NaN weight, a zero temperature; with mirrored B's (their
+  // halves would need turning back) or without the trunk.
+  ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.half_mean_weight = -1; },
+                        [](TrainFeaturesOptions& b) { b.half_mean_weight = std::nan(""); },
+                        [](TrainFeaturesOptions& b) { b.half_mean_temperature = 0; },
+                        [](TrainFeaturesOptions& b) { b.mirror = true; },
+                        [](TrainFeaturesOptions& b) { b.global_only = true; }});
 }
 
 TEST(MostSimilarFramesBeyond, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
