@@ -132,6 +132,17 @@ std::vector<std::vector<double>> TrainAndCheckLog(const TrainFeaturesOptions& o,
   return rows;
 }
 
+// The mean absolute difference of two models' tensors of one frame of the tiny dataset: a
+// loss that trains the weights makes the run with it end elsewhere than the run without.
+double MeanTensorDifference(const fs::path& dataset, const fs::path& model_a, const fs::path& model_b) {
+  const cv::Mat img = janus::Dataset::Open(dataset).ReadRgb("forward_summer", "front", 3);
+  const DenseTensor a = LearnedModel::Load(model_a)->Extract(img);
+  const DenseTensor b = LearnedModel::Load(model_b)->Extract(img);
+  double diff = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) diff += std::abs(a.data[i] - b.data[i]);
+  return diff / static_cast<double>(a.data.size());
+}
+
 // Each breaker makes `o` out of range: Check must refuse it.
 void ExpectEachRefused(const TrainFeaturesOptions& o,
                        const std::vector<std::function<void(TrainFeaturesOptions&)>>& breakers) {
@@ -875,12 +886,7 @@ TEST_F(TrainFeaturesTest, FrameLossEntersTrainingAndItsLog) {
   off.output = tmp_->path() / "frame-off" / "tiny-model.yaml";
   off.frame.weight = 0;
   const TrainSummary s_off = TrainFeatures(off);
-  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
-  const DenseTensor with = LearnedModel::Load(s.model)->Extract(img);
-  const DenseTensor without = LearnedModel::Load(s_off.model)->Extract(img);
-  double diff = 0;
-  for (size_t i = 0; i < with.data.size(); ++i) diff += std::abs(with.data[i] - without.data[i]);
-  EXPECT_GT(diff / with.data.size(), 1e-4);
+  EXPECT_GT(MeanTensorDifference(Dataset(), s.model, s_off.model), 1e-4);
   // Out-of-range options are refused.
   const std::vector<std::function<void(TrainFeaturesOptions&)>> breakers = {
       [](TrainFeaturesOptions& b) { b.frame.negative_max_m = 30; },  // Below the minimum.
@@ -959,12 +965,7 @@ TEST_F(TrainFeaturesTest, HalfMeanPlaceLossEntersTrainingAndItsLog) {
   off.output = tmp_->path() / "half-mean-off" / "tiny-model.yaml";
   off.half_mean_weight = 0;
   TrainEveryStep(off);
-  const cv::Mat img = janus::Dataset::Open(Dataset()).ReadRgb("forward_summer", "front", 3);
-  const DenseTensor with = LearnedModel::Load(o.output)->Extract(img);
-  const DenseTensor without = LearnedModel::Load(off.output)->Extract(img);
-  double diff = 0;
-  for (size_t i = 0; i < with.data.size(); ++i) diff += std::abs(with.data[i] - without.data[i]);
-  EXPECT_GT(diff / with.data.size(), 1e-4);
+  EXPECT_GT(MeanTensorDifference(Dataset(), o.output, off.output), 1e-4);
   // Out of range: a negative or NaN weight, a zero temperature; with mirrored B's (their
   // halves would need turning back) or without the trunk.
   ExpectEachRefused(o, {[](TrainFeaturesOptions& b) { b.half_mean_weight = -1; },
