@@ -926,6 +926,41 @@ TEST(HalfMeanLoss, DescriptorsAreTheUnitMeansOfEachHalfsUnitCellsWithoutAnOddMid
   EXPECT_NEAR(he.norm().item<float>(), 1.f, 1e-6);
 }
 
+TEST(HalfMeanLoss, DescriptorsAreTheHalfMeansTheLearnedModelAppendsAtInference) {
+  // What training ranks must be what inference builds: a model with cell_half_mean_weight 0.3
+  // appends to every cell of a half n sqrt(0.3 / 0.7) times that half's unit mean cell (n the
+  // cell's norm). 112 x 64 at stride 16 is 7 x 4 cells: an odd middle column, in neither half.
+  LearnedModelInfo info;
+  info.input_width = 112;
+  info.input_height = 64;
+  info.widths = {4, 4, 8, 8};
+  info.channels = 8;
+  info.global_dims = 8;
+  info.cell_half_mean_weight = 0.3;
+  cv::Mat image(64, 112, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  const DenseTensor t = LearnedModel::Create(info, 5)->Extract(image);
+  const int C = 8;
+  ASSERT_EQ(t.channels, 2 * C);
+  ASSERT_EQ(t.cols, 7);
+  torch::Tensor dense = torch::empty({1, C, t.rows, t.cols});
+  for (int r = 0; r < t.rows; ++r)
+    for (int c = 0; c < t.cols; ++c)
+      for (int k = 0; k < C; ++k) dense[0][k][r][c] = t.data[(static_cast<size_t>(r) * t.cols + c) * t.channels + k];
+  const torch::Tensor hm = HalfMeanDescriptors(dense) * std::sqrt(2.0);  // Each half at unit length.
+  const double scale = std::sqrt(0.3 / 0.7);
+  for (int r = 0; r < t.rows; ++r)
+    for (const int c : {0, 2, 4, 6}) {  // Left, left, right, right.
+      const int h = c < t.cols / 2 ? 0 : 1;
+      const float* x = &t.data[(static_cast<size_t>(r) * t.cols + c) * t.channels];
+      double n = 0;
+      for (int k = 0; k < C; ++k) n += static_cast<double>(x[k]) * x[k];
+      n = std::sqrt(n);
+      for (int k = 0; k < C; ++k)
+        EXPECT_NEAR(x[C + k], n * scale * hm[0][h * C + k].item<double>(), 1e-5 * n) << r << " " << c << " " << k;
+    }
+}
+
 TEST(HalfMeanLoss, PlaceLossIsTheCrossEntropyOverTheValidCandidatesInTheirPairsOrientation) {
   // P = 2 anchors A_0 = [1, 0], A_1 = [0, 1] ([left, right], C = 1); candidates B_0 = [0, 1] and
   // B_1 = [1, 0], both exchanged (opposing cameras: [1, 0] and [0, 1], each its anchor's), and a
