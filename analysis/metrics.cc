@@ -52,6 +52,16 @@ std::string Metrics::BriefReport() const {
   return s.str();
 }
 
+RecallInterval WilsonInterval(double fraction, int n, double z) {
+  JANUS_CHECK_MSG(n >= 0 && fraction >= 0 && fraction <= 1 && z > 0,
+                  "WilsonInterval: fraction " << fraction << " of " << n << " queries, z " << z);
+  if (n == 0) return {};
+  const double z2n = z * z / n;
+  const double centre = (fraction + z2n / 2) / (1 + z2n);
+  const double half = z * std::sqrt(fraction * (1 - fraction) / n + z2n / (4.0 * n)) / (1 + z2n);
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
 Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,
                  const EvaluationOptions& options) {
   options.Check();

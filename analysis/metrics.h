@@ -52,6 +52,19 @@ struct Metrics {
   std::string BriefReport() const;
 };
 
+// How far a recall measured on n queries can be trusted: the Wilson score interval of a
+// binomial proportion (Wilson 1927; Brown, Cai and DasGupta 2001 recommend it over the normal
+// approximation for small n and proportions near 0 or 1). `fraction` is the recall (the
+// fraction of the n queries that succeed), z the normal quantile (1.96: a 95 % interval). It
+// treats the queries as independent trials, which neighbouring frames of one traverse are
+// not quite, so it is a lower bound on the uncertainty; and the best of many cells is biased
+// upwards by the choice, which no interval of the one cell includes. n = 0 gives [0, 1].
+struct RecallInterval {
+  double low = 0;
+  double high = 1;
+};
+RecallInterval WilsonInterval(double fraction, int n, double z = 1.96);
+
 // InputError if the matches do not cover exactly the ground truth's queries.
 Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,
                  const EvaluationOptions& options);

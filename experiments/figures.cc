@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "analysis/metrics.h"
 #include "analysis/report/html_report.h"
 #include "analysis/report/plot.h"
 #include "core/format.h"
@@ -165,6 +166,16 @@ std::string ChanceNote(const RowIndex& index, const TraverseCamera& q, const std
   return std::isnan(c) ? "" : " (chance " + Fixed(c) + ")";
 }
 
+// "[0.272, 0.401]": the 95 % Wilson interval (analysis/metrics.h) of a recall measured on the
+// matched row's queries; "-" where the results do not count queries (chance is an expectation
+// over random draws, not a measurement).
+std::string IntervalNote(const RowIndex& index, const Params& match, double recall) {
+  const double n = index.Value(match, "queries");
+  if (std::isnan(n) || std::isnan(recall) || n < 1) return "-";
+  const RecallInterval ci = WilsonInterval(std::clamp(recall, 0.0, 1.0), static_cast<int>(n));
+  return "[" + Fixed(ci.low) + ", " + Fixed(ci.high) + "]";
+}
+
 fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                           const std::vector<StageTiming>& timings) {
   CheckSweepOutput(spec);
@@ -193,6 +204,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
   std::vector<std::vector<std::string>> best_rows;
   for (const auto& q : spec.queries) {
     LinePlot plot;
+    std::vector<Params> series_params;  // What each series was read with, for its query count.
     plot.title = "recall vs radius: query " + q.traverse + "/" + q.camera;
     plot.xlabel = "localisation radius (m)";
     plot.ylabel = "recall";
@@ -206,6 +218,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
         s.y.push_back(index.Value(match, RecallMetric(r)));
       }
       plot.series.push_back(s);
+      series_params.push_back(match);
     };
     for (const auto& m : spec.methods) {
       if (IsSequenceMatcher(m)) continue;  // Their cells below.
@@ -255,14 +268,17 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
     const std::string stem = "recall_radius_" + Slug(q.traverse + "_" + q.camera);
     PlotLines(plot, fig / stem);
     report.Figure(out, "figures/" + stem, plot.title);
-    for (const auto& s : plot.series) {
+    for (size_t k = 0; k < plot.series.size(); ++k) {
+      const Series& s = plot.series[k];
       double at = std::nan("");
       for (size_t i = 0; i < s.x.size(); ++i)
         if (s.x[i] == spec.radius_m) at = s.y[i];
-      best_rows.push_back({q.traverse, s.title, Fixed(at)});
+      best_rows.push_back({q.traverse, s.title, Fixed(at), IntervalNote(index, series_params[k], at)});
     }
   }
-  report.Table({"query", "method / cell (chance: a random reference frame)", grid_metric}, best_rows);
+  report.Table({"query", "method / cell (chance: a random reference frame)", grid_metric,
+                "95 % interval (Wilson, over the queries; a best cell's leaves out its choice)"},
+               best_rows);
 
   // Sections 2-4 draw every sequence matcher of the sweep (seq2single's figures keep the
   // names they always had; another matcher's carry its name).
@@ -315,13 +331,23 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
             if (best.first >= 0)
               table.push_back(
                   {title_prefix(method) + q.traverse, src.name, std::to_string(sk) + "x", g.ytics[best.first],
-                   g.xtics[best.second], Fixed(g.values[best.first][best.second]), Fixed(g.values[0][0]),
+                   g.xtics[best.second], Fixed(g.values[best.first][best.second]),
+                   IntervalNote(index,
+                                {{"method", method},
+                                 {"query_traverse", q.traverse},
+                                 {"query_camera", q.camera},
+                                 {"depth_source", src.name},
+                                 {"d", g.ytics[best.first]},
+                                 {"l", g.xtics[best.second]},
+                                 {"skip", std::to_string(sk)}},
+                                g.values[best.first][best.second]),
+                   Fixed(g.values[0][0]),
                    Fixed(index.Value({{"method", "chance"}, {"query_traverse", q.traverse}, {"query_camera", q.camera}},
                                      grid_metric))});
           }
     report.Table(
         {"query", "depth source", "skip", "best d (m)", "best l", "best " + grid_metric,
-         "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0]), "chance"},
+         "its 95 % interval (Wilson; leaves out the choice of the best)", "d=" + ShortestDouble(spec.depth_threshold_m[0]) + ", l=" + std::to_string(spec.seq_len[0]), "chance"},
         table);
   }
 

@@ -93,6 +93,34 @@ TEST(Metrics, CsvRoundTripAndGroundTruthCsv) {
 
 // Without positions a radius means nothing: no recall-vs-radius, the matcher's recall@1 and
 // the retrieval's recall@N named as such.
+// Published values of the Wilson score interval at z = 1.96 (Newcombe 1998, table I, and
+// Brown, Cai and DasGupta 2001): 50 of 100 gives [0.4038, 0.5962], 0 of 10 gives [0, 0.2775];
+// all of 10 mirrors none of 10; no queries give [0, 1]; out-of-range input is refused.
+TEST(Metrics, WilsonIntervalMatchesPublishedValues) {
+  RecallInterval half = WilsonInterval(0.5, 100);
+  EXPECT_NEAR(half.low, 0.4038, 5e-5);
+  EXPECT_NEAR(half.high, 0.5962, 5e-5);
+  RecallInterval none = WilsonInterval(0, 10);
+  EXPECT_DOUBLE_EQ(none.low, 0);
+  EXPECT_NEAR(none.high, 0.2775, 5e-5);
+  RecallInterval all = WilsonInterval(1, 10);
+  EXPECT_NEAR(all.low, 1 - none.high, 1e-12);
+  EXPECT_DOUBLE_EQ(all.high, 1);
+  // The paper world's night retrieval (67 of 201) and the 35 % it is measured against.
+  RecallInterval night = WilsonInterval(67.0 / 201, 201);
+  EXPECT_NEAR(night.low, 0.2718, 5e-5);
+  EXPECT_NEAR(night.high, 0.4011, 5e-5);
+  // A 90 % interval lies inside the 95 % one.
+  RecallInterval ninety = WilsonInterval(67.0 / 201, 201, 1.645);
+  EXPECT_GT(ninety.low, night.low);
+  EXPECT_LT(ninety.high, night.high);
+  RecallInterval empty = WilsonInterval(0, 0);
+  EXPECT_DOUBLE_EQ(empty.low, 0);
+  EXPECT_DOUBLE_EQ(empty.high, 1);
+  EXPECT_DEATH(WilsonInterval(1.5, 10), "fraction 1.5 of 10 queries");
+  EXPECT_DEATH(WilsonInterval(0.5, -1), "fraction 0.5 of -1 queries");
+}
+
 TEST(Metrics, CsvGroundTruthHasNoRadiusMetrics) {
   testing_util::TempDir tmp;
   WriteFileAtomic(tmp.path() / "gt.csv", "query,ref\n0,0\n1,1\n2,2\n3,3\n");

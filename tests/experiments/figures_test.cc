@@ -42,8 +42,22 @@ ResultRow Row(std::map<std::string, std::string> params, double r, double value)
 }
 
 // vlad_top1: r / 100; chance: 0.01 + r / 1000; seq2single cell (d, l): d / 100 + l / 1000.
+// Every method's row counts 201 queries (chance has no count: it is an expectation).
 std::vector<ResultRow> Rows(const SweepSpec& s, bool with_chance) {
   std::vector<ResultRow> rows;
+  auto queries = [](std::map<std::string, std::string> params) {
+    ResultRow row = Row(std::move(params), 0, 201);
+    row.metric = "queries";
+    return row;
+  };
+  rows.push_back(queries({{"method", "vlad_top1"}}));
+  for (double d : s.depth_threshold_m)
+    for (int l : s.seq_len) {
+      char ds[16];
+      std::snprintf(ds, sizeof(ds), "%g", d);
+      rows.push_back(queries({{"method", "seq2single"}, {"depth_source", "gt"}, {"d", ds},
+                              {"l", std::to_string(l)}, {"skip", "1"}}));
+    }
   for (double r : s.radii_m) {
     rows.push_back(Row({{"method", "vlad_top1"}}, r, r / 100));
     if (with_chance) rows.push_back(Row({{"method", "chance"}}, r, 0.01 + r / 1000));
@@ -77,15 +91,19 @@ TEST(SweepFigures, RecallCurvesAndGridsCarryTheChanceLevelAndTheRowsNumbers) {
   for (const auto& e : fs::directory_iterator(fig))  // No gnuplot script or data left behind.
     EXPECT_THAT(e.path().extension().string(), ::testing::AnyOf(".png", ".pdf", ".svg")) << e.path();
 
-  // The recall-vs-radius table: every curve at 30 m, the chance curve among them.
-  EXPECT_THAT(html, HasSubstr("<td>chance (random reference frame)</td><td>0.040</td>"));
-  EXPECT_THAT(html, HasSubstr("<td>vlad_top1</td><td>0.300</td>"));
+  // The recall-vs-radius table: every curve at 30 m, the chance curve among them, each
+  // measured recall with its 95 % Wilson interval over its 201 queries (by hand: 0.3 of 201
+  // gives [0.241, 0.367], 0.512 gives [0.443, 0.580]); chance, an expectation, has none.
+  EXPECT_THAT(html, HasSubstr("<td>chance (random reference frame)</td><td>0.040</td><td>-</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>vlad_top1</td><td>0.300</td><td>[0.241, 0.367]</td>"));
   // The grid is larger than six cells: its best cell stands for seq2single.
-  EXPECT_THAT(html, HasSubstr("<td>seq2single best (l=12, d=50, skip=1, gt)</td><td>0.512</td>"));
-  // The grid's title states the chance level, its table the best cell, the corner, chance.
+  EXPECT_THAT(html, HasSubstr("<td>seq2single best (l=12, d=50, skip=1, gt)</td><td>0.512</td>"
+                              "<td>[0.443, 0.580]</td>"));
+  // The grid's title states the chance level, its table the best cell and its interval, the
+  // corner, chance.
   EXPECT_THAT(html, HasSubstr("recall@30m: q1 vs ref, gt, skip 1x (chance 0.040)"));
   EXPECT_THAT(html, HasSubstr("<td>q1</td><td>gt</td><td>1x</td><td>50</td><td>12</td><td>0.512</td>"
-                              "<td>0.101</td><td>0.040</td>"));
+                              "<td>[0.443, 0.580]</td><td>0.101</td><td>0.040</td>"));
 }
 
 TEST(SweepFigures, EverySequenceMatcherGetsItsOwnGrid) {
@@ -99,7 +117,7 @@ TEST(SweepFigures, EverySequenceMatcherGetsItsOwnGrid) {
     if (r.params.at("method") == "seq2single") {
       ResultRow other = r;
       other.params["method"] = "seq2single+layout";
-      other.value += 0.3;
+      if (other.metric != "queries") other.value += 0.3;  // The same 201 queries.
       rows.push_back(other);
     }
   const std::string html = ReadFile(WriteSweepReport(spec, rows, {}));
@@ -109,7 +127,7 @@ TEST(SweepFigures, EverySequenceMatcherGetsItsOwnGrid) {
   EXPECT_TRUE(IsPng(fig / "grid_seq2single_layout_q1_gt_skip1_surface.png"));
   EXPECT_THAT(html, HasSubstr("recall@30m: seq2single+layout, q1 vs ref, gt, skip 1x (chance 0.040)"));
   EXPECT_THAT(html, HasSubstr("<td>seq2single+layout, q1</td><td>gt</td><td>1x</td><td>50</td><td>12</td>"
-                              "<td>0.812</td><td>0.401</td><td>0.040</td>"));
+                              "<td>0.812</td><td>[0.752, 0.860]</td><td>0.401</td><td>0.040</td>"));
   EXPECT_THAT(html, HasSubstr("<td>q1</td><td>gt</td><td>1x</td><td>50</td><td>12</td><td>0.512</td>"));
 }
 
