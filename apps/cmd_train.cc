@@ -116,6 +116,14 @@ void RegisterTrainFeatures(CLI::App* train) {
                   "Dense InfoNCE: cells within this many cells of a target in its own frame are not its "
                   "negatives (default 0 = all count)");
   cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
+  cmd->add_option("--focus-fraction", o->focus_fraction,
+                  "Share of batches whose A comes from a traverse with one of --focus-a-conditions and B from one "
+                  "with --focus-b-conditions (B: the reference's side, where the frame losses' near negatives come "
+                  "from; default 0 = off)");
+  cmd->add_option("--focus-a-conditions", o->focus_a_conditions,
+                  "Conditions of A in focused batches (the queries' side, e.g. dawn_winter night_autumn)");
+  cmd->add_option("--focus-b-conditions", o->focus_b_conditions,
+                  "Conditions of B in focused batches (the reference's side, e.g. overcast_autumn)");
   cmd->add_option("--global-weight", o->global_weight, "Weight of the place loss (default 1)");
   cmd->add_option("--absolute-weight", o->absolute_weight,
                   "Weight of the absolute cosine loss: corresponding cells toward cosine 1, other "

@@ -1,6 +1,7 @@
 #include "experiments/train_features.h"
 
 #include <algorithm>
+#include <set>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -40,6 +41,7 @@ namespace {
 struct View {
   int dataset = 0;
   std::string traverse, camera;
+  std::string condition;                // The traverse's condition (TraverseInfo).
   Camera cam;
   std::vector<Pose> world_from_camera;
   std::vector<Eigen::Vector3d> centre;  // Camera centre in the world.
@@ -70,6 +72,7 @@ std::vector<View> LoadViews(const std::vector<fs::path>& roots, const LearnedMod
         v.dataset = static_cast<int>(d);
         v.traverse = t;
         v.camera = c;
+        v.condition = ti.condition;
         const MountedCamera mc = ds.ReadCalib(t, c);
         // Frames are resized to the model's input; the intrinsics scale with them.
         v.cam = mc.camera;
@@ -240,6 +243,25 @@ CovisibilityView ViewOf(const View& v, int frame) {
   return CovisibilityView{v.depth[frame], v.cam, v.world_from_camera[frame]};
 }
 
+bool Contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// Every condition the focused pairs name is some training view's.
+void CheckFocusConditions(const std::vector<View>& views, const TrainFeaturesOptions& o) {
+  std::set<std::string> have;
+  for (const View& v : views) have.insert(v.condition);
+  for (const auto& [option, names] : {std::pair{"--focus-a-conditions", &o.focus_a_conditions},
+                                      std::pair{"--focus-b-conditions", &o.focus_b_conditions}})
+    for (const std::string& c : *names)
+      if (!have.count(c)) {
+        std::string list;
+        for (const std::string& h : have) list += (list.empty() ? "" : ", ") + h;
+        JANUS_INPUT_ERROR("train features: " << option << ": no training view has condition '" << c
+                          << "' (the datasets' conditions: " << list << ")");
+      }
+}
+
 // Samples the pairs of one step (deterministic for (seed, step)).
 std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeaturesOptions& o, Rng& rng,
                               int grid_cols) {
@@ -258,10 +280,33 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
     // All pairs of a batch share the first pair's two views (traverse + camera, hence
     // conditions and directions), so only the place tells a pair's B from the others'.
     const bool fixed = !pairs.empty() && attempts < 500 * o.pairs_per_step;
+    // A batch focused on conditions (o.focus_fraction): its first pair's A from the views of
+    // focus_a_conditions, its B from those of focus_b_conditions.
+    const bool focus = !fixed && o.focus_fraction > 0 && rng.Bernoulli(o.focus_fraction);
     int va, fa;
     if (fixed) {
       va = pairs.front().view_a;
       fa = rng.UniformInt(0, static_cast<int>(views[va].rgb.size()) - 1);
+    } else if (focus) {
+      std::vector<int> focused;
+      long frames = 0;
+      for (size_t v = 0; v < views.size(); ++v)
+        if (Contains(o.focus_a_conditions, views[v].condition)) {
+          focused.push_back(static_cast<int>(v));
+          frames += static_cast<long>(views[v].rgb.size());
+        }
+      // Frames alike: a view is drawn as often as it has frames.
+      long pick = static_cast<long>(rng.Uniform() * frames);
+      va = focused.back();
+      for (int v : focused) {
+        const long n = static_cast<long>(views[v].rgb.size());
+        if (pick < n) {
+          va = v;
+          break;
+        }
+        pick -= n;
+      }
+      fa = static_cast<int>(std::min<long>(pick, static_cast<long>(views[va].rgb.size()) - 1));
     } else {
       const long pick = static_cast<long>(rng.Uniform() * total);
       va = static_cast<int>(std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin());
@@ -284,7 +329,9 @@ std::vector<Pair> SamplePairs(const std::vector<View>& views, const TrainFeature
       opposing = rng.Bernoulli(o.opposing_fraction);
       std::vector<int> candidates;
       for (size_t v = 0; v < views.size(); ++v)
-        if (views[v].dataset == A.dataset && static_cast<int>(v) != va) candidates.push_back(static_cast<int>(v));
+        if (views[v].dataset == A.dataset && static_cast<int>(v) != va &&
+            (!focus || Contains(o.focus_b_conditions, views[v].condition)))
+          candidates.push_back(static_cast<int>(v));
       if (candidates.empty()) continue;
       vb = candidates[rng.UniformInt(0, static_cast<int>(candidates.size()) - 1)];
     }
@@ -552,6 +599,10 @@ void TrainFeaturesOptions::Check() const {
   JANUS_CHECK_OPTION(TrainFeaturesOptions, max_pair_distance_m, max_pair_distance_m > 0 && std::isfinite(max_pair_distance_m));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, min_place_separation_m, min_place_separation_m >= 0 && std::isfinite(min_place_separation_m));
   JANUS_CHECK_OPTION(TrainFeaturesOptions, opposing_fraction, opposing_fraction >= 0 && opposing_fraction <= 1);
+  JANUS_CHECK_OPTION(TrainFeaturesOptions, focus_fraction, focus_fraction >= 0 && focus_fraction <= 1);
+  if (focus_fraction > 0)
+    JANUS_CHECK_OPTION(TrainFeaturesOptions, focus_fraction,
+                       !focus_a_conditions.empty() && !focus_b_conditions.empty());
   JANUS_CHECK_OPTION(TrainFeaturesOptions, learning_rate, learning_rate > 0 && learning_rate < 1);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, temperature, temperature > 0 && temperature <= 10);
   JANUS_CHECK_OPTION(TrainFeaturesOptions, global_temperature, global_temperature > 0 && global_temperature <= 10);
@@ -712,6 +763,7 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   const std::vector<View> views =
       LoadViews(o.datasets, o.model, threads, o.attention.weight > 0 ? o.attention.depth_m : 0.0);
   const int grid_cols = o.model.input_width / o.model.stride;
+  if (o.focus_fraction > 0) CheckFocusConditions(views, o);
 
   TrainingLoopState<TrainSummary> run(ckpt, start.step);
   auto elapsed = [&] { return run.elapsed(); };
@@ -884,6 +936,23 @@ TrainSummary TrainFeatures(const TrainFeaturesOptions& options) {
   }
   FinishTraining(o, step, progress, *model, run.losses, save, validate, elapsed, &run.summary);
   return run.summary;
+}
+
+std::vector<SampledPair> SampleTrainingPairs(const TrainFeaturesOptions& o, long steps) {
+  o.Check();
+  const std::vector<View> views = LoadViews(o.datasets, o.model, ResolveThreads(o.threads), 0.0);
+  if (o.focus_fraction > 0) CheckFocusConditions(views, o);
+  const int grid_cols = o.model.input_width / o.model.stride;
+  std::vector<SampledPair> out;
+  for (long step = 0; step < steps; ++step) {
+    Rng rng(DeriveSeed(o.seed, "train-step-" + std::to_string(step)));  // As TrainFeatures' loop.
+    for (const Pair& p : SamplePairs(views, o, rng, grid_cols)) {
+      const View& a = views[p.view_a];
+      const View& b = views[p.view_b];
+      out.push_back({a.dataset, a.traverse, a.camera, b.traverse, b.camera, p.frame_a, p.frame_b});
+    }
+  }
+  return out;
 }
 
 }  // namespace janus::experiments

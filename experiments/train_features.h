@@ -120,6 +120,13 @@ struct TrainFeaturesOptions : TrainRunOptions {
   double max_pair_distance_m = 60;    // Camera centres of a pair at most this far apart.
   double min_place_separation_m = 50;   // Pairs of one batch from the same world this far apart.
   double opposing_fraction = 0.75;    // Share of pairs whose cameras look in opposite directions.
+  // Pairs focused on conditions: a share focus_fraction of the batches draw A from views whose
+  // traverse's condition is one of focus_a_conditions and B from views of the same world whose
+  // condition is one of focus_b_conditions (B is the side the frame losses draw their near
+  // negatives from, the reference's role). The other batches are drawn as before. 0 = off
+  // (and then the sampling is exactly what it was without the option).
+  double focus_fraction = 0;
+  std::vector<std::string> focus_a_conditions, focus_b_conditions;
   double learning_rate = 1e-3;        // Adam, cosine decay to 1 % after 5 % warm-up.
   double temperature = 0.07;          // Dense InfoNCE temperature.
   // The dense InfoNCE leaves out of each sampled cell's negatives the cells of its target's
@@ -164,6 +171,17 @@ struct TrainFeaturesOptions : TrainRunOptions {
   LearnedModelInfo model;             // Architecture; provenance is filled in here.
   void Check() const;
 };
+
+// The views one pair of a training batch was drawn from, as TrainFeatures draws them.
+struct SampledPair {
+  int dataset = 0;  // Index into TrainFeaturesOptions::datasets.
+  std::string traverse_a, camera_a, traverse_b, camera_b;
+  int frame_a = 0, frame_b = 0;
+};
+// The pairs of steps 0 .. steps - 1 that TrainFeatures(o) trains on, from the sampler alone
+// (the frames are loaded, nothing is trained): to check what a focus draws before a long run,
+// and for tests. InputError as TrainFeatures for bad options or datasets.
+std::vector<SampledPair> SampleTrainingPairs(const TrainFeaturesOptions& o, long steps);
 
 struct ValidationPoint {
   long step = 0;

@@ -1010,6 +1010,49 @@ TEST_F(TrainFeaturesTest, HalfMeanPlaceLossEntersTrainingAndItsLog) {
                         [](TrainFeaturesOptions& b) { b.global_only = true; }});
 }
 
+// Focused pairs (--focus-fraction): the tiny world's night traverse (backward_night,
+// night_autumn) as A and its summer one (forward_summer, overcast_summer) as B in every
+// focused batch; unfocused batches draw both orders and same-traverse pairs; a condition no
+// view has is InputError naming the option and the condition.
+TEST_F(TrainFeaturesTest, FocusedBatchesDrawAAndBFromTheirConditions) {
+  TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / "focus");
+  auto count = [](const std::vector<SampledPair>& pairs) {
+    int night_to_summer = 0;
+    for (const SampledPair& p : pairs)
+      night_to_summer += p.traverse_a == "backward_night" && p.traverse_b == "forward_summer";
+    return night_to_summer;
+  };
+  const std::vector<SampledPair> plain = SampleTrainingPairs(o, 20);
+  ASSERT_EQ(plain.size(), 20u * o.pairs_per_step);
+  EXPECT_LT(count(plain), static_cast<int>(plain.size()) / 2);  // Every order and traverse.
+
+  o.focus_fraction = 1;
+  o.focus_a_conditions = {"night_autumn"};
+  o.focus_b_conditions = {"overcast_summer"};
+  const std::vector<SampledPair> focused = SampleTrainingPairs(o, 20);
+  ASSERT_EQ(focused.size(), plain.size());
+  EXPECT_EQ(count(focused), static_cast<int>(focused.size()));
+
+  o.focus_fraction = 0.5;
+  const int half = count(SampleTrainingPairs(o, 20));
+  EXPECT_GT(half, count(plain));
+  EXPECT_LT(half, static_cast<int>(plain.size()));
+
+  o.focus_b_conditions = {"snow"};
+  try {
+    SampleTrainingPairs(o, 1);
+    ADD_FAILURE() << "an unknown focus condition was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--focus-b-conditions: no training view has condition 'snow'"),
+              std::string::npos) << e.what();
+  }
+  o.focus_b_conditions.clear();
+  EXPECT_THROW(o.Check(), InputError);  // A focus needs both lists.
+  o.focus_b_conditions = {"overcast_summer"};
+  o.focus_fraction = 1.5;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 TEST(MostSimilarFramesBeyond, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
   // Ten frames 10 m apart on x, A at x = 0: frames 0-2 lie closer than 30 m and are never
   // taken, whatever they score; of the rest the highest scores first, ties by the lower index.
