@@ -35,6 +35,10 @@ void AddTrainHeadOptions(CLI::App* cmd, Options* o, std::vector<std::string>* da
                   "Start from this model's parameters where names and shapes agree (repeatable: a later model "
                   "over an earlier one)")
       ->allow_extra_args(false);
+  cmd->add_flag("--init-average", o->init_average,
+                "Start from the mean of the --init-from models' tensors (each over the models that have it with "
+                "that name and shape: a model soup of runs from one starting point) instead of a later one over "
+                "an earlier one");
   cmd->add_option("--steps", o->steps, "Optimiser steps in all (default 3000)");
   cmd->add_option("--max-minutes", o->max_minutes, "Stop with a checkpoint and a model after this wall time");
 }

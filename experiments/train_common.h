@@ -128,7 +128,18 @@ std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::pa
   } else {
     if (o.resume) TRAIN_LOG(who << ": no checkpoint in " << ckpt.string() << ", starting afresh");
     model = Model::Create(o.model, o.seed);
-    for (const std::filesystem::path& from : o.init_from) {
+    if (o.init_average && !o.init_from.empty()) {
+      // Every model loaded with every check of its own kind, then each tensor averaged.
+      std::vector<std::unique_ptr<Model>> loaded;
+      std::vector<const torch::nn::Module*> nets;
+      for (const std::filesystem::path& from : o.init_from) {
+        loaded.push_back(Model::Load(from));
+        nets.push_back(loaded.back()->holder().net.get());
+      }
+      const int n = AverageMatching(*model->holder().net, nets);
+      TRAIN_LOG(who << ": initialised " << n << " tensors as the mean of " << o.init_from.size() << " models");
+    }
+    for (const std::filesystem::path& from : o.init_average ? std::vector<std::filesystem::path>{} : o.init_from) {
       // The model is loaded with every check of its own kind (Model::Load), then its
       // tensors copied where names and shapes agree.
       const int n = CopyMatching(*model->holder().net, *Model::Load(from)->holder().net);

@@ -19,6 +19,9 @@ struct TrainRunOptions {
   // Start from the parameters of these model YAMLs where names and shapes agree, a later one
   // over an earlier one (the rest freshly initialised); none = fresh. Ignored when resuming.
   std::vector<std::filesystem::path> init_from;
+  // With init_from: each tensor the mean of the init_from models that have it (same name and
+  // shape) instead of the last one's, a model soup of runs from one starting point.
+  bool init_average = false;
   long steps = 3000;                  // Optimiser steps in all (a resumed run continues to this).
   double max_minutes = 0;             // Stop early (checkpoint + model) after this wall time; 0 = off.
   int checkpoint_every = 100;         // Steps between checkpoints.

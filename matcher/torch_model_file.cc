@@ -101,6 +101,31 @@ int CopyMatching(torch::nn::Module& module, const torch::nn::Module& source) {
   return n;
 }
 
+int AverageMatching(torch::nn::Module& module, const std::vector<const torch::nn::Module*>& sources) {
+  torch::NoGradGuard guard;
+  int n = 0;
+  auto average = [&](torch::Tensor& target, const std::string& name, bool parameter) {
+    std::vector<torch::Tensor> found;
+    for (const torch::nn::Module* source : sources) {
+      const auto named = parameter ? source->named_parameters() : source->named_buffers();
+      const torch::Tensor* stored = named.find(name);
+      if (stored && stored->sizes() == target.sizes()) found.push_back(*stored);
+    }
+    if (found.empty()) return;
+    if (!torch::isFloatingType(target.scalar_type())) {
+      target.copy_(found.back());
+    } else {
+      torch::Tensor sum = torch::zeros_like(target, torch::kDouble);
+      for (const torch::Tensor& t : found) sum += t.to(torch::kDouble);
+      target.copy_(sum / static_cast<double>(found.size()));
+    }
+    ++n;
+  };
+  for (auto& p : module.named_parameters()) average(p.value(), p.key(), true);
+  for (auto& b : module.named_buffers()) average(b.value(), b.key(), false);
+  return n;
+}
+
 namespace {
 
 std::string ArchiveBytes(const torch::nn::Module& module) {

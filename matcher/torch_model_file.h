@@ -34,6 +34,12 @@ std::string FirstMismatch(const torch::nn::Module& module, torch::serialize::Inp
 // LoadModuleWeights made) whose name and shape match into `module`; returns how many tensors
 // were copied (training's --init-from).
 int CopyMatching(torch::nn::Module& module, const torch::nn::Module& source);
+// Sets every parameter and buffer of `module` to the mean of the tensors of the same name and
+// shape among `sources` (each of them a loaded model's network), over those that have it: a
+// uniform model soup (Wortsman et al., ICML 2022) of runs from one starting point. Integer
+// buffers (BatchNorm's batch count) take the last source's. Returns how many tensors were set
+// (training's --init-from with --init-average).
+int AverageMatching(torch::nn::Module& module, const std::vector<const torch::nn::Module*>& sources);
 
 // Serialises `module` into `weights` atomically; returns its weights_id.
 std::string SaveModuleWeights(const torch::nn::Module& module, const std::filesystem::path& weights);

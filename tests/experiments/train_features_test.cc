@@ -27,7 +27,9 @@
 #include "experiments/train_features.h"
 #include "matcher/feature_extractor.h"
 #include "matcher/learned_features.h"
+#include "matcher/learned_model.h"
 #include "matcher/learned_net.h"
+#include "matcher/torch_model_file.h"
 #include "matcher/parallel.h"
 #include "tests/experiments/tiny_sweep.h"
 #include "tests/test_util.h"
@@ -1051,6 +1053,68 @@ TEST_F(TrainFeaturesTest, FocusedBatchesDrawAAndBFromTheirConditions) {
   o.focus_b_conditions = {"overcast_summer"};
   o.focus_fraction = 1.5;
   EXPECT_THROW(o.Check(), InputError);
+}
+
+// A model soup by hand: each tensor the mean over the sources that have it with that name
+// and shape; a source whose tensor has another shape does not count; integer buffers take
+// the last source's.
+TEST(AverageMatching, EachTensorIsTheMeanOverTheSourcesWithItsShape) {
+  struct Net : torch::nn::Module {
+    explicit Net(int out) {
+      fc = register_module("fc", torch::nn::Linear(2, out));
+      bn = register_module("bn", torch::nn::BatchNorm1d(2));
+    }
+    torch::nn::Linear fc{nullptr};
+    torch::nn::BatchNorm1d bn{nullptr};
+  };
+  Net target(3), a(3), b(3), other(4);
+  torch::NoGradGuard guard;
+  a.fc->weight.fill_(1);
+  b.fc->weight.fill_(4);
+  other.fc->weight.fill_(100);  // [4, 2]: not [3, 2], so it is left out of fc.weight.
+  a.fc->bias.fill_(-1);
+  b.fc->bias.fill_(2);
+  other.bn->running_mean.fill_(6);  // bn has the same shape in all three.
+  a.bn->num_batches_tracked.fill_(3);
+  b.bn->num_batches_tracked.fill_(5);
+  other.bn->num_batches_tracked.fill_(7);
+  const int n = AverageMatching(target, {&a, &b, &other});
+  EXPECT_EQ(n, 2 + 2 + 3);  // fc weight and bias, bn weight and bias; bn's three buffers.
+  EXPECT_TRUE(torch::allclose(target.fc->weight, torch::full({3, 2}, 2.5)));
+  EXPECT_TRUE(torch::allclose(target.fc->bias, torch::full({3}, 0.5)));
+  EXPECT_TRUE(torch::allclose(target.bn->running_mean, torch::full({2}, 2.0)));  // (0 + 0 + 6) / 3.
+  EXPECT_EQ(target.bn->num_batches_tracked.item<long>(), 7);
+}
+
+// --init-average: a run starts from the mean of its --init-from models (here the suite's
+// trained model and a fresh one); one step at a learning rate of 1e-12 leaves the
+// convolutions at that mean, where --init-from alone leaves them at the last model's.
+TEST_F(TrainFeaturesTest, InitAverageStartsFromTheMeanOfTheModels) {
+  const fs::path fresh = tmp_->path() / "fresh" / "fresh.yaml";
+  fs::create_directories(fresh.parent_path());
+  LearnedModel::Create(TinyModel(), 99)->Save(fresh);
+  auto run = [&](const std::string& name, bool average) {
+    TrainFeaturesOptions o = TinyTraining(Dataset(), tmp_->path() / name);
+    o.init_from = {summary_->model, fresh};
+    o.init_average = average;
+    o.steps = 1;
+    o.learning_rate = 1e-12;
+    return LearnedModel::Load(TrainFeatures(o).model);
+  };
+  const auto trained = LearnedModel::Load(summary_->model);
+  const auto start = LearnedModel::Load(fresh);
+  const auto averaged = run("average", true);
+  const auto last = run("last", false);
+  const auto params = [](const LearnedModel& m) { return m.holder().net->named_parameters(); };
+  int convolutions = 0;
+  for (const auto& p : params(*averaged)) {
+    if (p.key().find("weight") == std::string::npos || p.value().dim() != 4) continue;
+    ++convolutions;
+    const torch::Tensor mean = (*params(*trained).find(p.key()) + *params(*start).find(p.key())) / 2;
+    EXPECT_TRUE(torch::allclose(p.value(), mean, 1e-5, 1e-6)) << p.key();
+    EXPECT_TRUE(torch::allclose(*params(*last).find(p.key()), *params(*start).find(p.key()), 1e-5, 1e-6)) << p.key();
+  }
+  EXPECT_GE(convolutions, 5);
 }
 
 TEST(MostSimilarFramesBeyond, TakesTheHighestScoringFramesAtLeastTheDistanceAway) {
