@@ -1,7 +1,7 @@
 // janus paper: the main job. Generates the scale's world and runs the seven presets (five
 // figures of the paper and two janus extensions), writing <output>/index.html.
 //
-//   janus paper [--scale tiny|default|full|heldout] [-o out/paper] [--preset NAME ...] [--threads N]
+//   janus paper [--scale tiny|default|full|heldout|heldout2|heldout3] [-o out/paper] [--preset NAME ...] [--threads N]
 #include <cstdio>
 #include <filesystem>
 
@@ -17,7 +17,7 @@ void RegisterPaper(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand(
       "paper", "Reproduce the paper's figures on the built-in default world");
   cmd->add_option("--scale", options->scale,
-                  "World: tiny (CI), default (the paper world, ~5 min on 2 cores), full (2.5 km at 2 m), heldout (default size, another seed)");
+                  "World: tiny (CI), default (the paper world, ~5 min on 2 cores), full (2.5 km at 2 m), heldout, heldout2, heldout3 (default size, other seeds)");
   cmd->add_option("-o,--output", options->output, "Output folder (default out/paper)");
   cmd->add_option("--preset", options->presets,
                   "Run only these presets (compare, grid-similar, grid-different, camera-speed, "

@@ -117,7 +117,8 @@ std::string DatasetKey(const sim::Scene& scene, const std::vector<sim::TraverseP
 }  // namespace
 
 void PaperOptions::Check() const {
-  JANUS_CHECK_OPTION(PaperOptions, scale, scale == "tiny" || scale == "default" || scale == "full" || scale == "heldout");
+  JANUS_CHECK_OPTION(PaperOptions, scale, scale == "tiny" || scale == "default" || scale == "full" || scale == "heldout" ||
+                                         scale == "heldout2" || scale == "heldout3");
   JANUS_CHECK_OPTION(PaperOptions, threads, threads >= 0);
   JANUS_CHECK_OPTION(PaperOptions, top_n, top_n >= 0 && top_n <= 10000);
   JANUS_CHECK_OPTION(PaperOptions, features, features == "learned" || features == "builtin");

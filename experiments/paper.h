@@ -19,7 +19,7 @@
 namespace janus::experiments {
 
 struct PaperOptions {
-  std::string scale = "default";          // tiny | default | full (scenes/<scale>.yaml).
+  std::string scale = "default";          // tiny | default | full | heldout[2|3] (scenes/<scale>.yaml).
   std::filesystem::path scenes_dir = "scenes";  // Where the world YAMLs are.
   std::filesystem::path output = "out/paper";   // Output folder.
   std::vector<std::string> presets;       // Presets to run (empty = all seven).

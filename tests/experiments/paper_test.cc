@@ -148,6 +148,13 @@ TEST(PaperPresets, UnknownPresetOrScaleIsAnInputErrorNamingIt) {
   o.presets = {};
   o.scale = "huge";
   EXPECT_THROW(o.Check(), InputError);
+  // Every scale the option names is a shipped world the paper job builds its world from.
+  o.scenes_dir = testing_util::SourceDir() / "scenes";
+  for (const char* scale : {"tiny", "default", "full", "heldout", "heldout2", "heldout3"}) {
+    o.scale = scale;
+    EXPECT_NO_THROW(o.Check()) << scale;
+    EXPECT_GE(PaperWorld(o).traverses.size(), 5u) << scale;
+  }
 }
 
 // Every traverse a preset queries exists in the paper world, forward, front camera; the

@@ -72,7 +72,7 @@ traverses:
 }
 
 TEST(WorldOptions, ShippedScenesLoadAndPlan) {
-  for (const char* name : {"tiny.yaml", "default.yaml", "full.yaml"}) {
+  for (const char* name : {"tiny.yaml", "default.yaml", "full.yaml", "heldout.yaml", "heldout2.yaml", "heldout3.yaml"}) {
     const WorldSpec s = LoadWorldSpec(testing_util::SourceDir() / "scenes" / name);
     const Scene scene = GenerateWorld(s.world);
     ASSERT_GE(s.traverses.size(), 2u) << name;
@@ -98,6 +98,19 @@ TEST(WorldOptions, ShippedScenesLoadAndPlan) {
     EXPECT_TRUE(presets.count(p)) << p;
   EXPECT_EQ(def.traverses[0].condition.preset, "overcast_autumn");
   EXPECT_EQ(def.traverses[0].direction, "forward");
+  // The held-out evaluation worlds are the paper world with other seeds: its length, rig and
+  // traverses, each seed its own.
+  std::set<uint64_t> seeds = {def.world.seed};
+  for (const char* name : {"heldout.yaml", "heldout2.yaml", "heldout3.yaml"}) {
+    const WorldSpec h = LoadWorldSpec(testing_util::SourceDir() / "scenes" / name);
+    EXPECT_EQ(h.world.route.length_m, def.world.route.length_m) << name;
+    EXPECT_EQ(h.rig.width, def.rig.width) << name;
+    EXPECT_EQ(h.rig.height, def.rig.height) << name;
+    ASSERT_EQ(h.traverses.size(), def.traverses.size()) << name;
+    for (size_t i = 0; i < h.traverses.size(); ++i)
+      EXPECT_EQ(h.traverses[i].condition.preset, def.traverses[i].condition.preset) << name << " " << i;
+    EXPECT_TRUE(seeds.insert(h.world.seed).second) << name << " repeats seed " << h.world.seed;
+  }
 }
 
 // The learning discipline (docs/learning.md): training and validation worlds
