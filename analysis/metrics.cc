@@ -42,6 +42,13 @@ std::string Metrics::BriefReport() const {
   } else {
     s << "matcher recall@1 (a listed reference): " << matcher_recall;
   }
+  if (num_queries > 0) {
+    const RecallInterval ci = WilsonInterval(std::clamp(matcher_recall, 0.0, 1.0), num_queries);
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), " (95 %% interval of the first [%.3f, %.3f] over %d queries)", ci.low,
+                  ci.high, num_queries);
+    s << buf;
+  }
   s << "\nretrieval";
   if (has_positions) s << " (within " << radius_m << " m)";
   if (retrieval_recall_at_n.empty()) s << ": no ranked lists in the matches";

@@ -55,6 +55,10 @@ TEST(Metrics, HandComputedExample) {
   EXPECT_DOUBLE_EQ(r.pr_curve[2].precision, 2.0 / 3);
   EXPECT_DOUBLE_EQ(r.pr_curve[2].recall, 0.5);
   EXPECT_DOUBLE_EQ(r.pr_auc, 0.5);
+  // The brief report gives the matcher's recall with its Wilson interval over the 4 queries
+  // (by hand: 0.5 of 4 is [0.150, 0.850]).
+  EXPECT_NE(r.BriefReport().find("(95 % interval of the first [0.150, 0.850] over 4 queries)"), std::string::npos)
+      << r.BriefReport();
   // A missing query row is an input error, never silently dropped.
   m.pop_back();
   EXPECT_THROW(Evaluate(m, gt, o), InputError);
