@@ -529,7 +529,8 @@ fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<WorldVar
                        MethodName(m), src.name});
   }
   lines.push_back({"chance (random reference frame)", "chance", ""});
-  std::vector<std::vector<std::string>> table;  // value, query, line, recall, best cell
+  std::vector<std::vector<std::string>> table;  // value, query, line, recall, its interval, best cell
+  const RowIndex index(rows);
   for (const TraverseCamera& q : spec.queries) {
     LinePlot plot;
     plot.title = metric + " vs " + spec.world_key + ": query " + q.traverse + "/" + q.camera;
@@ -542,6 +543,7 @@ fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<WorldVar
         const std::string value = ShortestDouble(v.value);
         double best = std::nan("");
         std::string cell;
+        Params best_params;
         for (const ResultRow& r : rows) {
           if (r.metric != metric || Get(r.params, spec.world_key) != value ||
               Get(r.params, "method") != line.method || Get(r.params, "query_traverse") != q.traverse ||
@@ -550,13 +552,15 @@ fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<WorldVar
             continue;
           if (std::isnan(best) || r.value > best) {
             best = r.value;
+            best_params = r.params;
             if (!line.source.empty())
               cell = "d=" + Get(r.params, "d") + " l=" + Get(r.params, "l") + " skip=" + Get(r.params, "skip");
           }
         }
         series.x.push_back(v.value);
         series.y.push_back(best);
-        table.push_back({value, q.traverse + "/" + q.camera, line.title, Fixed(best), cell});
+        table.push_back({value, q.traverse + "/" + q.camera, line.title, Fixed(best),
+                         IntervalNote(index, best_params, best), cell});
       }
       plot.series.push_back(series);
     }
@@ -566,7 +570,9 @@ fs::path WriteWorldSweepReport(const SweepSpec& spec, const std::vector<WorldVar
     report.Figure(spec.output, "figures/" + stem, plot.title);
   }
   report.Section("Recall per value");
-  report.Table({spec.world_key, "query", "method", metric, "best cell"}, table);
+  report.Table({spec.world_key, "query", "method", metric,
+                "95 % interval (Wilson, over the queries; a best cell's leaves out its choice)", "best cell"},
+               table);
   report.Section("Each value's own report");
   std::vector<std::vector<std::string>> links;
   for (const WorldVariant& v : variants)

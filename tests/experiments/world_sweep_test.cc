@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -180,7 +181,14 @@ TEST(WorldSweep, RunsOneSweepPerWorldAndMergesThemWithTheKeyAsAColumn) {
   EXPECT_EQ(chance_values, (std::set<std::string>{"0", "3"}));
   EXPECT_TRUE(fs::exists(out / "index.html"));
   EXPECT_TRUE(fs::exists(out / "figures/recall_vs_density.facade_colour_spread_backward_night_front.png"));
-  EXPECT_THAT(ReadFile(out / "index.html"), HasSubstr("chance (random reference frame)"));
+  const std::string html = ReadFile(out / "index.html");
+  EXPECT_THAT(html, HasSubstr("chance (random reference frame)"));
+  // Each measured recall of the per-value table stands beside its Wilson interval; chance,
+  // an expectation, beside none.
+  EXPECT_TRUE(std::regex_search(html, std::regex(R"(</td><td>[01]\.[0-9]{3}</td><td>\[[01]\.[0-9]{3}, [01]\.[0-9]{3}\]</td>)")))
+      << html;
+  EXPECT_TRUE(std::regex_search(html, std::regex(R"(<td>chance \(random reference frame\)</td><td>[01]\.[0-9]{3}</td><td>-</td>)")))
+      << html;
   // The resolved YAML reads back into the same world sweep.
   const SweepSpec back = LoadSweepSpec(out / "sweep.resolved.yaml");
   EXPECT_EQ(back.world, SourceDir() / "scenes/tiny.yaml");
