@@ -1,11 +1,16 @@
 #include "experiments/paper.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <iterator>
+#include <map>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "analysis/depth_quality/depth_quality.h"
+#include "analysis/metrics.h"
 #include "analysis/report/html_report.h"
 #include "core/version.h"
 #include "core/csv.h"
@@ -352,6 +357,78 @@ std::vector<std::vector<std::string>> DepthQualityTable(const SweepSpec& spec,
 
 }  // namespace
 
+std::vector<std::vector<std::string>> PaperSummaryTable(const std::vector<ResultRow>& compare,
+                                                        const std::vector<ResultRow>& grids) {
+  auto get = [](const ResultRow& r, const std::string& k) {
+    const auto it = r.params.find(k);
+    return it == r.params.end() ? std::string() : it->second;
+  };
+  auto fixed = [](double v) {
+    if (std::isnan(v)) return std::string("-");
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.3f", v);
+    return std::string(buf);
+  };
+  // The value of `metric` in the first row of `rows` whose params hold all of `match`.
+  auto value = [&](const std::vector<ResultRow>& rows, const std::map<std::string, std::string>& match,
+                   const std::string& metric) {
+    for (const ResultRow& r : rows) {
+      if (r.metric != metric) continue;
+      bool ok = true;
+      for (const auto& [k, v] : match) ok = ok && get(r, k) == v;
+      if (ok) return r.value;
+    }
+    return std::nan("");
+  };
+  std::vector<std::string> queries;  // In the order of the compare rows.
+  for (const ResultRow& r : compare)
+    if (get(r, "method") == "vlad_top1" && r.metric == "recall@60m" &&
+        std::find(queries.begin(), queries.end(), get(r, "query_traverse")) == queries.end())
+      queries.push_back(get(r, "query_traverse"));
+  if (queries.empty()) return {};
+  std::vector<std::vector<std::string>> table = {
+      {"query", "chance @30 m / @60 m", "global top-1 within 60 m", "its 95 % interval (Wilson)",
+       "global top-1 within 30 m", "seq2single best cell within 30 m (grid presets)", "at",
+       "best cell - global top-1 @30 m", "l = 12 / l = 1 at the best cell's d"}};
+  for (const std::string& q : queries) {
+    const double g60 = value(compare, {{"method", "vlad_top1"}, {"query_traverse", q}}, "recall@60m");
+    const double g30 = value(compare, {{"method", "vlad_top1"}, {"query_traverse", q}}, "recall@30m");
+    const double n = value(compare, {{"method", "vlad_top1"}, {"query_traverse", q}}, "queries");
+    std::string interval = "-";
+    if (!std::isnan(g60) && !std::isnan(n) && n >= 1) {
+      const RecallInterval ci = WilsonInterval(std::clamp(g60, 0.0, 1.0), static_cast<int>(n));
+      interval = "[" + fixed(ci.low) + ", " + fixed(ci.high) + "]";
+    }
+    const ResultRow* best = nullptr;
+    for (const ResultRow& r : grids)
+      if (get(r, "method") == "seq2single" && get(r, "query_traverse") == q && r.metric == "recall@30m" &&
+          !std::isnan(r.value) && (!best || r.value > best->value))
+        best = &r;
+    std::string at = "-", ls = "-";
+    double best_value = std::nan("");
+    if (best) {
+      best_value = best->value;
+      at = "d=" + get(*best, "d") + " l=" + get(*best, "l") + " (" + get(*best, "depth_source") + ", skip " +
+           get(*best, "skip") + ")";
+      std::map<std::string, std::string> cell = {{"method", "seq2single"}, {"query_traverse", q},
+                                                 {"depth_source", get(*best, "depth_source")},
+                                                 {"d", get(*best, "d")}, {"skip", get(*best, "skip")}};
+      cell["l"] = "12";
+      const double l12 = value(grids, cell, "recall@30m");
+      cell["l"] = "1";
+      const double l1 = value(grids, cell, "recall@30m");
+      ls = fixed(l12) + " / " + fixed(l1);
+    }
+    const double c30 = value(compare, {{"method", "chance"}, {"query_traverse", q}}, "recall@30m");
+    const double c60 = value(compare, {{"method", "chance"}, {"query_traverse", q}}, "recall@60m");
+    char margin[32] = "-";
+    if (!std::isnan(best_value) && !std::isnan(g30)) std::snprintf(margin, sizeof(margin), "%+.3f", best_value - g30);
+    table.push_back({q, fixed(c30) + " / " + fixed(c60), fixed(g60), interval, fixed(g30), fixed(best_value), at,
+                     margin, ls});
+  }
+  return table;
+}
+
 PaperSummary RunPaper(const PaperOptions& options) {
   options.Check();
   PaperSummary summary;
@@ -380,6 +457,7 @@ PaperSummary RunPaper(const PaperOptions& options) {
                   ". janus " + std::string(kVersion) +
                   " (commit " + kGitCommit + ").");
   std::vector<std::vector<std::string>> timing_rows;
+  std::vector<ResultRow> compare_rows, grid_rows;  // For the summary.
   for (const auto& name : presets) {
     const PresetInfo* info = nullptr;
     for (const auto& p : Presets())
@@ -428,6 +506,20 @@ PaperSummary RunPaper(const PaperOptions& options) {
       }
     }
     timing_rows.push_back({name, std::to_string(s.units_total), std::to_string(s.cells)});
+    if (name == "compare" || name == "grid-similar" || name == "grid-different") {
+      std::vector<ResultRow> rows = ReadResultsDb(spec.output / "results.sqlite");
+      auto& into = name == "compare" ? compare_rows : grid_rows;
+      into.insert(into.end(), std::make_move_iterator(rows.begin()), std::make_move_iterator(rows.end()));
+    }
+  }
+  const auto at_a_glance = PaperSummaryTable(compare_rows, grid_rows);
+  if (!at_a_glance.empty()) {
+    index.Section("At a glance: opposing viewpoints per condition");
+    index.Paragraph("From compare (the global top-1) and the grid presets (seq2single's best cell over d x l); "
+                    "reference rear, queries front. Chance is a reference frame drawn at random. The "
+                    "interval treats the queries as independent, and the best cell is the best of many, "
+                    "so both read optimistic.");
+    index.Table(at_a_glance.front(), {at_a_glance.begin() + 1, at_a_glance.end()});
   }
   summary.seconds.push_back({"total", Since(t_all)});
   index.Section("Timings (this run, wall seconds)");

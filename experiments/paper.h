@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/results_db.h"
 #include "experiments/sweep_spec.h"
 #include "sim/world_options.h"
 
@@ -56,6 +57,15 @@ FeatureExtractorOptions PaperFeatures(const PaperOptions& options);
 // to dataset.yaml (the paper job's own datasets: "janus paper"; a world sweep's: "janus sweep").
 bool GenerateDatasetIfNeeded(const sim::WorldSpec& spec, const std::filesystem::path& folder,
                              const std::string& name, const std::string& generator = "janus paper");
+
+// The paper run at a glance, one row per query traverse of the compare preset's rows (first
+// row the header): chance within 30 and 60 m; the global top-1 (vlad_top1: the learned head
+// or VLAD) within 60 m with its 95 % Wilson interval over the queries, and within 30 m;
+// seq2single's best cell at 30 m over the grid presets' cells, and where it lies; that best
+// cell less the global top-1 at 30 m; and l = 12 and l = 1 at the best cell's d, depth source
+// and skip. "-" where the rows lack a value. Empty when the compare rows have no global top-1.
+std::vector<std::vector<std::string>> PaperSummaryTable(const std::vector<ResultRow>& compare,
+                                                        const std::vector<ResultRow>& grids);
 
 struct PaperSummary {
   std::filesystem::path index;            // <output>/index.html

@@ -157,6 +157,44 @@ TEST(PaperPresets, UnknownPresetOrScaleIsAnInputErrorNamingIt) {
   }
 }
 
+// The paper run at a glance from hand-made rows: night's global top-1 (0.333 of 201 within
+// 60 m: Wilson [0.272, 0.401] by hand; 0.244 within 30 m), the grid's best seq2single cell
+// (d 50, l 12: 0.328; l 1 at d 50: 0.234), their difference +0.084, chance; a query the grids
+// do not hold gets "-"; without a global top-1 there is no table.
+TEST(PaperSummaryTable, EachConditionsGlobalTop1BestCellMarginAndChance) {
+  auto row = [](const std::string& q, std::map<std::string, std::string> params, const std::string& metric,
+                double v) {
+    params["query_traverse"] = q;
+    params["query_camera"] = "front";
+    return ResultRow{params, metric, v};
+  };
+  std::vector<ResultRow> compare;
+  for (const std::string q : {"query_night", "query_summer"}) {
+    compare.push_back(row(q, {{"method", "vlad_top1"}}, "recall@60m", q == "query_night" ? 0.333 : 0.6));
+    compare.push_back(row(q, {{"method", "vlad_top1"}}, "recall@30m", 0.244));
+    compare.push_back(row(q, {{"method", "vlad_top1"}}, "queries", 201));
+    compare.push_back(row(q, {{"method", "chance"}}, "recall@30m", 0.073));
+    compare.push_back(row(q, {{"method", "chance"}}, "recall@60m", 0.143));
+  }
+  std::vector<ResultRow> grids;
+  for (const char* d : {"10", "50"})
+    for (const char* l : {"1", "12"}) {
+      const double v = std::string(d) == "50" ? (std::string(l) == "12" ? 0.328 : 0.234) : 0.2;
+      grids.push_back(row("query_night", {{"method", "seq2single"}, {"depth_source", "gt"}, {"d", d}, {"l", l}, {"skip", "1"}},
+                          "recall@30m", v));
+      grids.push_back(row("query_night", {{"method", "seq2single"}, {"depth_source", "gt"}, {"d", d}, {"l", l}, {"skip", "1"}},
+                          "recall@10m", 0.9));  // Another radius: never the best cell.
+    }
+  const auto table = PaperSummaryTable(compare, grids);
+  ASSERT_EQ(table.size(), 3u);
+  EXPECT_EQ(table[0].size(), 9u);
+  EXPECT_THAT(table[1], ElementsAre("query_night", "0.073 / 0.143", "0.333", "[0.272, 0.401]", "0.244", "0.328",
+                                    "d=50 l=12 (gt, skip 1)", "+0.084", "0.328 / 0.234"));
+  EXPECT_THAT(table[2], ElementsAre("query_summer", "0.073 / 0.143", "0.600", "[0.531, 0.665]", "0.244", "-", "-",
+                                    "-", "-"));
+  EXPECT_TRUE(PaperSummaryTable({}, grids).empty());
+}
+
 // Every traverse a preset queries exists in the paper world, forward, front camera; the
 // interpolations say what they interpolate (traverse.yaml's condition_from / to / alpha).
 TEST(PaperWorld, HoldsEveryTraverseThePresetsName) {
