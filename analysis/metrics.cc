@@ -42,13 +42,9 @@ std::string Metrics::BriefReport() const {
   } else {
     s << "matcher recall@1 (a listed reference): " << matcher_recall;
   }
-  if (num_queries > 0) {
-    const RecallInterval ci = WilsonInterval(std::clamp(matcher_recall, 0.0, 1.0), num_queries);
-    char buf[96];
-    std::snprintf(buf, sizeof(buf), " (95 %% interval of the first [%.3f, %.3f] over %d queries)", ci.low,
-                  ci.high, num_queries);
-    s << buf;
-  }
+  if (num_queries > 0)
+    s << " (95 % interval of the first " << WilsonIntervalText(matcher_recall, num_queries) << " over "
+      << num_queries << " queries)";
   s << "\nretrieval";
   if (has_positions) s << " (within " << radius_m << " m)";
   if (retrieval_recall_at_n.empty()) s << ": no ranked lists in the matches";
@@ -67,6 +63,14 @@ RecallInterval WilsonInterval(double fraction, int n, double z) {
   const double centre = (fraction + z2n / 2) / (1 + z2n);
   const double half = z * std::sqrt(fraction * (1 - fraction) / n + z2n / (4.0 * n)) / (1 + z2n);
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::string WilsonIntervalText(double fraction, int n) {
+  if (std::isnan(fraction) || n < 1) return "-";
+  const RecallInterval ci = WilsonInterval(std::clamp(fraction, 0.0, 1.0), n);
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "[%.3f, %.3f]", ci.low, ci.high);
+  return buf;
 }
 
 Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,

@@ -64,6 +64,9 @@ struct RecallInterval {
   double high = 1;
 };
 RecallInterval WilsonInterval(double fraction, int n, double z = 1.96);
+// "[0.272, 0.401]": the 95 % interval of `fraction` (clamped to [0, 1]) over n queries, three
+// decimals; "-" when fraction is NaN or n < 1.
+std::string WilsonIntervalText(double fraction, int n);
 
 // InputError if the matches do not cover exactly the ground truth's queries.
 Metrics Evaluate(const std::vector<QueryMatch>& matches, const GroundTruth& gt,

@@ -48,21 +48,8 @@ std::string Get(const Params& p, const std::string& k) {
 class RowIndex {
  public:
   explicit RowIndex(const std::vector<ResultRow>& rows) : rows_(rows) {}
-  // Value of `metric` for the row whose params contain all of `match` and have exactly the
-  // keys in `match` plus any of `free` (NaN if absent).
-  double Value(const Params& match, const std::string& metric) const {
-    for (const auto& r : rows_) {
-      if (r.metric != metric) continue;
-      bool ok = true;
-      for (const auto& [k, v] : match)
-        if (Get(r.params, k) != v) {
-          ok = false;
-          break;
-        }
-      if (ok) return r.value;
-    }
-    return std::nan("");
-  }
+  // Value of `metric` for the first row whose params hold all of `match` (FindValue).
+  double Value(const Params& match, const std::string& metric) const { return FindValue(rows_, match, metric); }
   std::vector<std::string> Distinct(const std::string& key,
                                     const std::function<bool(const ResultRow&)>& pred) const {
     std::set<std::string> s;
@@ -171,9 +158,7 @@ std::string ChanceNote(const RowIndex& index, const TraverseCamera& q, const std
 // over random draws, not a measurement).
 std::string IntervalNote(const RowIndex& index, const Params& match, double recall) {
   const double n = index.Value(match, "queries");
-  if (std::isnan(n) || std::isnan(recall) || n < 1) return "-";
-  const RecallInterval ci = WilsonInterval(std::clamp(recall, 0.0, 1.0), static_cast<int>(n));
-  return "[" + Fixed(ci.low) + ", " + Fixed(ci.high) + "]";
+  return std::isnan(n) ? "-" : WilsonIntervalText(recall, static_cast<int>(n));
 }
 
 fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,

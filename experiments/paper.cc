@@ -369,20 +369,10 @@ std::vector<std::vector<std::string>> PaperSummaryTable(const std::vector<Result
     std::snprintf(buf, sizeof(buf), "%.3f", v);
     return std::string(buf);
   };
-  // The value of `metric` in the first row of `rows` whose params hold all of `match`.
-  auto value = [&](const std::vector<ResultRow>& rows, const std::map<std::string, std::string>& match,
-                   const std::string& metric) {
-    for (const ResultRow& r : rows) {
-      if (r.metric != metric) continue;
-      bool ok = true;
-      for (const auto& [k, v] : match) ok = ok && get(r, k) == v;
-      if (ok) return r.value;
-    }
-    return std::nan("");
-  };
+  const std::string at30 = RecallMetric(30), at60 = RecallMetric(60);
   std::vector<std::string> queries;  // In the order of the compare rows.
   for (const ResultRow& r : compare)
-    if (get(r, "method") == "vlad_top1" && r.metric == "recall@60m" &&
+    if (get(r, "method") == "vlad_top1" && r.metric == at60 &&
         std::find(queries.begin(), queries.end(), get(r, "query_traverse")) == queries.end())
       queries.push_back(get(r, "query_traverse"));
   if (queries.empty()) return {};
@@ -391,20 +381,17 @@ std::vector<std::vector<std::string>> PaperSummaryTable(const std::vector<Result
        "global top-1 within 30 m", "seq2single best cell within 30 m (grid presets)", "at",
        "best cell - global top-1 @30 m", "l = 12 / l = 1 at the best cell's d"}};
   for (const std::string& q : queries) {
-    const double g60 = value(compare, {{"method", "vlad_top1"}, {"query_traverse", q}}, "recall@60m");
-    const double g30 = value(compare, {{"method", "vlad_top1"}, {"query_traverse", q}}, "recall@30m");
-    const double n = value(compare, {{"method", "vlad_top1"}, {"query_traverse", q}}, "queries");
-    std::string interval = "-";
-    if (!std::isnan(g60) && !std::isnan(n) && n >= 1) {
-      const RecallInterval ci = WilsonInterval(std::clamp(g60, 0.0, 1.0), static_cast<int>(n));
-      interval = "[" + fixed(ci.low) + ", " + fixed(ci.high) + "]";
-    }
+    const std::map<std::string, std::string> global = {{"method", "vlad_top1"}, {"query_traverse", q}};
+    const std::map<std::string, std::string> chance = {{"method", "chance"}, {"query_traverse", q}};
+    const double g60 = FindValue(compare, global, at60);
+    const double g30 = FindValue(compare, global, at30);
+    const double n = FindValue(compare, global, "queries");
     const ResultRow* best = nullptr;
     for (const ResultRow& r : grids)
-      if (get(r, "method") == "seq2single" && get(r, "query_traverse") == q && r.metric == "recall@30m" &&
+      if (get(r, "method") == "seq2single" && get(r, "query_traverse") == q && r.metric == at30 &&
           !std::isnan(r.value) && (!best || r.value > best->value))
         best = &r;
-    std::string at = "-", ls = "-";
+    std::string at = "-", ls = "-", margin = "-";
     double best_value = std::nan("");
     if (best) {
       best_value = best->value;
@@ -414,17 +401,18 @@ std::vector<std::vector<std::string>> PaperSummaryTable(const std::vector<Result
                                                  {"depth_source", get(*best, "depth_source")},
                                                  {"d", get(*best, "d")}, {"skip", get(*best, "skip")}};
       cell["l"] = "12";
-      const double l12 = value(grids, cell, "recall@30m");
+      const double l12 = FindValue(grids, cell, at30);
       cell["l"] = "1";
-      const double l1 = value(grids, cell, "recall@30m");
-      ls = fixed(l12) + " / " + fixed(l1);
+      ls = fixed(l12) + " / " + fixed(FindValue(grids, cell, at30));
+      if (!std::isnan(g30)) {
+        char buf[32];
+        std::snprintf(buf, sizeof(buf), "%+.3f", best_value - g30);
+        margin = buf;
+      }
     }
-    const double c30 = value(compare, {{"method", "chance"}, {"query_traverse", q}}, "recall@30m");
-    const double c60 = value(compare, {{"method", "chance"}, {"query_traverse", q}}, "recall@60m");
-    char margin[32] = "-";
-    if (!std::isnan(best_value) && !std::isnan(g30)) std::snprintf(margin, sizeof(margin), "%+.3f", best_value - g30);
-    table.push_back({q, fixed(c30) + " / " + fixed(c60), fixed(g60), interval, fixed(g30), fixed(best_value), at,
-                     margin, ls});
+    table.push_back({q, fixed(FindValue(compare, chance, at30)) + " / " + fixed(FindValue(compare, chance, at60)),
+                     fixed(g60), std::isnan(n) ? "-" : WilsonIntervalText(g60, static_cast<int>(n)), fixed(g30),
+                     fixed(best_value), at, margin, ls});
   }
   return table;
 }

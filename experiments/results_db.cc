@@ -18,6 +18,23 @@ namespace janus::experiments {
 
 std::string RecallMetric(double radius_m) { return "recall@" + ShortestDouble(radius_m) + "m"; }
 
+double FindValue(const std::vector<ResultRow>& rows, const std::map<std::string, std::string>& match,
+                 const std::string& metric) {
+  for (const ResultRow& r : rows) {
+    if (r.metric != metric) continue;
+    bool ok = true;
+    for (const auto& [k, v] : match) {
+      const auto it = r.params.find(k);
+      if ((it == r.params.end() ? std::string() : it->second) != v) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) return r.value;
+  }
+  return std::nan("");
+}
+
 namespace {
 
 bool ParseNumber(const std::string& s, double* v) {

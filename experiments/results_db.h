@@ -35,6 +35,11 @@ std::vector<ResultRow> ReadResultsDb(const std::filesystem::path& path);
 // The tidy CSV: header = parameter columns, metric, value; rows sorted. Atomic.
 void WriteResultsCsv(const std::filesystem::path& path, std::vector<ResultRow> rows);
 
+// The value of `metric` in the first of `rows` whose params hold every key and value of
+// `match` (other params free; a key a row lacks reads as ""); NaN when no row does.
+double FindValue(const std::vector<ResultRow>& rows, const std::map<std::string, std::string>& match,
+                 const std::string& metric);
+
 // Canonical text of one row set (used to compare runs exactly).
 std::string RowsToText(std::vector<ResultRow> rows);
 

@@ -138,12 +138,13 @@ std::unique_ptr<Model> StartTraining(const Options& o, const std::filesystem::pa
       }
       const int n = AverageMatching(*model->holder().net, nets);
       TRAIN_LOG(who << ": initialised " << n << " tensors as the mean of " << o.init_from.size() << " models");
-    }
-    for (const std::filesystem::path& from : o.init_average ? std::vector<std::filesystem::path>{} : o.init_from) {
-      // The model is loaded with every check of its own kind (Model::Load), then its
-      // tensors copied where names and shapes agree.
-      const int n = CopyMatching(*model->holder().net, *Model::Load(from)->holder().net);
-      TRAIN_LOG(who << ": initialised " << n << " tensors from " << from.string());
+    } else {
+      for (const std::filesystem::path& from : o.init_from) {
+        // The model is loaded with every check of its own kind (Model::Load), then its
+        // tensors copied where names and shapes agree.
+        const int n = CopyMatching(*model->holder().net, *Model::Load(from)->holder().net);
+        TRAIN_LOG(who << ": initialised " << n << " tensors from " << from.string());
+      }
     }
   }
   model->mutable_info().seed = o.seed;

@@ -932,17 +932,14 @@ TEST(HalfMeanLoss, DescriptorsAreTheHalfMeansTheLearnedModelAppendsAtInference) 
   // What training ranks must be what inference builds: a model with cell_half_mean_weight 0.3
   // appends to every cell of a half n sqrt(0.3 / 0.7) times that half's unit mean cell (n the
   // cell's norm). 112 x 64 at stride 16 is 7 x 4 cells: an odd middle column, in neither half.
-  LearnedModelInfo info;
+  LearnedModelInfo info = TinyModel();
   info.input_width = 112;
   info.input_height = 64;
-  info.widths = {4, 4, 8, 8};
-  info.channels = 8;
-  info.global_dims = 8;
   info.cell_half_mean_weight = 0.3;
   cv::Mat image(64, 112, CV_8UC3);
   cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
   const DenseTensor t = LearnedModel::Create(info, 5)->Extract(image);
-  const int C = 8;
+  const int C = info.channels;
   ASSERT_EQ(t.channels, 2 * C);
   ASSERT_EQ(t.cols, 7);
   torch::Tensor dense = torch::empty({1, C, t.rows, t.cols});
