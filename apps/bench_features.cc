@@ -48,13 +48,17 @@ void RegisterBenchFeatures(CLI::App* bench) {
     // Given each image's tensor, as top-N retrieval is (the tensors are in the feature store).
     std::vector<DenseTensor> tensors;
     for (const cv::Mat& image : images) tensors.push_back(model.Extract(image));
+    // Retrieval's descriptor (with any whitening) of each image.
     auto global = [&](long i) {
+      const cv::Mat& image = images[i % images.size()];
       const TensorView view = tensors[i % images.size()].View();
-      return model.GlobalFromImage() ? model.GlobalOfImage(images[i % images.size()], &view) : model.Global(view);
+      if (!model.GlobalFromImage()) return model.RetrievalDescriptor(model.Global(view), false);
+      return model.RetrievalDescriptor(model.GlobalOfImage(image, &view), model.TooDark(image));
     };
     global(0);
-    std::printf("bench features: global descriptor given the tensor (%s head, %d values)\n",
-                model.info().global_head.c_str(), model.info().GlobalDescriptorDims());
+    std::printf("bench features: global descriptor given the tensor (%s head, %d values%s)\n",
+                model.info().global_head.c_str(), model.info().RetrievalDims(),
+                model.info().HasWhitening() ? ", whitened" : "");
     for (int t : a->threads) {
       const auto t0 = std::chrono::steady_clock::now();
       ParallelFor(a->frames, t, [&](long i) { global(i); });

@@ -7,6 +7,8 @@
 //                        [--steps N] [--max-minutes M] [--resume] [--seed S] ...
 //   janus train depth DATASET... -o models/janus-depth-v2.yaml [--validation DIR]
 //                     [--steps N] [--max-minutes M] [--resume] [--seed S] ...
+//   janus train whitening DATASET... --model M.yaml -o OUT.yaml [--reference t0/rear]
+//                         [--query t1/front ...] [--radius 30] [--shrinkage 0.9] [--dims 256] ...
 #include <cstdio>
 #include <sstream>
 
@@ -16,6 +18,7 @@
 #include "core/version.h"
 #include "experiments/train_depth.h"
 #include "experiments/train_features.h"
+#include "experiments/train_whitening.h"
 
 namespace janus::apps {
 namespace {
@@ -251,12 +254,54 @@ void RegisterTrainFeatures(CLI::App* train) {
   });
 }
 
+void RegisterTrainWhitening(CLI::App* train) {
+  auto o = std::make_shared<experiments::TrainWhiteningOptions>();
+  auto worlds = std::make_shared<std::vector<std::string>>();
+  auto datasets = std::make_shared<std::vector<std::string>>();
+  auto model = std::make_shared<std::string>();
+  CLI::App* cmd = train->add_subcommand(
+      "whitening",
+      "Fit a learned whitening of a learned model's global descriptor on cross-view positives of rendered "
+      "worlds the network never trained on (docs/learning.md)");
+  cmd->add_option("datasets", *datasets, "Datasets of fitting worlds (janus generate of scenes/train/fit_*.yaml)")
+      ->required();
+  cmd->add_option("--model", *model, "The learned model whose global descriptor is whitened")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Model YAML to write: the model's keys and the whitening (OUT.whitening.bin beside it); the "
+                  "weights are copied beside it when they lie elsewhere")
+      ->required();
+  cmd->add_option("--reference", o->reference, "The reference traverse/camera of every dataset (default t0/rear)");
+  cmd->add_option("--query", o->queries,
+                  "A query traverse/camera (repeatable; default every other traverse's front camera)");
+  cmd->add_option("--radius", o->fit.radius_m, "A query and a reference within this many metres are positives (default 30)");
+  cmd->add_option("--shrinkage", o->fit.shrinkage,
+                  "Shrinkage of the positives' covariance towards its mean eigenvalue, (0, 1] (default 0.9)");
+  cmd->add_option("--dims", o->fit.dims, "Dimensions of the whitened part (default 256)");
+  cmd->add_option("--weight", o->weight,
+                  "The whitened part's share of the descriptor's similarity, (0, 1) (default 0.85; dark images keep "
+                  "the descriptor alone)");
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "Worker threads (0 = all cores)");
+  cmd->callback([o, worlds, datasets, model] {
+    CheckOutputFile(o->output, "janus train whitening --output", "model YAML");
+    o->model = *model;
+    for (const auto& d : *datasets) o->datasets.emplace_back(d);
+    o->provenance.training_worlds = *worlds;
+    o->provenance.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
+    o->provenance.command = InvokedCommandLine();
+    const auto s = experiments::TrainWhitening(*o);
+    std::printf("train whitening: %s from %d sets, %ld descriptors, %ld positive pairs, %.1f s\n",
+                s.model.string().c_str(), s.sets, s.descriptors, s.positives, s.seconds);
+  });
+}
+
 }  // namespace
 
 void RegisterTrain(CLI::App* app) {
-  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth)");
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening)");
   RegisterTrainDepth(train);
   RegisterTrainFeatures(train);
+  RegisterTrainWhitening(train);
   train->require_subcommand(1);
 }
 

@@ -37,6 +37,7 @@ janus_add_library(NAME janus_train
     train_common.cc
     train_depth.cc
     train_features.cc
+    train_whitening.cc
   PUBLIC_LINK_LIBS
     janus_core
     janus_matcher

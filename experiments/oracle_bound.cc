@@ -73,8 +73,9 @@ StudyFrames LoadFrames(const Dataset& dataset, const TraverseCamera& tc, const L
       const TensorView tensor = f.features[i].View();  // A fused head's tensor part: no second trunk pass.
       f.global[i] = model.GlobalOfImage(rgb, &tensor);
       if (exchange_halves) model.ExchangeHalves(f.global[i].data());
+      f.global[i] = model.RetrievalDescriptor(std::move(f.global[i]), model.TooDark(rgb));
     } else {
-      f.global[i] = model.Global(f.features[i].View());
+      f.global[i] = model.RetrievalDescriptor(model.Global(f.features[i].View()), false);
     }
     f.oracle[i] = OracleTensor(view, f.features[i].rows, f.features[i].cols, code,
                                options.max_depth_m, &f.cell_points[i]);

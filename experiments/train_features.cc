@@ -681,18 +681,21 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
     }
   }
   if (ref.empty()) JANUS_INPUT_ERROR(root.string() << ": validation needs a traverse with a rear camera");
-  auto globals = [&](const std::string& t, const std::string& cam) {
+  // Retrieval's descriptors (with the halves exchanged for the queries: front vs rear are
+  // opposing views).
+  auto globals = [&](const std::string& t, const std::string& cam, bool exchange) {
     const int n = ds.ReadTraverse(t).num_frames;
     std::vector<Eigen::VectorXf> g(n);
     ParallelFor(n, threads, [&](long i) {
       const cv::Mat rgb = ds.ReadRgb(t, cam, static_cast<int>(i));
-      const std::vector<float> v = model.GlobalFromImage() ? model.GlobalOfImage(rgb)
-                                                           : model.Global(model.Extract(rgb).View());
+      std::vector<float> v = model.GlobalFromImage() ? model.GlobalOfImage(rgb) : model.Global(model.Extract(rgb).View());
+      if (exchange && model.GlobalFromImage()) model.ExchangeHalves(v.data());
+      v = model.RetrievalDescriptor(std::move(v), model.GlobalFromImage() && model.TooDark(rgb));
       g[i] = Eigen::Map<const Eigen::VectorXf>(v.data(), static_cast<long>(v.size()));
     });
     return g;
   };
-  const auto ref_g = globals(ref, "rear");
+  const auto ref_g = globals(ref, "rear", false);
   const auto ref_poses = ds.ReadPoses(ref);
   ValidationPoint v;
   double hit30 = 0, hit60 = 0, chance = 0;
@@ -702,9 +705,7 @@ ValidationPoint ValidateGlobal(const LearnedModel& model, const fs::path& root, 
     if (ti.direction != ref_direction ||
         std::find(ti.cameras.begin(), ti.cameras.end(), "front") == ti.cameras.end())
       continue;
-    auto q_g = globals(t, "front");
-    if (model.GlobalFromImage())  // Front vs rear: the query's halves exchanged (opposing views).
-      for (Eigen::VectorXf& g : q_g) model.ExchangeHalves(g.data());
+    const auto q_g = globals(t, "front", true);
     const auto q_poses = ds.ReadPoses(t);
     for (size_t q = 0; q < q_g.size(); ++q) {
       int best = 0;

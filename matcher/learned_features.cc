@@ -32,7 +32,7 @@ void LearnedFeatureOptions::Check() const { JANUS_CHECK_OPTION(LearnedFeatureOpt
 namespace {
 
 // The weights_id of a model YAML and the size:hash of its description: every key but the
-// provenance (`training`), re-emitted so that layout and comments do not count. The
+// provenance (`training`, `whitening_training`), re-emitted so that layout and comments do not count. The
 // description holds what the weights do not (global_tensor_weight, colour_min_luminance, and
 // whatever key comes next), so a key built from it changes whenever the model computes
 // something else. {"unreadable", "unreadable"} for a file that does not parse (loading it
@@ -43,6 +43,7 @@ std::pair<std::string, std::string> ModelIds(const std::string& yaml_path) {
     if (!n.IsMap()) return {"unreadable", "unreadable"};
     const std::string weights = n["weights_id"] ? n["weights_id"].as<std::string>() : "unreadable";
     n.remove("training");
+    n.remove("whitening_training");
     YAML::Emitter e;
     e << n;
     return {weights, LearnedWeightsId(e.c_str())};
@@ -100,17 +101,23 @@ GlobalDescriptors LearnedGlobalDescriptors(const LearnedModel& model, const Matc
   GlobalDescriptors out;
   out.source = traverse.name + " (learned " + model.info().global_head + ")";
   const long n = traverse.num_frames();
-  const int dims = model.info().GlobalDescriptorDims();
+  const int dims = model.info().RetrievalDims();
   out.rows.resize(n, dims);
   const bool from_image = model.GlobalFromImage();
   if (from_image && traverse.dataset == nullptr)
     JANUS_INPUT_ERROR(traverse.name << ": the learned global head (" << model.info().global_head << ") needs the traverse's images");
   ParallelFor(n, threads, [&](long i) {
-    std::vector<float> g =
-        from_image ? model.GlobalOfImage(traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i)),
-                                         &traverse.tensors[i])  // This model's tensors, as for tensor_mean.
-                   : model.Global(traverse.tensors[i]);
-    if (from_image && exchange_halves) model.ExchangeHalves(g.data());
+    std::vector<float> g;
+    bool dark = false;
+    if (from_image) {
+      const cv::Mat rgb = traverse.dataset->ReadRgb(traverse.traverse, traverse.camera, static_cast<int>(i));
+      g = model.GlobalOfImage(rgb, &traverse.tensors[i]);  // This model's tensors, as for tensor_mean.
+      dark = model.TooDark(rgb);
+      if (exchange_halves) model.ExchangeHalves(g.data());
+    } else {
+      g = model.Global(traverse.tensors[i]);
+    }
+    g = model.RetrievalDescriptor(std::move(g), dark);
     for (int d = 0; d < dims; ++d) out.rows(i, d) = g[d];
   });
   return out;

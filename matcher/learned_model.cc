@@ -103,6 +103,12 @@ void LearnedModelInfo::Check() const {
                          (global_half_mean_weight == 0 || global_head == "facade_colour"));
   JANUS_CHECK_OPTION(LearnedModelInfo, cell_half_mean_weight,
                      cell_half_mean_weight >= 0 && cell_context_weight + cell_half_mean_weight < 1);
+  JANUS_CHECK_OPTION(LearnedModelInfo, global_whitening_dims,
+                     HasWhitening() ? global_whitening_dims >= 1 && global_whitening_dims <= GlobalDescriptorDims()
+                                    : global_whitening_dims == 0);
+  JANUS_CHECK_OPTION(LearnedModelInfo, global_whitening_weight,
+                     HasWhitening() ? global_whitening_weight > 0 && global_whitening_weight < 1
+                                    : global_whitening_weight == 0);
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -332,7 +338,37 @@ std::unique_ptr<LearnedModel> LearnedModel::Create(const LearnedModelInfo& info,
 
 void LearnedModel::Save(const fs::path& yaml_path) const {
   const fs::path weights = fs::path(yaml_path).replace_extension(".pt");
-  const_cast<LearnedModel*>(this)->weights_id_ = SaveModuleWeights(*holder_->net, weights);
+  auto* self = const_cast<LearnedModel*>(this);
+  self->weights_id_ = SaveModuleWeights(*holder_->net, weights);
+  self->weights_path_ = weights;
+  WriteDescription(yaml_path, weights);
+}
+
+void LearnedModel::SaveBesideWeights(const fs::path& yaml_path) const {
+  JANUS_CHECK(!weights_path_.empty());
+  fs::path weights = weights_path_;
+  const fs::path beside = yaml_path.parent_path() / weights.filename();
+  std::error_code same_error;
+  if (!fs::exists(beside) || !fs::equivalent(beside, weights, same_error)) {
+    WriteFileAtomic(beside, ReadFile(weights));
+    weights = beside;
+  }
+  WriteDescription(yaml_path, weights);
+}
+
+void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& weights) const {
+  // The whitening first, so that the YAML never names a file that is not there yet.
+  const fs::path whitening = fs::path(yaml_path).replace_extension(".whitening.bin");
+  std::string whitening_id;
+  if (info_.HasWhitening()) {
+    std::string bytes(sizeof(float) * (whitening_mean_.size() + whitening_projection_.size()), '\0');
+    std::memcpy(bytes.data(), whitening_mean_.data(), sizeof(float) * whitening_mean_.size());
+    std::memcpy(bytes.data() + sizeof(float) * whitening_mean_.size(), whitening_projection_.data(),
+                sizeof(float) * whitening_projection_.size());
+    whitening_id = WeightsId(bytes);
+    WriteFileAtomic(whitening, bytes);
+    const_cast<LearnedModel*>(this)->info_.global_whitening = whitening.filename().string();
+  }
   YAML::Emitter e;
   e << YAML::BeginMap;
   EmitModelFileHead(e, kFormat, kFormatVersion, info_.architecture, weights, weights_id_);
@@ -358,7 +394,14 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
     e << YAML::Key << "global_widths" << YAML::Value << YAML::Flow << info_.global_widths;
     if (info_.global_head == "image_halves") e << YAML::Key << "global_cell_norm" << YAML::Value << info_.global_cell_norm;
   }
+  if (info_.HasWhitening()) {
+    e << YAML::Key << "global_whitening" << YAML::Value << whitening.filename().string();
+    e << YAML::Key << "global_whitening_id" << YAML::Value << whitening_id;
+    e << YAML::Key << "global_whitening_dims" << YAML::Value << info_.global_whitening_dims;
+    e << YAML::Key << "global_whitening_weight" << YAML::Value << info_.global_whitening_weight;
+  }
   EmitTrainingRecord(e, info_);
+  if (info_.HasWhitening()) EmitTrainingRecord(e, info_.whitening_training, "whitening_training");
   e << YAML::EndMap;
   WriteFileAtomic(yaml_path, std::string(e.c_str()) + "\n");
 }
@@ -382,7 +425,13 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("cell_context_weight", &info.cell_context_weight);    // Absent: 0 (the cells alone).
   map.Get("cell_half_mean_weight", &info.cell_half_mean_weight);  // Absent: 0.
   map.Get("global_half_mean_weight", &info.global_half_mean_weight);  // Absent: 0.
+  map.Get("global_whitening", &info.global_whitening);                // Absent: none.
+  map.Get("global_whitening_dims", &info.global_whitening_dims);
+  map.Get("global_whitening_weight", &info.global_whitening_weight);
+  std::string whitening_id;
+  if (info.HasWhitening()) map.Require("global_whitening_id", &whitening_id);
   ReadTrainingRecord(map, &info);
+  if (info.HasWhitening()) ReadTrainingRecord(map, &info.whitening_training, "whitening_training");
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
   const fs::path weights = RequireWeightsBeside(map, yaml_path, weights_name);
@@ -404,6 +453,8 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   LoadModuleWeights(*m->holder_->net, weights, yaml_path, weights_id);
   m->holder_->net->eval();
   m->weights_id_ = weights_id;
+  m->weights_path_ = weights;
+  if (info.HasWhitening()) m->ReadWhitening(map, yaml_path, whitening_id);
   return m;
 }
 
@@ -609,6 +660,80 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
     for (float v : means) out.push_back(static_cast<float>(v * halves));
   }
   return out;
+}
+
+bool LearnedModel::TooDark(const cv::Mat& image) const { return TooDarkForColours(image, info_); }
+
+void LearnedModel::ReadWhitening(YamlMap& map, const fs::path& yaml_path, const std::string& whitening_id) {
+  const fs::path file = WeightsBeside(yaml_path, info_.global_whitening);
+  if (file.empty())
+    map.Fail("global_whitening", "must be a file name beside the YAML (no folders), got '" + info_.global_whitening + "'");
+  const std::string bytes = ReadFile(file);
+  const size_t in = info_.GlobalDescriptorDims(), out = info_.global_whitening_dims;
+  const size_t expected = sizeof(float) * in * (out + 1);
+  if (bytes.size() != expected)
+    JANUS_INPUT_ERROR(file.string() << ": the whitening of " << yaml_path.string() << " holds " << bytes.size()
+                                    << " bytes, expected " << expected << " (a mean of " << in << " floats and "
+                                    << out << " x " << in
+                                    << " projection). Violated constraint: the file holds the mean and "
+                                       "global_whitening_dims rows");
+  if (WeightsId(bytes) != whitening_id)
+    JANUS_INPUT_ERROR(file.string() << ": its size:hash is " << WeightsId(bytes) << ", " << yaml_path.string()
+                                    << " says global_whitening_id " << whitening_id
+                                    << ". Violated constraint: the whitening is the one the YAML names");
+  std::vector<float> values(in * (out + 1));
+  std::memcpy(values.data(), bytes.data(), bytes.size());
+  for (float v : values)
+    if (!std::isfinite(v))
+      JANUS_INPUT_ERROR(file.string() << ": a non-finite value in the whitening. Violated constraint: every "
+                                         "value is finite");
+  whitening_mean_.assign(values.begin(), values.begin() + static_cast<long>(in));
+  whitening_projection_.assign(values.begin() + static_cast<long>(in), values.end());
+}
+
+void LearnedModel::SetWhitening(std::vector<float> mean, std::vector<float> projection, int dims, double weight,
+                                const ModelProvenance& provenance) {
+  const size_t in = info_.GlobalDescriptorDims();
+  if (mean.size() != in || dims < 1 || dims > static_cast<int>(in) || projection.size() != in * dims)
+    JANUS_INPUT_ERROR("whitening: a mean of " << mean.size() << " values and a projection of " << projection.size()
+                                              << " for " << dims << " dims; the model's global descriptor has "
+                                              << in << ". Violated constraint: mean " << in << ", projection dims x "
+                                              << in << ", 1 <= dims <= " << in);
+  if (!(weight > 0 && weight < 1))
+    JANUS_INPUT_ERROR("whitening: weight " << weight << ". Violated constraint: 0 < weight < 1");
+  for (const auto* v : {&mean, &projection})
+    for (float x : *v)
+      if (!std::isfinite(x)) JANUS_INPUT_ERROR("whitening: a non-finite value. Violated constraint: finite values");
+  whitening_mean_ = std::move(mean);
+  whitening_projection_ = std::move(projection);
+  // The file's name is set when it is written (Save): <yaml stem>.whitening.bin.
+  info_.global_whitening = "(unsaved)";
+  info_.global_whitening_dims = dims;
+  info_.global_whitening_weight = weight;
+  info_.whitening_training = provenance;
+}
+
+std::vector<float> LearnedModel::RetrievalDescriptor(std::vector<float> g, bool dark) const {
+  if (!info_.HasWhitening()) return g;
+  const int in = info_.GlobalDescriptorDims(), out = info_.global_whitening_dims;
+  JANUS_CHECK(static_cast<int>(g.size()) == in);
+  std::vector<double> centred(in);
+  for (int k = 0; k < in; ++k) centred[k] = static_cast<double>(g[k]) - whitening_mean_[k];
+  std::vector<double> w(out, 0.0);
+  double ww = 0;
+  for (int r = 0; r < out; ++r) {
+    const float* row = whitening_projection_.data() + static_cast<size_t>(r) * in;
+    double v = 0;
+    for (int k = 0; k < in; ++k) v += row[k] * centred[k];
+    w[r] = v;
+    ww += v * v;
+  }
+  // A dark image: g alone (its whitened part zeros); else [sqrt(1 - a) g, sqrt(a) unit(P (g - m))].
+  const double a = info_.global_whitening_weight, norm = std::sqrt(ww);
+  const double g_scale = dark ? 1.0 : std::sqrt(1 - a), w_scale = dark || norm == 0 ? 0.0 : std::sqrt(a) / norm;
+  for (float& v : g) v = static_cast<float>(v * g_scale);
+  for (double v : w) g.push_back(static_cast<float>(v * w_scale));
+  return g;
 }
 
 }  // namespace janus

@@ -24,6 +24,8 @@
 
 namespace janus {
 
+class YamlMap;
+
 struct LearnedModelInfo : ModelProvenance {
   std::string architecture = "janus-fcn-v1";    // The only architecture so far.
   int input_width = 320;                        // Images are resized to this before the net.
@@ -116,6 +118,26 @@ struct LearnedModelInfo : ModelProvenance {
   double global_half_mean_weight = 0;
   // The global descriptor's length: global_dims, plus 2 x channels with global_half_mean_weight.
   int GlobalDescriptorDims() const { return global_dims + (global_half_mean_weight > 0 ? 2 * channels : 0); }
+  // A learned whitening of the global descriptor g (`janus train whitening`, docs/learning.md;
+  // Radenovic et al., TPAMI 2019): a mean m and a projection P fitted on cross-view positives of
+  // worlds the network never trained on. The descriptor retrieval ranks with is
+  // [sqrt(1 - a) g, sqrt(a) unit(P (g - m))], a = global_whitening_weight, so that the cosine of
+  // two is (1 - a) cos(g) + a cos(whitened); an image darker than colour_min_luminance keeps
+  // [g, 0], so a dark image ranks by g alone (the whitening costs night retrieval, measured).
+  // g is taken after any exchange of halves. The file (a bare name beside the YAML) holds m
+  // (GlobalDescriptorDims() floats) then P (global_whitening_dims rows of as many), float32
+  // little-endian; global_whitening_id is its "<bytes>:<fnv1a64 hex>". "" = no whitening.
+  std::string global_whitening;
+  std::string global_whitening_id;
+  int global_whitening_dims = 0;
+  double global_whitening_weight = 0;
+  // How the whitening was fitted (the YAML's `whitening_training:`; `training:` stays the
+  // network's).
+  ModelProvenance whitening_training;
+  bool HasWhitening() const { return !global_whitening.empty(); }
+  // The length of the descriptor retrieval ranks with: GlobalDescriptorDims(), plus
+  // global_whitening_dims with a whitening.
+  int RetrievalDims() const { return GlobalDescriptorDims() + (HasWhitening() ? global_whitening_dims : 0); }
   // True when the matcher's cells carry channels after the network's (cell_context_weight,
   // cell_half_mean_weight), which describe the keypoints but are no keypoints themselves.
   bool HasCellContext() const { return cell_context_weight > 0 || cell_half_mean_weight > 0; }
@@ -175,9 +197,32 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   // from the opposite direction would give for the same place. `descriptor` holds
   // info().GlobalDescriptorDims() values; a no-op for tensor_mean models.
   void ExchangeHalves(float* descriptor) const;
+  // True when `image` is darker than info().colour_min_luminance (never without the key).
+  bool TooDark(const cv::Mat& image) const;
+  // The descriptor retrieval ranks with (info().RetrievalDims() long) from a global descriptor
+  // `g` (GlobalOfImage or Global, after any ExchangeHalves) of an image that is `dark` or not:
+  // `g` itself without a whitening, else as LearnedModelInfo::global_whitening says.
+  std::vector<float> RetrievalDescriptor(std::vector<float> g, bool dark) const;
+  // Gives the model a whitening (mean: GlobalDescriptorDims() values, projection: `dims` rows of
+  // as many, row-major) with weight a, recorded with `provenance`; Save writes it beside the
+  // YAML. InputError for sizes that do not fit, a weight outside (0, 1) or a non-finite value.
+  void SetWhitening(std::vector<float> mean, std::vector<float> projection, int dims, double weight,
+                    const ModelProvenance& provenance);
+  const std::vector<float>& whitening_mean() const { return whitening_mean_; }
+  const std::vector<float>& whitening_projection() const { return whitening_projection_; }
+  // Writes the YAML (and any whitening) naming the weights this model was loaded from or last
+  // saved to, copied beside `yaml_path` when they lie elsewhere: a model that differs from
+  // another in its YAML keys only shares its weights file (janus train whitening).
+  void SaveBesideWeights(const std::filesystem::path& yaml_path) const;
 
  private:
   LearnedModel() = default;
+  // Reads and checks the whitening file the YAML of `map` names (Load).
+  void ReadWhitening(YamlMap& map, const std::filesystem::path& yaml_path, const std::string& whitening_id);
+  // The YAML naming the weights file `weights` (beside it), and the whitening file.
+  void WriteDescription(const std::filesystem::path& yaml_path, const std::filesystem::path& weights) const;
+  std::filesystem::path weights_path_;  // Where the weights were loaded from or saved to.
+  std::vector<float> whitening_mean_, whitening_projection_;
   // The tensor_mean head on a tensor from Extract (whatever global_head says).
   std::vector<float> TensorMean(const TensorView& tensor) const;
 };

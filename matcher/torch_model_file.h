@@ -94,11 +94,12 @@ void ReadModelInput(YamlMap& map, Info* info) {
   map.Require("widths", &info->widths);
 }
 
-// The `training:` map: janus_version, command, worlds, steps, seconds, seed and created
-// (now, when info.created is empty).
+// The `training:` map (or another `key`, for a part fitted later: whitening_training):
+// janus_version, command, worlds, steps, seconds, seed and created (now, when info.created is
+// empty). `Info` is a ModelProvenance or derives from one.
 template <class Info>
-void EmitTrainingRecord(YAML::Emitter& e, const Info& info) {
-  e << YAML::Key << "training" << YAML::Value << YAML::BeginMap;
+void EmitTrainingRecord(YAML::Emitter& e, const Info& info, const char* key = "training") {
+  e << YAML::Key << key << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "janus_version" << YAML::Value << info.janus_version;
   e << YAML::Key << "command" << YAML::Value << info.command;
   e << YAML::Key << "worlds" << YAML::Value << YAML::Flow << info.training_worlds;
@@ -108,10 +109,10 @@ void EmitTrainingRecord(YAML::Emitter& e, const Info& info) {
   e << YAML::Key << "created" << YAML::Value << (info.created.empty() ? UtcNow() : info.created);
   e << YAML::EndMap;
 }
-// Reads the `training:` map (every key optional, no other key allowed).
+// Reads the `training:` map (or `key`; every key optional, no other key allowed).
 template <class Info>
-void ReadTrainingRecord(YamlMap& map, Info* info) {
-  YamlMap t = map.Child("training");
+void ReadTrainingRecord(YamlMap& map, Info* info, const char* key = "training") {
+  YamlMap t = map.Child(key);
   t.Get("janus_version", &info->janus_version);
   t.Get("command", &info->command);
   t.Get("worlds", &info->training_worlds);

@@ -1,5 +1,5 @@
-// The tiny sweep shared by the experiments tests: scenes/tiny.yaml rendered once, and a
-// sweep over it (2 query traverses, 2 depth sources, a 3 x 3 x 2 grid).
+// The tiny sweep shared by the experiments tests: scenes/tiny.yaml rendered once, a sweep over
+// it (2 query traverses, 2 depth sources, a 3 x 3 x 2 grid) and a tiny learned model.
 #pragma once
 
 #include <filesystem>
@@ -8,9 +8,23 @@
 
 #include <gtest/gtest.h>
 
+#include "matcher/learned_model.h"
 #include "tests/test_util.h"
 
 namespace janus::testing_util {
+
+// The tiny learned model of the experiments tests (tensor_mean head): the tiny scene is
+// 160x120, resized to 160x128 (multiples of 16); stages of 8-32 channels, C = 32, a 16-long
+// global descriptor.
+inline LearnedModelInfo TinyLearnedModel() {
+  LearnedModelInfo m;
+  m.input_width = 160;
+  m.input_height = 128;
+  m.widths = {8, 16, 16, 32};
+  m.channels = 32;
+  m.global_dims = 16;
+  return m;
+}
 
 // Renders scenes/tiny.yaml into `folder` with the janus binary (ASSERTs success).
 inline void GenerateTinyDataset(const std::filesystem::path& folder) {

@@ -41,15 +41,7 @@ namespace fs = std::filesystem;
 using testing_util::RunJanus;
 using testing_util::TempDir;
 
-LearnedModelInfo TinyModel() {
-  LearnedModelInfo m;
-  m.input_width = 160;   // The tiny scene is 160x120: resized to 160x128 (multiples of 16).
-  m.input_height = 128;
-  m.widths = {8, 16, 16, 32};
-  m.channels = 32;
-  m.global_dims = 16;
-  return m;
-}
+LearnedModelInfo TinyModel() { return testing_util::TinyLearnedModel(); }
 
 TrainFeaturesOptions TinyTraining(const fs::path& dataset, const fs::path& out) {
   TrainFeaturesOptions o;

@@ -115,7 +115,7 @@ TEST(WorldOptions, ShippedScenesLoadAndPlan) {
 
 // The learning discipline (docs/learning.md): training and validation worlds
 // (scenes/train/) never share a seed with a world a preset evaluates on (scenes/*.yaml),
-// and every committed model was trained on scenes/train/ worlds only.
+// and every committed model was trained (and any whitening fitted) on scenes/train/ worlds only.
 TEST(WorldOptions, TrainingWorldsShareNoSeedWithEvaluationWorlds) {
   namespace fs = std::filesystem;
   const fs::path scenes = testing_util::SourceDir() / "scenes";
@@ -137,13 +137,18 @@ TEST(WorldOptions, TrainingWorldsShareNoSeedWithEvaluationWorlds) {
   int models = 0;
   for (const auto& e : fs::directory_iterator(testing_util::SourceDir() / "models")) {
     if (e.path().extension() != ".yaml") continue;
-    const YAML::Node worlds = YAML::LoadFile(e.path().string())["training"]["worlds"];
-    ASSERT_TRUE(worlds.IsSequence()) << e.path() << ": no training.worlds";
-    for (const auto& w : worlds) {
-      const std::string path = w.as<std::string>();
-      const size_t at = path.find("scenes/");
-      ASSERT_NE(at, std::string::npos) << e.path() << ": " << path;
-      EXPECT_TRUE(training.count(path.substr(at))) << e.path() << " was trained on " << path;
+    const YAML::Node model = YAML::LoadFile(e.path().string());
+    // The network's worlds, and those a whitening was fitted on.
+    for (const char* record : {"training", "whitening_training"}) {
+      if (std::string(record) == "whitening_training" && !model[record]) continue;
+      const YAML::Node worlds = model[record]["worlds"];
+      ASSERT_TRUE(worlds.IsSequence() && worlds.size() > 0) << e.path() << ": no " << record << ".worlds";
+      for (const auto& w : worlds) {
+        const std::string path = w.as<std::string>();
+        const size_t at = path.find("scenes/");
+        ASSERT_NE(at, std::string::npos) << e.path() << ": " << path;
+        EXPECT_TRUE(training.count(path.substr(at))) << e.path() << " was fitted on " << path;
+      }
     }
     ++models;
   }
