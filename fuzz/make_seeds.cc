@@ -46,11 +46,17 @@ int main(int argc, char** argv) {
   Put(root / "image/gray.png.seed", std::string(1, '\1'), tmp / "gray.png");
   Put(root / "image/depth.exr.seed", std::string(1, '\2'), tmp / "depth.exr");
   // The first byte selects the file (fuzz_model.cc): 0 the model YAML, 1 the weights
-  // (hash matched), 2 the weights (hash as saved).
+  // (hash matched), 2 the weights (hash as saved), 3 the whitening.
   janus::LearnedModel::Create(janus::fuzz::TinyModelInfo(), 1)->Save(tmp / "m.yaml");
   Put(root / "model/yaml.seed", std::string(1, '\0'), tmp / "m.yaml");
   Put(root / "model/weights.seed", std::string(1, '\1'), tmp / "m.pt");
   Put(root / "model/weights-as-saved.seed", std::string(1, '\2'), tmp / "m.pt");
+  // 3 the whitening (hash matched); a whitened YAML as mode 0's seed.
+  auto whitened = janus::LearnedModel::Create(janus::fuzz::TinyModelInfo(), 1);
+  janus::fuzz::AddTinyWhitening(*whitened);
+  whitened->SaveBesideWeights(tmp / "w" / "m.yaml");
+  Put(root / "model/whitened-yaml.seed", std::string(1, '\0'), tmp / "w" / "m.yaml");
+  Put(root / "model/whitening.seed", std::string(1, '\3'), tmp / "w" / "m.whitening.bin");
   fs::remove_all(tmp);
   return 0;
 }

@@ -345,7 +345,7 @@ void LearnedModel::Save(const fs::path& yaml_path) const {
 }
 
 void LearnedModel::SaveBesideWeights(const fs::path& yaml_path) const {
-  JANUS_CHECK(!weights_path_.empty());
+  if (weights_path_.empty()) return Save(yaml_path);  // Never saved: its weights go beside it.
   fs::path weights = weights_path_;
   const fs::path beside = yaml_path.parent_path() / weights.filename();
   std::error_code same_error;

@@ -212,7 +212,8 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   const std::vector<float>& whitening_projection() const { return whitening_projection_; }
   // Writes the YAML (and any whitening) naming the weights this model was loaded from or last
   // saved to, copied beside `yaml_path` when they lie elsewhere: a model that differs from
-  // another in its YAML keys only shares its weights file (janus train whitening).
+  // another in its YAML keys only shares its weights file (janus train whitening). A model
+  // never saved is saved as Save does.
   void SaveBesideWeights(const std::filesystem::path& yaml_path) const;
 
  private:
