@@ -280,6 +280,9 @@ void RegisterTrainWhitening(CLI::App* train) {
   cmd->add_option("--weight", o->weight,
                   "The whitened part's share of the descriptor's similarity, (0, 1) (default 0.85; dark images keep "
                   "the descriptor alone)");
+  cmd->add_option("--validation", o->validation,
+                  "A validation dataset (never an evaluation world): its global top-1, rear reference against front "
+                  "queries, before and after the whitening");
   cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
   cmd->add_option("--threads", o->threads, "Worker threads (0 = all cores)");
   cmd->callback([o, worlds, datasets, model] {
@@ -292,6 +295,10 @@ void RegisterTrainWhitening(CLI::App* train) {
     const auto s = experiments::TrainWhitening(*o);
     std::printf("train whitening: %s from %d sets, %ld descriptors, %ld positive pairs, %.1f s\n",
                 s.model.string().c_str(), s.sets, s.descriptors, s.positives, s.seconds);
+    if (!o->validation.empty())
+      for (const auto& [name, v] : {std::pair{"before", s.before}, std::pair{"after", s.after}})
+        std::printf("  %-6s: global top-1 within 30 m %.3f, within 60 m %.3f (chance %.3f), %d queries\n", name,
+                    v.recall_at_30m, v.recall_at_60m, v.chance_at_60m, v.queries);
   });
 }
 

@@ -214,7 +214,9 @@ TrainWhiteningSummary TrainWhitening(const TrainWhiteningOptions& options) {
   provenance.training_seconds = summary.seconds;
   provenance.seed = 0;
   provenance.created = UtcNow();
+  if (!options.validation.empty()) summary.before = ValidateGlobal(*model, options.validation, threads);
   model->SetWhitening(std::move(mean), std::move(projection), options.fit.dims, options.weight, provenance);
+  if (!options.validation.empty()) summary.after = ValidateGlobal(*model, options.validation, threads);
   model->SaveBesideWeights(options.output);
   summary.model = options.output;
   summary.sets = static_cast<int>(sets.size());

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "experiments/train_features.h"
 #include "matcher/torch_model.h"
 
 namespace janus::experiments {
@@ -65,6 +66,9 @@ struct TrainWhiteningOptions {
   std::vector<std::string> queries;
   WhiteningFitOptions fit;
   double weight = 0.85;  // global_whitening_weight: the whitened part's share of the similarity.
+  // A validation dataset ("" = none): the global top-1 of its rear reference against its front
+  // queries (as `janus train features --validation`), with the model before and after.
+  std::filesystem::path validation;
   int threads = 0;       // 0 = all cores.
   ModelProvenance provenance;  // command, worlds, janus_version; the rest is filled in.
   void Check() const;
@@ -76,6 +80,7 @@ struct TrainWhiteningSummary {
   long descriptors = 0;
   long positives = 0;
   double seconds = 0;
+  ValidationPoint before, after;  // With a validation dataset.
 };
 
 // Computes the model's retrieval descriptors of every set (progress on stderr), fits the

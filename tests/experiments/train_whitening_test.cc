@@ -278,6 +278,38 @@ TEST(TrainWhiteningCommand, WritesALoadableModelTheSameForOneAndTwoThreads) {
   ASSERT_EQ(one.exit_code, 0) << one.err;
   ASSERT_EQ(two.exit_code, 0) << two.err;
   EXPECT_NE(one.out.find("from 2 sets"), std::string::npos) << one.out;
+  // The validation before and after, on the tiny scene with its night traverse driven forward
+  // (validation takes the rear reference against the front queries of the same direction).
+  std::string world = ReadFile(testing_util::SourceDir() / "scenes/tiny.yaml");
+  world.replace(world.find("direction: backward"), 19, "direction: forward");
+  WriteFileAtomic(tmp.path() / "forward.yaml", world);
+  const auto gen = RunJanus("-q generate " + (tmp.path() / "forward.yaml").string() + " -o " +
+                            (tmp.path() / "forward").string());
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  TrainWhiteningOptions v;
+  v.model = tmp.path() / "m" / "tiny.yaml";
+  v.output = tmp.path() / "v" / "w.yaml";
+  v.datasets = {tmp.path() / "tiny"};
+  v.reference = "forward_summer/rear";
+  v.fit.dims = 8;
+  v.fit.radius_m = 20;
+  v.weight = 0.5;
+  v.validation = tmp.path() / "forward";
+  v.threads = 2;
+  const TrainWhiteningSummary vs = TrainWhitening(v);
+  const int frames = Dataset::Open(v.validation).ReadTraverse("backward_night").num_frames;
+  EXPECT_EQ(vs.before.queries, frames);
+  EXPECT_EQ(vs.after.queries, frames);
+  // The model before is the tiny model itself: its own validation, recomputed here.
+  const ValidationPoint plain = ValidateGlobal(*LearnedModel::Load(v.model), v.validation, 1);
+  EXPECT_EQ(vs.before.recall_at_30m, plain.recall_at_30m);
+  EXPECT_EQ(vs.before.recall_at_60m, plain.recall_at_60m);
+  // After: the model written, whitening included.
+  const ValidationPoint whitened = ValidateGlobal(*LearnedModel::Load(v.output), v.validation, 1);
+  EXPECT_EQ(vs.after.recall_at_30m, whitened.recall_at_30m);
+  EXPECT_EQ(vs.after.recall_at_60m, whitened.recall_at_60m);
+  EXPECT_EQ(vs.before.chance_at_60m, vs.after.chance_at_60m);  // Chance is the poses'.
+  EXPECT_GT(vs.after.chance_at_60m, 0);
   EXPECT_NE(one.err.find("train whitening: descriptors"), std::string::npos) << one.err;  // Progress.
   EXPECT_EQ(ReadFile(tmp.path() / "one" / "w.whitening.bin"), ReadFile(tmp.path() / "two" / "w.whitening.bin"));
   const std::unique_ptr<LearnedModel> m = LearnedModel::Load(tmp.path() / "one" / "w.yaml");
