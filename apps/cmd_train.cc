@@ -54,9 +54,16 @@ void AddTrainTailOptions(CLI::App* cmd, Options* o, std::vector<std::string>* wo
   cmd->add_option("--seed", o->seed, "Seed (default 1)");
 }
 
-// The start of a run's callback: checks -o and --checkpoint-dir, fills the datasets, the
-// worlds, the janus version and the command line exactly as typed (every option, defaults
-// left out as the user left them out) into `o`.
+// What a model file records of the run that makes it: the worlds, the janus version and the
+// command line exactly as typed (every option, defaults left out as the user left them out).
+void RecordRun(ModelProvenance* p, const std::vector<std::string>& worlds) {
+  p->training_worlds = worlds;
+  p->janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
+  p->command = InvokedCommandLine();
+}
+
+// The start of a run's callback: checks -o and --checkpoint-dir, fills the datasets and the
+// run's record (RecordRun) into `o`.
 template <class Options>
 void StartTrainRun(Options* o, const std::vector<std::string>& datasets, const std::vector<std::string>& worlds,
                    const std::string& command) {
@@ -65,9 +72,7 @@ void StartTrainRun(Options* o, const std::vector<std::string>& datasets, const s
     CheckOutputFolder(o->checkpoint_dir, command + " --checkpoint-dir", "checkpoint folder",
                       /*from_file=*/false);
   for (const auto& d : datasets) o->datasets.emplace_back(d);
-  o->model.training_worlds = worlds;
-  o->model.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
-  o->model.command = InvokedCommandLine();
+  RecordRun(&o->model, worlds);
 }
 
 void RegisterTrainDepth(CLI::App* train) {
@@ -289,9 +294,7 @@ void RegisterTrainWhitening(CLI::App* train) {
     CheckOutputFile(o->output, "janus train whitening --output", "model YAML");
     o->model = *model;
     for (const auto& d : *datasets) o->datasets.emplace_back(d);
-    o->provenance.training_worlds = *worlds;
-    o->provenance.janus_version = std::string(kVersion) + " (commit " + kGitCommit + ")";
-    o->provenance.command = InvokedCommandLine();
+    RecordRun(&o->provenance, *worlds);
     const auto s = experiments::TrainWhitening(*o);
     std::printf("train whitening: %s from %d sets, %ld descriptors, %ld positive pairs, %.1f s\n",
                 s.model.string().c_str(), s.sets, s.descriptors, s.positives, s.seconds);

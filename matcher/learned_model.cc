@@ -717,6 +717,10 @@ std::vector<float> LearnedModel::RetrievalDescriptor(std::vector<float> g, bool 
   if (!info_.HasWhitening()) return g;
   const int in = info_.GlobalDescriptorDims(), out = info_.global_whitening_dims;
   JANUS_CHECK(static_cast<int>(g.size()) == in);
+  if (dark) {  // g alone, its whitened part zeros.
+    g.resize(static_cast<size_t>(in) + out, 0.f);
+    return g;
+  }
   std::vector<double> centred(in);
   for (int k = 0; k < in; ++k) centred[k] = static_cast<double>(g[k]) - whitening_mean_[k];
   std::vector<double> w(out, 0.0);
@@ -728,9 +732,9 @@ std::vector<float> LearnedModel::RetrievalDescriptor(std::vector<float> g, bool 
     w[r] = v;
     ww += v * v;
   }
-  // A dark image: g alone (its whitened part zeros); else [sqrt(1 - a) g, sqrt(a) unit(P (g - m))].
+  // [sqrt(1 - a) g, sqrt(a) unit(P (g - m))].
   const double a = info_.global_whitening_weight, norm = std::sqrt(ww);
-  const double g_scale = dark ? 1.0 : std::sqrt(1 - a), w_scale = dark || norm == 0 ? 0.0 : std::sqrt(a) / norm;
+  const double g_scale = std::sqrt(1 - a), w_scale = norm == 0 ? 0.0 : std::sqrt(a) / norm;
   for (float& v : g) v = static_cast<float>(v * g_scale);
   for (double v : w) g.push_back(static_cast<float>(v * w_scale));
   return g;
