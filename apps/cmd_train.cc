@@ -9,6 +9,8 @@
 //                     [--steps N] [--max-minutes M] [--resume] [--seed S] ...
 //   janus train whitening DATASET... --model M.yaml -o OUT.yaml [--reference t0/rear]
 //                         [--query t1/front ...] [--radius 30] [--shrinkage 0.9] [--dims 256] ...
+//   janus train vlad DATASET... --model M.yaml -o OUT.yaml [--camera t0/rear ...] [--clusters 16]
+//                    [--temperature 30] [--scale 0.1] [--dark-scale 0.5] [--samples 128000] ...
 #include <cstdio>
 #include <sstream>
 
@@ -18,6 +20,7 @@
 #include "core/version.h"
 #include "experiments/train_depth.h"
 #include "experiments/train_features.h"
+#include "experiments/train_vlad.h"
 #include "experiments/train_whitening.h"
 
 namespace janus::apps {
@@ -127,7 +130,7 @@ void RegisterTrainFeatures(CLI::App* train) {
   cmd->add_option("--dense-exclude-radius", o->dense_exclude_radius,
                   "Dense InfoNCE: cells within this many cells of a target in its own frame are not its "
                   "negatives (default 0 = all count)");
-  cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.75)");
+  cmd->add_option("--opposing-fraction", o->opposing_fraction, "Share of opposing-view pairs (default 0.5)");
   cmd->add_option("--focus-fraction", o->focus_fraction,
                   "Share of batches whose A comes from a traverse with one of --focus-a-conditions and B from one "
                   "with --focus-b-conditions (B: the reference's side, where the frame losses' near negatives come "
@@ -305,13 +308,62 @@ void RegisterTrainWhitening(CLI::App* train) {
   });
 }
 
+void RegisterTrainVlad(CLI::App* train) {
+  auto o = std::make_shared<experiments::TrainVladOptions>();
+  auto worlds = std::make_shared<std::vector<std::string>>();
+  auto datasets = std::make_shared<std::vector<std::string>>();
+  auto cameras = std::make_shared<std::vector<std::string>>();
+  auto model = std::make_shared<std::string>();
+  CLI::App* cmd = train->add_subcommand(
+      "vlad",
+      "Fit the centres of a cell VLAD of a learned model's image halves (a spherical k-means of its cells) on "
+      "rendered worlds the network never trained on; dark images rank with it (docs/learning.md)");
+  cmd->add_option("datasets", *datasets, "Datasets of fitting worlds (janus generate of scenes/train/fit_*.yaml)")
+      ->required();
+  cmd->add_option("--model", *model, "The learned model (a facade_colour one, as the committed models)")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Model YAML to write: the model's keys and the cell VLAD (OUT.vlad.bin beside it); the weights "
+                  "are copied beside it when they lie elsewhere")
+      ->required();
+  cmd->add_option("--camera", *cameras, "A traverse/camera whose frames' cells are sampled (repeatable; default t0/rear)");
+  cmd->add_option("--clusters", o->kmeans.clusters, "Centres K (default 16)");
+  cmd->add_option("--iterations", o->kmeans.iterations, "k-means rounds (default 30)");
+  cmd->add_option("--restarts", o->kmeans.restarts, "k-means starts; the best is kept (default 3)");
+  cmd->add_option("--seed", o->kmeans.seed, "Seed of the sample and the starts (default 1)");
+  cmd->add_option("--samples", o->samples, "Cells sampled in all, the same number from every frame (default 128000)");
+  cmd->add_option("--temperature", o->temperature, "Soft assignment: softmax of this times the cosine (default 30)");
+  cmd->add_option("--scale", o->scale, "The VLAD part's scale for a bright image (default 0.1)");
+  cmd->add_option("--dark-scale", o->dark_scale,
+                  "... for an image darker than the model's colour_min_luminance (default 0.5)");
+  cmd->add_option("--validation", o->validation,
+                  "A validation dataset (never an evaluation world): its global top-1, rear reference against front "
+                  "queries, before and after");
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "Worker threads (0 = all cores)");
+  cmd->callback([o, worlds, datasets, cameras, model] {
+    CheckOutputFile(o->output, "janus train vlad --output", "model YAML");
+    o->model = *model;
+    for (const auto& d : *datasets) o->datasets.emplace_back(d);
+    if (!cameras->empty()) o->cameras = *cameras;
+    RecordRun(&o->provenance, *worlds);
+    const auto s = experiments::TrainVlad(*o);
+    std::printf("train vlad: %s from %ld cells of %ld frames, mean cosine to the nearest centre %.4f, %.1f s\n",
+                s.model.string().c_str(), s.cells, s.frames, s.mean_cosine, s.seconds);
+    if (!o->validation.empty())
+      for (const auto& [name, v] : {std::pair{"before", s.before}, std::pair{"after", s.after}})
+        std::printf("  %-6s: global top-1 within 30 m %.3f, within 60 m %.3f (chance %.3f), %d queries\n", name,
+                    v.recall_at_30m, v.recall_at_60m, v.chance_at_60m, v.queries);
+  });
+}
+
 }  // namespace
 
 void RegisterTrain(CLI::App* app) {
-  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening)");
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening, a cell VLAD)");
   RegisterTrainDepth(train);
   RegisterTrainFeatures(train);
   RegisterTrainWhitening(train);
+  RegisterTrainVlad(train);
   train->require_subcommand(1);
 }
 

@@ -38,6 +38,7 @@ janus_add_library(NAME janus_train
     train_depth.cc
     train_features.cc
     train_whitening.cc
+    train_vlad.cc
   PUBLIC_LINK_LIBS
     janus_core
     janus_matcher

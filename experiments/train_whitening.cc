@@ -99,6 +99,13 @@ Whitening FitWhitening(const std::vector<WhiteningSet>& sets, const WhiteningFit
   return w;
 }
 
+std::pair<std::string, std::string> TraverseCamera(const std::string& s, const std::string& option) {
+  const size_t slash = s.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == s.size() || s.find('/', slash + 1) != std::string::npos)
+    JANUS_INPUT_ERROR(option << " '" << s << "'. Violated constraint: traverse/camera, e.g. t0/rear");
+  return {s.substr(0, slash), s.substr(slash + 1)};
+}
+
 Eigen::MatrixXd ApplyWhitening(const Whitening& w, const Eigen::MatrixXd& g) {
   Eigen::MatrixXd y = (g.rowwise() - w.mean.transpose()) * w.projection.transpose();
   for (long i = 0; i < y.rows(); ++i) {
@@ -109,15 +116,6 @@ Eigen::MatrixXd ApplyWhitening(const Whitening& w, const Eigen::MatrixXd& g) {
 }
 
 namespace {
-
-// "traverse/camera" -> {traverse, camera}; InputError naming the option otherwise.
-std::pair<std::string, std::string> TraverseCamera(const std::string& s, const char* option) {
-  const size_t slash = s.find('/');
-  if (slash == std::string::npos || slash == 0 || slash + 1 == s.size() || s.find('/', slash + 1) != std::string::npos)
-    JANUS_INPUT_ERROR("janus train whitening " << option << " '" << s
-                                               << "'. Violated constraint: traverse/camera, e.g. t0/rear");
-  return {s.substr(0, slash), s.substr(slash + 1)};
-}
 
 // The raw global descriptors (GlobalOfImage, halves exchanged when asked) of a traverse
 // camera, as rows, and the frames' positions.
@@ -144,8 +142,8 @@ void TrainWhiteningOptions::Check() const {
   JANUS_CHECK_OPTION(TrainWhiteningOptions, datasets, !datasets.empty());
   JANUS_CHECK_OPTION(TrainWhiteningOptions, weight, weight > 0 && weight < 1);
   JANUS_CHECK_OPTION(TrainWhiteningOptions, threads, threads >= 0 && threads <= 1024);
-  TraverseCamera(reference, "--reference");
-  for (const std::string& q : queries) TraverseCamera(q, "--query");
+  TraverseCamera(reference, "janus train whitening --reference");
+  for (const std::string& q : queries) TraverseCamera(q, "janus train whitening --query");
 }
 
 TrainWhiteningSummary TrainWhitening(const TrainWhiteningOptions& options) {
@@ -153,7 +151,7 @@ TrainWhiteningSummary TrainWhitening(const TrainWhiteningOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const int threads = ResolveThreads(options.threads);
   std::unique_ptr<LearnedModel> model = LearnedModel::Load(options.model);
-  const auto [ref_t, ref_c] = TraverseCamera(options.reference, "--reference");
+  const auto [ref_t, ref_c] = TraverseCamera(options.reference, "janus train whitening --reference");
   struct Job {
     size_t dataset;
     std::string traverse, camera;
@@ -166,7 +164,7 @@ TrainWhiteningSummary TrainWhitening(const TrainWhiteningOptions& options) {
     const Dataset& ds = datasets.back();
     frames += ds.ReadTraverse(ref_t).num_frames;
     std::vector<std::pair<std::string, std::string>> queries;
-    for (const std::string& q : options.queries) queries.push_back(TraverseCamera(q, "--query"));
+    for (const std::string& q : options.queries) queries.push_back(TraverseCamera(q, "janus train whitening --query"));
     if (options.queries.empty())
       for (const std::string& t : ds.info().traverses) {
         const TraverseInfo ti = ds.ReadTraverse(t);

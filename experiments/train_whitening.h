@@ -21,6 +21,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -53,6 +54,10 @@ struct Whitening {
 // InputError when the sets disagree in length, hold no descriptor or no positive pair, or
 // `dims` exceeds the descriptor's length.
 Whitening FitWhitening(const std::vector<WhiteningSet>& sets, const WhiteningFitOptions& options);
+
+// "traverse/camera" -> {traverse, camera}; InputError naming `option` (the command and its
+// flag) otherwise.
+std::pair<std::string, std::string> TraverseCamera(const std::string& s, const std::string& option);
 
 // unit(P (g - m)) for each row of `g`.
 Eigen::MatrixXd ApplyWhitening(const Whitening& w, const Eigen::MatrixXd& g);

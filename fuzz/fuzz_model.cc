@@ -11,9 +11,12 @@
 //      corrupted weights file meets (the size:hash check);
 //   3: the whitening file (m.whitening.bin) beside the whitened tiny model's YAML with
 //      `global_whitening_id` set to the input's own size:hash, so that its size and
-//      finiteness checks run on the fuzzed bytes.
-// A valid whitening file lies beside every YAML, so a fuzzed YAML that names it (the
-// whitened seed) reaches its checks too.
+//      finiteness checks run on the fuzzed bytes;
+//   4: the cell VLAD centres (c.vlad.bin) beside the tiny colour model's YAML with
+//      `cell_vlad_id` set to the input's own size:hash: their size and unit-length checks,
+//      then the global descriptor of an image with them.
+// A valid whitening file and valid centres lie beside every YAML, so a fuzzed YAML that
+// names them (the whitened and colour seeds) reaches their checks too.
 // A model that loads is run once on a 32 x 32 image (when its input is at most 320 x 240,
 // so a description asking for a 4096 x 4096 input, which is legitimate, does not make
 // every execution take a second).
@@ -30,7 +33,7 @@ namespace {
 // The tiny model saved once per process: its YAML text and weights bytes, and the whitened
 // one's YAML and whitening bytes.
 struct Tiny {
-  std::string yaml, weights, whitened_yaml, whitening;
+  std::string yaml, weights, whitened_yaml, whitening, colour_yaml, colour_weights, vlad;
   Tiny() {
     const fs::path dir = janus::fuzz::ScratchDir() / "tiny";
     fs::create_directories(dir);
@@ -42,6 +45,12 @@ struct Tiny {
     model->SaveBesideWeights(dir / "w" / "m.yaml");
     whitened_yaml = janus::ReadFile(dir / "w" / "m.yaml");
     whitening = janus::ReadFile(dir / "w" / "m.whitening.bin");
+    auto colour = janus::LearnedModel::Create(janus::fuzz::TinyColourModelInfo(), 1);
+    janus::fuzz::AddTinyCellVlad(*colour);
+    colour->Save(dir / "c" / "c.yaml");
+    colour_yaml = janus::ReadFile(dir / "c" / "c.yaml");
+    colour_weights = janus::ReadFile(dir / "c" / "c.pt");
+    vlad = janus::ReadFile(dir / "c" / "c.vlad.bin");
   }
 };
 
@@ -63,7 +72,7 @@ std::string WithId(std::string yaml, const std::string& key, const std::string& 
 JANUS_FUZZ_TARGET {
   if (input.empty()) return;
   const Tiny& tiny = TinyModel();
-  const int which = static_cast<unsigned char>(input[0]) % 4;
+  const int which = static_cast<unsigned char>(input[0]) % 5;
   const std::string body = input.substr(1);
   using janus::fuzz::WriteScratch;
   std::string yaml = tiny.yaml, weights = tiny.weights, whitening = tiny.whitening;
@@ -74,13 +83,27 @@ JANUS_FUZZ_TARGET {
     whitening = body;
     yaml = WithId(tiny.whitened_yaml, "global_whitening_id", janus::LearnedWeightsId(body));
   }
+  std::string vlad = tiny.vlad;
+  if (which == 4) vlad = body;
   WriteScratch("m/m.pt", weights);
   WriteScratch("m/m.whitening.bin", whitening);
+  WriteScratch("m/c.pt", tiny.colour_weights);
+  WriteScratch("m/c.vlad.bin", vlad);
+  if (which == 4) {
+    const auto colour = janus::LearnedModel::Load(
+        WriteScratch("m/c.yaml", WithId(tiny.colour_yaml, "cell_vlad_id", janus::LearnedWeightsId(body))));
+    colour->GlobalOfImage(cv::Mat(32, 32, CV_8UC3, cv::Scalar(10, 100, 200)));
+    colour->GlobalOfImage(cv::Mat(32, 32, CV_8UC3, cv::Scalar(5, 5, 5)));  // Dark.
+    return;
+  }
   const auto model = janus::LearnedModel::Load(WriteScratch("m/m.yaml", yaml));
   if (model->info().input_width * model->info().input_height > 320 * 240) return;
   const cv::Mat image(32, 32, CV_8UC3, cv::Scalar(10, 100, 200));
   const janus::DenseTensor t = model->Extract(image);
-  if (model->GlobalFromImage()) return;  // The tiny model's head; a fuzzed YAML may name another.
+  if (model->GlobalFromImage()) {  // A fuzzed YAML may name another head (the colour seed does).
+    model->GlobalOfImage(image);
+    return;
+  }
   const std::vector<float> g = model->Global(t.View());
   model->RetrievalDescriptor(g, false);
   model->RetrievalDescriptor(g, true);

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   Put(root / "image/gray.png.seed", std::string(1, '\1'), tmp / "gray.png");
   Put(root / "image/depth.exr.seed", std::string(1, '\2'), tmp / "depth.exr");
   // The first byte selects the file (fuzz_model.cc): 0 the model YAML, 1 the weights
-  // (hash matched), 2 the weights (hash as saved), 3 the whitening.
+  // (hash matched), 2 the weights (hash as saved), 3 the whitening, 4 the cell VLAD.
   janus::LearnedModel::Create(janus::fuzz::TinyModelInfo(), 1)->Save(tmp / "m.yaml");
   Put(root / "model/yaml.seed", std::string(1, '\0'), tmp / "m.yaml");
   Put(root / "model/weights.seed", std::string(1, '\1'), tmp / "m.pt");
@@ -57,6 +57,13 @@ int main(int argc, char** argv) {
   whitened->SaveBesideWeights(tmp / "w" / "m.yaml");
   Put(root / "model/whitened-yaml.seed", std::string(1, '\0'), tmp / "w" / "m.yaml");
   Put(root / "model/whitening.seed", std::string(1, '\3'), tmp / "w" / "m.whitening.bin");
+  // 4 the cell VLAD centres (hash matched); the colour model's YAML as mode 0's seed (its
+  // c.pt and c.vlad.bin lie beside every fuzzed YAML).
+  auto colour = janus::LearnedModel::Create(janus::fuzz::TinyColourModelInfo(), 1);
+  janus::fuzz::AddTinyCellVlad(*colour);
+  colour->Save(tmp / "c" / "c.yaml");
+  Put(root / "model/cell-vlad.seed", std::string(1, '\4'), tmp / "c" / "c.vlad.bin");
+  Put(root / "model/colour-yaml.seed", std::string(1, '\0'), tmp / "c" / "c.yaml");
   fs::remove_all(tmp);
   return 0;
 }

@@ -1,6 +1,7 @@
 // The tiny learned model of the `model` fuzz target and its seeds (fuzz/make_seeds.cc):
 // 32 x 32 input, stages of 2 channels, 4 output channels, a 4-long global descriptor
-// (2 KB of weights), initialised with seed 1; and a whitening of it.
+// (2 KB of weights), initialised with seed 1; a whitening of it; and a facade_colour model
+// with a cell VLAD.
 #pragma once
 
 #include "matcher/learned_model.h"
@@ -24,6 +25,26 @@ inline void AddTinyWhitening(LearnedModel& model) {
   ModelProvenance fit;
   fit.created = "2026-12-24T00:00:00Z";
   model.SetWhitening({0.1f, -0.2f, 0.3f, 0.f}, {1, 0, 0.5f, 0, 0, 1, 0, -0.5f}, 2, 0.5, fit);
+}
+
+// A tiny facade_colour model (colours, a tensor_mean part, the half means; dark images by their
+// half means) of 4 channels, with a cell VLAD of 2 fixed unit centres: what the committed
+// models are, small.
+inline LearnedModelInfo TinyColourModelInfo() {
+  LearnedModelInfo info = TinyModelInfo();
+  info.global_head = "facade_colour";
+  info.global_tensor_weight = 0.5;
+  info.colour_min_luminance = 0.23;
+  info.global_half_mean_weight = 0.8;
+  info.global_dims = 128 + 4;
+  info.global_widths = {2, 2, 2, 2};
+  return info;
+}
+
+inline void AddTinyCellVlad(LearnedModel& model) {
+  ModelProvenance fit;
+  fit.created = "2026-12-24T00:00:00Z";
+  model.SetCellVlad({1, 0, 0, 0, 0, 0.6f, 0.8f, 0}, 2, 30, 0.1, 0.5, fit);
 }
 
 }  // namespace janus::fuzz

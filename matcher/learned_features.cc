@@ -32,7 +32,7 @@ void LearnedFeatureOptions::Check() const { JANUS_CHECK_OPTION(LearnedFeatureOpt
 namespace {
 
 // The weights_id of a model YAML and the size:hash of its description: every key but the
-// provenance (`training`, `whitening_training`), re-emitted so that layout and comments do not count. The
+// provenance (`training`, `whitening_training`, `vlad_training`), re-emitted so that layout and comments do not count. The
 // description holds what the weights do not (global_tensor_weight, colour_min_luminance, and
 // whatever key comes next), so a key built from it changes whenever the model computes
 // something else. {"unreadable", "unreadable"} for a file that does not parse (loading it
@@ -44,6 +44,7 @@ std::pair<std::string, std::string> ModelIds(const std::string& yaml_path) {
     const std::string weights = n["weights_id"] ? n["weights_id"].as<std::string>() : "unreadable";
     n.remove("training");
     n.remove("whitening_training");
+    n.remove("vlad_training");
     YAML::Emitter e;
     e << n;
     return {weights, LearnedWeightsId(e.c_str())};

@@ -109,6 +109,18 @@ void LearnedModelInfo::Check() const {
   JANUS_CHECK_OPTION(LearnedModelInfo, global_whitening_weight,
                      HasWhitening() ? global_whitening_weight > 0 && global_whitening_weight < 1
                                     : global_whitening_weight == 0);
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_clusters,
+                     HasCellVlad() ? cell_vlad_clusters >= 1 && cell_vlad_clusters <= 256 &&
+                                         int64_t{cell_vlad_clusters} * channels <= 32768
+                                   : cell_vlad_clusters == 0);
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad, !HasCellVlad() || global_head == "facade_colour");
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_temperature,
+                     HasCellVlad() ? cell_vlad_temperature > 0 && cell_vlad_temperature <= 1000
+                                   : cell_vlad_temperature == 0);
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_scale,
+                     HasCellVlad() ? cell_vlad_scale > 0 && cell_vlad_scale <= 10 : cell_vlad_scale == 0);
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_dark_scale,
+                     HasCellVlad() ? cell_vlad_dark_scale >= 0 && cell_vlad_dark_scale <= 10 : cell_vlad_dark_scale == 0);
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -369,6 +381,15 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     WriteFileAtomic(whitening, bytes);
     const_cast<LearnedModel*>(this)->info_.global_whitening = whitening.filename().string();
   }
+  const fs::path vlad = fs::path(yaml_path).replace_extension(".vlad.bin");
+  std::string vlad_id;
+  if (info_.HasCellVlad()) {
+    std::string bytes(sizeof(float) * vlad_centres_.size(), '\0');
+    std::memcpy(bytes.data(), vlad_centres_.data(), bytes.size());
+    vlad_id = WeightsId(bytes);
+    WriteFileAtomic(vlad, bytes);
+    const_cast<LearnedModel*>(this)->info_.cell_vlad = vlad.filename().string();
+  }
   YAML::Emitter e;
   e << YAML::BeginMap;
   EmitModelFileHead(e, kFormat, kFormatVersion, info_.architecture, weights, weights_id_);
@@ -400,8 +421,17 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     e << YAML::Key << "global_whitening_dims" << YAML::Value << info_.global_whitening_dims;
     e << YAML::Key << "global_whitening_weight" << YAML::Value << info_.global_whitening_weight;
   }
+  if (info_.HasCellVlad()) {
+    e << YAML::Key << "cell_vlad" << YAML::Value << vlad.filename().string();
+    e << YAML::Key << "cell_vlad_id" << YAML::Value << vlad_id;
+    e << YAML::Key << "cell_vlad_clusters" << YAML::Value << info_.cell_vlad_clusters;
+    e << YAML::Key << "cell_vlad_temperature" << YAML::Value << info_.cell_vlad_temperature;
+    e << YAML::Key << "cell_vlad_scale" << YAML::Value << info_.cell_vlad_scale;
+    e << YAML::Key << "cell_vlad_dark_scale" << YAML::Value << info_.cell_vlad_dark_scale;
+  }
   EmitTrainingRecord(e, info_);
   if (info_.HasWhitening()) EmitTrainingRecord(e, info_.whitening_training, "whitening_training");
+  if (info_.HasCellVlad()) EmitTrainingRecord(e, info_.vlad_training, "vlad_training");
   e << YAML::EndMap;
   WriteFileAtomic(yaml_path, std::string(e.c_str()) + "\n");
 }
@@ -430,8 +460,16 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("global_whitening_weight", &info.global_whitening_weight);
   std::string whitening_id;
   if (info.HasWhitening()) map.Require("global_whitening_id", &whitening_id);
+  map.Get("cell_vlad", &info.cell_vlad);  // Absent: none.
+  map.Get("cell_vlad_clusters", &info.cell_vlad_clusters);
+  map.Get("cell_vlad_temperature", &info.cell_vlad_temperature);
+  map.Get("cell_vlad_scale", &info.cell_vlad_scale);
+  map.Get("cell_vlad_dark_scale", &info.cell_vlad_dark_scale);
+  std::string vlad_id;
+  if (info.HasCellVlad()) map.Require("cell_vlad_id", &vlad_id);
   ReadTrainingRecord(map, &info);
   if (info.HasWhitening()) ReadTrainingRecord(map, &info.whitening_training, "whitening_training");
+  if (info.HasCellVlad()) ReadTrainingRecord(map, &info.vlad_training, "vlad_training");
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
   const fs::path weights = RequireWeightsBeside(map, yaml_path, weights_name);
@@ -454,6 +492,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   m->holder_->net->eval();
   m->weights_id_ = weights_id;
   m->weights_path_ = weights;
+  if (info.HasCellVlad()) m->ReadCellVlad(map, yaml_path, vlad_id);
   if (info.HasWhitening()) m->ReadWhitening(map, yaml_path, whitening_id);
   return m;
 }
@@ -510,6 +549,58 @@ std::vector<float> HalfMeans(const float* cells, int rows, int cols, int C, int 
     const double n = std::sqrt(mm);
     if (n > 0)
       for (int k = 0; k < C; ++k) out[h * C + k] = static_cast<float>(mean[h * C + k] / n);
+  }
+  return out;
+}
+
+// The VLAD of each image half's unit cells (LearnedModelInfo::cell_vlad): [left (K x C), right
+// (K x C)], each half's intra-normalised residual sums L2-normalised (zeros for a half without
+// cells), each half then divided by sqrt(2). `cells` as for HalfMeans; `centres` K x C, unit
+// rows. In double, in the cells' order (deterministic).
+std::vector<float> HalfVlads(const float* cells, int rows, int cols, int C, int stride, const std::vector<float>& centres,
+                             int K, double temperature) {
+  std::vector<double> v(2 * static_cast<size_t>(K) * C, 0.0), x(C), s(K);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const int h = HalfOf(c, cols);
+      if (h < 0) continue;
+      const float* cell = cells + (static_cast<size_t>(r) * cols + c) * stride;
+      const double n = Norm(cell, C);
+      if (n == 0) continue;
+      for (int k = 0; k < C; ++k) x[k] = cell[k] / n;
+      double top = -1e300;
+      for (int j = 0; j < K; ++j) {
+        const float* cj = centres.data() + static_cast<size_t>(j) * C;
+        double d = 0;
+        for (int k = 0; k < C; ++k) d += x[k] * cj[k];
+        s[j] = temperature * d;
+        top = std::max(top, s[j]);
+      }
+      double z = 0;
+      for (int j = 0; j < K; ++j) z += (s[j] = std::exp(s[j] - top));
+      for (int j = 0; j < K; ++j) {
+        const double a = s[j] / z;
+        const float* cj = centres.data() + static_cast<size_t>(j) * C;
+        double* vj = v.data() + (static_cast<size_t>(h) * K + j) * C;
+        for (int k = 0; k < C; ++k) vj[k] += a * (x[k] - cj[k]);
+      }
+    }
+  std::vector<float> out(v.size(), 0.f);
+  for (int h = 0; h < 2; ++h) {
+    double* vh = v.data() + static_cast<size_t>(h) * K * C;
+    for (int j = 0; j < K; ++j) {  // Intra-normalisation.
+      double* vj = vh + static_cast<size_t>(j) * C;
+      double vv = 0;
+      for (int k = 0; k < C; ++k) vv += vj[k] * vj[k];
+      const double n = std::sqrt(vv);
+      for (int k = 0; k < C; ++k) vj[k] = n > 0 ? vj[k] / n : 0.0;
+    }
+    double hh = 0;
+    for (size_t k = 0; k < static_cast<size_t>(K) * C; ++k) hh += vh[k] * vh[k];
+    const double n = std::sqrt(hh) * std::sqrt(2.0);
+    if (n > 0)
+      for (size_t k = 0; k < static_cast<size_t>(K) * C; ++k)
+        out[static_cast<size_t>(h) * K * C + k] = static_cast<float>(vh[k] / n);
   }
   return out;
 }
@@ -612,6 +703,11 @@ void LearnedModel::ExchangeHalves(float* descriptor) const {
     float* means = descriptor + info_.global_dims;
     std::rotate(means, means + info_.channels, means + 2 * info_.channels);
   }
+  if (info_.HasCellVlad()) {  // The half VLADs last.
+    const int n = info_.CellVladDims();
+    float* vlads = descriptor + info_.GlobalDescriptorDims() - n;
+    std::rotate(vlads, vlads + n / 2, vlads + n);
+  }
 }
 
 std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const TensorView* tensor) const {
@@ -659,7 +755,77 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
     for (float& v : out) v = static_cast<float>(v * rest);
     for (float v : means) out.push_back(static_cast<float>(v * halves));
   }
+  if (info_.HasCellVlad()) {  // [rest, scale [left, right] / sqrt(2)], L2-normalised.
+    const int C = info_.channels, K = info_.cell_vlad_clusters;
+    std::vector<float> vlads;
+    if (use_tensor) {
+      vlads = HalfVlads(tensor->data, tensor->rows, tensor->cols, C, tensor->channels, vlad_centres_, K,
+                        info_.cell_vlad_temperature);
+    } else {
+      const torch::Tensor d = own_cells().permute({0, 2, 3, 1}).contiguous();
+      vlads = HalfVlads(d.data_ptr<float>(), static_cast<int>(d.size(1)), static_cast<int>(d.size(2)), C, C,
+                        vlad_centres_, K, info_.cell_vlad_temperature);
+    }
+    const double scale = dark ? info_.cell_vlad_dark_scale : info_.cell_vlad_scale;
+    for (float v : vlads) out.push_back(static_cast<float>(v * scale));
+    const double n = Norm(out.data(), static_cast<int>(out.size()));
+    if (n > 0)
+      for (float& v : out) v = static_cast<float>(v / n);
+  }
   return out;
+}
+
+void LearnedModel::ReadCellVlad(YamlMap& map, const fs::path& yaml_path, const std::string& vlad_id) {
+  const fs::path file = WeightsBeside(yaml_path, info_.cell_vlad);
+  if (file.empty())
+    map.Fail("cell_vlad", "must be a file name beside the YAML (no folders), got '" + info_.cell_vlad + "'");
+  const std::string bytes = ReadFile(file);
+  const size_t C = info_.channels, K = info_.cell_vlad_clusters, expected = sizeof(float) * K * C;
+  if (bytes.size() != expected)
+    JANUS_INPUT_ERROR(file.string() << ": the cell VLAD centres of " << yaml_path.string() << " hold " << bytes.size()
+                                    << " bytes, expected " << expected << " (" << K << " x " << C
+                                    << " floats). Violated constraint: the file holds cell_vlad_clusters centres "
+                                       "of channels values");
+  if (WeightsId(bytes) != vlad_id)
+    JANUS_INPUT_ERROR(file.string() << ": its size:hash is " << WeightsId(bytes) << ", " << yaml_path.string()
+                                    << " says cell_vlad_id " << vlad_id
+                                    << ". Violated constraint: the centres are the ones the YAML names");
+  std::vector<float> centres(K * C);
+  std::memcpy(centres.data(), bytes.data(), bytes.size());
+  for (size_t j = 0; j < K; ++j) {
+    const double n = Norm(centres.data() + j * C, static_cast<int>(C));
+    if (!std::isfinite(n) || std::abs(n - 1) > 1e-3)
+      JANUS_INPUT_ERROR(file.string() << ": centre " << j << " has length " << n
+                                      << ". Violated constraint: every centre is finite and of unit length");
+  }
+  vlad_centres_ = std::move(centres);
+}
+
+void LearnedModel::SetCellVlad(std::vector<float> centres, int clusters, double temperature, double scale,
+                               double dark_scale, const ModelProvenance& provenance) {
+  LearnedModelInfo info = info_;
+  info.cell_vlad = "(unsaved)";  // The file's name is set when it is written (Save): <yaml stem>.vlad.bin.
+  info.cell_vlad_clusters = clusters;
+  info.cell_vlad_temperature = temperature;
+  info.cell_vlad_scale = scale;
+  info.cell_vlad_dark_scale = dark_scale;
+  info.vlad_training = provenance;
+  if (info.HasWhitening())
+    JANUS_INPUT_ERROR("cell VLAD: the model has a whitening of its global descriptor, which a cell VLAD would "
+                      "lengthen. Violated constraint: a cell VLAD is added before any whitening");
+  info.Check();
+  const size_t C = info.channels;
+  if (centres.size() != static_cast<size_t>(clusters) * C)
+    JANUS_INPUT_ERROR("cell VLAD: " << centres.size() << " values for " << clusters << " centres of " << C
+                                    << ". Violated constraint: clusters x channels values");
+  for (int j = 0; j < clusters; ++j) {
+    const double n = Norm(centres.data() + j * C, static_cast<int>(C));
+    if (!std::isfinite(n) || std::abs(n - 1) > 1e-3)
+      JANUS_INPUT_ERROR("cell VLAD: centre " << j << " has length " << n
+                                             << ". Violated constraint: finite centres of unit length");
+  }
+  vlad_centres_ = std::move(centres);
+  info_ = info;
 }
 
 bool LearnedModel::TooDark(const cv::Mat& image) const { return TooDarkForColours(image, info_); }

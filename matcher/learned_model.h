@@ -116,8 +116,32 @@ struct LearnedModelInfo : ModelProvenance {
   // under street lights they rank places better than the colours or the tensor_mean head
   // (docs/learning.md). An inference-time key of the YAML; 0 = off.
   double global_half_mean_weight = 0;
-  // The global descriptor's length: global_dims, plus 2 x channels with global_half_mean_weight.
-  int GlobalDescriptorDims() const { return global_dims + (global_half_mean_weight > 0 ? 2 * channels : 0); }
+  // facade_colour: a VLAD of each image half's cells (`janus train vlad`, docs/learning.md; as
+  // AnyLoc aggregates dense features): each of a half's cells L2-normalised, soft-assigned to the
+  // cell_vlad_clusters centres (softmax of cell_vlad_temperature x cosine), the assigned residuals
+  // summed per centre and each sum L2-normalised (intra-normalisation, so no single kind of cell,
+  // sky or snow, dominates), the half's K x channels values L2-normalised; [left, right] /
+  // sqrt(2), exchanged across opposing views like the half means, appended after them, scaled
+  // by cell_vlad_scale, or by cell_vlad_dark_scale for an image darker than
+  // colour_min_luminance, and the whole descriptor then L2-normalised. So two bright images
+  // compare mostly by the rest (weight 1 against scale^2), a dark query against a bright
+  // reference by scale x dark_scale more. The file (a bare name beside the YAML) holds the
+  // centres, K x channels float32 little-endian, each of unit length; cell_vlad_id is its
+  // "<bytes>:<fnv1a64 hex>". "" = none.
+  std::string cell_vlad;
+  std::string cell_vlad_id;
+  int cell_vlad_clusters = 0;
+  double cell_vlad_temperature = 0;
+  double cell_vlad_scale = 0;
+  double cell_vlad_dark_scale = 0;
+  ModelProvenance vlad_training;  // The YAML's `vlad_training:`.
+  bool HasCellVlad() const { return !cell_vlad.empty(); }
+  int CellVladDims() const { return HasCellVlad() ? 2 * cell_vlad_clusters * channels : 0; }
+  // The global descriptor's length: global_dims, plus 2 x channels with global_half_mean_weight,
+  // plus CellVladDims().
+  int GlobalDescriptorDims() const {
+    return global_dims + (global_half_mean_weight > 0 ? 2 * channels : 0) + CellVladDims();
+  }
   // A learned whitening of the global descriptor g (`janus train whitening`, docs/learning.md;
   // Radenovic et al., TPAMI 2019): a mean m and a projection P fitted on cross-view positives of
   // worlds the network never trained on. The descriptor retrieval ranks with is
@@ -210,6 +234,12 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
                     const ModelProvenance& provenance);
   const std::vector<float>& whitening_mean() const { return whitening_mean_; }
   const std::vector<float>& whitening_projection() const { return whitening_projection_; }
+  // Gives the model a cell VLAD (LearnedModelInfo::cell_vlad): `centres` K x channels,
+  // row-major, each row of unit length; Save writes them beside the YAML. InputError for sizes
+  // that do not fit, a non-unit or non-finite centre, or parameters out of range.
+  void SetCellVlad(std::vector<float> centres, int clusters, double temperature, double scale, double dark_scale,
+                   const ModelProvenance& provenance);
+  const std::vector<float>& vlad_centres() const { return vlad_centres_; }
   // Writes the YAML (and any whitening) naming the weights this model was loaded from or last
   // saved to, copied beside `yaml_path` when they lie elsewhere: a model that differs from
   // another in its YAML keys only shares its weights file (janus train whitening). A model
@@ -220,10 +250,12 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   LearnedModel() = default;
   // Reads and checks the whitening file the YAML of `map` names (Load).
   void ReadWhitening(YamlMap& map, const std::filesystem::path& yaml_path, const std::string& whitening_id);
+  void ReadCellVlad(YamlMap& map, const std::filesystem::path& yaml_path, const std::string& vlad_id);
   // The YAML naming the weights file `weights` (beside it), and the whitening file.
   void WriteDescription(const std::filesystem::path& yaml_path, const std::filesystem::path& weights) const;
   std::filesystem::path weights_path_;  // Where the weights were loaded from or saved to.
   std::vector<float> whitening_mean_, whitening_projection_;
+  std::vector<float> vlad_centres_;
   // The tensor_mean head on a tensor from Extract (whatever global_head says).
   std::vector<float> TensorMean(const TensorView& tensor) const;
 };

@@ -138,9 +138,9 @@ TEST(WorldOptions, TrainingWorldsShareNoSeedWithEvaluationWorlds) {
   for (const auto& e : fs::directory_iterator(testing_util::SourceDir() / "models")) {
     if (e.path().extension() != ".yaml") continue;
     const YAML::Node model = YAML::LoadFile(e.path().string());
-    // The network's worlds, and those a whitening was fitted on.
-    for (const char* record : {"training", "whitening_training"}) {
-      if (std::string(record) == "whitening_training" && !model[record]) continue;
+    // The network's worlds, and those a whitening or a cell VLAD was fitted on.
+    for (const char* record : {"training", "whitening_training", "vlad_training"}) {
+      if (std::string(record) != "training" && !model[record]) continue;
       const YAML::Node worlds = model[record]["worlds"];
       ASSERT_TRUE(worlds.IsSequence() && worlds.size() > 0) << e.path() << ": no " << record << ".worlds";
       for (const auto& w : worlds) {
