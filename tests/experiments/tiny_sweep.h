@@ -26,6 +26,21 @@ inline LearnedModelInfo TinyLearnedModel() {
   return m;
 }
 
+// A small facade_colour model with a tensor_mean part: 6 x 4 cells of 8 channels at 96 x 64, the
+// colour branch's stages as small (the committed models' kind, small).
+inline LearnedModelInfo SmallColourModelInfo() {
+  LearnedModelInfo info;
+  info.input_width = 96;
+  info.input_height = 64;
+  info.widths = {4, 4, 8, 8};
+  info.channels = 8;
+  info.global_head = "facade_colour";
+  info.global_tensor_weight = 0.5;
+  info.global_dims = 128 + 8;
+  info.global_widths = {4, 4, 8, 8};
+  return info;
+}
+
 // Renders scenes/tiny.yaml into `folder` with the janus binary (ASSERTs success).
 inline void GenerateTinyDataset(const std::filesystem::path& folder) {
   const auto r = RunJanus("-q generate " + (SourceDir() / "scenes/tiny.yaml").string() + " -o " +

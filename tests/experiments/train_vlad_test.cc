@@ -107,19 +107,11 @@ TEST(SphericalKMeans, FindsWellSeparatedClustersTheSameForAnyThreadCount) {
 }
 
 // A small facade_colour model as the committed ones are made (colours, a tensor_mean part, the
-// half means, dark images by their half means alone), 6 x 4 cells of 8 channels at 96 x 64.
+// half means, dark images by their half means alone).
 LearnedModelInfo SmallColourModel() {
-  LearnedModelInfo info;
-  info.input_width = 96;
-  info.input_height = 64;
-  info.widths = {4, 4, 8, 8};
-  info.channels = 8;
-  info.global_head = "facade_colour";
-  info.global_tensor_weight = 0.5;
+  LearnedModelInfo info = testing_util::SmallColourModelInfo();
   info.colour_min_luminance = 0.23;
   info.global_half_mean_weight = 0.8;
-  info.global_dims = 128 + 8;
-  info.global_widths = {4, 4, 8, 8};
   return info;
 }
 

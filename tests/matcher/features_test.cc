@@ -21,6 +21,7 @@
 #include "matcher/learned_model.h"
 #include "matcher/npz_features.h"
 #include "matcher/retrieval.h"
+#include "tests/experiments/tiny_sweep.h"
 #include "tests/test_util.h"
 
 namespace janus {
@@ -445,16 +446,8 @@ TEST(LearnedFeatures, GreyWorldUndoesAColourCast) {
 // saved as <dir>/plain.yaml, and copies of its YAML with one more key.
 struct SmallColourModel {
   explicit SmallColourModel(const std::filesystem::path& dir, double colour_min_luminance = 0) : dir(dir) {
-    LearnedModelInfo info;
-    info.input_width = 96;
-    info.input_height = 64;
-    info.widths = {4, 4, 8, 8};
-    info.channels = 8;
-    info.global_head = "facade_colour";
-    info.global_tensor_weight = 0.5;
+    LearnedModelInfo info = testing_util::SmallColourModelInfo();
     info.colour_min_luminance = colour_min_luminance;
-    info.global_dims = 128 + 8;
-    info.global_widths = {4, 4, 8, 8};
     LearnedModel::Create(info, 3)->Save(plain());
     yaml = ReadFile(plain());
   }
