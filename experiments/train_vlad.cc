@@ -107,7 +107,7 @@ void TrainVladOptions::Check() const {
   kmeans.Check();
   JANUS_CHECK_OPTION(TrainVladOptions, datasets, !datasets.empty());
   JANUS_CHECK_OPTION(TrainVladOptions, cameras, !cameras.empty());
-  JANUS_CHECK_OPTION(TrainVladOptions, samples, samples >= kmeans.clusters && samples <= 10000000);
+  JANUS_CHECK_OPTION(TrainVladOptions, samples, samples >= kmeans.clusters && samples <= 1000000);
   JANUS_CHECK_OPTION(TrainVladOptions, temperature, temperature > 0 && temperature <= 1000);
   JANUS_CHECK_OPTION(TrainVladOptions, scale, scale > 0 && scale <= 10);
   JANUS_CHECK_OPTION(TrainVladOptions, dark_scale, dark_scale >= 0 && dark_scale <= 10);

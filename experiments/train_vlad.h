@@ -44,7 +44,7 @@ struct TrainVladOptions {
   std::vector<std::filesystem::path> datasets;
   std::vector<std::string> cameras = {"t0/rear"};  // traverse/camera, in every dataset.
   SphericalKMeansOptions kmeans;
-  long samples = 128000;       // Cells sampled in all (the same number from every frame).
+  long samples = 128000;       // Cells sampled in all (the same number from every frame), at most 1e6 (1 GB).
   double temperature = 30;     // cell_vlad_temperature.
   double scale = 0.1;          // cell_vlad_scale.
   double dark_scale = 0.5;     // cell_vlad_dark_scale.

@@ -317,6 +317,11 @@ TEST(TrainVladCommand, WritesALoadableModelTheSameForOneAndTwoThreads) {
                             " --camera forward_summer");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--camera 'forward_summer'"), std::string::npos) << bad.err;
+  const auto too_many = RunJanus("train vlad " + (tmp.path() / "tiny").string() + " --model " +
+                                 (tmp.path() / "m" / "colour.yaml").string() + " -o " +
+                                 (tmp.path() / "bad.yaml").string() + " --samples 2000000");
+  EXPECT_EQ(too_many.exit_code, 2);
+  EXPECT_NE(too_many.err.find("samples"), std::string::npos) << too_many.err;
   LearnedModel::Create(testing_util::TinyLearnedModel(), 5)->Save(tmp.path() / "m" / "mean.yaml");
   const auto mean_head = run(2, "bad.yaml", "mean.yaml");
   EXPECT_EQ(mean_head.exit_code, 2);
