@@ -11,6 +11,7 @@
 //                         [--query t1/front ...] [--radius 30] [--shrinkage 0.9] [--dims 256] ...
 //   janus train vlad DATASET... --model M.yaml -o OUT.yaml [--camera t0/rear ...] [--clusters 16]
 //                    [--temperature 30] [--scale 0.1] [--dark-scale 0.5] [--samples 128000] ...
+//   janus train gate DATASET... --model M.yaml -o OUT.yaml [--condition dawn_winter] [--radius 60] ...
 #include <cstdio>
 #include <sstream>
 
@@ -20,6 +21,7 @@
 #include "core/version.h"
 #include "experiments/train_depth.h"
 #include "experiments/train_features.h"
+#include "experiments/train_gate.h"
 #include "experiments/train_vlad.h"
 #include "experiments/train_whitening.h"
 
@@ -356,14 +358,52 @@ void RegisterTrainVlad(CLI::App* train) {
   });
 }
 
+void RegisterTrainGate(CLI::App* train) {
+  auto o = std::make_shared<experiments::TrainGateOptions>();
+  auto worlds = std::make_shared<std::vector<std::string>>();
+  auto datasets = std::make_shared<std::vector<std::string>>();
+  auto model = std::make_shared<std::string>();
+  CLI::App* cmd = train->add_subcommand(
+      "gate",
+      "Fit a condition gate of a learned model (a logistic regression on an image's colour statistics) and the "
+      "weights of its global descriptor's blocks for the images it fires on, on rendered worlds the network never "
+      "trained on (docs/learning.md)");
+  cmd->add_option("datasets", *datasets, "Datasets of fitting worlds (janus generate of scenes/train/fit_*.yaml)")
+      ->required();
+  cmd->add_option("--model", *model, "The learned model (with a cell VLAD, as models/janus-features-v12)")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Model YAML to write: the model's keys and the gate; the weights and centres are copied beside it "
+                  "when they lie elsewhere")
+      ->required();
+  cmd->add_option("--reference", o->reference, "The reference traverse/camera of every dataset (default t0/rear)");
+  cmd->add_option("--condition", o->condition, "The traverse condition the gate detects (default dawn_winter)");
+  cmd->add_option("--radius", o->radius_m, "References within this many metres of a query are its places (default 60)");
+  cmd->add_option("--iterations", o->iterations, "Adam steps of the block weights (default 100)");
+  cmd->add_option("--lr", o->learning_rate, "Their learning rate (default 0.05)");
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "Worker threads (0 = all cores)");
+  cmd->callback([o, worlds, datasets, model] {
+    CheckOutputFile(o->output, "janus train gate --output", "model YAML");
+    o->model = *model;
+    for (const auto& d : *datasets) o->datasets.emplace_back(d);
+    RecordRun(&o->provenance, *worlds);
+    const auto s = experiments::TrainGate(*o);
+    std::printf("train gate: %s; gate fitted on %ld images (%ld of the condition), accuracy %.4f; block weights on %ld "
+                "queries, InfoNCE %.4f -> %.4f; %.1f s\n",
+                s.model.string().c_str(), s.images, s.condition_images, s.gate_accuracy, s.queries, s.first_loss,
+                s.last_loss, s.seconds);
+  });
+}
+
 }  // namespace
 
 void RegisterTrain(CLI::App* app) {
-  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening, a cell VLAD)");
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening, a cell VLAD, a condition gate)");
   RegisterTrainDepth(train);
   RegisterTrainFeatures(train);
   RegisterTrainWhitening(train);
   RegisterTrainVlad(train);
+  RegisterTrainGate(train);
   train->require_subcommand(1);
 }
 

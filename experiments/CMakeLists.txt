@@ -39,6 +39,7 @@ janus_add_library(NAME janus_train
     train_features.cc
     train_whitening.cc
     train_vlad.cc
+    train_gate.cc
   PUBLIC_LINK_LIBS
     janus_core
     janus_matcher

@@ -45,6 +45,7 @@ std::pair<std::string, std::string> ModelIds(const std::string& yaml_path) {
     n.remove("training");
     n.remove("whitening_training");
     n.remove("vlad_training");
+    n.remove("gate_training");
     YAML::Emitter e;
     e << n;
     return {weights, LearnedWeightsId(e.c_str())};

@@ -121,6 +121,27 @@ void LearnedModelInfo::Check() const {
                      HasCellVlad() ? cell_vlad_scale > 0 && cell_vlad_scale <= 10 : cell_vlad_scale == 0);
   JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_dark_scale,
                      HasCellVlad() ? cell_vlad_dark_scale >= 0 && cell_vlad_dark_scale <= 10 : cell_vlad_dark_scale == 0);
+  if (HasGate()) {
+    const auto finite = [](const std::vector<double>& v) {
+      return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    };
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_condition, HasCellVlad() && global_half_mean_weight > 0);
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_mean, gate_mean.size() == kConditionFeatures && finite(gate_mean));
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_std,
+                       gate_std.size() == kConditionFeatures && finite(gate_std) &&
+                           std::all_of(gate_std.begin(), gate_std.end(), [](double x) { return x > 0; }));
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_weights, gate_weights.size() == kConditionFeatures && finite(gate_weights));
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_bias, std::isfinite(gate_bias));
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_block_weights,
+                       gate_block_weights.size() == GlobalBlocks().size() && finite(gate_block_weights) &&
+                           std::all_of(gate_block_weights.begin(), gate_block_weights.end(),
+                                       [](double x) { return x >= 0 && x <= 1e6; }) &&
+                           std::any_of(gate_block_weights.begin(), gate_block_weights.end(),
+                                       [](double x) { return x > 0; }));
+  } else {
+    JANUS_CHECK_OPTION(LearnedModelInfo, gate_block_weights,
+                       gate_mean.empty() && gate_std.empty() && gate_weights.empty() && gate_block_weights.empty());
+  }
   if (global_head == "facade_colour")  // Two halves of 16 x 4 histogram bins, then the tensor_mean part.
     JANUS_CHECK_OPTION(LearnedModelInfo, global_dims,
                        global_tensor_weight == 0 ? global_dims == 2 * kFacadeColourBins
@@ -136,6 +157,45 @@ void LearnedModelInfo::Check() const {
     JANUS_CHECK_OPTION(LearnedModelInfo, global_cell_norm,
                        global_cell_norm == "instance" || global_cell_norm == "running_mean");
   }
+}
+
+std::vector<std::pair<int, int>> LearnedModelInfo::GlobalBlocks() const {
+  std::vector<std::pair<int, int>> b = {{0, global_dims}};
+  int at = global_dims;
+  if (global_half_mean_weight > 0) b.push_back({at, 2 * channels}), at += 2 * channels;
+  for (int j = 0; j < 2 * cell_vlad_clusters && HasCellVlad(); ++j) b.push_back({at, channels}), at += channels;
+  return b;
+}
+
+std::vector<double> ImageConditionFeatures(const cv::Mat& image) {
+  cv::Mat bgr = image;
+  if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  JANUS_CHECK(bgr.type() == CV_8UC3 && bgr.rows >= 3 && bgr.cols >= 1);
+  cv::Mat hsv;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  auto stats = [&](int rows, double* out) {  // mean b, g, r, std of their mean, mean saturation
+    double sum[3] = {0, 0, 0}, l = 0, ll = 0, sat = 0;
+    for (int r = 0; r < rows; ++r) {
+      const cv::Vec3b* p = bgr.ptr<cv::Vec3b>(r);
+      const cv::Vec3b* h = hsv.ptr<cv::Vec3b>(r);
+      for (int c = 0; c < bgr.cols; ++c) {
+        double m = 0;
+        for (int k = 0; k < 3; ++k) sum[k] += p[c][k] / 255.0, m += p[c][k] / 255.0;
+        m /= 3;
+        l += m;
+        ll += m * m;
+        sat += h[c][1] / 255.0;
+      }
+    }
+    const double n = static_cast<double>(rows) * bgr.cols, mean = l / n;
+    for (int k = 0; k < 3; ++k) out[k] = sum[k] / n;
+    out[3] = std::sqrt(std::max(0.0, ll / n - mean * mean));
+    out[4] = sat / n;
+  };
+  double all[5], top[5];
+  stats(bgr.rows, all);
+  stats(bgr.rows / 3, top);
+  return {all[0], all[1], all[2], all[3], top[0], top[1], top[2], top[3], all[4], top[4]};
 }
 
 int LearnedModelInfo::HalvesDims() const {
@@ -429,9 +489,18 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     e << YAML::Key << "cell_vlad_scale" << YAML::Value << info_.cell_vlad_scale;
     e << YAML::Key << "cell_vlad_dark_scale" << YAML::Value << info_.cell_vlad_dark_scale;
   }
+  if (info_.HasGate()) {
+    e << YAML::Key << "gate_condition" << YAML::Value << info_.gate_condition;
+    e << YAML::Key << "gate_mean" << YAML::Value << YAML::Flow << info_.gate_mean;
+    e << YAML::Key << "gate_std" << YAML::Value << YAML::Flow << info_.gate_std;
+    e << YAML::Key << "gate_weights" << YAML::Value << YAML::Flow << info_.gate_weights;
+    e << YAML::Key << "gate_bias" << YAML::Value << info_.gate_bias;
+    e << YAML::Key << "gate_block_weights" << YAML::Value << YAML::Flow << info_.gate_block_weights;
+  }
   EmitTrainingRecord(e, info_);
   if (info_.HasWhitening()) EmitTrainingRecord(e, info_.whitening_training, "whitening_training");
   if (info_.HasCellVlad()) EmitTrainingRecord(e, info_.vlad_training, "vlad_training");
+  if (info_.HasGate()) EmitTrainingRecord(e, info_.gate_training, "gate_training");
   e << YAML::EndMap;
   WriteFileAtomic(yaml_path, std::string(e.c_str()) + "\n");
 }
@@ -467,9 +536,16 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("cell_vlad_dark_scale", &info.cell_vlad_dark_scale);
   std::string vlad_id;
   if (info.HasCellVlad()) map.Require("cell_vlad_id", &vlad_id);
+  map.Get("gate_condition", &info.gate_condition);  // Absent: none.
+  map.Get("gate_mean", &info.gate_mean);
+  map.Get("gate_std", &info.gate_std);
+  map.Get("gate_weights", &info.gate_weights);
+  map.Get("gate_bias", &info.gate_bias);
+  map.Get("gate_block_weights", &info.gate_block_weights);
   ReadTrainingRecord(map, &info);
   if (info.HasWhitening()) ReadTrainingRecord(map, &info.whitening_training, "whitening_training");
   if (info.HasCellVlad()) ReadTrainingRecord(map, &info.vlad_training, "vlad_training");
+  if (info.HasGate()) ReadTrainingRecord(map, &info.gate_training, "gate_training");
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
   const fs::path weights = RequireWeightsBeside(map, yaml_path, weights_name);
@@ -772,7 +848,43 @@ std::vector<float> LearnedModel::GlobalOfImage(const cv::Mat& image, const Tenso
     if (n > 0)
       for (float& v : out) v = static_cast<float>(v / n);
   }
+  if (info_.HasGate() && !dark && GateProbability(image) > 0.5) {  // Each block weighted, then unit.
+    const auto blocks = info_.GlobalBlocks();
+    for (size_t b = 0; b < blocks.size(); ++b)
+      for (int k = 0; k < blocks[b].second; ++k)
+        out[blocks[b].first + k] = static_cast<float>(out[blocks[b].first + k] * info_.gate_block_weights[b]);
+    const double n = Norm(out.data(), static_cast<int>(out.size()));
+    if (n > 0)
+      for (float& v : out) v = static_cast<float>(v / n);
+  }
   return out;
+}
+
+double LearnedModel::GateProbability(const cv::Mat& image) const {
+  if (!info_.HasGate()) return 0;
+  const std::vector<double> f = ImageConditionFeatures(image);
+  double z = info_.gate_bias;
+  for (int k = 0; k < kConditionFeatures; ++k) z += info_.gate_weights[k] * (f[k] - info_.gate_mean[k]) / info_.gate_std[k];
+  return 1 / (1 + std::exp(-z));
+}
+
+bool LearnedModel::GateFires(const cv::Mat& image) const {
+  return info_.HasGate() && !TooDark(image) && GateProbability(image) > 0.5;
+}
+
+void LearnedModel::SetGate(const std::string& condition, std::vector<double> mean, std::vector<double> std,
+                           std::vector<double> weights, double bias, std::vector<double> block_weights,
+                           const ModelProvenance& provenance) {
+  LearnedModelInfo info = info_;
+  info.gate_condition = condition.empty() ? "(unnamed)" : condition;
+  info.gate_mean = std::move(mean);
+  info.gate_std = std::move(std);
+  info.gate_weights = std::move(weights);
+  info.gate_bias = bias;
+  info.gate_block_weights = std::move(block_weights);
+  info.gate_training = provenance;
+  info.Check();
+  info_ = info;
 }
 
 void LearnedModel::ReadCellVlad(YamlMap& map, const fs::path& yaml_path, const std::string& vlad_id) {

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -137,6 +138,25 @@ struct LearnedModelInfo : ModelProvenance {
   ModelProvenance vlad_training;  // The YAML's `vlad_training:`.
   bool HasCellVlad() const { return !cell_vlad.empty(); }
   int CellVladDims() const { return HasCellVlad() ? 2 * cell_vlad_clusters * channels : 0; }
+  // A condition gate (`janus train gate`, docs/learning.md): a logistic regression on an image's
+  // ImageConditionFeatures (standardised by gate_mean and gate_std, then gate_weights and
+  // gate_bias) that says whether an image shows gate_condition (e.g. dawn_winter). The global
+  // descriptor of a bright image the gate fires on (probability above 0.5) has each of its
+  // blocks (GlobalBlocks: the colour and tensor_mean part, the half means, each half's and
+  // centre's VLAD residuals) multiplied by its gate_block_weights entry and is then
+  // L2-normalised: against an image the gate does not fire on, its cosine is then the
+  // weighted sum of the blocks' similarities that the gate's training fitted for that
+  // condition. Needs a cell VLAD and global_half_mean_weight. "" = none.
+  std::string gate_condition;
+  std::vector<double> gate_mean, gate_std, gate_weights;  // kConditionFeatures values each.
+  double gate_bias = 0;
+  std::vector<double> gate_block_weights;  // One per GlobalBlocks() entry.
+  ModelProvenance gate_training;           // The YAML's `gate_training:`.
+  bool HasGate() const { return !gate_condition.empty(); }
+  // The blocks of the global descriptor as {offset, length}: [0, global_dims), the half means
+  // (2 x channels) with global_half_mean_weight, then each half's and centre's VLAD residuals
+  // (channels each) with a cell VLAD.
+  std::vector<std::pair<int, int>> GlobalBlocks() const;
   // The global descriptor's length: global_dims, plus 2 x channels with global_half_mean_weight,
   // plus CellVladDims().
   int GlobalDescriptorDims() const {
@@ -186,6 +206,13 @@ struct LearnedModelInfo : ModelProvenance {
   int64_t NumValues() const;
 };
 
+// What a condition gate reads of an image (CV_8UC3 BGR or CV_8UC1), kConditionFeatures values:
+// the mean blue, green and red (of [0, 1]), the standard deviation of the mean of the three,
+// the same four over the image's top third (rows below rows / 3), the mean HSV saturation
+// (of [0, 1]) of the whole image and of its top third. In double, deterministic.
+constexpr int kConditionFeatures = 10;
+std::vector<double> ImageConditionFeatures(const cv::Mat& image);
+
 // "<bytes>:<fnv1a64 hex>" of a weights file's contents: the model YAML's `weights_id`.
 std::string LearnedWeightsId(const std::string& bytes);
 
@@ -223,6 +250,16 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   void ExchangeHalves(float* descriptor) const;
   // True when `image` is darker than info().colour_min_luminance (never without the key).
   bool TooDark(const cv::Mat& image) const;
+  // The condition gate's probability that `image` shows info().gate_condition (0 without a gate).
+  double GateProbability(const cv::Mat& image) const;
+  // True when the gate fires on `image`: a gate, a probability above 0.5 and not TooDark.
+  bool GateFires(const cv::Mat& image) const;
+  // Gives the model a condition gate (LearnedModelInfo::gate_condition and the keys after it).
+  // InputError for lengths that do not fit, non-finite values, a std of 0 or below, negative
+  // block weights, or a model without a cell VLAD.
+  void SetGate(const std::string& condition, std::vector<double> mean, std::vector<double> std,
+               std::vector<double> weights, double bias, std::vector<double> block_weights,
+               const ModelProvenance& provenance);
   // The descriptor retrieval ranks with (info().RetrievalDims() long) from a global descriptor
   // `g` (GlobalOfImage or Global, after any ExchangeHalves) of an image that is `dark` or not:
   // `g` itself without a whitening, else as LearnedModelInfo::global_whitening says.

@@ -13,6 +13,8 @@ janus_add_test(NAME train_whitening_test SRCS train_whitening_test.cc LINK_LIBS 
 add_dependencies(experiments_train_whitening_test janus)
 janus_add_test(NAME train_vlad_test SRCS train_vlad_test.cc LINK_LIBS janus_train janus_experiments TIMEOUT 300)
 add_dependencies(experiments_train_vlad_test janus)
+janus_add_test(NAME train_gate_test SRCS train_gate_test.cc LINK_LIBS janus_train janus_experiments TIMEOUT 300)
+add_dependencies(experiments_train_gate_test janus)
 janus_add_test(NAME sweep_hostile_test SRCS sweep_hostile_test.cc LINK_LIBS janus_experiments)
 janus_add_test(NAME train_depth_test SRCS train_depth_test.cc LINK_LIBS janus_train janus_depth_keypoints janus_experiments TIMEOUT 300)
 add_dependencies(experiments_train_depth_test janus)
