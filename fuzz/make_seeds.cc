@@ -64,6 +64,9 @@ int main(int argc, char** argv) {
   colour->Save(tmp / "c" / "c.yaml");
   Put(root / "model/cell-vlad.seed", std::string(1, '\4'), tmp / "c" / "c.vlad.bin");
   Put(root / "model/colour-yaml.seed", std::string(1, '\0'), tmp / "c" / "c.yaml");
+  janus::fuzz::AddTinyGate(*colour);  // A gated colour YAML (the same weights and centres).
+  colour->Save(tmp / "g" / "c.yaml");
+  Put(root / "model/gated-yaml.seed", std::string(1, '\0'), tmp / "g" / "c.yaml");
   fs::remove_all(tmp);
   return 0;
 }

@@ -47,4 +47,12 @@ inline void AddTinyCellVlad(LearnedModel& model) {
   model.SetCellVlad({1, 0, 0, 0, 0, 0.6f, 0.8f, 0}, 2, 30, 0.1, 0.5, fit);
 }
 
+// A condition gate on the tiny colour model with a cell VLAD that fires on every bright image.
+inline void AddTinyGate(LearnedModel& model) {
+  ModelProvenance fit;
+  fit.created = "2026-12-24T00:00:00Z";
+  const std::vector<double> zero(kConditionFeatures, 0.0), one(kConditionFeatures, 1.0);
+  model.SetGate("dawn_winter", zero, one, zero, 1.0, {1, 1, 2, 0.5, 1, 3}, fit);
+}
+
 }  // namespace janus::fuzz
