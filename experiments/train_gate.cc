@@ -223,6 +223,13 @@ TrainGateSummary TrainGate(const TrainGateOptions& options) {
           }
         s.components.push_back(std::move(c));
       }
+      // The weights apply to the query's descriptor as GlobalOfImage gives it, before any
+      // exchange: an exchanged query's VLAD block of its own left half sits where the right
+      // half's is, so its components are put back in the order of the query's own blocks.
+      if (exchange) {
+        const int K = info.cell_vlad_clusters, first = static_cast<int>(blocks.size()) - 2 * K;
+        for (int k = 0; k < K; ++k) std::swap(s.components[first + k], s.components[first + K + k]);
+      }
       for (long a = 0; a < Q; ++a)
         for (long r = 0; r < R; ++r) s.positives(a, r) = (q.xy[bright[a]] - ref.xy[r]).norm() <= options.radius_m;
       summary.queries += Q;

@@ -164,19 +164,22 @@ TEST(GatedModel, AGatedImageHasItsBlocksWeightedAndOthersAreUntouched) {
             std::string::npos);
 }
 
-// The command on the tiny scene: the summer traverse is the gate's condition (its rear camera
-// the reference, its front camera the queries), the night traverse the other.
+// The command on the tiny scene with the committed model: the summer traverse is the gate's
+// condition (its rear camera the reference, its front camera the queries), the night traverse
+// the other.
 TEST(TrainGateCommand, FitsAGateThatTellsTheConditionTheSameForOneAndTwoThreads) {
   TempDir tmp;
   testing_util::GenerateTinyDataset(tmp.path() / "tiny");
-  WithVlad(tmp.path() / "m" / "v.yaml");
-  auto run = [&](int threads, const std::string& out, const std::string& model = "v.yaml") {
-    return RunJanus("train gate " + (tmp.path() / "tiny").string() + " --model " + (tmp.path() / "m" / model).string() +
+  // The committed model: a trained network's halves differ, so weights meant for one half and
+  // applied to the other would show in the loss below (a fresh network's do not).
+  const fs::path committed = testing_util::SourceDir() / "models" / "janus-features-v12.yaml";
+  auto run = [&](int threads, const std::string& out, const fs::path& model) {
+    return RunJanus("train gate " + (tmp.path() / "tiny").string() + " --model " + model.string() +
                     " -o " + (tmp.path() / out).string() +
-                    " --reference forward_summer/rear --condition overcast_summer --radius 20 --iterations 20"
+                    " --reference forward_summer/rear --condition overcast_summer --radius 20 --iterations 60 --lr 0.3"
                     " --world scenes/tiny.yaml --threads " + std::to_string(threads));
   };
-  const auto one = run(1, "one/g.yaml"), two = run(2, "two/g.yaml");
+  const auto one = run(1, "one/g.yaml", committed), two = run(2, "two/g.yaml", committed);
   ASSERT_EQ(one.exit_code, 0) << one.err;
   ASSERT_EQ(two.exit_code, 0) << two.err;
   EXPECT_NE(one.err.find("train gate: descriptors"), std::string::npos) << one.err;  // Progress.
@@ -194,9 +197,57 @@ TEST(TrainGateCommand, FitsAGateThatTellsTheConditionTheSameForOneAndTwoThreads)
   // The gate tells summer from night on the images it was fitted on.
   for (int f = 0; f < summer; ++f) EXPECT_TRUE(a->GateProbability(ds.ReadRgb("forward_summer", "front", f)) > 0.5) << f;
   for (int f = 0; f < night; ++f) EXPECT_FALSE(a->GateProbability(ds.ReadRgb("backward_night", "front", f)) > 0.5) << f;
+  // The fit's last loss, recomputed from the written model's own retrieval descriptors: the
+  // gated query, halves exchanged, against the plain references, times the length of the
+  // weighted descriptor before its normalisation, over the fit's temperature 0.02. So the
+  // weights the model applies are the ones the fit chose, for the blocks it chose them for.
+  const size_t at = one.out.find(" -> ");
+  ASSERT_NE(at, std::string::npos) << one.out;
+  const double printed = std::stod(one.out.substr(at + 4));
+  const auto plain = LearnedModel::Load(committed);
+  const auto blocks = a->info().GlobalBlocks();
+  const auto ref_poses = ds.ReadPoses("forward_summer");
+  std::vector<std::vector<float>> refs;
+  for (int f = 0; f < summer; ++f) refs.push_back(plain->GlobalOfImage(ds.ReadRgb("forward_summer", "rear", f)));
+  double loss = 0;
+  int queries = 0;
+  for (int f = 0; f < summer; ++f) {
+    const cv::Mat img = ds.ReadRgb("forward_summer", "front", f);
+    ASSERT_TRUE(a->GateFires(img)) << f;
+    const std::vector<float> g0 = plain->GlobalOfImage(img);
+    double weighted = 0;
+    for (size_t b = 0; b < blocks.size(); ++b)
+      for (int k = 0; k < blocks[b].second; ++k)
+        weighted += std::pow(g0[blocks[b].first + k] * a->info().gate_block_weights[b], 2);
+    std::vector<float> g = a->GlobalOfImage(img);
+    a->ExchangeHalves(g.data());
+    std::vector<double> s(summer);
+    bool any = false;
+    double top = -1e300;
+    for (int r = 0; r < summer; ++r) {
+      double d = 0;
+      for (size_t k = 0; k < g.size(); ++k) d += static_cast<double>(g[k]) * refs[r][k];
+      s[r] = d * std::sqrt(weighted) / 0.02;
+      top = std::max(top, s[r]);
+    }
+    double all = 0, pos = 0;
+    for (int r = 0; r < summer; ++r) {
+      const double e = std::exp(s[r] - top);
+      all += e;
+      if ((ds.ReadPoses("forward_summer")[f].world_from_vehicle.translation - ref_poses[r].world_from_vehicle.translation)
+              .head<2>()
+              .norm() <= 20)
+        pos += e, any = true;
+    }
+    if (!any) continue;
+    loss += std::log(all) - std::log(pos);
+    ++queries;
+  }
+  ASSERT_GT(queries, 0);
+  EXPECT_NEAR(loss / queries, printed, 2e-4) << "the weights " << testing::PrintToString(a->info().gate_block_weights);
   // Bad input: a model without a cell VLAD; exit 2 naming it, nothing written.
   LearnedModel::Create(VladColourModel(), 3)->Save(tmp.path() / "m" / "plain.yaml");
-  const auto bad = run(2, "bad.yaml", "plain.yaml");
+  const auto bad = run(2, "bad.yaml", tmp.path() / "m" / "plain.yaml");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("plain.yaml"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(tmp.path() / "bad.yaml"));
