@@ -1,5 +1,6 @@
 // The tiny sweep shared by the experiments tests: scenes/tiny.yaml rendered once, a sweep over
-// it (2 query traverses, 2 depth sources, a 3 x 3 x 2 grid) and a tiny learned model.
+// it (2 query traverses, 2 depth sources, a 3 x 3 x 2 grid), a tiny learned model, small colour
+// models and a noise image.
 #pragma once
 
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "matcher/learned_model.h"
 #include "tests/test_util.h"
@@ -39,6 +41,23 @@ inline LearnedModelInfo SmallColourModelInfo() {
   info.global_dims = 128 + 8;
   info.global_widths = {4, 4, 8, 8};
   return info;
+}
+
+// SmallColourModelInfo as the committed models are made beside their colours: dark images
+// (mean luminance below 0.23) by their half means alone, the half means weighted 0.8.
+inline LearnedModelInfo SmallColourHalfMeanModelInfo() {
+  LearnedModelInfo info = SmallColourModelInfo();
+  info.colour_min_luminance = 0.23;
+  info.global_half_mean_weight = 0.8;
+  return info;
+}
+
+// A 96 x 64 image of uniform noise (cv::RNG seeded with `seed`) times `brightness`.
+inline cv::Mat NoiseImage(int seed, double brightness) {
+  cv::Mat img(64, 96, CV_8UC3);
+  cv::RNG rng(seed);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 255);
+  return img * brightness;
 }
 
 // Renders scenes/tiny.yaml into `folder` with the janus binary (ASSERTs success).

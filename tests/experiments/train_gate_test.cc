@@ -90,28 +90,15 @@ TEST(FitBlockWeights, WeighsTheBlockThatTellsThePlaceAboveTheOneThatDoesNot) {
   EXPECT_NE(InputErrorOf([&] { FitBlockWeights(sets, 10, 0.05); }).find("the same blocks"), std::string::npos);
 }
 
-LearnedModelInfo VladColourModel() {
-  LearnedModelInfo info = testing_util::SmallColourModelInfo();
-  info.colour_min_luminance = 0.23;
-  info.global_half_mean_weight = 0.8;
-  return info;
-}
-
 // The small colour model with a cell VLAD of 2 centres, saved as `yaml` and loaded (inference mode).
 std::unique_ptr<LearnedModel> WithVlad(const fs::path& yaml) {
-  std::unique_ptr<LearnedModel> m = LearnedModel::Create(VladColourModel(), 3);
+  std::unique_ptr<LearnedModel> m = LearnedModel::Create(testing_util::SmallColourHalfMeanModelInfo(), 3);
   std::vector<float> centres = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0.6f, 0.8f, 0, 0, 0, 0, 0};
   m->SetCellVlad(centres, 2, 30, 0.1, 0.5, ModelProvenance{});
   m->Save(yaml);
   return LearnedModel::Load(yaml);
 }
 
-cv::Mat Noise(int seed, double brightness) {
-  cv::Mat img(64, 96, CV_8UC3);
-  cv::RNG rng(seed);
-  rng.fill(img, cv::RNG::UNIFORM, 0, 255);
-  return img * brightness;
-}
 
 TEST(GatedModel, AGatedImageHasItsBlocksWeightedAndOthersAreUntouched) {
   TempDir tmp;
@@ -130,7 +117,7 @@ TEST(GatedModel, AGatedImageHasItsBlocksWeightedAndOthersAreUntouched) {
   const auto loaded = LearnedModel::Load(tmp.path() / "always.yaml");
   EXPECT_EQ(loaded->info().gate_block_weights, bw);
   EXPECT_EQ(loaded->info().gate_condition, "dawn_winter");
-  const cv::Mat bright = Noise(4, 1.0), dark = Noise(4, 0.1);
+  const cv::Mat bright = testing_util::NoiseImage(4, 1.0), dark = testing_util::NoiseImage(4, 0.1);
   EXPECT_TRUE(always->GateFires(bright));
   EXPECT_FALSE(always->GateFires(dark));
   EXPECT_FALSE(never->GateFires(bright));
@@ -246,7 +233,7 @@ TEST(TrainGateCommand, FitsAGateThatTellsTheConditionTheSameForOneAndTwoThreads)
   ASSERT_GT(queries, 0);
   EXPECT_NEAR(loss / queries, printed, 2e-4) << "the weights " << testing::PrintToString(a->info().gate_block_weights);
   // Bad input: a model without a cell VLAD; exit 2 naming it, nothing written.
-  LearnedModel::Create(VladColourModel(), 3)->Save(tmp.path() / "m" / "plain.yaml");
+  LearnedModel::Create(testing_util::SmallColourHalfMeanModelInfo(), 3)->Save(tmp.path() / "m" / "plain.yaml");
   const auto bad = run(2, "bad.yaml", tmp.path() / "m" / "plain.yaml");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("plain.yaml"), std::string::npos) << bad.err;

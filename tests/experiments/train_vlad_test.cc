@@ -106,15 +106,6 @@ TEST(SphericalKMeans, FindsWellSeparatedClustersTheSameForAnyThreadCount) {
   EXPECT_NE(InputErrorOf([&] { FitSphericalKMeans(points, D, o, 1); }).find("clusters"), std::string::npos);
 }
 
-// A small facade_colour model as the committed ones are made (colours, a tensor_mean part, the
-// half means, dark images by their half means alone).
-LearnedModelInfo SmallColourModel() {
-  LearnedModelInfo info = testing_util::SmallColourModelInfo();
-  info.colour_min_luminance = 0.23;
-  info.global_half_mean_weight = 0.8;
-  return info;
-}
-
 std::vector<float> Centres(int K, int C, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0, 1);
@@ -160,16 +151,10 @@ std::vector<double> HandVlad(const DenseTensor& t, int half, const std::vector<f
   return v;
 }
 
-cv::Mat TestImage(int seed, double brightness) {
-  cv::Mat img(64, 96, CV_8UC3);
-  cv::RNG rng(seed);
-  rng.fill(img, cv::RNG::UNIFORM, 0, 255);
-  return img * brightness;
-}
 
 TEST(CellVlad, TheGlobalDescriptorEndsWithTheHalvesVladsAsDefined) {
   TempDir tmp;
-  const LearnedModelInfo info = SmallColourModel();
+  const LearnedModelInfo info = testing_util::SmallColourHalfMeanModelInfo();
   LearnedModel::Create(info, 3)->Save(tmp.path() / "a" / "plain.yaml");
   std::unique_ptr<LearnedModel> plain = LearnedModel::Load(tmp.path() / "a" / "plain.yaml");
   const int K = 3, C = 8;
@@ -191,7 +176,7 @@ TEST(CellVlad, TheGlobalDescriptorEndsWithTheHalvesVladsAsDefined) {
   ASSERT_EQ(base, 136 + 16);
   ASSERT_EQ(m->info().GlobalDescriptorDims(), base + n);
   for (const double brightness : {1.0, 0.1}) {  // Bright, then darker than colour_min_luminance.
-    const cv::Mat img = TestImage(7, brightness);
+    const cv::Mat img = testing_util::NoiseImage(7, brightness);
     const bool dark = m->TooDark(img);
     EXPECT_EQ(dark, brightness < 0.5);
     const DenseTensor t = m->Extract(img);
@@ -238,7 +223,7 @@ TEST(CellVlad, TheGlobalDescriptorEndsWithTheHalvesVladsAsDefined) {
 
 TEST(CellVlad, AHostileCentreFileIsAnInputErrorNamingIt) {
   TempDir tmp;
-  std::unique_ptr<LearnedModel> model = LearnedModel::Create(SmallColourModel(), 3);
+  std::unique_ptr<LearnedModel> model = LearnedModel::Create(testing_util::SmallColourHalfMeanModelInfo(), 3);
   model->SetCellVlad(Centres(2, 8, 9), 2, 30, 0.1, 0.5, ModelProvenance{});
   const fs::path yaml = tmp.path() / "v.yaml", bin = tmp.path() / "v.vlad.bin";
   model->Save(yaml);
@@ -285,7 +270,7 @@ TEST(CellVlad, AHostileCentreFileIsAnInputErrorNamingIt) {
 TEST(TrainVladCommand, WritesALoadableModelTheSameForOneAndTwoThreads) {
   TempDir tmp;
   testing_util::GenerateTinyDataset(tmp.path() / "tiny");
-  LearnedModel::Create(SmallColourModel(), 3)->Save(tmp.path() / "m" / "colour.yaml");
+  LearnedModel::Create(testing_util::SmallColourHalfMeanModelInfo(), 3)->Save(tmp.path() / "m" / "colour.yaml");
   auto run = [&](int threads, const std::string& out, const std::string& model = "colour.yaml") {
     return RunJanus("train vlad " + (tmp.path() / "tiny").string() + " --model " + (tmp.path() / "m" / model).string() +
                     " -o " + (tmp.path() / out).string() +
