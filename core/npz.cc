@@ -370,6 +370,13 @@ std::vector<ZipEntry> ReadZipDirectory(const std::string& b, const std::string& 
     JANUS_INPUT_ERROR(what << ": not an NPZ (zip) file or truncated (no end of central directory)");
   uint64_t entries = U16(b, eocd + 10);
   uint64_t cd_offset = U32(b, eocd + 16);
+  // One disk, and its entry count the total: readers that take one field where janus takes
+  // the other would see another directory (fuzz/model, session 32: a total of 0 beside 56
+  // entries on the disk).
+  if (U16(b, eocd + 4) != 0 || U16(b, eocd + 6) != 0 || U16(b, eocd + 8) != entries)
+    JANUS_INPUT_ERROR(what << ": zip end of central directory on disk " << U16(b, eocd + 4) << " with "
+                           << U16(b, eocd + 8) << " entries on the disk and " << entries
+                           << " in all. Violated constraint: one disk, whose entries are all of them");
   if ((cd_offset == 0xffffffffu || entries == 0xffff) && eocd >= 20 &&
       U32(b, eocd - 20) == 0x07064b50) {
     const uint64_t z64 = U64(b, eocd - 20 + 8);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <set>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -157,7 +158,9 @@ namespace {
 // every pickler writes (BINPUT n is the n-th memo entry, BINGET n an earlier one), and the
 // stream must end with STOP. libtorch's unpickler trusts those: a 4-byte string length
 // makes it reserve up to 4 GB and a memo id up to 2 x 4 G entries (found by fuzz/model).
-void CheckPickle(const std::string& p, const std::string& what) {
+// `globals` receives each GLOBAL's and INST's "module name" and each STACK_GLOBAL as
+// "(STACK_GLOBAL)": the classes the unpickler would look up (CheckWeightsArchive).
+void CheckPickle(const std::string& p, const std::string& what, std::set<std::string>* globals) {
   size_t i = 0;
   uint64_t memo = 0;
   auto need = [&](uint64_t n, const char* op) {
@@ -193,7 +196,10 @@ void CheckPickle(const std::string& p, const std::string& what) {
       case '(': case '0': case '1': case '2': case 'N': case 'R': case 'Q': case ']': case 'a':
       case 'e': case '}': case 's': case 'u': case ')': case 't': case 'b': case 'd': case 'l':
       case 'o': case 0x85: case 0x86: case 0x87: case 0x88: case 0x89: case 0x81: case 0x92:
-      case 0x93: case 0x8f: case 0x90: case 0x91: case 0x97: case 0x98:
+      case 0x8f: case 0x90: case 0x91: case 0x97: case 0x98:
+        break;
+      case 0x93:  // STACK_GLOBAL: its names come from the stack.
+        globals->insert("(STACK_GLOBAL)");
         break;
       case 0x94:  // MEMOIZE
         ++memo;
@@ -227,7 +233,15 @@ void CheckPickle(const std::string& p, const std::string& what) {
       case 'I': case 'L': case 'F': case 'S': case 'V': case 'P': line("text"); break;
       case 'p': line("PUT"); ++memo; break;
       case 'g': line("GET"); break;
-      case 'c': case 'i': line("GLOBAL"); line("GLOBAL"); break;
+      case 'c': case 'i': {
+        const size_t start = i;
+        line("GLOBAL");
+        const std::string module = p.substr(start, i - 1 - start);
+        const size_t name_start = i;
+        line("GLOBAL");
+        globals->insert(module + " " + p.substr(name_start, i - 1 - name_start));
+        break;
+      }
       default:
         JANUS_INPUT_ERROR(what << ": not a pickle: unknown opcode 0x" << std::hex << int{op} << std::dec << " at byte " << i - 1);
     }
@@ -247,7 +261,10 @@ void CheckPickle(const std::string& p, const std::string& what) {
 //   the module that `own` (ArchiveBytes of the freshly built network) holds: downloaded
 //   weights never bring code of their own (fuzz/model found libtorch's TorchScript type parser
 //   crashing with SIGSEGV on a mutated code/ entry);
-// - data.pkl, the one pickle that differs from janus's own, is walked first (CheckPickle).
+// - data.pkl, the one pickle that differs from janus's own, is walked first (CheckPickle), and
+//   every class it names (GLOBAL) must be one janus's own data.pkl names: the unpickler hands
+//   each name to TorchScript's type parser, which fuzz/model found crashing with SIGSEGV on a
+//   mutated name (session 32).
 void CheckWeightsArchive(const std::string& bytes, const std::string& own, const std::string& weights) {
   const auto tensor = [](const std::string& name) {
     const size_t slash = name.find('/');
@@ -272,8 +289,25 @@ void CheckWeightsArchive(const std::string& bytes, const std::string& own, const
                                 << " is not what janus writes for this architecture (janus reads weights "
                                    "archives only with the TorchScript code it writes itself, with this libtorch)");
   }
-  for (const auto& [name, content] : entries)
-    if (pickle(name)) CheckPickle(content, what + ": entry " + name);
+  // And every entry janus writes is there: an archive whose directory janus reads as empty
+  // or short while libtorch's reader finds more would otherwise pass unchecked (fuzz/model,
+  // session 32: an end-of-directory record whose total count was mutated to 0).
+  for (const auto& [name, content] : own_entries)
+    if (!entries.count(name))
+      JANUS_INPUT_ERROR(weights << ": not janus weights: entry " << name
+                                << " is missing (janus reads weights archives only as it writes them)");
+  std::set<std::string> own_globals;
+  for (const auto& [name, content] : own_entries)
+    if (pickle(name)) CheckPickle(content, "janus's own archive: entry " + name, &own_globals);
+  for (const auto& [name, content] : entries) {
+    if (!pickle(name)) continue;
+    std::set<std::string> globals;
+    CheckPickle(content, what + ": entry " + name, &globals);
+    for (const std::string& g : globals)
+      if (!own_globals.count(g))
+        JANUS_INPUT_ERROR(weights << ": not janus weights: entry " << name << " names the class '" << g
+                                  << "', which janus's own weights of this architecture do not");
+  }
 }
 
 }  // namespace

@@ -131,6 +131,22 @@ TEST(NpzHostile, BuilderMakesAValidFile) {
   EXPECT_EQ(ReadNpzArray(tmp.path() / "d.npz", "arr_0").size(), 1000);
 }
 
+// The end-of-directory record's counts must agree: a total of 0 beside the entries on the disk
+// is a directory janus would read as empty while another reader lists the entries (fuzz/model
+// found libtorch's reader taking the other field, session 32).
+TEST(NpzHostile, EndOfDirectoryCountsThatDisagreeAreRefused) {
+  const std::string ok = BuildZip({Stored(FloatNpy(3))});
+  EXPECT_EQ(ErrorOf(ok), "");
+  const size_t eocd = ok.rfind(std::string("PK\5\6", 4));
+  ASSERT_NE(eocd, std::string::npos);
+  std::string zero = ok;
+  zero[eocd + 10] = 0;  // The total count, low byte: 1 -> 0.
+  EXPECT_THAT(ErrorOf(zero), HasSubstr("one disk, whose entries are all of them"));
+  std::string disk = ok;
+  disk[eocd + 4] = 7;  // The number of this disk.
+  EXPECT_THAT(ErrorOf(disk), HasSubstr("on disk 7"));
+}
+
 TEST(NpzHostile, Zip64RecordOffsetThatWrapsIsRefused) {
   // The locator points the ZIP64 record at 2^64 - 16: z64 + 56 wrapped past the check.
   EXPECT_THAT(ErrorOf(BuildZip({Stored(FloatNpy(3))}, Zip64Eocd{~uint64_t{0} - 15, false, 1, 0})),
