@@ -163,7 +163,8 @@ std::vector<std::pair<int, int>> LearnedModelInfo::GlobalBlocks() const {
   std::vector<std::pair<int, int>> b = {{0, global_dims}};
   int at = global_dims;
   if (global_half_mean_weight > 0) b.push_back({at, 2 * channels}), at += 2 * channels;
-  for (int j = 0; j < 2 * cell_vlad_clusters && HasCellVlad(); ++j) b.push_back({at, channels}), at += channels;
+  if (HasCellVlad())
+    for (int j = 0; j < 2 * cell_vlad_clusters; ++j) b.push_back({at, channels}), at += channels;
   return b;
 }
 
@@ -681,6 +682,16 @@ std::vector<float> HalfVlads(const float* cells, int rows, int cols, int C, int 
   return out;
 }
 
+// InputError naming `what` unless every C-long row of `centres` is finite and of unit length.
+void CheckUnitCentres(const std::vector<float>& centres, int C, const std::string& what) {
+  for (size_t j = 0; j * C < centres.size(); ++j) {
+    const double n = Norm(centres.data() + j * C, C);
+    if (!std::isfinite(n) || std::abs(n - 1) > 1e-3)
+      JANUS_INPUT_ERROR(what << ": centre " << j << " has length " << n
+                             << ". Violated constraint: every centre is finite and of unit length");
+  }
+}
+
 }  // namespace
 
 DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
@@ -904,12 +915,7 @@ void LearnedModel::ReadCellVlad(YamlMap& map, const fs::path& yaml_path, const s
                                     << ". Violated constraint: the centres are the ones the YAML names");
   std::vector<float> centres(K * C);
   std::memcpy(centres.data(), bytes.data(), bytes.size());
-  for (size_t j = 0; j < K; ++j) {
-    const double n = Norm(centres.data() + j * C, static_cast<int>(C));
-    if (!std::isfinite(n) || std::abs(n - 1) > 1e-3)
-      JANUS_INPUT_ERROR(file.string() << ": centre " << j << " has length " << n
-                                      << ". Violated constraint: every centre is finite and of unit length");
-  }
+  CheckUnitCentres(centres, static_cast<int>(C), file.string());
   vlad_centres_ = std::move(centres);
 }
 
@@ -930,12 +936,7 @@ void LearnedModel::SetCellVlad(std::vector<float> centres, int clusters, double 
   if (centres.size() != static_cast<size_t>(clusters) * C)
     JANUS_INPUT_ERROR("cell VLAD: " << centres.size() << " values for " << clusters << " centres of " << C
                                     << ". Violated constraint: clusters x channels values");
-  for (int j = 0; j < clusters; ++j) {
-    const double n = Norm(centres.data() + j * C, static_cast<int>(C));
-    if (!std::isfinite(n) || std::abs(n - 1) > 1e-3)
-      JANUS_INPUT_ERROR("cell VLAD: centre " << j << " has length " << n
-                                             << ". Violated constraint: finite centres of unit length");
-  }
+  CheckUnitCentres(centres, static_cast<int>(C), "cell VLAD");
   vlad_centres_ = std::move(centres);
   info_ = info;
 }
