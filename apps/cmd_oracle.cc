@@ -37,7 +37,7 @@ void RegisterOracleBound(CLI::App* app) {
   cmd->add_option("--reference", a->reference, "Reference TRAVERSE/CAMERA, e.g. reference/rear")->required();
   cmd->add_option("--query", a->queries, "Query TRAVERSE/CAMERA (repeatable), e.g. query_summer/front")->required();
   cmd->add_option("-o,--output", a->out, "Output folder (cells.csv, queries.csv)")->required();
-  cmd->add_option("--model", a->options.model, "Learned feature model YAML (default models/janus-features-v13.yaml)");
+  cmd->add_option("--model", a->options.model, "Learned feature model YAML (default models/janus-features-v14.yaml)");
   cmd->add_option("--sigma", a->options.sigma_m, "Bandwidth of the oracle code, metres (default 2)");
   cmd->add_option("--top-n", a->options.top_n, "Candidates from the model's global head (default 5)");
   cmd->add_option("--radius", a->options.radius_m, "Recall radius, metres (default 30)");

@@ -28,7 +28,7 @@ void RegisterPaper(CLI::App* app) {
                   "learned (the committed model trained in simulation, its global head for top-N; "
                   "default) or builtin (weight-free filter bank, VLAD top-N)")
       ->check(CLI::IsMember({"learned", "builtin"}));
-  cmd->add_option("--model", options->model, "Learned model YAML (default models/janus-features-v13.yaml)");
+  cmd->add_option("--model", options->model, "Learned model YAML (default models/janus-features-v14.yaml)");
   cmd->add_option("--top-n", options->top_n, "Candidates seq2single and LoST-X re-rank, every preset (default 20)")
       ->check(CLI::Range(1, 10000));
   auto anchor = std::make_shared<SequenceAnchor>(SequenceAnchor::kStart);

@@ -12,6 +12,7 @@
 //   janus train vlad DATASET... --model M.yaml -o OUT.yaml [--camera t0/rear ...] [--clusters 16]
 //                    [--temperature 30] [--scale 0.1] [--dark-scale 0.5] [--samples 128000] ...
 //   janus train gate DATASET... --model M.yaml -o OUT.yaml [--condition dawn_winter] [--radius 60] ...
+//   janus train vlad-projection DATASET... --model M.yaml -o OUT.yaml [--dims 64] [--weight 0.05] ...
 #include <cstdio>
 #include <sstream>
 
@@ -358,6 +359,43 @@ void RegisterTrainVlad(CLI::App* train) {
   });
 }
 
+void RegisterTrainVladProjection(CLI::App* train) {
+  auto o = std::make_shared<experiments::TrainVladProjectionOptions>();
+  auto worlds = std::make_shared<std::vector<std::string>>();
+  auto datasets = std::make_shared<std::vector<std::string>>();
+  auto cameras = std::make_shared<std::vector<std::string>>();
+  auto model = std::make_shared<std::string>();
+  CLI::App* cmd = train->add_subcommand(
+      "vlad-projection",
+      "Fit the principal axes of a learned model's half VLADs on rendered worlds the network never trained on; "
+      "every cell then carries its half's projected VLAD as context for seq2single (docs/learning.md)");
+  cmd->add_option("datasets", *datasets, "Datasets of fitting worlds (janus generate of scenes/train/fit_*.yaml)")
+      ->required();
+  cmd->add_option("--model", *model, "The learned model (with a cell VLAD, as models/janus-features-v13)")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Model YAML to write: the model's keys and the VLAD context (OUT.vladproj.bin beside it); the "
+                  "weights and centres are copied beside it when they lie elsewhere")
+      ->required();
+  cmd->add_option("--camera", *cameras,
+                  "A traverse/camera whose frames are used (repeatable; default t0/rear t1/front t2/front t3/front)");
+  cmd->add_option("--dims", o->dims, "Principal axes kept, cell_vlad_projection_dims (default 64)");
+  cmd->add_option("--weight", o->weight, "cell_vlad_context_weight, 0 < u <= 1 (default 0.05)");
+  cmd->add_option("--samples", o->samples, "Half VLADs used at most, 2 a frame, every k-th frame (default 2048)");
+  cmd->add_option("--world", *worlds, "World YAMLs the datasets were generated from (recorded in the model)");
+  cmd->add_option("--threads", o->threads, "Worker threads (0 = all cores)");
+  cmd->callback([o, worlds, datasets, cameras, model] {
+    CheckOutputFile(o->output, "janus train vlad-projection --output", "model YAML");
+    o->model = *model;
+    for (const auto& d : *datasets) o->datasets.emplace_back(d);
+    if (!cameras->empty()) o->cameras = *cameras;
+    RecordRun(&o->provenance, *worlds);
+    const auto s = experiments::TrainVladProjection(*o);
+    std::printf("train vlad-projection: %s from %ld half VLADs of %ld frames, %d axes keep %.4f of their variance, "
+                "%.1f s\n",
+                s.model.string().c_str(), s.halves, s.frames, o->dims, s.explained, s.seconds);
+  });
+}
+
 void RegisterTrainGate(CLI::App* train) {
   auto o = std::make_shared<experiments::TrainGateOptions>();
   auto worlds = std::make_shared<std::vector<std::string>>();
@@ -398,12 +436,13 @@ void RegisterTrainGate(CLI::App* train) {
 }  // namespace
 
 void RegisterTrain(CLI::App* app) {
-  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening, a cell VLAD, a condition gate)");
+  CLI::App* train = app->add_subcommand("train", "Train networks in simulation (learned features, monocular depth, a global whitening, a cell VLAD, a condition gate, a VLAD projection)");
   RegisterTrainDepth(train);
   RegisterTrainFeatures(train);
   RegisterTrainWhitening(train);
   RegisterTrainVlad(train);
   RegisterTrainGate(train);
+  RegisterTrainVladProjection(train);
   train->require_subcommand(1);
 }
 

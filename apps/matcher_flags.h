@@ -64,7 +64,7 @@ struct FeatureFlags {
     std::string backends;
     for (const std::string& b : FeatureExtractorBackends()) backends += (backends.empty() ? "" : ", ") + b;
     cmd->add_option("--features", type, "Feature backend: " + backends + " (default builtin)");
-    cmd->add_option("--model", model, "Learned features: model YAML (default models/janus-features-v13.yaml)");
+    cmd->add_option("--model", model, "Learned features: model YAML (default models/janus-features-v14.yaml)");
     cmd->add_option("--features-config", config,
                     "YAML file of feature options (type, and a sub-map per backend: builtin:, dnn:, ...)");
     cmd->add_option("--channels", channels, "Builtin features: channels C (default 256)");

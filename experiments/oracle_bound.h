@@ -55,7 +55,7 @@ DenseTensor OracleTensor(const CovisibilityView& view, int rows, int cols, const
                          double max_depth_m, std::vector<Eigen::Vector3d>* cell_points = nullptr);
 
 struct OracleBoundOptions {
-  std::string model = "models/janus-features-v13.yaml";  // The learned model compared with.
+  std::string model = "models/janus-features-v14.yaml";  // The learned model compared with.
   double sigma_m = 2;                 // Bandwidth of the oracle code.
   double max_depth_m = 80;            // Cells farther than this have no oracle code.
   int top_n = 5;                      // Candidates from the model's global head.

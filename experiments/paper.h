@@ -26,10 +26,10 @@ struct PaperOptions {
   std::vector<std::string> presets;       // Presets to run (empty = all seven).
   int threads = 0;                        // 0 = all cores.
   // Dense features and retrieval of every preset: "learned" (the committed model trained in
-  // simulation, models/janus-features-v13.yaml, with its global head for top-N) or
+  // simulation, models/janus-features-v14.yaml, with its global head for top-N) or
   // "builtin" (weight-free filter bank, VLAD top-N).
   std::string features = "learned";
-  std::string model = "models/janus-features-v13.yaml";  // The learned model (features learned).
+  std::string model = "models/janus-features-v14.yaml";  // The learned model (features learned).
   // Overrides of every preset's top-N and sequence anchor (0 / unset: the preset's own, 20 and
   // start), for studies of the matcher on the paper world.
   int top_n = 0;

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "core/dataset.h"
 #include "core/error.h"
 #include "core/options.h"
@@ -188,6 +190,131 @@ TrainVladSummary TrainVlad(const TrainVladOptions& options) {
   model->SetCellVlad(km.centres, options.kmeans.clusters, options.temperature, options.scale, options.dark_scale,
                      provenance);
   if (!options.validation.empty()) summary.after = ValidateGlobal(*model, options.validation, threads);
+  model->SaveBesideWeights(options.output);
+  summary.model = options.output;
+  return summary;
+}
+
+PrincipalAxes FitPrincipalAxes(const std::vector<float>& points, int dims, int count, int threads) {
+  if (dims < 1 || points.size() % dims != 0)
+    JANUS_INPUT_ERROR("principal axes: " << points.size() << " values for points of " << dims
+                                         << " dims. Violated constraint: whole points");
+  const long n = static_cast<long>(points.size() / dims);
+  if (n < 2) JANUS_INPUT_ERROR("principal axes: " << n << " points. Violated constraint: at least 2 points");
+  if (count < 1 || count > std::min<long>(dims, n - 1))
+    JANUS_INPUT_ERROR("principal axes: " << count << " axes of " << n << " points of " << dims
+                                         << " dims. Violated constraint: 1 <= axes <= min(dims, points - 1)");
+  for (size_t i = 0; i < points.size(); ++i)
+    if (!std::isfinite(points[i]))
+      JANUS_INPUT_ERROR("principal axes: value " << i << " is not finite. Violated constraint: finite points");
+  PrincipalAxes out;
+  std::vector<double> mean(dims, 0.0);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < dims; ++k) mean[k] += points[i * dims + k];
+  for (double& m : mean) m /= static_cast<double>(n);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> X(n, dims);  // The centred points.
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < dims; ++k) X(i, k) = points[i * dims + k] - mean[k];
+  const bool gram = n <= dims;
+  const long m = gram ? n : dims;
+  Eigen::MatrixXd S(m, m);
+  // Each entry one dot product in a fixed order, whatever the threads.
+  ParallelFor(m, threads, [&](long a) {
+    for (long b = a; b < m; ++b) {
+      const double d = gram ? X.row(a).dot(X.row(b)) : X.col(a).dot(X.col(b));
+      S(a, b) = d;
+      S(b, a) = d;
+    }
+  });
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
+  if (eig.info() != Eigen::Success) JANUS_FAILURE("principal axes: the eigen-decomposition did not converge");
+  const double total = S.trace();
+  out.mean.assign(mean.begin(), mean.end());
+  out.axes.resize(static_cast<size_t>(count) * dims);
+  double kept = 0;
+  for (int p = 0; p < count; ++p) {
+    const long j = m - 1 - p;  // Eigenvalues ascend.
+    Eigen::VectorXd axis = gram ? Eigen::VectorXd(X.transpose() * eig.eigenvectors().col(j))
+                                : Eigen::VectorXd(eig.eigenvectors().col(j));
+    const double norm = axis.norm();
+    if (norm > 0) axis /= norm;
+    Eigen::Index top = 0;
+    axis.cwiseAbs().maxCoeff(&top);
+    if (axis(top) < 0) axis = -axis;
+    for (int k = 0; k < dims; ++k) out.axes[static_cast<size_t>(p) * dims + k] = static_cast<float>(axis(k));
+    const double lambda = std::max(0.0, eig.eigenvalues()(j));
+    out.variances.push_back(lambda / static_cast<double>(n - 1));
+    kept += lambda;
+  }
+  out.explained = total > 0 ? kept / total : 0;
+  return out;
+}
+
+void TrainVladProjectionOptions::Check() const {
+  JANUS_CHECK_OPTION(TrainVladProjectionOptions, datasets, !datasets.empty());
+  JANUS_CHECK_OPTION(TrainVladProjectionOptions, cameras, !cameras.empty());
+  JANUS_CHECK_OPTION(TrainVladProjectionOptions, dims, dims >= 1 && dims <= 512);
+  JANUS_CHECK_OPTION(TrainVladProjectionOptions, weight, weight > 0 && weight <= 1);
+  JANUS_CHECK_OPTION(TrainVladProjectionOptions, samples, samples >= 2 && samples <= 8192 && samples > dims);
+  JANUS_CHECK_OPTION(TrainVladProjectionOptions, threads, threads >= 0 && threads <= 1024);
+  for (const std::string& c : cameras) TraverseCamera(c, "janus train vlad-projection --camera");
+}
+
+TrainVladProjectionSummary TrainVladProjection(const TrainVladProjectionOptions& options) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  const int threads = ResolveThreads(options.threads);
+  std::unique_ptr<LearnedModel> model = LearnedModel::Load(options.model);
+  const LearnedModelInfo& info = model->info();
+  if (!info.HasCellVlad())
+    JANUS_INPUT_ERROR(options.model.string() << ": no cell_vlad. Violated constraint: a model with a cell VLAD "
+                                                "(janus train vlad)");
+  std::vector<Dataset> datasets;
+  datasets.reserve(options.datasets.size());
+  for (const auto& d : options.datasets) datasets.push_back(Dataset::Open(d));
+  struct Frame {
+    const Dataset* dataset;
+    std::string traverse, camera;
+    int frame;
+  };
+  std::vector<Frame> all;
+  for (const Dataset& ds : datasets)
+    for (const std::string& c : options.cameras) {
+      const auto [t, cam] = TraverseCamera(c, "janus train vlad-projection --camera");
+      const int count = ds.ReadTraverse(t).num_frames;
+      for (int f = 0; f < count; ++f) all.push_back({&ds, t, cam, f});
+    }
+  const long frames = static_cast<long>(all.size());
+  const long per_half = options.samples / 2;
+  const long step = std::max<long>(1, (frames + per_half - 1) / std::max<long>(1, per_half));
+  std::vector<Frame> used;
+  for (long i = 0; i < frames; i += step) used.push_back(all[i]);
+  const long kc = static_cast<long>(info.cell_vlad_clusters) * info.channels;
+  if (2 * static_cast<long>(used.size()) <= options.dims)
+    JANUS_INPUT_ERROR("janus train vlad-projection: " << 2 * used.size() << " half VLADs for " << options.dims
+                                                      << " axes. Violated constraint: more halves than axes");
+  std::vector<float> points(static_cast<size_t>(2 * used.size()) * kc);
+  Progress progress("train vlad-projection: frames", static_cast<long>(used.size()));
+  ParallelFor(static_cast<long>(used.size()), threads, [&](long i) {
+    const Frame& f = used[i];
+    const DenseTensor t = model->Extract(f.dataset->ReadRgb(f.traverse, f.camera, f.frame));
+    const std::vector<float> v = model->HalfCellVlads(t.View());
+    std::copy(v.begin(), v.end(), points.begin() + static_cast<size_t>(2 * i) * kc);
+    progress.Tick();
+  });
+  progress.Finish();
+  const PrincipalAxes axes = FitPrincipalAxes(points, static_cast<int>(kc), options.dims, threads);
+  TrainVladProjectionSummary summary;
+  summary.frames = static_cast<long>(used.size());
+  summary.halves = 2 * summary.frames;
+  summary.explained = axes.explained;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ModelProvenance provenance = options.provenance;
+  provenance.steps = 1;
+  provenance.training_seconds = summary.seconds;
+  provenance.seed = 0;
+  provenance.created = UtcNow();
+  model->SetVladProjection(axes.mean, axes.axes, options.dims, options.weight, provenance);
   model->SaveBesideWeights(options.output);
   summary.model = options.output;
   return summary;

@@ -66,4 +66,46 @@ struct TrainVladSummary {
 // weights copied beside `output` when they lie elsewhere).
 TrainVladSummary TrainVlad(const TrainVladOptions& options);
 
+// janus train vlad-projection: the projection of a learned model's cell VLAD that its cells
+// carry as context (LearnedModelInfo::cell_vlad_context_weight, docs/learning.md): the mean and
+// leading principal axes of the unit half VLADs of the frames of the given traverse cameras
+// (every step-th frame of the list in order, so that at most `samples` halves are used, the same
+// for any thread count).
+struct PrincipalAxes {
+  std::vector<float> mean;        // dims values.
+  std::vector<float> axes;        // count x dims, row-major, unit rows; each row's largest |value| positive.
+  std::vector<double> variances;  // Of the points along each axis (divided by n - 1), descending.
+  double explained = 0;           // Their sum over the points' total variance (0 when that is 0).
+};
+
+// `points`: n x dims, row-major. In double, from the eigen-decomposition of the centred points'
+// Gram matrix when n <= dims, else of their scatter matrix; parallel over its rows,
+// deterministic. InputError for fewer than 2 points, count outside [1, min(dims, n - 1)] or a
+// non-finite value.
+PrincipalAxes FitPrincipalAxes(const std::vector<float>& points, int dims, int count, int threads);
+
+struct TrainVladProjectionOptions {
+  std::filesystem::path model;   // A model with a cell VLAD (v12's kind and later).
+  std::filesystem::path output;  // The model YAML written: its keys plus the VLAD context.
+  std::vector<std::filesystem::path> datasets;
+  std::vector<std::string> cameras = {"t0/rear", "t1/front", "t2/front", "t3/front"};  // traverse/camera.
+  int dims = 64;        // cell_vlad_projection_dims.
+  double weight = 0.05;  // cell_vlad_context_weight.
+  long samples = 2048;  // Half VLADs used at most (2 a frame), 2 to 8192.
+  int threads = 0;      // 0 = all cores.
+  ModelProvenance provenance;
+  void Check() const;
+};
+
+struct TrainVladProjectionSummary {
+  std::filesystem::path model;
+  long frames = 0, halves = 0;
+  double explained = 0;
+  double seconds = 0;
+};
+
+// Computes the half VLADs (progress on stderr), fits the axes and writes the model (the weights
+// and centres copied beside `output` when they lie elsewhere).
+TrainVladProjectionSummary TrainVladProjection(const TrainVladProjectionOptions& options);
+
 }  // namespace janus::experiments

@@ -14,9 +14,13 @@
 //      finiteness checks run on the fuzzed bytes;
 //   4: the cell VLAD centres (c.vlad.bin) beside the tiny colour model's YAML with
 //      `cell_vlad_id` set to the input's own size:hash: their size and unit-length checks,
-//      then the global descriptor of an image with them.
-// A valid whitening file and valid centres lie beside every YAML, so a fuzzed YAML that
-// names them (the whitened and colour seeds) reaches their checks too.
+//      then the global descriptor of an image with them;
+//   5: the cell VLAD projection (c.vladproj.bin) beside the tiny colour model's YAML with a
+//      VLAD context and `cell_vlad_projection_id` set to the input's own size:hash: its size,
+//      finiteness and unit-axis checks, then the dense tensor of a bright and a dark image.
+// A valid whitening file, valid centres and a valid projection lie beside every YAML, so a
+// fuzzed YAML that names them (the whitened, colour and VLAD-context seeds) reaches their
+// checks too.
 // A model that loads is run once on a 32 x 32 image (when its input is at most 320 x 240,
 // so a description asking for a 4096 x 4096 input, which is legitimate, does not make
 // every execution take a second).
@@ -33,7 +37,7 @@ namespace {
 // The tiny model saved once per process: its YAML text and weights bytes, and the whitened
 // one's YAML and whitening bytes.
 struct Tiny {
-  std::string yaml, weights, whitened_yaml, whitening, colour_yaml, colour_weights, vlad;
+  std::string yaml, weights, whitened_yaml, whitening, colour_yaml, colour_weights, vlad, context_yaml, projection;
   Tiny() {
     const fs::path dir = janus::fuzz::ScratchDir() / "tiny";
     fs::create_directories(dir);
@@ -51,6 +55,10 @@ struct Tiny {
     colour_yaml = janus::ReadFile(dir / "c" / "c.yaml");
     colour_weights = janus::ReadFile(dir / "c" / "c.pt");
     vlad = janus::ReadFile(dir / "c" / "c.vlad.bin");
+    janus::fuzz::AddTinyVladProjection(*colour);
+    colour->Save(dir / "p" / "c.yaml");
+    context_yaml = janus::ReadFile(dir / "p" / "c.yaml");
+    projection = janus::ReadFile(dir / "p" / "c.vladproj.bin");
   }
 };
 
@@ -72,7 +80,7 @@ std::string WithId(std::string yaml, const std::string& key, const std::string& 
 JANUS_FUZZ_TARGET {
   if (input.empty()) return;
   const Tiny& tiny = TinyModel();
-  const int which = static_cast<unsigned char>(input[0]) % 5;
+  const int which = static_cast<unsigned char>(input[0]) % 6;
   const std::string body = input.substr(1);
   using janus::fuzz::WriteScratch;
   std::string yaml = tiny.yaml, weights = tiny.weights, whitening = tiny.whitening;
@@ -85,15 +93,24 @@ JANUS_FUZZ_TARGET {
   }
   std::string vlad = tiny.vlad;
   if (which == 4) vlad = body;
+  const std::string projection = which == 5 ? body : tiny.projection;
   WriteScratch("m/m.pt", weights);
   WriteScratch("m/m.whitening.bin", whitening);
   WriteScratch("m/c.pt", tiny.colour_weights);
   WriteScratch("m/c.vlad.bin", vlad);
+  WriteScratch("m/c.vladproj.bin", projection);
   if (which == 4) {
     const auto colour = janus::LearnedModel::Load(
         WriteScratch("m/c.yaml", WithId(tiny.colour_yaml, "cell_vlad_id", janus::LearnedWeightsId(body))));
     colour->GlobalOfImage(cv::Mat(32, 32, CV_8UC3, cv::Scalar(10, 100, 200)));
     colour->GlobalOfImage(cv::Mat(32, 32, CV_8UC3, cv::Scalar(5, 5, 5)));  // Dark.
+    return;
+  }
+  if (which == 5) {
+    const auto context = janus::LearnedModel::Load(WriteScratch(
+        "m/c.yaml", WithId(tiny.context_yaml, "cell_vlad_projection_id", janus::LearnedWeightsId(body))));
+    context->Extract(cv::Mat(32, 32, CV_8UC3, cv::Scalar(10, 100, 200)));
+    context->Extract(cv::Mat(32, 32, CV_8UC3, cv::Scalar(5, 5, 5)));  // Dark.
     return;
   }
   const auto model = janus::LearnedModel::Load(WriteScratch("m/m.yaml", yaml));

@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
   Put(root / "image/gray.png.seed", std::string(1, '\1'), tmp / "gray.png");
   Put(root / "image/depth.exr.seed", std::string(1, '\2'), tmp / "depth.exr");
   // The first byte selects the file (fuzz_model.cc): 0 the model YAML, 1 the weights
-  // (hash matched), 2 the weights (hash as saved), 3 the whitening, 4 the cell VLAD.
+  // (hash matched), 2 the weights (hash as saved), 3 the whitening, 4 the cell VLAD, 5 the
+  // cell VLAD projection.
   janus::LearnedModel::Create(janus::fuzz::TinyModelInfo(), 1)->Save(tmp / "m.yaml");
   Put(root / "model/yaml.seed", std::string(1, '\0'), tmp / "m.yaml");
   Put(root / "model/weights.seed", std::string(1, '\1'), tmp / "m.pt");
@@ -64,6 +65,13 @@ int main(int argc, char** argv) {
   colour->Save(tmp / "c" / "c.yaml");
   Put(root / "model/cell-vlad.seed", std::string(1, '\4'), tmp / "c" / "c.vlad.bin");
   Put(root / "model/colour-yaml.seed", std::string(1, '\0'), tmp / "c" / "c.yaml");
+  // 5 the projection (hash matched); the colour model with a VLAD context as mode 0's seed.
+  auto context = janus::LearnedModel::Create(janus::fuzz::TinyColourModelInfo(), 1);
+  janus::fuzz::AddTinyCellVlad(*context);
+  janus::fuzz::AddTinyVladProjection(*context);
+  context->Save(tmp / "p" / "c.yaml");
+  Put(root / "model/vlad-projection.seed", std::string(1, '\5'), tmp / "p" / "c.vladproj.bin");
+  Put(root / "model/vlad-context-yaml.seed", std::string(1, '\0'), tmp / "p" / "c.yaml");
   janus::fuzz::AddTinyGate(*colour);  // A gated colour YAML (the same weights and centres).
   colour->Save(tmp / "g" / "c.yaml");
   Put(root / "model/gated-yaml.seed", std::string(1, '\0'), tmp / "g" / "c.yaml");

@@ -47,6 +47,14 @@ inline void AddTinyCellVlad(LearnedModel& model) {
   model.SetCellVlad({1, 0, 0, 0, 0, 0.6f, 0.8f, 0}, 2, 30, 0.1, 0.5, fit);
 }
 
+// A VLAD context on the tiny colour model with a cell VLAD: 2 axes of its 2 x 4 VLAD values.
+inline void AddTinyVladProjection(LearnedModel& model) {
+  ModelProvenance fit;
+  fit.created = "2026-12-24T00:00:00Z";
+  model.SetVladProjection(std::vector<float>(8, 0.f), {1, 0, 0, 0, 0, 0, 0, 0, 0, 0.6f, 0.8f, 0, 0, 0, 0, 0}, 2, 0.1,
+                          fit);
+}
+
 // A condition gate on the tiny colour model with a cell VLAD that fires on every bright image.
 inline void AddTinyGate(LearnedModel& model) {
   ModelProvenance fit;

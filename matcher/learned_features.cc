@@ -82,6 +82,9 @@ std::string LearnedFeatureExtractor::ConfigString() const {
   if (model_->info().descriptor_pooling != 1) s << ";pool=" << model_->info().descriptor_pooling;
   if (model_->info().cell_context_weight > 0) s << ";context=" << model_->info().cell_context_weight;
   if (model_->info().cell_half_mean_weight > 0) s << ";half_mean=" << model_->info().cell_half_mean_weight;
+  // The VLAD context reads the centres and the projection files, which the description names.
+  if (model_->info().HasVladContext())
+    s << ";vlad_context=" << model_->info().cell_vlad_context_weight << ";description=" << description_id_;
   return s.str();
 }
 

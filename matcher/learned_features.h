@@ -20,7 +20,7 @@ struct LearnedFeatureOptions : FeatureBackendOptionsFor<LearnedFeatureOptions, L
   static constexpr const char* kBackend = "learned";
   // Model description (<name>.yaml beside <name>.pt). A relative path resolves against the
   // current directory, then against the janus source tree (the committed models/).
-  std::string model = "models/janus-features-v13.yaml";
+  std::string model = "models/janus-features-v14.yaml";
 
   // The model file as it will be opened (see above).
   std::string ResolvedModel() const;

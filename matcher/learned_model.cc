@@ -121,6 +121,15 @@ void LearnedModelInfo::Check() const {
                      HasCellVlad() ? cell_vlad_scale > 0 && cell_vlad_scale <= 10 : cell_vlad_scale == 0);
   JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_dark_scale,
                      HasCellVlad() ? cell_vlad_dark_scale >= 0 && cell_vlad_dark_scale <= 10 : cell_vlad_dark_scale == 0);
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_context_weight,
+                     cell_vlad_context_weight >= 0 && cell_vlad_context_weight <= 1 &&
+                         (cell_vlad_context_weight == 0 || HasCellVlad()));
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_projection,
+                     HasVladContext() ? !cell_vlad_projection.empty() : cell_vlad_projection.empty());
+  JANUS_CHECK_OPTION(LearnedModelInfo, cell_vlad_projection_dims,
+                     HasVladContext() ? cell_vlad_projection_dims >= 1 && cell_vlad_projection_dims <= 512 &&
+                                            cell_vlad_projection_dims <= int64_t{cell_vlad_clusters} * channels
+                                      : cell_vlad_projection_dims == 0);
   if (HasGate()) {
     const auto finite = [](const std::vector<double>& v) {
       return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
@@ -451,6 +460,15 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     WriteFileAtomic(vlad, bytes);
     const_cast<LearnedModel*>(this)->info_.cell_vlad = vlad.filename().string();
   }
+  const fs::path projection = fs::path(yaml_path).replace_extension(".vladproj.bin");
+  std::string projection_id;
+  if (info_.HasVladContext()) {
+    std::string bytes(sizeof(float) * vlad_projection_.size(), '\0');
+    std::memcpy(bytes.data(), vlad_projection_.data(), bytes.size());
+    projection_id = WeightsId(bytes);
+    WriteFileAtomic(projection, bytes);
+    const_cast<LearnedModel*>(this)->info_.cell_vlad_projection = projection.filename().string();
+  }
   YAML::Emitter e;
   e << YAML::BeginMap;
   EmitModelFileHead(e, kFormat, kFormatVersion, info_.architecture, weights, weights_id_);
@@ -490,6 +508,12 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     e << YAML::Key << "cell_vlad_scale" << YAML::Value << info_.cell_vlad_scale;
     e << YAML::Key << "cell_vlad_dark_scale" << YAML::Value << info_.cell_vlad_dark_scale;
   }
+  if (info_.HasVladContext()) {
+    e << YAML::Key << "cell_vlad_context_weight" << YAML::Value << info_.cell_vlad_context_weight;
+    e << YAML::Key << "cell_vlad_projection" << YAML::Value << projection.filename().string();
+    e << YAML::Key << "cell_vlad_projection_id" << YAML::Value << projection_id;
+    e << YAML::Key << "cell_vlad_projection_dims" << YAML::Value << info_.cell_vlad_projection_dims;
+  }
   if (info_.HasGate()) {
     e << YAML::Key << "gate_condition" << YAML::Value << info_.gate_condition;
     e << YAML::Key << "gate_mean" << YAML::Value << YAML::Flow << info_.gate_mean;
@@ -502,6 +526,7 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
   if (info_.HasWhitening()) EmitTrainingRecord(e, info_.whitening_training, "whitening_training");
   if (info_.HasCellVlad()) EmitTrainingRecord(e, info_.vlad_training, "vlad_training");
   if (info_.HasGate()) EmitTrainingRecord(e, info_.gate_training, "gate_training");
+  if (info_.HasVladContext()) EmitTrainingRecord(e, info_.vlad_projection_training, "vlad_projection_training");
   e << YAML::EndMap;
   WriteFileAtomic(yaml_path, std::string(e.c_str()) + "\n");
 }
@@ -537,6 +562,11 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   map.Get("cell_vlad_dark_scale", &info.cell_vlad_dark_scale);
   std::string vlad_id;
   if (info.HasCellVlad()) map.Require("cell_vlad_id", &vlad_id);
+  map.Get("cell_vlad_context_weight", &info.cell_vlad_context_weight);  // Absent: 0 (no VLAD context).
+  map.Get("cell_vlad_projection", &info.cell_vlad_projection);
+  map.Get("cell_vlad_projection_dims", &info.cell_vlad_projection_dims);
+  std::string projection_id;
+  if (!info.cell_vlad_projection.empty()) map.Require("cell_vlad_projection_id", &projection_id);
   map.Get("gate_condition", &info.gate_condition);  // Absent: none.
   map.Get("gate_mean", &info.gate_mean);
   map.Get("gate_std", &info.gate_std);
@@ -547,6 +577,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   if (info.HasWhitening()) ReadTrainingRecord(map, &info.whitening_training, "whitening_training");
   if (info.HasCellVlad()) ReadTrainingRecord(map, &info.vlad_training, "vlad_training");
   if (info.HasGate()) ReadTrainingRecord(map, &info.gate_training, "gate_training");
+  if (info.HasVladContext()) ReadTrainingRecord(map, &info.vlad_projection_training, "vlad_projection_training");
   map.Finish();
   CheckAt(map, [&] { info.Check(); });
   const fs::path weights = RequireWeightsBeside(map, yaml_path, weights_name);
@@ -570,6 +601,7 @@ std::unique_ptr<LearnedModel> LearnedModel::Load(const fs::path& yaml_path) {
   m->weights_id_ = weights_id;
   m->weights_path_ = weights;
   if (info.HasCellVlad()) m->ReadCellVlad(map, yaml_path, vlad_id);
+  if (info.HasVladContext()) m->ReadVladProjection(map, yaml_path, projection_id);
   if (info.HasWhitening()) m->ReadWhitening(map, yaml_path, whitening_id);
   return m;
 }
@@ -682,6 +714,35 @@ std::vector<float> HalfVlads(const float* cells, int rows, int cols, int C, int 
   return out;
 }
 
+// LearnedModelInfo::cell_vlad_context_weight: each half of `vlads` (HalfVlads: [left, right],
+// each K x C = kc values of length 1 / sqrt(2), or zeros) at unit length, minus the projection's
+// mean, times its `dims` axes, L2-normalised: [left, right], dims values each (zeros for a half
+// without a VLAD). `projection`: kc mean values, then dims rows of kc.
+std::vector<float> ProjectedHalfVlads(const std::vector<float>& vlads, const std::vector<float>& projection, int kc,
+                                      int dims) {
+  JANUS_CHECK(vlads.size() == 2 * static_cast<size_t>(kc) &&
+              projection.size() == static_cast<size_t>(kc) * (dims + 1));
+  std::vector<float> out(2 * static_cast<size_t>(dims), 0.f);
+  std::vector<double> x(kc), y(dims);
+  for (int h = 0; h < 2; ++h) {
+    const float* v = vlads.data() + static_cast<size_t>(h) * kc;
+    if (Norm(v, kc) == 0) continue;
+    for (int k = 0; k < kc; ++k) x[k] = std::sqrt(2.0) * v[k] - projection[k];
+    double yy = 0;
+    for (int p = 0; p < dims; ++p) {
+      const float* axis = projection.data() + static_cast<size_t>(p + 1) * kc;
+      double d = 0;
+      for (int k = 0; k < kc; ++k) d += axis[k] * x[k];
+      y[p] = d;
+      yy += d * d;
+    }
+    const double n = std::sqrt(yy);
+    if (n > 0)
+      for (int p = 0; p < dims; ++p) out[static_cast<size_t>(h) * dims + p] = static_cast<float>(y[p] / n);
+  }
+  return out;
+}
+
 // InputError naming `what` unless every C-long row of `centres` is finite and of unit length.
 void CheckUnitCentres(const std::vector<float>& centres, int C, const std::string& what) {
   for (size_t j = 0; j * C < centres.size(); ++j) {
@@ -729,9 +790,20 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
     const std::vector<float> means = HalfMeans(src, rows, cols, C, C);
     for (int h = 0; h < 2; ++h) context[h].insert(context[h].end(), means.begin() + h * C, means.begin() + (h + 1) * C);
   }
+  const size_t means_end = context[0].size();
+  const double u = info_.cell_vlad_context_weight;
+  if (u > 0) {
+    const std::vector<float> vlads =
+        ProjectedHalfVlads(HalfVlads(src, rows, cols, C, C, vlad_centres_, info_.cell_vlad_clusters,
+                                     info_.cell_vlad_temperature),
+                           vlad_projection_, info_.cell_vlad_clusters * C, info_.cell_vlad_projection_dims);
+    const int P = info_.cell_vlad_projection_dims;
+    for (int h = 0; h < 2; ++h) context[h].insert(context[h].end(), vlads.begin() + h * P, vlads.begin() + (h + 1) * P);
+  }
   // A cell's context parts are scaled by its own norm so that its cosine with another cell is
-  // (1 - w - v) cos(cells) + w cos(colours) + v cos(half means).
-  const double colour_scale = std::sqrt(w / (1 - w - v)), mean_scale = std::sqrt(v / (1 - w - v));
+  // [(1 - w - v) cos(cells) + w cos(colours) + v cos(half means) + u cos(projected VLADs)] / (1 + u).
+  const double colour_scale = std::sqrt(w / (1 - w - v)), mean_scale = std::sqrt(v / (1 - w - v)),
+               vlad_scale = std::sqrt(u / (1 - w - v));
   const int D = C + static_cast<int>(context[0].size());
   DenseTensor t(rows, cols, D, stride);
   t.keypoint_channels = C;
@@ -746,7 +818,8 @@ DenseTensor LearnedModel::Extract(const cv::Mat& image) const {
       const double n = Norm(x, C);
       const std::vector<float>& ctx = context[h];
       for (int k = 0; k < bins; ++k) out[C + k] = static_cast<float>(n * colour_scale * ctx[k]);
-      for (size_t k = bins; k < ctx.size(); ++k) out[C + k] = static_cast<float>(n * mean_scale * ctx[k]);
+      for (size_t k = bins; k < means_end; ++k) out[C + k] = static_cast<float>(n * mean_scale * ctx[k]);
+      for (size_t k = means_end; k < ctx.size(); ++k) out[C + k] = static_cast<float>(n * vlad_scale * ctx[k]);
     }
   return t;
 }
@@ -938,6 +1011,79 @@ void LearnedModel::SetCellVlad(std::vector<float> centres, int clusters, double 
                                     << ". Violated constraint: clusters x channels values");
   CheckUnitCentres(centres, static_cast<int>(C), "cell VLAD");
   vlad_centres_ = std::move(centres);
+  info_ = info;
+}
+
+std::vector<float> LearnedModel::HalfCellVlads(const TensorView& tensor) const {
+  if (!info_.HasCellVlad())
+    JANUS_INPUT_ERROR("cell VLAD: the model has none. Violated constraint: a model with cell_vlad");
+  if (tensor.KeypointChannels() != info_.channels)
+    JANUS_INPUT_ERROR("cell VLAD: tensor has " << tensor.KeypointChannels() << " network channels, the model "
+                                               << info_.channels);
+  std::vector<float> v = HalfVlads(tensor.data, tensor.rows, tensor.cols, info_.channels, tensor.channels,
+                                   vlad_centres_, info_.cell_vlad_clusters, info_.cell_vlad_temperature);
+  for (float& x : v) x = static_cast<float>(x * std::sqrt(2.0));
+  return v;
+}
+
+namespace {
+
+// The mean and axes of a VLAD projection (`what` names them in errors): finite, unit axes.
+void CheckVladProjection(const std::vector<float>& projection, size_t kc, const std::string& what) {
+  for (size_t i = 0; i < projection.size(); ++i)
+    if (!std::isfinite(projection[i]))
+      JANUS_INPUT_ERROR(what << ": value " << i << " is not finite. Violated constraint: a finite mean and axes");
+  for (size_t p = 1; p * kc < projection.size(); ++p) {
+    const double n = Norm(projection.data() + p * kc, static_cast<int>(kc));
+    if (!(std::abs(n - 1) <= 1e-3))
+      JANUS_INPUT_ERROR(what << ": axis " << p - 1 << " has length " << n
+                             << ". Violated constraint: every axis is of unit length");
+  }
+}
+
+}  // namespace
+
+void LearnedModel::ReadVladProjection(YamlMap& map, const fs::path& yaml_path, const std::string& projection_id) {
+  const fs::path file = WeightsBeside(yaml_path, info_.cell_vlad_projection);
+  if (file.empty())
+    map.Fail("cell_vlad_projection",
+             "must be a file name beside the YAML (no folders), got '" + info_.cell_vlad_projection + "'");
+  const std::string bytes = ReadFile(file);
+  const size_t kc = static_cast<size_t>(info_.cell_vlad_clusters) * info_.channels,
+               P = info_.cell_vlad_projection_dims, expected = sizeof(float) * kc * (P + 1);
+  if (bytes.size() != expected)
+    JANUS_INPUT_ERROR(file.string() << ": the cell VLAD projection of " << yaml_path.string() << " holds "
+                                    << bytes.size() << " bytes, expected " << expected << " ((1 + " << P << ") x "
+                                    << kc << " floats). Violated constraint: the file holds the mean and "
+                                                "cell_vlad_projection_dims axes of cell_vlad_clusters x channels values");
+  if (WeightsId(bytes) != projection_id)
+    JANUS_INPUT_ERROR(file.string() << ": its size:hash is " << WeightsId(bytes) << ", " << yaml_path.string()
+                                    << " says cell_vlad_projection_id " << projection_id
+                                    << ". Violated constraint: the projection is the one the YAML names");
+  std::vector<float> projection(kc * (P + 1));
+  std::memcpy(projection.data(), bytes.data(), bytes.size());
+  CheckVladProjection(projection, kc, file.string());
+  vlad_projection_ = std::move(projection);
+}
+
+void LearnedModel::SetVladProjection(std::vector<float> mean, std::vector<float> axes, int dims, double weight,
+                                     const ModelProvenance& provenance) {
+  LearnedModelInfo info = info_;
+  info.cell_vlad_context_weight = weight;
+  info.cell_vlad_projection = "(unsaved)";  // Named when written (Save): <yaml stem>.vladproj.bin.
+  info.cell_vlad_projection_dims = dims;
+  info.vlad_projection_training = provenance;
+  if (!(weight > 0))
+    JANUS_INPUT_ERROR("cell VLAD projection: weight " << weight << ". Violated constraint: 0 < weight <= 1");
+  info.Check();
+  const size_t kc = static_cast<size_t>(info.cell_vlad_clusters) * info.channels;
+  if (mean.size() != kc || axes.size() != kc * static_cast<size_t>(dims))
+    JANUS_INPUT_ERROR("cell VLAD projection: a mean of " << mean.size() << " and axes of " << axes.size()
+                                                         << " values for " << dims << " axes of " << kc
+                                                         << ". Violated constraint: clusters x channels values each");
+  mean.insert(mean.end(), axes.begin(), axes.end());
+  CheckVladProjection(mean, kc, "cell VLAD projection");
+  vlad_projection_ = std::move(mean);
   info_ = info;
 }
 

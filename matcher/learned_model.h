@@ -138,6 +138,22 @@ struct LearnedModelInfo : ModelProvenance {
   ModelProvenance vlad_training;  // The YAML's `vlad_training:`.
   bool HasCellVlad() const { return !cell_vlad.empty(); }
   int CellVladDims() const { return HasCellVlad() ? 2 * cell_vlad_clusters * channels : 0; }
+  // Each cell's descriptor extended (after its colours and half mean) by a projection of its own
+  // image half's cell VLAD (`janus train vlad-projection`, docs/learning.md): the half's VLAD as
+  // above (unit length), minus cell_vlad_projection's mean, times its cell_vlad_projection_dims
+  // principal axes, L2-normalised. The cosine of two cells is then
+  // [(1 - w - v) cos(cells) + w Bhattacharyya(colours) + v cos(half means) + u cos(projected
+  // VLADs)] / (1 + u), u this weight, w and v as above: every keypoint is compared together with
+  // what kinds of cells its half holds and how they differ from their centres. For every image, by
+  // day and at night (the VLAD reads the network's cells). Needs a cell VLAD; keypoints as for
+  // cell_context_weight. The file (a bare name beside the YAML) holds the mean (K x channels
+  // float32) then the axes (dims rows of as many), little-endian; cell_vlad_projection_id is its
+  // "<bytes>:<fnv1a64 hex>". 0 and "" = off.
+  double cell_vlad_context_weight = 0;
+  std::string cell_vlad_projection;
+  int cell_vlad_projection_dims = 0;
+  ModelProvenance vlad_projection_training;  // The YAML's `vlad_projection_training:`.
+  bool HasVladContext() const { return cell_vlad_context_weight > 0; }
   // A condition gate (`janus train gate`, docs/learning.md): a logistic regression on an image's
   // ImageConditionFeatures (standardised by gate_mean and gate_std, then gate_weights and
   // gate_bias) that says whether an image shows gate_condition (e.g. dawn_winter). The global
@@ -184,7 +200,9 @@ struct LearnedModelInfo : ModelProvenance {
   int RetrievalDims() const { return GlobalDescriptorDims() + (HasWhitening() ? global_whitening_dims : 0); }
   // True when the matcher's cells carry channels after the network's (cell_context_weight,
   // cell_half_mean_weight), which describe the keypoints but are no keypoints themselves.
-  bool HasCellContext() const { return cell_context_weight > 0 || cell_half_mean_weight > 0; }
+  bool HasCellContext() const {
+    return cell_context_weight > 0 || cell_half_mean_weight > 0 || cell_vlad_context_weight > 0;
+  }
   std::vector<int> global_widths = {16, 32, 64, 128};  // image_halves, facade_colour: the branch's stage widths.
   // image_halves: how the per-cell descriptor is centred before its L2 norm:
   //  "instance"     standardised per channel over the image's own cells (the first branch):
@@ -277,6 +295,17 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   void SetCellVlad(std::vector<float> centres, int clusters, double temperature, double scale, double dark_scale,
                    const ModelProvenance& provenance);
   const std::vector<float>& vlad_centres() const { return vlad_centres_; }
+  // The cell VLAD of each half of a tensor's network cells (its first info().channels, any
+  // context after them ignored): [left, right], each K x channels values of unit length (zeros for
+  // a half without cells). InputError without a cell VLAD.
+  std::vector<float> HalfCellVlads(const TensorView& tensor) const;
+  // Gives the model a VLAD context (LearnedModelInfo::cell_vlad_context_weight): `mean` K x
+  // channels values, `axes` dims rows of as many, each row of unit length; Save writes them beside
+  // the YAML. InputError for sizes that do not fit, a non-finite value, a weight outside (0, 1] or
+  // a model without a cell VLAD.
+  void SetVladProjection(std::vector<float> mean, std::vector<float> axes, int dims, double weight,
+                         const ModelProvenance& provenance);
+  const std::vector<float>& vlad_projection() const { return vlad_projection_; }  // mean, then axes.
   // Writes the YAML (and any whitening) naming the weights this model was loaded from or last
   // saved to, copied beside `yaml_path` when they lie elsewhere: a model that differs from
   // another in its YAML keys only shares its weights file (janus train whitening). A model
@@ -288,11 +317,13 @@ class LearnedModel : public TorchModelFile<LearnedModelInfo, LearnedNetHolder> {
   // Reads and checks the whitening file the YAML of `map` names (Load).
   void ReadWhitening(YamlMap& map, const std::filesystem::path& yaml_path, const std::string& whitening_id);
   void ReadCellVlad(YamlMap& map, const std::filesystem::path& yaml_path, const std::string& vlad_id);
+  void ReadVladProjection(YamlMap& map, const std::filesystem::path& yaml_path, const std::string& projection_id);
   // The YAML naming the weights file `weights` (beside it), and the whitening file.
   void WriteDescription(const std::filesystem::path& yaml_path, const std::filesystem::path& weights) const;
   std::filesystem::path weights_path_;  // Where the weights were loaded from or saved to.
   std::vector<float> whitening_mean_, whitening_projection_;
   std::vector<float> vlad_centres_;
+  std::vector<float> vlad_projection_;  // K x channels mean, then dims x (K x channels) axes.
   // The tensor_mean head on a tensor from Extract (whatever global_head says).
   std::vector<float> TensorMean(const TensorView& tensor) const;
 };

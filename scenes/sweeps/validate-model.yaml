@@ -16,7 +16,7 @@ queries:
   - {traverse: t1, camera: front}
   - {traverse: t2, camera: front}
   - {traverse: t3, camera: front}
-features: {type: learned, learned: {model: models/janus-features-v13.yaml}}
+features: {type: learned, learned: {model: models/janus-features-v14.yaml}}
 retrieval: learned
 top_n: 20
 sequence_anchor: start

@@ -1,10 +1,13 @@
 // janus train vlad: the spherical k-means against known clusters, the cell VLAD part of a
 // model's global descriptor against a hand computation (bright, dark, exchanged, saved and
 // loaded), hostile centre files, and the command on the tiny scene (thread-count independent).
+// janus train vlad-projection: principal axes against known ones, the VLAD context of the cells
+// against its definition, hostile projection files, and the command on the tiny scene.
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -311,6 +314,333 @@ TEST(TrainVladCommand, WritesALoadableModelTheSameForOneAndTwoThreads) {
   const auto mean_head = run(2, "bad.yaml", "mean.yaml");
   EXPECT_EQ(mean_head.exit_code, 2);
   EXPECT_NE(mean_head.err.find("mean.yaml: global_head tensor_mean"), std::string::npos) << mean_head.err;
+  EXPECT_FALSE(fs::exists(tmp.path() / "bad.yaml"));
+}
+
+// Points spread along known orthogonal axes with known variances, plus small isotropic noise.
+std::vector<float> AnisotropicPoints(const std::vector<std::vector<double>>& axes, const std::vector<double>& sd,
+                                     int n, double noise, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0, 1);
+  const size_t D = axes[0].size();
+  std::vector<float> out;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> p(D, 0.5);  // An offset the mean must take out.
+    for (size_t a = 0; a < axes.size(); ++a) {
+      const double z = sd[a] * normal(rng);
+      for (size_t k = 0; k < D; ++k) p[k] += z * axes[a][k];
+    }
+    for (double& x : p) x += noise * normal(rng);
+    out.insert(out.end(), p.begin(), p.end());
+  }
+  return out;
+}
+
+double AxisDot(const PrincipalAxes& pa, int p, const std::vector<double>& axis) {
+  double d = 0;
+  for (size_t k = 0; k < axis.size(); ++k) d += pa.axes[p * axis.size() + k] * axis[k];
+  return d;
+}
+
+TEST(PrincipalAxes, RecoverKnownAxesFromTheGramAndTheScatterMatrix) {
+  for (const auto& [D, n] : {std::pair{40, 30}, std::pair{6, 2000}}) {  // n <= D: Gram; n > D: scatter.
+    std::vector<std::vector<double>> axes(2, std::vector<double>(D, 0.0));
+    for (int k = 0; k < D; ++k) axes[0][k] = (k % 2 ? 1.0 : -1.0) / std::sqrt(static_cast<double>(D));
+    axes[1][0] = axes[1][1] = 1 / std::sqrt(2.0);  // Orthogonal to the first.
+    const std::vector<float> points = AnisotropicPoints(axes, {3, 1}, n, 0.01, 7);
+    const PrincipalAxes one = FitPrincipalAxes(points, D, 2, 1), two = FitPrincipalAxes(points, D, 2, 2);
+    EXPECT_EQ(one.axes, two.axes) << D;
+    EXPECT_EQ(one.mean, two.mean) << D;
+    ASSERT_EQ(one.axes.size(), 2u * D);
+    // Both fitted axes lie in the known plane, and each is the known one up to sign and up to what
+    // the sample's correlation of the two mixes in (about 1 / sqrt(n)), the larger variance first.
+    for (int p = 0; p < 2; ++p)
+      EXPECT_GT(std::pow(AxisDot(one, p, axes[0]), 2) + std::pow(AxisDot(one, p, axes[1]), 2), 0.999) << D << " " << p;
+    EXPECT_GT(std::abs(AxisDot(one, 0, axes[0])), n < 100 ? 0.99 : 0.999) << D;
+    EXPECT_GT(std::abs(AxisDot(one, 1, axes[1])), n < 100 ? 0.95 : 0.99) << D;
+    for (int p = 0; p < 2; ++p) {
+      double nn = 0, top = 0;
+      for (int k = 0; k < D; ++k) {
+        const double x = one.axes[p * D + k];
+        nn += x * x;
+        if (std::abs(x) > std::abs(top)) top = x;
+      }
+      EXPECT_NEAR(nn, 1, 1e-5);
+      EXPECT_GT(top, 0);  // The sign: the largest component positive.
+    }
+    // Variances 9 and 1 (sample estimates: within 25 % at 30 points, 10 % at 2000).
+    const double tol = n < 100 ? 0.25 : 0.1;
+    EXPECT_NEAR(one.variances[0], 9, 9 * tol) << D;
+    EXPECT_NEAR(one.variances[1], 1, 1 * tol) << D;
+    EXPECT_GT(one.explained, 0.99) << D;
+    for (int k = 0; k < D; ++k) EXPECT_NEAR(one.mean[k], 0.5, n < 100 ? 1.5 : 0.2) << k;
+  }
+  const std::vector<float> p = {1, 2, 3, 4, 5, 7};
+  EXPECT_NE(InputErrorOf([&] { FitPrincipalAxes(p, 3, 2, 1); }).find("1 <= axes <= min(dims, points - 1)"),
+            std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { FitPrincipalAxes(p, 4, 1, 1); }).find("whole points"), std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { FitPrincipalAxes({1, 2, 3}, 3, 1, 1); }).find("at least 2 points"), std::string::npos);
+  std::vector<float> nan = p;
+  nan[4] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(InputErrorOf([&] { FitPrincipalAxes(nan, 3, 1, 1); }).find("finite"), std::string::npos);
+}
+
+// A small colour model with both cell context parts and a cell VLAD of K centres.
+std::unique_ptr<LearnedModel> ContextModel(int K) {
+  LearnedModelInfo info = testing_util::SmallColourHalfMeanModelInfo();
+  info.cell_context_weight = 0.1;
+  info.cell_half_mean_weight = 0.3;
+  std::unique_ptr<LearnedModel> m = LearnedModel::Create(info, 3);
+  m->SetCellVlad(Centres(K, info.channels, 4), K, 5, 0.1, 0.5, ModelProvenance{});
+  return m;
+}
+
+// `dims` orthonormal axes of length n (Gram-Schmidt of seeded Gaussian rows) and a mean.
+std::pair<std::vector<float>, std::vector<float>> Projection(int n, int dims, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0, 1);
+  std::vector<std::vector<double>> rows;
+  for (int p = 0; p < dims; ++p) {
+    std::vector<double> r(n);
+    for (double& x : r) x = normal(rng);
+    for (const auto& q : rows) {
+      double d = 0;
+      for (int k = 0; k < n; ++k) d += r[k] * q[k];
+      for (int k = 0; k < n; ++k) r[k] -= d * q[k];
+    }
+    double nn = 0;
+    for (double x : r) nn += x * x;
+    for (double& x : r) x /= std::sqrt(nn);
+    rows.push_back(r);
+  }
+  std::vector<float> mean(n), axes;
+  for (float& x : mean) x = static_cast<float>(0.05 * normal(rng));
+  for (const auto& r : rows)
+    for (double x : r) axes.push_back(static_cast<float>(x));
+  return {mean, axes};
+}
+
+double Cos(const float* a, const float* b, int n) {
+  double ab = 0, aa = 0, bb = 0;
+  for (int k = 0; k < n; ++k) ab += static_cast<double>(a[k]) * b[k], aa += static_cast<double>(a[k]) * a[k],
+                              bb += static_cast<double>(b[k]) * b[k];
+  return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0;
+}
+
+TEST(VladContext, EveryCellCarriesItsHalfsProjectedVladAsDefined) {
+  TempDir tmp;
+  const int K = 3, C = 8, P = 5;
+  const double u = 0.2, w = 0.1, v = 0.3;
+  std::unique_ptr<LearnedModel> plain = ContextModel(K);
+  const auto [mean, axes] = Projection(K * C, P, 11);
+  ModelProvenance fit;
+  fit.command = "janus train vlad-projection (test)";
+  std::unique_ptr<LearnedModel> m = ContextModel(K);
+  m->SetVladProjection(mean, axes, P, u, fit);
+  m->SaveBesideWeights(tmp.path() / "p.yaml");
+  EXPECT_TRUE(fs::exists(tmp.path() / "p.vladproj.bin"));
+  const std::unique_ptr<LearnedModel> loaded = LearnedModel::Load(tmp.path() / "p.yaml");
+  EXPECT_EQ(loaded->info().cell_vlad_projection_dims, P);
+  EXPECT_EQ(loaded->info().cell_vlad_context_weight, u);
+  EXPECT_EQ(loaded->info().vlad_projection_training.command, fit.command);
+  // The half VLADs by the definition (HandVlad on the network's cells alone).
+  const cv::Mat a = testing_util::NoiseImage(7, 1.0), b = testing_util::NoiseImage(8, 1.0),
+                dark = testing_util::NoiseImage(9, 0.1);
+  const DenseTensor t0 = plain->Extract(a);
+  DenseTensor cells(t0.rows, t0.cols, C, t0.stride);
+  for (int i = 0; i < t0.rows * t0.cols; ++i) std::copy_n(t0.data.data() + i * t0.channels, C, cells.data.data() + i * C);
+  const std::vector<float> halves = m->HalfCellVlads(t0.View());
+  ASSERT_EQ(halves.size(), 2u * K * C);
+  for (int h = 0; h < 2; ++h) {
+    const std::vector<double> hand = HandVlad(cells, h, m->vlad_centres(), K, 5);
+    for (int k = 0; k < K * C; ++k) EXPECT_NEAR(halves[h * K * C + k], hand[k], 1e-5) << h << " " << k;
+  }
+  // The projected VLAD of each half, by hand.
+  auto projected = [&](const std::vector<float>& hv, int h) {
+    std::vector<double> y(P, 0.0);
+    double yy = 0;
+    for (int p = 0; p < P; ++p) {
+      for (int k = 0; k < K * C; ++k) y[p] += axes[p * K * C + k] * (hv[h * K * C + k] - mean[k]);
+      yy += y[p] * y[p];
+    }
+    for (double& x : y) x /= std::sqrt(yy);
+    return y;
+  };
+  for (const cv::Mat* img : {&a, &b, &dark}) {
+    const DenseTensor t = m->Extract(*img), base = plain->Extract(*img);
+    EXPECT_EQ(loaded->Extract(*img).data, t.data);  // Saved and loaded: the same tensor.
+    ASSERT_EQ(t.channels, base.channels + P);
+    EXPECT_EQ(t.keypoint_channels, C);
+    const std::vector<float> hv = m->HalfCellVlads(t.View());
+    for (int r = 0; r < t.rows; ++r)
+      for (int c = 0; c < t.cols; ++c) {
+        const float* x = t.Cell(r, c);
+        const float* x0 = base.Cell(r, c);
+        for (int k = 0; k < base.channels; ++k) ASSERT_EQ(x[k], x0[k]);  // The rest as without the key.
+        double n = 0;
+        for (int k = 0; k < C; ++k) n += static_cast<double>(x[k]) * x[k];
+        n = std::sqrt(n);
+        const std::vector<double> y = projected(hv, c < t.cols / 2 ? 0 : 1);
+        for (int p = 0; p < P; ++p)
+          EXPECT_NEAR(x[base.channels + p], n * std::sqrt(u / (1 - w - v)) * y[p], 1e-4 * n) << r << " " << c << " " << p;
+      }
+  }
+  // The cosine of two cells of two bright images: the weighted parts over 1 + u.
+  const DenseTensor ta = m->Extract(a), tb = m->Extract(b);
+  const int bins = ta.channels - C - C - P;
+  for (const auto& [ca, cb] : {std::pair{0, ta.cols - 1}, std::pair{3, 2}}) {
+    const float* x = ta.Cell(1, ca);
+    const float* y = tb.Cell(2, cb);
+    const double expected = ((1 - w - v) * Cos(x, y, C) + w * Cos(x + C, y + C, bins) +
+                             v * Cos(x + C + bins, y + C + bins, C) + u * Cos(x + 2 * C + bins, y + 2 * C + bins, P)) /
+                            (1 + u);
+    EXPECT_NEAR(Cos(x, y, ta.channels), expected, 1e-5) << ca << " " << cb;
+  }
+  // Bad input to SetVladProjection.
+  std::vector<float> long_axis = axes;
+  long_axis[0] += 1;
+  EXPECT_NE(InputErrorOf([&] { plain->SetVladProjection(mean, long_axis, P, u, fit); }).find("unit length"),
+            std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { plain->SetVladProjection(mean, axes, P + 1, u, fit); }).find("clusters x channels"),
+            std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { plain->SetVladProjection(mean, axes, P, 1.5, fit); }).find("cell_vlad_context_weight"),
+            std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { plain->SetVladProjection(mean, axes, P, 0, fit); }).find("0 < weight <= 1"),
+            std::string::npos);
+  std::unique_ptr<LearnedModel> no_vlad = LearnedModel::Create(testing_util::SmallColourHalfMeanModelInfo(), 3);
+  EXPECT_NE(InputErrorOf([&] { no_vlad->SetVladProjection(mean, axes, P, u, fit); }).find("cell_vlad_context_weight"),
+            std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { no_vlad->HalfCellVlads(t0.View()); }).find("cell_vlad"), std::string::npos);
+}
+
+TEST(VladContext, AHostileProjectionFileIsAnInputErrorNamingIt) {
+  TempDir tmp;
+  const int K = 2, C = 8, P = 3;
+  std::unique_ptr<LearnedModel> model = ContextModel(K);
+  const auto [mean, axes] = Projection(K * C, P, 5);
+  model->SetVladProjection(mean, axes, P, 0.05, ModelProvenance{});
+  const fs::path yaml = tmp.path() / "v.yaml", bin = tmp.path() / "v.vladproj.bin";
+  model->Save(yaml);
+  const std::string bytes = ReadFile(bin), yaml_text = ReadFile(yaml);
+  ASSERT_EQ(bytes.size(), (1u + P) * K * C * 4);
+  auto load_error = [&] { return InputErrorOf([&] { LearnedModel::Load(yaml); }); };
+  EXPECT_EQ(load_error(), "");
+  WriteFileAtomic(bin, bytes.substr(0, bytes.size() - 7));  // Truncated.
+  EXPECT_NE(load_error().find(bin.string() + ": the cell VLAD projection of"), std::string::npos) << load_error();
+  std::string flipped = bytes;
+  flipped[21] ^= 1;  // Same size, other contents.
+  WriteFileAtomic(bin, flipped);
+  EXPECT_NE(load_error().find("cell_vlad_projection_id"), std::string::npos) << load_error();
+  // A NaN in the mean, an axis that is not of unit length: with a YAML that names those bytes.
+  for (const auto& [at, bad, what] : {std::tuple{4, std::numeric_limits<float>::quiet_NaN(), "not finite"},
+                                      std::tuple{K * C * 4 + 8, 3.0f, "unit length"}}) {
+    std::string b = bytes;
+    std::memcpy(b.data() + at, &bad, sizeof bad);
+    WriteFileAtomic(bin, b);
+    std::string y = yaml_text;
+    const std::string old_id = LearnedWeightsId(bytes), new_id = LearnedWeightsId(b);
+    y.replace(y.find(old_id), old_id.size(), new_id);
+    WriteFileAtomic(yaml, y);
+    EXPECT_NE(load_error().find(what), std::string::npos) << load_error();
+  }
+  WriteFileAtomic(bin, bytes);
+  auto with_line = [&](const std::string& from, const std::string& to) {
+    std::string y = yaml_text;
+    ASSERT_NE(y.find(from), std::string::npos) << from;
+    y.replace(y.find(from), from.size(), to);
+    WriteFileAtomic(yaml, y);
+  };
+  with_line("cell_vlad_projection: v.vladproj.bin", "cell_vlad_projection: ../v.vladproj.bin");
+  EXPECT_NE(load_error().find("cell_vlad_projection"), std::string::npos) << load_error();
+  with_line("cell_vlad_projection_dims: 3", "cell_vlad_projection_dims: 100");  // More than K x C.
+  EXPECT_NE(load_error().find("cell_vlad_projection_dims"), std::string::npos) << load_error();
+  with_line("cell_vlad_context_weight: 0.05", "cell_vlad_context_weight: 2");
+  EXPECT_NE(load_error().find("cell_vlad_context_weight"), std::string::npos) << load_error();
+  fs::remove(bin);
+  WriteFileAtomic(yaml, yaml_text);
+  EXPECT_NE(load_error().find(bin.string()), std::string::npos) << load_error();
+}
+
+// The command on the tiny scene: a fresh small model with a cell VLAD (the axes need VLADs, not
+// good ones).
+TEST(TrainVladProjectionCommand, WritesALoadableModelTheSameForOneAndTwoThreads) {
+  TempDir tmp;
+  testing_util::GenerateTinyDataset(tmp.path() / "tiny");
+  ContextModel(2)->Save(tmp.path() / "m" / "vlad.yaml");
+  LearnedModel::Create(testing_util::SmallColourHalfMeanModelInfo(), 3)->Save(tmp.path() / "m" / "plain.yaml");
+  auto run = [&](int threads, const std::string& out, const std::string& model = "vlad.yaml",
+                 const std::string& extra = "") {
+    return RunJanus("train vlad-projection " + (tmp.path() / "tiny").string() + " --model " +
+                    (tmp.path() / "m" / model).string() + " -o " + (tmp.path() / out).string() +
+                    " --camera forward_summer/rear --camera backward_night/front --dims 4 --weight 0.1 --samples 12"
+                    " --world scenes/tiny.yaml --threads " + std::to_string(threads) + extra);
+  };
+  const auto one = run(1, "one/v.yaml"), two = run(2, "two/v.yaml");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_NE(one.err.find("train vlad-projection: frames"), std::string::npos) << one.err;  // Progress.
+  EXPECT_EQ(ReadFile(tmp.path() / "one" / "v.vladproj.bin"), ReadFile(tmp.path() / "two" / "v.vladproj.bin"));
+  const std::unique_ptr<LearnedModel> m = LearnedModel::Load(tmp.path() / "one" / "v.yaml");
+  EXPECT_EQ(m->info().cell_vlad_projection_dims, 4);
+  EXPECT_EQ(m->info().cell_vlad_context_weight, 0.1);
+  EXPECT_EQ(m->info().vlad_projection_training.training_worlds, std::vector<std::string>{"scenes/tiny.yaml"});
+  // The frames used: every step-th of the list (forward_summer/rear, then backward_night/front),
+  // step = ceil(frames / (samples / 2)).
+  const Dataset ds = Dataset::Open(tmp.path() / "tiny");
+  std::vector<std::pair<std::string, std::string>> list;
+  std::vector<int> index;
+  for (const auto& [t, c] : {std::pair{"forward_summer", "rear"}, std::pair{"backward_night", "front"}})
+    for (int f = 0; f < ds.ReadTraverse(t).num_frames; ++f) list.push_back({t, c}), index.push_back(f);
+  const long frames = static_cast<long>(list.size()), step = (frames + 5) / 6;
+  std::vector<std::vector<float>> used;
+  for (long i = 0; i < frames; i += step) {
+    const std::vector<float> hv = m->HalfCellVlads(m->Extract(ds.ReadRgb(list[i].first, list[i].second, index[i])).View());
+    used.emplace_back(hv.begin(), hv.begin() + 16);
+    used.emplace_back(hv.begin() + 16, hv.end());
+  }
+  EXPECT_NE(one.out.find("from " + std::to_string(used.size()) + " half VLADs of " + std::to_string(used.size() / 2) +
+                         " frames, 4 axes"),
+            std::string::npos)
+      << one.out;
+  const auto& proj = m->vlad_projection();
+  const int kc = 2 * 8;
+  ASSERT_EQ(proj.size(), 5u * kc);
+  for (int k = 0; k < kc; ++k) {  // The mean of the halves used.
+    double mean = 0;
+    for (const auto& h : used) mean += h[k];
+    EXPECT_NEAR(proj[k], mean / static_cast<double>(used.size()), 1e-5) << k;
+  }
+  for (int p = 0; p < 4; ++p)  // Orthonormal axes.
+    for (int q = 0; q < 4; ++q) {
+      double d = 0;
+      for (int k = 0; k < kc; ++k) d += static_cast<double>(proj[(p + 1) * kc + k]) * proj[(q + 1) * kc + k];
+      EXPECT_NEAR(d, p == q ? 1 : 0, 1e-5) << p << " " << q;
+    }
+  // The variance they keep is the one printed, and at least the 4 / (n - 1) any 4 leading axes of
+  // n points keep.
+  double total = 0, kept = 0;
+  for (const auto& h : used) {
+    for (int k = 0; k < kc; ++k) total += std::pow(h[k] - proj[k], 2);
+    for (int p = 0; p < 4; ++p) {
+      double d = 0;
+      for (int k = 0; k < kc; ++k) d += proj[(p + 1) * kc + k] * (h[k] - proj[k]);
+      kept += d * d;
+    }
+  }
+  const size_t at = one.out.find("4 axes keep ");
+  ASSERT_NE(at, std::string::npos) << one.out;
+  EXPECT_NEAR(std::stod(one.out.substr(at + 12)), kept / total, 1e-3);
+  EXPECT_GE(kept / total, 4.0 / static_cast<double>(used.size() - 1) - 1e-6);
+  // Bad input: exit 2, the option or the model named, nothing written.
+  const auto no_vlad = run(2, "bad.yaml", "plain.yaml");
+  EXPECT_EQ(no_vlad.exit_code, 2);
+  EXPECT_NE(no_vlad.err.find("plain.yaml: no cell_vlad"), std::string::npos) << no_vlad.err;
+  const auto dims = run(2, "bad.yaml", "vlad.yaml", " --dims 0");
+  EXPECT_EQ(dims.exit_code, 2);
+  EXPECT_NE(dims.err.find("dims"), std::string::npos) << dims.err;
+  const auto weight = run(2, "bad.yaml", "vlad.yaml", " --weight 0");
+  EXPECT_EQ(weight.exit_code, 2);
+  EXPECT_NE(weight.err.find("weight"), std::string::npos) << weight.err;
   EXPECT_FALSE(fs::exists(tmp.path() / "bad.yaml"));
 }
 

@@ -96,10 +96,10 @@ TEST(FeatureConfigString, DefaultsOfEveryBackendArePinned) {
   EXPECT_EQ(OfType("dnn").ConfigString(),
             "dnn;v2;model=;config=;layer=;in=640x480;scale=0.00392157;mean=0,0,0;swap_rb=1;stride=0");
   EXPECT_EQ(OfType("npz").ConfigString(), "npz;folder=;stride=16");
-  // The committed model's weights and description: a new committed model (models/janus-features-v13),
+  // The committed model's weights and description: a new committed model (models/janus-features-v14),
   // or an edit of its YAML outside `training`, changes this on purpose.
   EXPECT_EQ(OfType("learned").ConfigString(),
-            "learned;model=models/janus-features-v13.yaml;weights=3934334:990f0cfdbb712576;description=2256:83a8d37f6c580a01");
+            "learned;model=models/janus-features-v14.yaml;weights=3934334:990f0cfdbb712576;description=3492:b55aa18273e61a8c");
 }
 
 TEST(FeatureConfigString, EveryKeyOfEveryBackendIsPinned) {
