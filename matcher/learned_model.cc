@@ -451,24 +451,19 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     WriteFileAtomic(whitening, bytes);
     const_cast<LearnedModel*>(this)->info_.global_whitening = whitening.filename().string();
   }
-  const fs::path vlad = fs::path(yaml_path).replace_extension(".vlad.bin");
-  std::string vlad_id;
-  if (info_.HasCellVlad()) {
-    std::string bytes(sizeof(float) * vlad_centres_.size(), '\0');
-    std::memcpy(bytes.data(), vlad_centres_.data(), bytes.size());
-    vlad_id = WeightsId(bytes);
-    WriteFileAtomic(vlad, bytes);
-    const_cast<LearnedModel*>(this)->info_.cell_vlad = vlad.filename().string();
-  }
-  const fs::path projection = fs::path(yaml_path).replace_extension(".vladproj.bin");
-  std::string projection_id;
-  if (info_.HasVladContext()) {
-    std::string bytes(sizeof(float) * vlad_projection_.size(), '\0');
-    std::memcpy(bytes.data(), vlad_projection_.data(), bytes.size());
-    projection_id = WeightsId(bytes);
-    WriteFileAtomic(projection, bytes);
-    const_cast<LearnedModel*>(this)->info_.cell_vlad_projection = projection.filename().string();
-  }
+  // A file of floats beside the YAML (atomically), named in `name`: its size:hash.
+  auto write_floats = [&](const char* extension, const std::vector<float>& values, std::string* name) {
+    const fs::path file = fs::path(yaml_path).replace_extension(extension);
+    std::string bytes(sizeof(float) * values.size(), '\0');
+    std::memcpy(bytes.data(), values.data(), bytes.size());
+    WriteFileAtomic(file, bytes);
+    *name = file.filename().string();
+    return WeightsId(bytes);
+  };
+  LearnedModelInfo& named = const_cast<LearnedModel*>(this)->info_;
+  const std::string vlad_id = info_.HasCellVlad() ? write_floats(".vlad.bin", vlad_centres_, &named.cell_vlad) : "";
+  const std::string projection_id =
+      info_.HasVladContext() ? write_floats(".vladproj.bin", vlad_projection_, &named.cell_vlad_projection) : "";
   YAML::Emitter e;
   e << YAML::BeginMap;
   EmitModelFileHead(e, kFormat, kFormatVersion, info_.architecture, weights, weights_id_);
@@ -501,7 +496,7 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
     e << YAML::Key << "global_whitening_weight" << YAML::Value << info_.global_whitening_weight;
   }
   if (info_.HasCellVlad()) {
-    e << YAML::Key << "cell_vlad" << YAML::Value << vlad.filename().string();
+    e << YAML::Key << "cell_vlad" << YAML::Value << info_.cell_vlad;
     e << YAML::Key << "cell_vlad_id" << YAML::Value << vlad_id;
     e << YAML::Key << "cell_vlad_clusters" << YAML::Value << info_.cell_vlad_clusters;
     e << YAML::Key << "cell_vlad_temperature" << YAML::Value << info_.cell_vlad_temperature;
@@ -510,7 +505,7 @@ void LearnedModel::WriteDescription(const fs::path& yaml_path, const fs::path& w
   }
   if (info_.HasVladContext()) {
     e << YAML::Key << "cell_vlad_context_weight" << YAML::Value << info_.cell_vlad_context_weight;
-    e << YAML::Key << "cell_vlad_projection" << YAML::Value << projection.filename().string();
+    e << YAML::Key << "cell_vlad_projection" << YAML::Value << info_.cell_vlad_projection;
     e << YAML::Key << "cell_vlad_projection_id" << YAML::Value << projection_id;
     e << YAML::Key << "cell_vlad_projection_dims" << YAML::Value << info_.cell_vlad_projection_dims;
   }
