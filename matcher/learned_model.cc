@@ -966,24 +966,39 @@ void LearnedModel::SetGate(const std::string& condition, std::vector<double> mea
   info_ = info;
 }
 
-void LearnedModel::ReadCellVlad(YamlMap& map, const fs::path& yaml_path, const std::string& vlad_id) {
-  const fs::path file = WeightsBeside(yaml_path, info_.cell_vlad);
-  if (file.empty())
-    map.Fail("cell_vlad", "must be a file name beside the YAML (no folders), got '" + info_.cell_vlad + "'");
+namespace {
+
+// The `count` floats of the file a model YAML names beside it under `key` (a bare file name, else
+// the key is named), whose size:hash must be `id` (the YAML's `<key>_id`); `what` says what the
+// file holds in errors, `layout` how `count` is made up. InputError naming the file otherwise.
+std::vector<float> ReadFloatsBeside(YamlMap& map, const fs::path& yaml_path, const std::string& key,
+                                    const std::string& name, const std::string& id, size_t count,
+                                    const std::string& what, const std::string& layout) {
+  const fs::path file = WeightsBeside(yaml_path, name);
+  if (file.empty()) map.Fail(key, "must be a file name beside the YAML (no folders), got '" + name + "'");
   const std::string bytes = ReadFile(file);
-  const size_t C = info_.channels, K = info_.cell_vlad_clusters, expected = sizeof(float) * K * C;
-  if (bytes.size() != expected)
-    JANUS_INPUT_ERROR(file.string() << ": the cell VLAD centres of " << yaml_path.string() << " hold " << bytes.size()
-                                    << " bytes, expected " << expected << " (" << K << " x " << C
-                                    << " floats). Violated constraint: the file holds cell_vlad_clusters centres "
-                                       "of channels values");
-  if (WeightsId(bytes) != vlad_id)
+  if (bytes.size() != sizeof(float) * count)
+    JANUS_INPUT_ERROR(file.string() << ": the " << what << " of " << yaml_path.string() << " holds " << bytes.size()
+                                    << " bytes, expected " << sizeof(float) * count << " (" << count
+                                    << " floats). Violated constraint: the file holds " << layout);
+  if (WeightsId(bytes) != id)
     JANUS_INPUT_ERROR(file.string() << ": its size:hash is " << WeightsId(bytes) << ", " << yaml_path.string()
-                                    << " says cell_vlad_id " << vlad_id
-                                    << ". Violated constraint: the centres are the ones the YAML names");
-  std::vector<float> centres(K * C);
-  std::memcpy(centres.data(), bytes.data(), bytes.size());
-  CheckUnitCentres(centres, static_cast<int>(C), file.string());
+                                    << " says " << key << "_id " << id << ". Violated constraint: the " << what
+                                    << " is the one the YAML names");
+  std::vector<float> values(count);
+  std::memcpy(values.data(), bytes.data(), bytes.size());
+  return values;
+}
+
+}  // namespace
+
+void LearnedModel::ReadCellVlad(YamlMap& map, const fs::path& yaml_path, const std::string& vlad_id) {
+  const size_t C = info_.channels, K = info_.cell_vlad_clusters;
+  std::vector<float> centres =
+      ReadFloatsBeside(map, yaml_path, "cell_vlad", info_.cell_vlad, vlad_id, K * C, "cell VLAD centres",
+                       "cell_vlad_clusters centres of channels values (" + std::to_string(K) + " x " +
+                           std::to_string(C) + ")");
+  CheckUnitCentres(centres, static_cast<int>(C), WeightsBeside(yaml_path, info_.cell_vlad).string());
   vlad_centres_ = std::move(centres);
 }
 
@@ -1039,25 +1054,14 @@ void CheckVladProjection(const std::vector<float>& projection, size_t kc, const 
 }  // namespace
 
 void LearnedModel::ReadVladProjection(YamlMap& map, const fs::path& yaml_path, const std::string& projection_id) {
-  const fs::path file = WeightsBeside(yaml_path, info_.cell_vlad_projection);
-  if (file.empty())
-    map.Fail("cell_vlad_projection",
-             "must be a file name beside the YAML (no folders), got '" + info_.cell_vlad_projection + "'");
-  const std::string bytes = ReadFile(file);
   const size_t kc = static_cast<size_t>(info_.cell_vlad_clusters) * info_.channels,
-               P = info_.cell_vlad_projection_dims, expected = sizeof(float) * kc * (P + 1);
-  if (bytes.size() != expected)
-    JANUS_INPUT_ERROR(file.string() << ": the cell VLAD projection of " << yaml_path.string() << " holds "
-                                    << bytes.size() << " bytes, expected " << expected << " ((1 + " << P << ") x "
-                                    << kc << " floats). Violated constraint: the file holds the mean and "
-                                                "cell_vlad_projection_dims axes of cell_vlad_clusters x channels values");
-  if (WeightsId(bytes) != projection_id)
-    JANUS_INPUT_ERROR(file.string() << ": its size:hash is " << WeightsId(bytes) << ", " << yaml_path.string()
-                                    << " says cell_vlad_projection_id " << projection_id
-                                    << ". Violated constraint: the projection is the one the YAML names");
-  std::vector<float> projection(kc * (P + 1));
-  std::memcpy(projection.data(), bytes.data(), bytes.size());
-  CheckVladProjection(projection, kc, file.string());
+               P = info_.cell_vlad_projection_dims;
+  std::vector<float> projection = ReadFloatsBeside(
+      map, yaml_path, "cell_vlad_projection", info_.cell_vlad_projection, projection_id, kc * (P + 1),
+      "cell VLAD projection",
+      "the mean and cell_vlad_projection_dims axes of cell_vlad_clusters x channels values ((1 + " +
+          std::to_string(P) + ") x " + std::to_string(kc) + ")");
+  CheckVladProjection(projection, kc, WeightsBeside(yaml_path, info_.cell_vlad_projection).string());
   vlad_projection_ = std::move(projection);
 }
 
@@ -1085,28 +1089,15 @@ void LearnedModel::SetVladProjection(std::vector<float> mean, std::vector<float>
 bool LearnedModel::TooDark(const cv::Mat& image) const { return TooDarkForColours(image, info_); }
 
 void LearnedModel::ReadWhitening(YamlMap& map, const fs::path& yaml_path, const std::string& whitening_id) {
-  const fs::path file = WeightsBeside(yaml_path, info_.global_whitening);
-  if (file.empty())
-    map.Fail("global_whitening", "must be a file name beside the YAML (no folders), got '" + info_.global_whitening + "'");
-  const std::string bytes = ReadFile(file);
   const size_t in = info_.GlobalDescriptorDims(), out = info_.global_whitening_dims;
-  const size_t expected = sizeof(float) * in * (out + 1);
-  if (bytes.size() != expected)
-    JANUS_INPUT_ERROR(file.string() << ": the whitening of " << yaml_path.string() << " holds " << bytes.size()
-                                    << " bytes, expected " << expected << " (a mean of " << in << " floats and "
-                                    << out << " x " << in
-                                    << " projection). Violated constraint: the file holds the mean and "
-                                       "global_whitening_dims rows");
-  if (WeightsId(bytes) != whitening_id)
-    JANUS_INPUT_ERROR(file.string() << ": its size:hash is " << WeightsId(bytes) << ", " << yaml_path.string()
-                                    << " says global_whitening_id " << whitening_id
-                                    << ". Violated constraint: the whitening is the one the YAML names");
-  std::vector<float> values(in * (out + 1));
-  std::memcpy(values.data(), bytes.data(), bytes.size());
+  const std::vector<float> values = ReadFloatsBeside(
+      map, yaml_path, "global_whitening", info_.global_whitening, whitening_id, in * (out + 1), "whitening",
+      "the mean and global_whitening_dims rows (a mean of " + std::to_string(in) + " floats and " +
+          std::to_string(out) + " x " + std::to_string(in) + " projection)");
   for (float v : values)
     if (!std::isfinite(v))
-      JANUS_INPUT_ERROR(file.string() << ": a non-finite value in the whitening. Violated constraint: every "
-                                         "value is finite");
+      JANUS_INPUT_ERROR(WeightsBeside(yaml_path, info_.global_whitening).string()
+                        << ": a non-finite value in the whitening. Violated constraint: every value is finite");
   whitening_mean_.assign(values.begin(), values.begin() + static_cast<long>(in));
   whitening_projection_.assign(values.begin() + static_cast<long>(in), values.end());
 }
