@@ -27,7 +27,7 @@ std::unique_ptr<PlaceMatcher> MakeMatcher(const std::string& name, const Seq2Sin
   if (IsSequenceMatcher(name))
     return CreateSequenceMatcher(name, {.depth_threshold_m = s2s.depth_threshold_m, .seq_len = s2s.seq_len,
                                         .frame_skip = s2s.frame_skip, .anchor = s2s.sequence_anchor,
-                                        .threads = s2s.threads});
+                                        .threads = s2s.threads, .global_weight = s2s.global_weight});
   return CreatePlaceMatcher(name);
 }
 
@@ -90,6 +90,10 @@ void RegisterMatch(CLI::App* app) {
   cmd->add_option("--frame-skip", a->s2s.frame_skip, "Frame skip s (default 1)");
   cmd->add_option("--depth-threshold", a->s2s.depth_threshold_m, "Depth threshold d, metres (default 20)");
   AddSequenceAnchorOption(cmd, &a->s2s.sequence_anchor);
+  cmd->add_option("--global-weight", a->s2s.global_weight,
+                  "seq2single's global term g: g (1 - cos) of the query's and each reference frame's "
+                  "retrieval descriptors added to every keypoint distance (default 0, the paper's score; "
+                  "`janus paper` uses 2 with learned features)");
   cmd->add_flag("--cell-centre-depth", a->centre, "Sample keypoint depth at the cell centre");
   cmd->add_flag("--no-depth", a->no_depth, "Ignore depth (no depth filter: d is recorded as inf)");
   cmd->add_option("--vlad-clusters", a->vlad.num_clusters, "VLAD codebook size K (default 64)");

@@ -35,8 +35,13 @@ void RegisterPaper(CLI::App* app) {
   AddSequenceAnchorOption(cmd, anchor.get())->description(
       "Where each candidate sits in its reference sequence, every preset: start (default here: "
       "the queries look toward the reference's later frames), centre or end");
-  cmd->callback([options, anchor, cmd] {
+  auto global_weight = std::make_shared<double>(0);
+  cmd->add_option("--global-weight", *global_weight,
+                  "seq2single's global term g, every preset (default 2 with learned features, 0 with "
+                  "builtin ones; 0 is the paper's score)");
+  cmd->callback([options, anchor, global_weight, cmd] {
     if (cmd->count("--sequence-anchor")) options->sequence_anchor = *anchor;
+    if (cmd->count("--global-weight")) options->global_weight = *global_weight;
     CheckOutputFolder(options->output, "janus paper --output", "output folder", /*from_file=*/false);
     // The shipped world YAMLs when run from outside the repository.
     if (options->scenes_dir == "scenes" && !std::filesystem::exists("scenes/default.yaml"))

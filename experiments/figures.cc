@@ -80,6 +80,8 @@ std::string Slug(std::string s) {
 // top-1, with learned retrieval the learned head's.
 std::string MethodLabel(const SweepSpec& spec, const std::string& method) {
   const std::string m = MethodName(method);
+  if (m == "seq2single" && spec.global_weight != 0)
+    return "seq2single with global term g=" + ShortestDouble(spec.global_weight);
   return IsRetrievalMatcher(m) && spec.ResolvedRetrieval() == "learned" ? "learned global top-1 (" + m + ")" : m;
 }
 
@@ -138,6 +140,7 @@ std::string ResolvedSweepYaml(const SweepSpec& spec) {
   e << YAML::Key << "seq_len" << YAML::Value << YAML::Flow << spec.seq_len;
   e << YAML::Key << "frame_skip" << YAML::Value << YAML::Flow << spec.frame_skip;
   e << YAML::Key << "sequence_anchor" << YAML::Value << SequenceAnchorName(spec.sequence_anchor);
+  e << YAML::Key << "global_weight" << YAML::Value << spec.global_weight;
   e << YAML::Key << "radius_m" << YAML::Value << spec.radius_m;
   e << YAML::Key << "radii_m" << YAML::Value << YAML::Flow << spec.radii_m;
   e << YAML::Key << "sample_cell_centre" << YAML::Value << spec.sample_cell_centre;
@@ -221,7 +224,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
           for (double d : spec.depth_threshold_m)
             for (int l : spec.seq_len)
               for (int sk : spec.frame_skip) {
-                std::string title = m + " l=" + std::to_string(l) + " d=" + ShortestDouble(d);
+                std::string title = MethodLabel(spec, m) + " l=" + std::to_string(l) + " d=" + ShortestDouble(d);
                 if (spec.frame_skip.size() > 1) title += " skip=" + std::to_string(sk);
                 if (sources.size() > 1) title += " (" + src.name + ")";
                 add(title, {{"method", m}, {"depth_source", src.name}, {"d", ShortestDouble(d)},
@@ -244,7 +247,7 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
                 }
               }
           if (best >= 0)
-            add(m + " best (l=" + best_match["l"] + ", d=" + best_match["d"] + ", skip=" +
+            add(MethodLabel(spec, m) + " best (l=" + best_match["l"] + ", d=" + best_match["d"] + ", skip=" +
                     best_match["skip"] + ", " + src.name + ")",
                 best_match);
         }
@@ -271,7 +274,11 @@ fs::path WriteSweepReport(const SweepSpec& spec, const std::vector<ResultRow>& r
   for (const std::string& m : spec.methods)
     if (IsSequenceMatcher(m)) sequence_methods.push_back(MethodName(m));
   auto stem_prefix = [](const std::string& m) { return m == "seq2single" ? std::string() : Slug(m) + "_"; };
-  auto title_prefix = [](const std::string& m) { return m == "seq2single" ? std::string() : m + ", "; };
+  auto title_prefix = [&spec](const std::string& m) {
+    if (m != "seq2single") return m + ", ";
+    return spec.global_weight != 0 ? "seq2single with global term g = " + ShortestDouble(spec.global_weight) + ", "
+                                   : std::string();
+  };
 
   // 2. d x l grids per (method, query, source, skip).
   if (spec.depth_threshold_m.size() > 2 && spec.seq_len.size() > 2 && !sequence_methods.empty()) {

@@ -16,10 +16,12 @@
 #include "core/csv.h"
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/io.h"
 #include "core/logging.h"
 #include "core/progress.h"
 #include "experiments/cache.h"
+#include "matcher/seq2single.h"
 #include "experiments/runner.h"
 #include "matcher/depth/depth_source.h"
 #include "matcher/learned_features.h"
@@ -55,6 +57,16 @@ constexpr int kPaperTopN = 20;
 // reference frames after its own (whose rear cameras look back at them): each candidate's
 // sequence starts at it. Chosen on the validation world, docs/experiments.md.
 constexpr SequenceAnchor kPaperAnchor = SequenceAnchor::kStart;
+// seq2single's global term with the learned model's retrieval descriptor (SweepSpec::
+// global_weight), chosen on the validation worlds (docs/learning.md "A global term in
+// seq2single"). Builtin features keep the paper's score (0): their VLAD's distances have
+// another scale and the weight was not chosen for them.
+constexpr double kPaperGlobalWeight = 2;
+
+double PaperGlobalWeight(const PaperOptions& options) {
+  if (options.global_weight) return *options.global_weight;
+  return options.features == "learned" ? kPaperGlobalWeight : 0;
+}
 
 // How the report says where the sequences lie.
 std::string SequenceDescription(SequenceAnchor anchor) {
@@ -127,6 +139,9 @@ void PaperOptions::Check() const {
   JANUS_CHECK_OPTION(PaperOptions, threads, threads >= 0);
   JANUS_CHECK_OPTION(PaperOptions, top_n, top_n >= 0 && top_n <= 10000);
   JANUS_CHECK_OPTION(PaperOptions, features, features == "learned" || features == "builtin");
+  if (global_weight && !(std::isfinite(*global_weight) && *global_weight >= 0 && *global_weight <= kMaxGlobalWeight))
+    throw OptionViolation("PaperOptions", "global_weight", ShortestDouble(*global_weight),
+                          "finite and in [0, " + ShortestDouble(kMaxGlobalWeight) + "]");
   for (const auto& p : presets) {
     const auto& names = PaperPresetNames();
     if (std::find(names.begin(), names.end(), p) == names.end()) {
@@ -210,6 +225,7 @@ SweepSpec PaperPreset(const std::string& name, const fs::path& dataset, const fs
   s.radii_m = Range(0, 60, 5);
   s.methods = {"seq2single"};
   s.sequence_anchor = kPaperAnchor;
+  s.global_weight = features.type == "learned" ? kPaperGlobalWeight : 0;
   DepthSourceOptions gt;
   gt.type = "gt";
   s.depth_sources = {{"gt", 0, "", gt}};
@@ -442,6 +458,11 @@ PaperSummary RunPaper(const PaperOptions& options) {
                   "traverses (opposing viewpoints). seq2single re-ranks the global top-" +
                   std::to_string(options.top_n > 0 ? options.top_n : kPaperTopN) + "; each candidate's reference sequence " +
                   SequenceDescription(options.sequence_anchor.value_or(kPaperAnchor)) +
+                  (PaperGlobalWeight(options) > 0
+                       ? "; every keypoint distance of a reference frame has g (1 - cos) of the two "
+                         "images' global descriptors added, g = " +
+                             ShortestDouble(PaperGlobalWeight(options)) + " (0 is the paper's score)"
+                       : std::string()) +
                   ". janus " + std::string(kVersion) +
                   " (commit " + kGitCommit + ").");
   std::vector<std::vector<std::string>> timing_rows;
@@ -453,6 +474,7 @@ PaperSummary RunPaper(const PaperOptions& options) {
     SweepSpec spec = PaperPreset(name, dataset, options.output, options.threads, PaperFeatures(options));
     if (options.top_n > 0) spec.top_n = options.top_n;
     if (options.sequence_anchor) spec.sequence_anchor = *options.sequence_anchor;
+    if (options.global_weight) spec.global_weight = *options.global_weight;
     t0 = Clock::now();
     RunOptions run;
     run.threads = options.threads;

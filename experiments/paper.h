@@ -34,6 +34,9 @@ struct PaperOptions {
   // start), for studies of the matcher on the paper world.
   int top_n = 0;
   std::optional<SequenceAnchor> sequence_anchor;
+  // Override of seq2single's global weight g (SweepSpec::global_weight) of every preset; unset:
+  // the presets' own, 2 with learned features and 0 (the paper's score) with builtin ones.
+  std::optional<double> global_weight;
   void Check() const;
 };
 
@@ -45,6 +48,8 @@ const std::vector<std::string>& PaperPresetNames();
 sim::WorldSpec PaperWorld(const PaperOptions& options);
 
 // One preset as a sweep over `dataset`, writing under `output`/<name>.
+// With learned features its seq2single adds the global term (SweepSpec::global_weight, g = 2,
+// chosen on the validation worlds); with any other, g = 0, the paper's score.
 SweepSpec PaperPreset(const std::string& name, const std::filesystem::path& dataset,
                       const std::filesystem::path& output, int threads,
                       const FeatureExtractorOptions& features = {});

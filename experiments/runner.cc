@@ -287,7 +287,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   eopt.radius_step_m = 1;
 
   std::vector<ResultRow> rows;
-  MatchContext context{&sh.ref, &query, &retrieval};
+  MatchContext context{&sh.ref, &query, &retrieval, &sh.ref_global, &qglobal};
 
   // Depth-independent methods once per query traverse (in the first depth source's unit).
   if (unit.source_index == 0) {
@@ -339,7 +339,10 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
   if (spec.sequence_anchor != SequenceAnchor::kCentre) src_params["anchor"] = SequenceAnchorName(spec.sequence_anchor);
 
   if (want_s2s) {
-    const auto distances = DistancesFor(sh, query, qfolder, retrieval, timer);
+    auto distances = DistancesFor(sh, query, qfolder, retrieval, timer);
+    // The global term is added here, after the cache: the cached keypoint distances are g's
+    // for every g.
+    for (auto& qd : distances) SetGlobalTerm(sh.ref_global, qglobal, spec.global_weight, &qd);
     t0 = Clock::now();
     GridSpec grid;
     grid.depth_thresholds_m = spec.depth_threshold_m;
@@ -355,6 +358,7 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
           const Metrics m = Evaluate(matches, gt, eopt);
           auto params = src_params;
           params["method"] = "seq2single";
+          if (spec.global_weight != 0) params["g"] = ShortestDouble(spec.global_weight);
           params["d"] = ShortestDouble(grid.depth_thresholds_m[i_d]);
           params["l"] = ShortestDouble(grid.seq_lens[i_l]);
           params["skip"] = ShortestDouble(grid.frame_skips[i_s]);

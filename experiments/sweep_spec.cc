@@ -144,6 +144,8 @@ void SweepSpec::Check() const {
   JANUS_CHECK_OPTION(SweepSpec, top_n, top_n >= 1);
   JANUS_CHECK_OPTION(SweepSpec, radius_m, radius_m >= 0);
   JANUS_CHECK_OPTION(SweepSpec, threads, threads >= 0);
+  JANUS_CHECK_OPTION(SweepSpec, global_weight,
+                     std::isfinite(global_weight) && global_weight >= 0 && global_weight <= kMaxGlobalWeight);
   if (!(AllOf<double>(depth_threshold_m, Positive) && !depth_threshold_m.empty()))
     throw OptionViolation("SweepSpec", "depth_threshold_m", "[...]",
                           "a non-empty list of values > 0");
@@ -187,6 +189,7 @@ std::string SweepSpec::Describe() const {
     << ";cell_centre=" << sample_cell_centre;
   // The default adds nothing, so the keys of existing results stay valid.
   if (sequence_anchor != SequenceAnchor::kCentre) s << ";anchor=" << SequenceAnchorName(sequence_anchor);
+  if (global_weight != 0) s << ";global_weight=" << ShortestDouble(global_weight);
   return s.str();
 }
 
@@ -313,6 +316,7 @@ SweepSpec LoadSweepSpec(const fs::path& path) {
   map.Get("seq_len", &spec.seq_len);
   map.Get("frame_skip", &spec.frame_skip);
   GetSequenceAnchor(map, "sequence_anchor", &spec.sequence_anchor);
+  map.Get("global_weight", &spec.global_weight);
   map.Get("radius_m", &spec.radius_m);
   map.Get("radii_m", &spec.radii_m);
   map.Get("sample_cell_centre", &spec.sample_cell_centre);

@@ -21,6 +21,7 @@
 //   seq_len: [1, 12]
 //   frame_skip: [1]
 //   sequence_anchor: start            # centre (default) | start | end
+//   global_weight: 3                  # seq2single's global term g (default 0: the paper's score)
 //   radius_m: 30                      # the radius of grid figures
 //   radii_m: [0, 5, 10, 20, 30, 40, 50, 60]
 //
@@ -80,6 +81,11 @@ struct SweepSpec {
   // Where each candidate sits in its reference sequence (matcher/place_matcher.h), one for
   // the whole sweep; results name it "anchor" when it is not the default centre.
   SequenceAnchor sequence_anchor = SequenceAnchor::kCentre;
+  // g of seq2single's global term (matcher/seq2single.h SetGlobalTerm: g (1 - cos) of the
+  // query's and each reference frame's retrieval descriptors added to every keypoint
+  // distance), one for the whole sweep; 0 = the paper's score. Results name it "g" when it is
+  // not 0. seq2single's grid only (not seq2single+layout).
+  double global_weight = 0;
   double radius_m = 30;                               // Radius of grid figures, metres.
   std::vector<double> radii_m = {0, 5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60};
   bool sample_cell_centre = false;                    // Keypoint depth sampling.

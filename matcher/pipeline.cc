@@ -217,7 +217,7 @@ PipelineResult RunPipeline(const LoadedTraverse& ref, const LoadedTraverse& quer
     out.retrieved.emplace_back(deep.candidates[q].begin(),
                                deep.candidates[q].begin() + std::min<int>(o.retrieved_list, deep.candidates[q].size()));
   }
-  MatchContext ctx{&ref.match, &query.match, &top};
+  MatchContext ctx{&ref.match, &query.match, &top, &gr, &gq};
   out.matches = MatchAll(matcher, ctx, o.threads);
   return out;
 }

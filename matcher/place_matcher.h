@@ -50,6 +50,10 @@ struct MatchContext {
   const MatchTraverse* reference = nullptr;  // Non-owning.
   const MatchTraverse* query = nullptr;      // Non-owning.
   const Retrieval* retrieval = nullptr;      // Top-N candidates per query (non-owning).
+  // The descriptors the retrieval ranked with (non-owning; null when not at hand): what
+  // seq2single's global term (Seq2SingleOptions::global_weight) compares.
+  const GlobalDescriptors* reference_global = nullptr;
+  const GlobalDescriptors* query_global = nullptr;
 };
 
 // What a matcher needs from the data and what it uses: checked before any feature is
@@ -119,6 +123,7 @@ struct SequenceCell {
   int frame_skip = 1;             // s
   SequenceAnchor anchor = SequenceAnchor::kCentre;
   int threads = 0;
+  double global_weight = 0;  // g of seq2single's global term (matcher/seq2single.h); 0 = none.
 };
 // A matcher whose Capabilities().uses_sequence is evaluated by sweeps once per grid cell;
 // it registers how to build itself for a cell from typed parameters (no YAML).

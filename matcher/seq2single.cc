@@ -20,12 +20,15 @@ void Seq2SingleOptions::Check() const {
   JANUS_CHECK_OPTION(Seq2SingleOptions, seq_len, seq_len >= 1 && seq_len <= kMaxSeqLen);
   JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1 && frame_skip <= kMaxFrameSkip);
   JANUS_CHECK_OPTION(Seq2SingleOptions, threads, threads >= 0);
+  JANUS_CHECK_OPTION(Seq2SingleOptions, global_weight,
+                     std::isfinite(global_weight) && global_weight >= 0 && global_weight <= kMaxGlobalWeight);
 }
 
 std::string Seq2SingleOptions::ConfigString() const {
   std::ostringstream s;
   s << "seq2single;d=" << depth_threshold_m << ";l=" << seq_len << ";s=" << frame_skip;
   if (sequence_anchor != SequenceAnchor::kCentre) s << ";anchor=" << SequenceAnchorName(sequence_anchor);
+  if (global_weight != 0) s << ";g=" << global_weight;
   return s.str();
 }
 
@@ -35,6 +38,7 @@ void ReadSeq2SingleOptions(YamlMap& map, Seq2SingleOptions* o) {
   map.Get("frame_skip", &o->frame_skip);
   GetSequenceAnchor(map, "sequence_anchor", &o->sequence_anchor);
   map.Get("threads", &o->threads);
+  map.Get("global_weight", &o->global_weight);
   map.Finish();
   CheckAt(map, [&] { o->Check(); });
 }
@@ -52,6 +56,7 @@ Seq2SingleOptions Seq2SingleOptionsOf(const SequenceCell& cell) {
   o.frame_skip = cell.frame_skip;
   o.sequence_anchor = cell.anchor;
   o.threads = cell.threads;
+  o.global_weight = cell.global_weight;
   return o;
 }
 
@@ -130,14 +135,15 @@ namespace {
 struct RunningMin {
   std::vector<float> minv;
   explicit RunningMin(int C) : minv(C, std::numeric_limits<float>::infinity()) {}
-  void Add(const float* dist, const float* depth, double d) {
+  // `offset` is added to every distance of the frame (the global term; 0 without one).
+  void Add(const float* dist, const float* depth, double d, float offset = 0) {
     const int C = static_cast<int>(minv.size());
     if (!depth) {
-      for (int k = 0; k < C; ++k) minv[k] = std::min(minv[k], dist[k]);
+      for (int k = 0; k < C; ++k) minv[k] = std::min(minv[k], dist[k] + offset);
       return;
     }
     for (int k = 0; k < C; ++k)
-      if (depth[k] > 0 && depth[k] < d) minv[k] = std::min(minv[k], dist[k]);
+      if (depth[k] > 0 && depth[k] < d) minv[k] = std::min(minv[k], dist[k] + offset);
   }
   double Mean() const {
     double sum = 0;
@@ -155,6 +161,10 @@ const float* FrameDepth(const KeypointDepthTable& depth, int f, int C) {
   return depth.empty() ? nullptr : depth.data() + static_cast<size_t>(f) * C;
 }
 
+float FrameOffset(const QueryDistances& qd, int row) {
+  return qd.frame_offset.empty() ? 0.0f : qd.frame_offset[row];
+}
+
 }  // namespace
 
 double ScoreCandidate(const QueryDistances& qd, int r, const KeypointDepthTable& depth, int nref,
@@ -167,9 +177,38 @@ double ScoreCandidate(const QueryDistances& qd, int r, const KeypointDepthTable&
     if (f < 0 || f >= nref) continue;
     const int row = qd.RowOf(f);
     JANUS_CHECK_MSG(row >= 0, "frame " << f << " outside the precomputed windows");
-    m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d);
+    m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d, FrameOffset(qd, row));
   }
   return m.Mean();
+}
+
+void SetGlobalTerm(const GlobalDescriptors& ref, const GlobalDescriptors& query, double g, QueryDistances* qd) {
+  if (!std::isfinite(g) || g < 0 || g > kMaxGlobalWeight)
+    throw OptionViolation("Seq2SingleOptions", "global_weight", std::to_string(g),
+                          "must be finite and in [0, " + std::to_string(kMaxGlobalWeight) + "]");
+  qd->frame_offset.clear();
+  if (g == 0) return;
+  if (ref.rows.cols() != query.rows.cols())
+    JANUS_INPUT_ERROR("seq2single global term: the reference's descriptors (" << ref.source << ") have "
+                                                                              << ref.rows.cols()
+                                                                              << " dimensions, the query's ("
+                                                                              << query.source << ") "
+                                                                              << query.rows.cols());
+  if (qd->query < 0 || qd->query >= query.rows.rows())
+    JANUS_INPUT_ERROR("seq2single global term: query " << qd->query << " has no descriptor in " << query.source
+                                                       << " (" << query.rows.rows() << " rows)");
+  qd->frame_offset.resize(qd->frames.size());
+  const auto q = query.rows.row(qd->query);
+  for (size_t i = 0; i < qd->frames.size(); ++i) {
+    const int f = qd->frames[i];
+    if (f < 0 || f >= ref.rows.rows())
+      JANUS_INPUT_ERROR("seq2single global term: reference frame " << f << " has no descriptor in " << ref.source
+                                                                   << " (" << ref.rows.rows() << " rows)");
+    // In double, then rounded once: the same value whatever the thread count.
+    double dot = 0;
+    for (Eigen::Index j = 0; j < q.size(); ++j) dot += static_cast<double>(q[j]) * ref.rows(f, j);
+    qd->frame_offset[i] = static_cast<float>(g * (1.0 - dot));
+  }
 }
 
 void GridSpec::Check() const {
@@ -211,7 +250,8 @@ GridResult EvaluateGrid(const std::vector<QueryDistances>& distances,
               const int f = static_cast<int>(fl);
               const int row = qd.RowOf(f);
               JANUS_CHECK_MSG(row >= 0, "frame " << f << " outside the precomputed windows");
-              m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d);
+              m.Add(qd.dist.data() + static_cast<size_t>(row) * C, FrameDepth(depth, f, C), d,
+                    FrameOffset(qd, row));
             }
             for (size_t il = 0; il < L; ++il)
               if (grid.seq_lens[il] == l) scores[(id * L + il) * S + is][n] = m.Mean();
@@ -238,8 +278,15 @@ std::vector<double> Seq2SingleMatcher::Score(int query, const std::vector<int>& 
   w.max_seq_len = options_.seq_len;
   w.frame_skips = {options_.frame_skip};
   w.anchor = options_.sequence_anchor;
-  const QueryDistances qd = ComputeDistances(*context_.reference, *context_.query, query,
-                                             candidates, w, options_.depth_threshold_m);
+  QueryDistances qd = ComputeDistances(*context_.reference, *context_.query, query, candidates, w,
+                                       options_.depth_threshold_m);
+  if (options_.global_weight > 0) {
+    if (!context_.reference_global || !context_.query_global)
+      JANUS_INPUT_ERROR("seq2single global_weight " << options_.global_weight
+                                                    << " needs the retrieval's global descriptors, and this "
+                                                       "run has none");
+    SetGlobalTerm(*context_.reference_global, *context_.query_global, options_.global_weight, &qd);
+  }
   std::vector<double> scores(candidates.size());
   for (size_t n = 0; n < candidates.size(); ++n)
     scores[n] = ScoreCandidate(qd, candidates[n], depth_, context_.reference->num_frames(),

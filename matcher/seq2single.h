@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "matcher/global_descriptor.h"
 #include "matcher/place_matcher.h"
 
 namespace janus {
@@ -34,6 +35,9 @@ struct Seq2SingleOptions {
   int frame_skip = 1;             // s: spacing of the sequence's reference frames (1, 2, 4, ...).
   SequenceAnchor sequence_anchor = SequenceAnchor::kCentre;  // Where the candidate sits in it.
   int threads = 0;                // Worker threads (0 = all cores); results do not depend on it.
+  // g of SetGlobalTerm (0 = the paper's score); needs the retrieval's descriptors in the
+  // MatchContext.
+  double global_weight = 0;
   void Check() const;
   std::string ConfigString() const;
 };
@@ -56,6 +60,9 @@ struct QueryDistances {
   std::vector<int> candidates;   // Top-N reference frames, retrieval order.
   std::vector<int> frames;       // Sorted unique reference frames of the widest windows.
   std::vector<float> dist;       // [frames.size() x channels] cosine distances.
+  // [frames.size()] added to every keypoint distance of that frame before the minimum over
+  // the sequence (SetGlobalTerm: the seq2single global weight); empty = nothing added.
+  std::vector<float> frame_offset;
   // Row of reference frame f in `dist`, or -1 if f is not in `frames`.
   int RowOf(int frame) const;
 };
@@ -75,6 +82,16 @@ QueryDistances ComputeDistances(const MatchTraverse& reference, const MatchTrave
                                 int q, const std::vector<int>& candidates,
                                 const WindowSpec& windows,
                                 double only_below_depth_m = std::numeric_limits<double>::infinity());
+
+// The global term of seq2single (janus's extension of the paper's score; weight 0 is the
+// paper's): with g > 0, every keypoint distance of reference frame f becomes
+// dist + g (1 - <query, f>) over the two images' L2-normalised retrieval descriptors, so that
+// a sequence's frames that also look alike as wholes are preferred, keypoint by keypoint.
+// Sets qd->frame_offset (cleared for g = 0). InputError when the descriptors' dimensions
+// differ or a frame lies outside them; g must be finite and in [0, kMaxGlobalWeight].
+inline constexpr double kMaxGlobalWeight = 1000;
+void SetGlobalTerm(const GlobalDescriptors& reference, const GlobalDescriptors& query, double g,
+                   QueryDistances* qd);
 
 // Per-frame per-channel keypoint depths of the reference for one depth source:
 // depth[f * channels + k] (metres, 0 = no return). Empty = no depth filter.

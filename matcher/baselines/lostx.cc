@@ -200,7 +200,13 @@ std::vector<double> LostXMatcher::Score(int query, const std::vector<int>& candi
 
 // ----------------------------------------------------------------------- seq2single+layout
 
-void Seq2SingleLayoutOptions::Check() const { seq2single.Check(); }
+void Seq2SingleLayoutOptions::Check() const {
+  seq2single.Check();
+  // Its score is the paper's (ComputeDistances below); a global term would be silently lost.
+  if (seq2single.global_weight != 0)
+    throw OptionViolation("Seq2SingleLayoutOptions", "global_weight", std::to_string(seq2single.global_weight),
+                          "seq2single+layout has no global term: global_weight 0");
+}
 
 std::string Seq2SingleLayoutOptions::ConfigString() const {
   return seq2single.ConfigString() + ";layout;mirror_query_x=" + (mirror_query_x ? "1" : "0");

@@ -288,6 +288,50 @@ TEST_F(SweepTest, SequenceAnchorStartIsItsOwnSetOfCells) {
               ::testing::HasSubstr("sequence_anchor: start"));
 }
 
+// global_weight: seq2single's global term. Its rows say g=2 (the default's say nothing), it
+// moves some decisions, it reads the same cached keypoint distances as g = 0 (the term is
+// added after the cache), and the resolved YAML keeps it.
+TEST_F(SweepTest, GlobalWeightIsItsOwnSetOfCellsOnTheSameDistances) {
+  TempDir tmp;
+  const auto dist_entries = [&] {
+    int n = 0;
+    const fs::path dir = Data() / "cache/stages/dist";
+    if (fs::exists(dir))
+      for (const auto& e : fs::directory_iterator(dir)) n += e.is_directory();
+    return n;
+  };
+  const auto run = [&](const std::string& name, const std::string& extra) {
+    const fs::path spec = tmp.path() / name / "sweep.yaml";
+    testing_util::WriteTinySweep(spec, Data(), (tmp.path() / name / "out").string(),
+                                 "threads: 2\nqualitative: false\nsequence_anchor: start\n" + extra);
+    const auto r = RunJanus("-q sweep " + spec.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    std::map<std::string, double> cells;
+    for (const ResultRow& row : ReadResultsDb(tmp.path() / name / "out/results.sqlite")) {
+      const auto& p = row.params;
+      if (p.at("method") != "seq2single" || row.metric != "recall@10m") continue;
+      EXPECT_EQ(p.count("g") ? p.at("g") : "", extra.empty() ? "" : "2");
+      cells[p.at("query_traverse") + "/" + p.at("depth_source") + "/d" + p.at("d") + "/l" + p.at("l") + "/s" +
+            p.at("skip")] = row.value;
+    }
+    return cells;
+  };
+  const auto plain = run("plain", "");
+  const int entries = dist_entries();
+  const auto global = run("global", "global_weight: 2\n");
+  EXPECT_EQ(dist_entries(), entries) << "the global term made distances of its own";
+  ASSERT_EQ(plain.size(), 2u * 2 * 3 * 3 * 2);
+  ASSERT_EQ(global.size(), plain.size());
+  int differ = 0;
+  for (const auto& [cell, v] : global) {
+    EXPECT_GE(v, 0.0) << cell;
+    EXPECT_LE(v, 1.0) << cell;
+    differ += plain.at(cell) != v;
+  }
+  EXPECT_GT(differ, 0) << "the global term changed no cell";
+  EXPECT_THAT(ReadFile(tmp.path() / "global/out/sweep.resolved.yaml"), ::testing::HasSubstr("global_weight: 2"));
+}
+
 TEST_F(SweepTest, ReportHasEveryFigureKind) {
   TempDir tmp;
   const fs::path spec = WriteSpec(tmp.path(), (tmp.path() / "out").string());
@@ -330,11 +374,14 @@ TEST(SweepSpecErrors, BadYamlIsOneClearErrorAndExitTwo) {
   auto anchor = run(head + "sequence_anchor: ahead\n");
   EXPECT_EQ(anchor.exit_code, 2);
   EXPECT_THAT(anchor.err, ::testing::HasSubstr("s.yaml:4: key 'sequence_anchor': 'ahead' is not one of centre, start, end"));
+  auto global = run(head + "global_weight: -1\n");
+  EXPECT_EQ(global.exit_code, 2);
+  EXPECT_THAT(global.err, ::testing::HasSubstr("s.yaml:4: key 'global_weight': SweepSpec::global_weight = -1"));
   auto malformed = run("name: [x\n");
   EXPECT_EQ(malformed.exit_code, 2);
   EXPECT_THAT(malformed.err, ::testing::HasSubstr("malformed YAML"));
   // One line each, nothing written.
-  for (const auto* r : {&typo, &type, &range, &anchor, &malformed})
+  for (const auto* r : {&typo, &type, &range, &anchor, &global, &malformed})
     EXPECT_EQ(std::count(r->err.begin(), r->err.end(), '\n'), 1) << r->err;
   EXPECT_FALSE(fs::exists("out/sweeps/x"));
   auto missing = run(head);

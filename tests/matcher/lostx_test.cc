@@ -279,6 +279,16 @@ TEST_F(LostXMatcherTest, SequenceMatchersPerGridCell) {
     centred.anchor = SequenceAnchor::kCentre;
     EXPECT_NE(cell->ConfigString(), CreateSequenceMatcher(name, centred)->ConfigString());
   }
+  // seq2single takes the global term of a cell; seq2single+layout has none and refuses it,
+  // naming why, rather than lose it.
+  SequenceCell global{.seq_len = 6, .global_weight = 2};
+  EXPECT_NE(CreateSequenceMatcher("seq2single", global)->ConfigString().find(";g=2"), std::string::npos);
+  try {
+    CreateSequenceMatcher("seq2single+layout", global);
+    FAIL() << "seq2single+layout accepted a global weight";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seq2single+layout has no global term"), std::string::npos) << e.what();
+  }
   for (const char* name : {"vlad_top1", "netvlad_top1", "lostx", "lostx_no_layout"}) {
     EXPECT_FALSE(IsSequenceMatcher(name)) << name;
     EXPECT_THROW(CreateSequenceMatcher(name, {}), InputError) << name;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -270,6 +271,107 @@ TEST(Seq2Single, GridEqualsCellByCellEvaluation) {
             }
     EXPECT_GT(differs, 0);  // Another window, other scores.
   }
+}
+
+// The global term on a hand-built case: frames 0-3, identity distances (channel k is 0 only
+// at frame k), the query's descriptor at cosine 1, 0.5, 0, 0.5 to the four frames. With g = 2
+// the offsets are 2 (1 - cos) = 0, 1, 2, 1 and, windows of two from the candidate:
+//   candidate 0 (frames 0, 1): channels min(0, 2), min(1, 1), min(1, 2), min(1, 2) = 0, 1, 1, 1: 0.75;
+//   candidate 2 (frames 2, 3): min(3, 2), min(3, 2), min(2, 2), min(3, 1) = 2, 2, 2, 1: 1.75;
+// without it both score 0.5 (two channels of four at 0).
+TEST(Seq2Single, GlobalTermAddsGTimesTheDescriptorDistanceToEveryKeypointOfTheFrame) {
+  QueryDistances qd = IdentityDistances(4, {2, 0});
+  GlobalDescriptors ref, query;
+  ref.source = "ref.npz";
+  query.source = "query.npz";
+  ref.rows.resize(4, 2);
+  ref.rows << 1, 0, 0.5f, std::sqrt(0.75f), 0, 1, 0.5f, -std::sqrt(0.75f);
+  query.rows.resize(1, 2);
+  query.rows << 1, 0;
+  const KeypointDepthTable no_depth;
+  SetGlobalTerm(ref, query, 2, &qd);
+  ASSERT_EQ(qd.frame_offset.size(), 4u);
+  EXPECT_EQ(qd.frame_offset, (std::vector<float>{0, 1, 2, 1}));
+  const auto S = SequenceAnchor::kStart;
+  EXPECT_DOUBLE_EQ(ScoreCandidate(qd, 0, no_depth, 4, kInf, 2, 1, S), 0.75);
+  EXPECT_DOUBLE_EQ(ScoreCandidate(qd, 2, no_depth, 4, kInf, 2, 1, S), 1.75);
+  // l = 1: one frame, its offset added to all four channels: (3 + 4 * 2) / 4 for candidate 2.
+  EXPECT_DOUBLE_EQ(ScoreCandidate(qd, 2, no_depth, 4, kInf, 1, 1, S), 2.75);
+  // The grid adds the same offsets, and decides for candidate 0 (it ranked second).
+  GridSpec grid{{kInf}, {1, 2}, {1}, S};
+  const GridResult r = EvaluateGrid({qd}, no_depth, 4, grid, 2);
+  EXPECT_EQ(r.At(0, 1, 0)[0].match, 0);
+  EXPECT_EQ(r.At(0, 1, 0)[0].scores, (std::vector<double>{1.75, 0.75}));
+  EXPECT_EQ(r.At(0, 0, 0)[0].scores, (std::vector<double>{2.75, 0.75}));
+  // g = 0 removes the term: the paper's score, both 0.5.
+  SetGlobalTerm(ref, query, 0, &qd);
+  EXPECT_TRUE(qd.frame_offset.empty());
+  EXPECT_DOUBLE_EQ(ScoreCandidate(qd, 2, no_depth, 4, kInf, 2, 1, S), 0.5);
+  EXPECT_DOUBLE_EQ(ScoreCandidate(qd, 0, no_depth, 4, kInf, 2, 1, S), 0.5);
+  // Descriptors that do not fit, and weights out of range, are input errors naming what.
+  GlobalDescriptors wide = query;
+  wide.rows.resize(1, 3);
+  wide.rows << 1, 0, 0;
+  auto message = [&](const GlobalDescriptors& r, const GlobalDescriptors& q, double g) {
+    try {
+      SetGlobalTerm(r, q, g, &qd);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_THAT(message(ref, wide, 2), ::testing::HasSubstr("ref.npz) have 2 dimensions, the query's (query.npz) 3"));
+  GlobalDescriptors short_ref = ref;
+  short_ref.rows.conservativeResize(3, 2);
+  EXPECT_THAT(message(short_ref, query, 2), ::testing::HasSubstr("reference frame 3 has no descriptor in ref.npz"));
+  EXPECT_THAT(message(ref, query, -1), ::testing::HasSubstr("global_weight"));
+  EXPECT_THAT(message(ref, query, std::nan("")), ::testing::HasSubstr("global_weight"));
+  EXPECT_THAT(message(ref, query, 1e4), ::testing::HasSubstr("global_weight"));
+}
+
+// The matcher form (janus match) scores as the sweep form does, the same for 1 and 3 threads,
+// and refuses a global weight when the run has no descriptors.
+TEST(Seq2Single, MatcherGlobalTermEqualsTheSweepFormAndNeedsDescriptors) {
+  std::vector<DenseTensor> ref_store, q_store;
+  MatchTraverse ref = RandomTraverse(20, 3, 4, 16, 11, &ref_store);
+  MatchTraverse query = RandomTraverse(3, 3, 4, 16, 12, &q_store);
+  Rng rng(8);
+  GlobalDescriptors gr, gq;
+  gr.rows.resize(20, 5);
+  gq.rows.resize(3, 5);
+  for (auto* g : {&gr, &gq}) {
+    for (Eigen::Index i = 0; i < g->rows.size(); ++i) g->rows.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
+    g->rows.rowwise().normalize();
+  }
+  Retrieval retrieval;
+  retrieval.top_n = 3;
+  retrieval.candidates = {{3, 7, 15}, {12, 0, 19}, {5, 6, 17}};
+  retrieval.distances = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  Seq2SingleOptions o;
+  o.depth_threshold_m = kInf;
+  o.seq_len = 4;
+  o.sequence_anchor = SequenceAnchor::kStart;
+  o.global_weight = 2;
+  Seq2SingleMatcher m(o);
+  MatchContext without{&ref, &query, &retrieval};
+  EXPECT_THROW(MatchAll(m, without, 1), InputError);
+  MatchContext ctx{&ref, &query, &retrieval, &gr, &gq};
+  const auto a = MatchAll(m, ctx, 1), b = MatchAll(m, ctx, 3);
+  const WindowSpec w{4, {1}, SequenceAnchor::kStart};
+  int moved = 0;
+  for (int q = 0; q < 3; ++q) {
+    EXPECT_EQ(a[q].scores, b[q].scores);
+    QueryDistances qd = ComputeDistances(ref, query, q, retrieval.candidates[q], w);
+    const QueryDistances plain = qd;
+    SetGlobalTerm(gr, gq, 2, &qd);
+    for (size_t n = 0; n < 3; ++n) {
+      const int r = retrieval.candidates[q][n];
+      EXPECT_EQ(a[q].scores[n], ScoreCandidate(qd, r, {}, 20, kInf, 4, 1, SequenceAnchor::kStart));
+      moved += a[q].scores[n] != ScoreCandidate(plain, r, {}, 20, kInf, 4, 1, SequenceAnchor::kStart);
+    }
+  }
+  EXPECT_EQ(moved, 9);  // Every score has its term.
+  EXPECT_EQ(o.ConfigString(), "seq2single;d=inf;l=4;s=1;anchor=start;g=2");
 }
 
 TEST(Seq2Single, SequenceAnchorFromYaml) {
