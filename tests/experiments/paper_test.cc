@@ -59,6 +59,10 @@ TEST(PaperPresets, EachIsTheSweepTheDocsDescribe) {
     // The queries look where the reference's frame numbers grow (PaperWorld test below).
     EXPECT_EQ(s.sequence_anchor, SequenceAnchor::kStart);
     EXPECT_FALSE(s.depth_sources.empty());
+    // The global term with learned features only (chosen for the learned head's descriptors);
+    // builtin features keep the paper's score.
+    EXPECT_EQ(s.global_weight, 0);
+    EXPECT_EQ(PaperPreset(name, ds, out, 3, PaperFeatures(PaperOptions{})).global_weight, 2);
   }
   const SweepSpec compare = PaperPreset("compare", ds, out, 0);
   EXPECT_THAT(QueryTraverses(compare),
@@ -129,6 +133,9 @@ TEST(PaperPresets, TheValidationSweepUsesTheGridPresetsMeasure) {
   EXPECT_EQ(v.world.filename(), "val_long.yaml");
   const FeatureExtractorOptions paper = PaperFeatures(PaperOptions{});
   ASSERT_EQ(v.features.type, paper.type);
+  // The paper job's seq2single, global term included (its learned features set it).
+  EXPECT_EQ(v.global_weight, PaperPreset("grid-similar", "/data/paper", "/out", 0, paper).global_weight);
+  EXPECT_GT(v.global_weight, 0);
   const std::string model = v.features.Backend<LearnedFeatureOptions>().ResolvedModel();
   const std::string paper_model = paper.Backend<LearnedFeatureOptions>().ResolvedModel();
   EXPECT_TRUE(fs::equivalent(fs::absolute(root / model), fs::absolute(root / paper_model)))
