@@ -139,9 +139,7 @@ void PaperOptions::Check() const {
   JANUS_CHECK_OPTION(PaperOptions, threads, threads >= 0);
   JANUS_CHECK_OPTION(PaperOptions, top_n, top_n >= 0 && top_n <= 10000);
   JANUS_CHECK_OPTION(PaperOptions, features, features == "learned" || features == "builtin");
-  if (global_weight && !(std::isfinite(*global_weight) && *global_weight >= 0 && *global_weight <= kMaxGlobalWeight))
-    throw OptionViolation("PaperOptions", "global_weight", ShortestDouble(*global_weight),
-                          "finite and in [0, " + ShortestDouble(kMaxGlobalWeight) + "]");
+  if (global_weight) CheckGlobalWeight("PaperOptions", *global_weight);
   for (const auto& p : presets) {
     const auto& names = PaperPresetNames();
     if (std::find(names.begin(), names.end(), p) == names.end()) {

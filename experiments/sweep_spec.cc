@@ -144,8 +144,7 @@ void SweepSpec::Check() const {
   JANUS_CHECK_OPTION(SweepSpec, top_n, top_n >= 1);
   JANUS_CHECK_OPTION(SweepSpec, radius_m, radius_m >= 0);
   JANUS_CHECK_OPTION(SweepSpec, threads, threads >= 0);
-  JANUS_CHECK_OPTION(SweepSpec, global_weight,
-                     std::isfinite(global_weight) && global_weight >= 0 && global_weight <= kMaxGlobalWeight);
+  CheckGlobalWeight("SweepSpec", global_weight);
   if (!(AllOf<double>(depth_threshold_m, Positive) && !depth_threshold_m.empty()))
     throw OptionViolation("SweepSpec", "depth_threshold_m", "[...]",
                           "a non-empty list of values > 0");

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/options.h"
 #include "matcher/parallel.h"
 
@@ -20,8 +21,7 @@ void Seq2SingleOptions::Check() const {
   JANUS_CHECK_OPTION(Seq2SingleOptions, seq_len, seq_len >= 1 && seq_len <= kMaxSeqLen);
   JANUS_CHECK_OPTION(Seq2SingleOptions, frame_skip, frame_skip >= 1 && frame_skip <= kMaxFrameSkip);
   JANUS_CHECK_OPTION(Seq2SingleOptions, threads, threads >= 0);
-  JANUS_CHECK_OPTION(Seq2SingleOptions, global_weight,
-                     std::isfinite(global_weight) && global_weight >= 0 && global_weight <= kMaxGlobalWeight);
+  CheckGlobalWeight("Seq2SingleOptions", global_weight);
 }
 
 std::string Seq2SingleOptions::ConfigString() const {
@@ -182,10 +182,14 @@ double ScoreCandidate(const QueryDistances& qd, int r, const KeypointDepthTable&
   return m.Mean();
 }
 
+void CheckGlobalWeight(const char* owner, double g) {
+  if (!(std::isfinite(g) && g >= 0 && g <= kMaxGlobalWeight))
+    throw OptionViolation(owner, "global_weight", ShortestDouble(g),
+                          "global_weight finite and in [0, " + ShortestDouble(kMaxGlobalWeight) + "]");
+}
+
 void SetGlobalTerm(const GlobalDescriptors& ref, const GlobalDescriptors& query, double g, QueryDistances* qd) {
-  if (!std::isfinite(g) || g < 0 || g > kMaxGlobalWeight)
-    throw OptionViolation("Seq2SingleOptions", "global_weight", std::to_string(g),
-                          "must be finite and in [0, " + std::to_string(kMaxGlobalWeight) + "]");
+  CheckGlobalWeight("Seq2SingleOptions", g);
   qd->frame_offset.clear();
   if (g == 0) return;
   if (ref.rows.cols() != query.rows.cols())

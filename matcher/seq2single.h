@@ -90,6 +90,9 @@ QueryDistances ComputeDistances(const MatchTraverse& reference, const MatchTrave
 // Sets qd->frame_offset (cleared for g = 0). InputError when the descriptors' dimensions
 // differ or a frame lies outside them; g must be finite and in [0, kMaxGlobalWeight].
 inline constexpr double kMaxGlobalWeight = 1000;
+// InputError (OptionViolation of `owner`, key global_weight) unless g is finite and in
+// [0, kMaxGlobalWeight].
+void CheckGlobalWeight(const char* owner, double g);
 void SetGlobalTerm(const GlobalDescriptors& reference, const GlobalDescriptors& query, double g,
                    QueryDistances* qd);
 
