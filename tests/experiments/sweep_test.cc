@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -253,26 +254,38 @@ TEST_F(SweepTest, OtherSequenceMatchersAreEvaluatedPerCell) {
   EXPECT_GT(differ, 0) << "the layout check changed no cell: it was not evaluated";
 }
 
+using ResultParams = decltype(ResultRow{}.params);
+
+// Runs the tiny sweep over `data` (threads 2, no qualitative figures, then `extra`) into
+// `dir`/out and returns seq2single's recall@10m per cell, "query/source/d/l/skip"; `check`
+// sees the parameters of every such row.
+std::map<std::string, double> TinySeq2SingleCells(const fs::path& dir, const fs::path& data,
+                                                  const std::string& extra,
+                                                  const std::function<void(const ResultParams&)>& check) {
+  const fs::path spec = dir / "sweep.yaml";
+  testing_util::WriteTinySweep(spec, data, (dir / "out").string(), "threads: 2\nqualitative: false\n" + extra);
+  const auto r = RunJanus("-q sweep " + spec.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  std::map<std::string, double> cells;
+  for (const ResultRow& row : ReadResultsDb(dir / "out/results.sqlite")) {
+    const auto& p = row.params;
+    if (p.at("method") != "seq2single" || row.metric != "recall@10m") continue;
+    check(p);
+    cells[p.at("query_traverse") + "/" + p.at("depth_source") + "/d" + p.at("d") + "/l" + p.at("l") + "/s" +
+          p.at("skip")] = row.value;
+  }
+  return cells;
+}
+
 // sequence_anchor: start is its own set of cells: its rows say anchor=start (the default's
 // say nothing), its distances are another stage-cache entry than the centred windows' of the
 // same dataset, and it gives other decisions; the resolved YAML keeps it.
 TEST_F(SweepTest, SequenceAnchorStartIsItsOwnSetOfCells) {
   TempDir tmp;
   const auto run = [&](const std::string& name, const std::string& extra) {
-    const fs::path spec = tmp.path() / name / "sweep.yaml";
-    testing_util::WriteTinySweep(spec, Data(), (tmp.path() / name / "out").string(),
-                                 "threads: 2\nqualitative: false\n" + extra);
-    const auto r = RunJanus("-q sweep " + spec.string());
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    std::map<std::string, double> cells;
-    for (const ResultRow& row : ReadResultsDb(tmp.path() / name / "out/results.sqlite")) {
-      const auto& p = row.params;
-      if (p.at("method") != "seq2single" || row.metric != "recall@10m") continue;
+    return TinySeq2SingleCells(tmp.path() / name, Data(), extra, [&](const ResultParams& p) {
       EXPECT_EQ(p.count("anchor") ? p.at("anchor") : "", extra.empty() ? "" : "start");
-      cells[p.at("query_traverse") + "/" + p.at("depth_source") + "/d" + p.at("d") + "/l" + p.at("l") + "/s" +
-            p.at("skip")] = row.value;
-    }
-    return cells;
+    });
   };
   const auto centre = run("centre", "");
   const auto start = run("start", "sequence_anchor: start\n");
@@ -301,20 +314,10 @@ TEST_F(SweepTest, GlobalWeightIsItsOwnSetOfCellsOnTheSameDistances) {
     return n;
   };
   const auto run = [&](const std::string& name, const std::string& extra) {
-    const fs::path spec = tmp.path() / name / "sweep.yaml";
-    testing_util::WriteTinySweep(spec, Data(), (tmp.path() / name / "out").string(),
-                                 "threads: 2\nqualitative: false\nsequence_anchor: start\n" + extra);
-    const auto r = RunJanus("-q sweep " + spec.string());
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    std::map<std::string, double> cells;
-    for (const ResultRow& row : ReadResultsDb(tmp.path() / name / "out/results.sqlite")) {
-      const auto& p = row.params;
-      if (p.at("method") != "seq2single" || row.metric != "recall@10m") continue;
-      EXPECT_EQ(p.count("g") ? p.at("g") : "", extra.empty() ? "" : "2");
-      cells[p.at("query_traverse") + "/" + p.at("depth_source") + "/d" + p.at("d") + "/l" + p.at("l") + "/s" +
-            p.at("skip")] = row.value;
-    }
-    return cells;
+    return TinySeq2SingleCells(tmp.path() / name, Data(), "sequence_anchor: start\n" + extra,
+                               [&](const ResultParams& p) {
+                                 EXPECT_EQ(p.count("g") ? p.at("g") : "", extra.empty() ? "" : "2");
+                               });
   };
   const auto plain = run("plain", "");
   const int entries = dist_entries();
