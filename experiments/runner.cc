@@ -340,9 +340,10 @@ std::vector<ResultRow> RunUnit(Shared& sh, const WorkUnit& unit, Timer& timer, l
 
   if (want_s2s) {
     auto distances = DistancesFor(sh, query, qfolder, retrieval, timer);
-    // The global term is added here, after the cache: the cached keypoint distances are g's
-    // for every g.
-    for (auto& qd : distances) SetGlobalTerm(sh.ref_global, qglobal, spec.global_weight, &qd);
+    // The global term is added here, after the cache: the cached keypoint distances serve
+    // every g. One query per task: the same values for any thread count.
+    ParallelFor(static_cast<long>(distances.size()), sh.threads,
+                [&](long q) { SetGlobalTerm(sh.ref_global, qglobal, spec.global_weight, &distances[q]); });
     t0 = Clock::now();
     GridSpec grid;
     grid.depth_thresholds_m = spec.depth_threshold_m;

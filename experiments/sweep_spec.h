@@ -21,7 +21,7 @@
 //   seq_len: [1, 12]
 //   frame_skip: [1]
 //   sequence_anchor: start            # centre (default) | start | end
-//   global_weight: 3                  # seq2single's global term g (default 0: the paper's score)
+//   global_weight: 2                  # seq2single's global term g (default 0: the paper's score)
 //   radius_m: 30                      # the radius of grid figures
 //   radii_m: [0, 5, 10, 20, 30, 40, 50, 60]
 //

@@ -8,6 +8,7 @@
 
 #include "core/dataset.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/options.h"
 #include "matcher/parallel.h"
 
@@ -204,7 +205,7 @@ void Seq2SingleLayoutOptions::Check() const {
   seq2single.Check();
   // Its score is the paper's (ComputeDistances below); a global term would be silently lost.
   if (seq2single.global_weight != 0)
-    throw OptionViolation("Seq2SingleLayoutOptions", "global_weight", std::to_string(seq2single.global_weight),
+    throw OptionViolation("Seq2SingleLayoutOptions", "global_weight", ShortestDouble(seq2single.global_weight),
                           "seq2single+layout has no global term: global_weight 0");
 }
 
